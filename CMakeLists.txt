@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.20)
+project(pelletcal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(PELLETCAL_WERROR "Treat warnings as errors" OFF)
+option(PELLETCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PELLETCAL_BUILD_TESTS "Build the test suite" ON)
+option(PELLETCAL_BUILD_BENCHMARKS "Build the benchmarks in experiments/bench" ON)
+
+include(cmake/warnings.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(GSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 QUIET)
+find_package(tomlplusplus QUIET)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Optimised but with asserts available; -ffp-contract=off keeps results identical across
+# compilers that would otherwise fuse multiply-adds differently (determinism tests rely on it).
+add_compile_options(-ffp-contract=off)
+
+add_subdirectory(core)
+add_subdirectory(doe)
+add_subdirectory(fit)
+add_subdirectory(optimize)
+add_subdirectory(cli)
+
+if(PELLETCAL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(PELLETCAL_BUILD_BENCHMARKS)
+  add_subdirectory(experiments/bench)
+endif()

@@ -1,0 +1,58 @@
+// Shared pieces of the command-line front end: the error type every command throws for bad
+// input, atomic output files, the CSV table reader and output-format parsing.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace pelletcal::cli {
+
+inline constexpr const char* kProgramVersion = PELLETCAL_VERSION;
+
+// Bad input: printed as one line "pelletcal: error: <message>" and exit code 2.
+class UserError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses, runs the chosen subcommand and maps every failure to a one-line message and a
+// non-zero exit code (2 bad input or usage, 1 run failure).
+int RunApp(CLI::App& app, int argc, char** argv);
+
+enum class Format { kTable, kJson, kCsv, kMarkdown };
+// Adds --format with the given allowed values to `cmd`, storing into `out`.
+void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv = true, bool allow_md = true);
+
+// Writes `contents` to `path` atomically: a temporary file beside it, fsync, then rename, so
+// an interrupted run never leaves a partial file under the final name.
+void WriteFileAtomic(const std::string& path, const std::string& contents);
+// Temporary name used for an atomic write of `path` (unique per process).
+std::string TemporaryPathFor(const std::string& path);
+
+// A numeric table read from CSV: a header row then rows of numbers. Empty cells, text,
+// NaN and Inf are rejected with the file, line and column in the message.
+struct Table {
+  std::string path;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;  // rows[r][c]
+  int ColumnIndex(const std::string& name) const;  // -1 if absent
+  // Column values; throws UserError naming the column and listing the available ones.
+  std::vector<double> Column(const std::string& name) const;
+};
+// Reads `path`. Only the columns in `numeric_columns` must be numeric (all if empty); other
+// columns may hold text and are read as NaN.
+Table ReadCsvTable(const std::string& path, const std::vector<std::string>& numeric_columns = {});
+
+// Splits "a,b,c" (trims blanks, rejects empty items with a message naming `what`).
+std::vector<std::string> SplitList(const std::string& text, const std::string& what);
+
+// Shortest round-trip representation for JSON/CSV, "%.10g"-style for tables.
+std::string FormatNumber(double value, int significant = 6);
+
+// True when stdout/stderr is a terminal (progress bars are shown only then).
+bool StderrIsTerminal();
+
+}  // namespace pelletcal::cli

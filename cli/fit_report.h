@@ -1,0 +1,38 @@
+// Rendering a fitted response surface and its ANOVA: JSON, terminal table, Markdown, CSV and
+// a self-contained HTML report with contour plots. Shared by `anova` and `calibrate`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pelletcal/fit/response_surface.h"
+
+namespace pelletcal::cli {
+
+// Actual-unit context for the equation in actual units (empty when the data were coded).
+struct ActualCoding {
+  std::vector<double> centre, step;
+  std::vector<std::string> names;
+  bool empty() const { return centre.empty(); }
+};
+
+nlohmann::json FitReportToJson(const fit::FitReport& report, const ActualCoding& coding);
+std::string FitReportToTable(const fit::FitReport& report, const ActualCoding& coding);
+std::string FitReportToMarkdown(const fit::FitReport& report, const ActualCoding& coding);
+std::string FitReportToCsv(const fit::FitReport& report);  // the ANOVA table
+
+// An SVG contour map of `model` over factors (i, j) in [-extent, extent]^2 with the others
+// held at 0 (the design centre), like the paper's Figures 6-7.
+std::string ContourSvg(const fit::ResponseSurface& model, int i, int j, double extent,
+                       const std::string& response_name);
+
+// A complete HTML document: for each report the ANOVA and coefficient tables, the equations
+// and the contour maps of every factor pair. `title` and `inputs` (shown verbatim) head it.
+std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const ActualCoding& coding,
+                             double extent, const std::string& title, const std::string& inputs);
+
+std::string HtmlEscape(const std::string& text);
+
+}  // namespace pelletcal::cli

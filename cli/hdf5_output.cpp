@@ -1,0 +1,305 @@
+#include "hdf5_output.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+#include "common.h"
+#include "xdmf.h"
+
+namespace pelletcal::cli {
+namespace {
+
+// Owns one HDF5 identifier and closes it with the matching H5?close.
+class Id {
+ public:
+  Id(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw std::runtime_error("HDF5: cannot " + what);
+  }
+  ~Id() {
+    if (id_ >= 0) close_(id_);
+  }
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  hid_t get() const { return id_; }
+  // Closes now and reports failure (for the file, where closing flushes the data).
+  void Close(const std::string& what) {
+    const herr_t status = close_(id_);
+    id_ = -1;
+    if (status < 0) throw std::runtime_error("HDF5: cannot " + what);
+  }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void Check(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error("HDF5: cannot " + what);
+}
+
+Id CreateGroup(hid_t parent, const std::string& name) {
+  return Id(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+            "create group '" + name + "'");
+}
+
+void WriteScalarAttribute(hid_t object, const std::string& name, hid_t file_type, hid_t memory_type,
+                          const void* value) {
+  Id space(H5Screate(H5S_SCALAR), H5Sclose, "create a dataspace");
+  Id attribute(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+               "create attribute '" + name + "'");
+  Check(H5Awrite(attribute.get(), memory_type, value), "write attribute '" + name + "'");
+}
+
+void WriteAttribute(hid_t object, const std::string& name, double value) {
+  WriteScalarAttribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+}
+void WriteAttribute(hid_t object, const std::string& name, std::int64_t value) {
+  WriteScalarAttribute(object, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
+}
+void WriteAttribute(hid_t object, const std::string& name, int value) {
+  WriteAttribute(object, name, static_cast<std::int64_t>(value));
+}
+// Variable-length UTF-8, which h5py and ParaView read as text.
+void WriteAttribute(hid_t object, const std::string& name, const std::string& value) {
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose, "copy the string type");
+  Check(H5Tset_size(type.get(), H5T_VARIABLE), "set the string size");
+  Check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "set the string character set");
+  const char* text = value.c_str();
+  WriteScalarAttribute(object, name, type.get(), type.get(), &text);
+}
+void WriteAttribute(hid_t object, const std::string& name, const char* value) {
+  WriteAttribute(object, name, std::string(value));
+}
+
+// A rows x cols dataset (cols == 0: one-dimensional) with a "unit" attribute.
+void WriteDataset(hid_t group, const std::string& name, hid_t file_type, hid_t memory_type, const void* data,
+                  std::size_t rows, std::size_t cols, const std::string& unit) {
+  const hsize_t dims[2] = {static_cast<hsize_t>(rows), static_cast<hsize_t>(cols)};
+  Id space(H5Screate_simple(cols == 0 ? 1 : 2, dims, nullptr), H5Sclose, "create the dataspace of '" + name + "'");
+  Id dataset(H5Dcreate2(group, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+             H5Dclose, "create dataset '" + name + "'");
+  if (rows > 0)
+    Check(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset '" + name + "'");
+  if (!unit.empty()) WriteAttribute(dataset.get(), "unit", unit);
+}
+
+void WriteDoubles(hid_t group, const std::string& name, const std::vector<double>& v, const std::string& unit,
+                  std::size_t cols = 0) {
+  WriteDataset(group, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data(), cols ? v.size() / cols : v.size(), cols,
+               unit);
+}
+void WriteInts(hid_t group, const std::string& name, const std::vector<int>& v, const std::string& unit,
+               std::size_t cols = 0) {
+  WriteDataset(group, name, H5T_STD_I32LE, H5T_NATIVE_INT, v.data(), cols ? v.size() / cols : v.size(), cols, unit);
+}
+void WriteFloats(hid_t group, const std::string& name, const std::vector<float>& v, const std::string& unit,
+                 std::size_t cols = 0) {
+  WriteDataset(group, name, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, v.data(), cols ? v.size() / cols : v.size(), cols,
+               unit);
+}
+
+void WriteSummary(hid_t group, const core::SimulationResult& r) {
+  Id g = CreateGroup(group, "summary");
+  WriteAttribute(g.get(), "status", core::RunStatusName(r.status));
+  WriteAttribute(g.get(), "message", r.message);
+  WriteAttribute(g.get(), "particles", r.particles);
+  WriteAttribute(g.get(), "bonds_initial", r.bonds_initial);
+  WriteAttribute(g.get(), "bonds_final", r.bonds_final);
+  WriteAttribute(g.get(), "mean_bonds_per_particle", r.mean_bonds_per_particle);
+  WriteAttribute(g.get(), "solid_fraction", r.solid_fraction);
+  WriteAttribute(g.get(), "specimen_height_m", r.specimen_height_m);
+  WriteAttribute(g.get(), "steps", static_cast<std::int64_t>(r.steps));
+  WriteAttribute(g.get(), "time_step_s", r.time_step_s);
+  WriteAttribute(g.get(), "wall_s", r.wall_s);
+  WriteAttribute(g.get(), "particle_steps_per_s", r.particle_steps_per_s);
+  WriteAttribute(g.get(), "kinetic_to_work_ratio", r.quasi_static.kinetic_to_work_ratio);
+  WriteAttribute(g.get(), "force_imbalance", r.quasi_static.force_imbalance);
+  WriteAttribute(g.get(), "inertial_number", r.quasi_static.inertial_number);
+}
+
+void WriteCurve(hid_t group, const core::SimulationResult& r) {
+  Id g = CreateGroup(group, "curve");
+  const std::size_t n = r.curve.size();
+  std::vector<double> column(n);
+  auto doubles = [&](const char* name, const char* unit, double core::CurveSample::*field) {
+    for (std::size_t i = 0; i < n; ++i) column[i] = r.curve[i].*field;
+    WriteDoubles(g.get(), name, column, unit);
+  };
+  doubles("time_s", "s", &core::CurveSample::time_s);
+  doubles("gap_m", "m", &core::CurveSample::gap_m);
+  doubles("displacement_m", "m", &core::CurveSample::displacement_m);
+  doubles("force_moving_N", "N", &core::CurveSample::force_moving_n);
+  doubles("force_fixed_N", "N", &core::CurveSample::force_fixed_n);
+  doubles("kinetic_energy_J", "J", &core::CurveSample::kinetic_energy_j);
+  doubles("external_work_J", "J", &core::CurveSample::external_work_j);
+  std::vector<int> bonds(n);
+  for (std::size_t i = 0; i < n; ++i) bonds[i] = r.curve[i].intact_bonds;
+  WriteInts(g.get(), "intact_bonds", bonds, "");
+}
+
+void WriteTpa(hid_t group, const SimulateInputs& inputs, const core::TpaAnalysis& tpa) {
+  Id g = CreateGroup(group, "tpa");
+  WriteAttribute(g.get(), "ok", tpa.ok ? 1 : 0);
+  WriteAttribute(g.get(), "message", tpa.message);
+  WriteAttribute(g.get(), "force_signal", "force_fixed_N");
+  WriteAttribute(g.get(), "trigger_force_N", inputs.analysis.trigger_force_n);
+  WriteAttribute(g.get(), "averaging_window_s", inputs.analysis.averaging_window_s);
+  WriteAttribute(g.get(), "fracturability_drop", inputs.analysis.fracturability_drop);
+  WriteAttribute(g.get(), "areas", AreaConventionName(inputs.analysis.areas));
+  for (const core::MetricInfo& info : core::TpaMetricTable())
+    WriteAttribute(g.get(), MetricSiKey(info), tpa.metrics.*info.field);
+}
+
+void WriteBonds(hid_t group, const core::SimulationResult& r) {
+  Id g = CreateGroup(group, "bonds");
+  int tension = 0, shear = 0;
+  for (const core::BreakEvent& b : r.breaks) (b.mode == core::BreakMode::kShear ? shear : tension)++;
+  WriteAttribute(g.get(), "bonds_initial", r.bonds_initial);
+  WriteAttribute(g.get(), "bonds_final", r.bonds_final);
+  WriteAttribute(g.get(), "broken_tension", tension);
+  WriteAttribute(g.get(), "broken_shear", shear);
+  WriteAttribute(g.get(), "mean_bonds_per_particle", r.mean_bonds_per_particle);
+  std::vector<double> history;
+  history.reserve(2 * r.curve.size());
+  for (const core::CurveSample& s : r.curve) {
+    history.push_back(s.time_s);
+    history.push_back(s.intact_bonds);
+  }
+  WriteDoubles(g.get(), "history", history, "", 2);
+  Id dataset(H5Dopen2(g.get(), "history", H5P_DEFAULT), H5Dclose, "open dataset 'history'");
+  WriteAttribute(dataset.get(), "columns", "time_s,intact_bonds");
+}
+
+void WriteBreaks(hid_t group, const core::SimulationResult& r) {
+  Id g = CreateGroup(group, "breaks");
+  const std::size_t n = r.breaks.size();
+  std::vector<double> time(n), position(3 * n);
+  std::vector<int> a(n), b(n);
+  std::vector<std::int8_t> mode(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const core::BreakEvent& e = r.breaks[i];
+    time[i] = e.time_s;
+    position[3 * i] = e.x_m;
+    position[3 * i + 1] = e.y_m;
+    position[3 * i + 2] = e.z_m;
+    mode[i] = e.mode == core::BreakMode::kShear ? 1 : 0;
+    a[i] = e.particle_a;
+    b[i] = e.particle_b;
+  }
+  WriteDoubles(g.get(), "time_s", time, "s");
+  WriteDoubles(g.get(), "position_m", position, "m", 3);
+  WriteInts(g.get(), "particle_a", a, "");
+  WriteInts(g.get(), "particle_b", b, "");
+  // An HDF5 enum keeps the mode names with the data (h5py reads them via check_enum_dtype).
+  Id type(H5Tenum_create(H5T_NATIVE_INT8), H5Tclose, "create the break mode enum");
+  const std::int8_t tension = 0, shear = 1;
+  Check(H5Tenum_insert(type.get(), "tension", &tension), "define the break mode enum");
+  Check(H5Tenum_insert(type.get(), "shear", &shear), "define the break mode enum");
+  WriteDataset(g.get(), "mode", type.get(), type.get(), mode.data(), n, 0, "");
+}
+
+void WriteSnapshots(hid_t group, const SimulateInputs& inputs, const core::SimulationResult& r) {
+  if (r.snapshots.empty()) return;
+  Id g = CreateGroup(group, "snapshots");
+  for (std::size_t s = 0; s < r.snapshots.size(); ++s) {
+    const core::Snapshot& snap = r.snapshots[s];
+    const std::size_t n = snap.xyz_m.size() / 3;
+    Id sg = CreateGroup(g.get(), SnapshotName(s));
+    WriteAttribute(sg.get(), "time_s", snap.time_s);
+    WriteFloats(sg.get(), "position_m", snap.xyz_m, "m", 3);
+    // Engines may omit radii for a monodisperse pellet; then every particle has the mean.
+    std::vector<float> radius = snap.radius_m;
+    const bool exact = radius.size() == n;
+    if (!exact) radius.assign(n, static_cast<float>(inputs.simulation.pellet.particle_radius_m));
+    WriteFloats(sg.get(), "radius_m", radius, "m");
+    Id rd(H5Dopen2(sg.get(), "radius_m", H5P_DEFAULT), H5Dclose, "open dataset 'radius_m'");
+    WriteAttribute(rd.get(), "is_mean_radius", exact ? 0 : 1);
+    WriteInts(sg.get(), "bonds", snap.bond_pairs, "", 2);
+  }
+}
+
+void FsyncPath(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    fsync(fd);
+    close(fd);
+  }
+}
+
+void WriteTextFile(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) throw UserError("cannot write '" + path + "': " + std::strerror(errno));
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool flushed = std::fflush(f) == 0 && fsync(fileno(f)) == 0;
+  if (std::fclose(f) != 0 || !ok || !flushed) throw std::runtime_error("cannot write '" + path + "'");
+}
+
+}  // namespace
+
+void WriteSimulationGroup(hid_t group, const SimulateInputs& inputs, const core::SimulationResult& result) {
+  WriteAttribute(group, "program_version", kProgramVersion);
+  WriteAttribute(group, "config_toml", SimulateInputsToToml(inputs));
+  WriteAttribute(group, "config_json", SimulateInputsToJson(inputs).dump());
+  for (const Setting& s : FlattenSimulateInputs(inputs))
+    std::visit([&](const auto& v) { WriteAttribute(group, s.key, v); }, s.value);
+  WriteSummary(group, result);
+  WriteCurve(group, result);
+  WriteTpa(group, inputs, result.tpa);
+  WriteBonds(group, result);
+  WriteBreaks(group, result);
+  WriteSnapshots(group, inputs, result);
+}
+
+std::string XdmfPathFor(const std::string& h5_path) {
+  return std::filesystem::path(h5_path).replace_extension(".xmf").string();
+}
+
+bool WriteSimulationFile(const std::string& path, const SimulateInputs& inputs, const core::SimulationResult& result,
+                         bool (*interrupted)()) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // failures become exceptions with our message
+  const std::string tmp = TemporaryPathFor(path);
+  const bool with_xdmf = !result.snapshots.empty();
+  const std::string xmf = XdmfPathFor(path);
+  const std::string xmf_tmp = with_xdmf ? TemporaryPathFor(xmf) : "";
+  auto cleanup = [&] {
+    std::remove(tmp.c_str());
+    if (with_xdmf) std::remove(xmf_tmp.c_str());
+  };
+  try {
+    const hid_t file_id = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file_id < 0) {
+      const std::string parent = std::filesystem::path(path).parent_path().string();
+      throw UserError("cannot create HDF5 file '" + path + "'" +
+                      (parent.empty() || std::filesystem::is_directory(parent) ? "" : ": no directory '" + parent + "'"));
+    }
+    Id file(file_id, H5Fclose, "create '" + path + "'");
+    WriteSimulationGroup(file.get(), inputs, result);
+    file.Close("write '" + path + "'");
+    FsyncPath(tmp);
+    if (with_xdmf)
+      WriteTextFile(xmf_tmp, SnapshotsXdmf(std::filesystem::path(path).filename().string(), "/", result));
+    if (interrupted != nullptr && interrupted()) {
+      cleanup();
+      return false;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+      throw UserError("cannot rename the temporary file to '" + path + "': " + std::strerror(errno));
+    if (with_xdmf && std::rename(xmf_tmp.c_str(), xmf.c_str()) != 0)
+      throw UserError("cannot rename the temporary file to '" + xmf + "': " + std::strerror(errno));
+  } catch (...) {
+    cleanup();
+    throw;
+  }
+  return true;
+}
+
+}  // namespace pelletcal::cli

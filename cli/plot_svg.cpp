@@ -1,0 +1,149 @@
+#include "plot_svg.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+namespace pelletcal::cli {
+namespace {
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string TickLabel(double value, double step) {
+  // Enough decimals to tell neighbouring ticks apart, no more.
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, std::abs(value) < 0.5 * step ? 0.0 : value);
+  return buffer;
+}
+
+std::string Px(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2f", v);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<double> NiceTicks(double lo, double hi, int target) {
+  if (!(hi > lo)) return {lo};
+  const double raw = (hi - lo) / std::max(1, target - 1);
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = magnitude;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    step = m * magnitude;
+    if (step >= raw) break;
+  }
+  std::vector<double> ticks;
+  for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step; t += step) ticks.push_back(t);
+  return ticks;
+}
+
+std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector<PlotMarker>& markers,
+                        const PlotOptions& o) {
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  for (const PlotSeries& s : series) {
+    for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      x_lo = std::min(x_lo, s.x[i]);
+      x_hi = std::max(x_hi, s.x[i]);
+      y_lo = std::min(y_lo, s.y[i]);
+      y_hi = std::max(y_hi, s.y[i]);
+    }
+  }
+  if (!std::isfinite(x_lo)) x_lo = 0.0, x_hi = 1.0, y_lo = 0.0, y_hi = 1.0;
+  y_lo = std::min(y_lo, 0.0);  // force axes start at zero so adhesion dips show as negative
+  if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
+  if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
+  const std::vector<double> x_ticks = NiceTicks(x_lo, x_hi), y_ticks = NiceTicks(y_lo, y_hi);
+  const double x_step = x_ticks.size() > 1 ? x_ticks[1] - x_ticks[0] : 1.0;
+  const double y_step = y_ticks.size() > 1 ? y_ticks[1] - y_ticks[0] : 1.0;
+  x_lo = std::min(x_lo, x_ticks.front());
+  x_hi = std::max(x_hi, x_ticks.back());
+  y_lo = std::min(y_lo, y_ticks.front());
+  y_hi = std::max(y_hi, y_ticks.back());
+
+  const double left = 70, right = 20, top = o.title.empty() ? 20 : 45, bottom = 55;
+  const double w = o.width_px - left - right, h = o.height_px - top - bottom;
+  auto sx = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * w; };
+  auto sy = [&](double y) { return top + (y_hi - y) / (y_hi - y_lo) * h; };
+
+  std::ostringstream svg;
+  svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
+      << "\" viewBox=\"0 0 " << o.width_px << " " << o.height_px
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  if (!o.title.empty())
+    svg << "<text x=\"" << Px(left + w / 2) << "\" y=\"25\" text-anchor=\"middle\" font-size=\"15\">"
+        << Escape(o.title) << "</text>\n";
+  svg << "<g stroke=\"#dddddd\" stroke-width=\"1\">\n";
+  for (double t : x_ticks)
+    svg << "<line x1=\"" << Px(sx(t)) << "\" y1=\"" << Px(top) << "\" x2=\"" << Px(sx(t)) << "\" y2=\""
+        << Px(top + h) << "\"/>\n";
+  for (double t : y_ticks)
+    svg << "<line x1=\"" << Px(left) << "\" y1=\"" << Px(sy(t)) << "\" x2=\"" << Px(left + w) << "\" y2=\""
+        << Px(sy(t)) << "\"/>\n";
+  svg << "</g>\n";
+  if (y_lo < 0.0 && y_hi > 0.0)
+    svg << "<line x1=\"" << Px(left) << "\" y1=\"" << Px(sy(0)) << "\" x2=\"" << Px(left + w) << "\" y2=\""
+        << Px(sy(0)) << "\" stroke=\"#888888\" stroke-width=\"1\"/>\n";
+  svg << "<rect x=\"" << Px(left) << "\" y=\"" << Px(top) << "\" width=\"" << Px(w) << "\" height=\"" << Px(h)
+      << "\" fill=\"none\" stroke=\"black\"/>\n";
+  for (double t : x_ticks)
+    svg << "<text x=\"" << Px(sx(t)) << "\" y=\"" << Px(top + h + 16) << "\" text-anchor=\"middle\">"
+        << TickLabel(t, x_step) << "</text>\n";
+  for (double t : y_ticks)
+    svg << "<text x=\"" << Px(left - 6) << "\" y=\"" << Px(sy(t) + 4) << "\" text-anchor=\"end\">"
+        << TickLabel(t, y_step) << "</text>\n";
+  svg << "<text x=\"" << Px(left + w / 2) << "\" y=\"" << Px(o.height_px - 15) << "\" text-anchor=\"middle\">"
+      << Escape(o.x_label) << "</text>\n";
+  svg << "<text transform=\"translate(18," << Px(top + h / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
+      << Escape(o.y_label) << "</text>\n";
+
+  for (const PlotSeries& s : series) {
+    svg << "<polyline fill=\"none\" stroke=\"" << Escape(s.color) << "\" stroke-width=\"" << Px(s.stroke_width_px)
+        << "\" stroke-linejoin=\"round\" points=\"";
+    // Very long records are thinned to about two points per horizontal pixel.
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    const std::size_t stride = std::max<std::size_t>(1, n / (4 * static_cast<std::size_t>(o.width_px)));
+    for (std::size_t i = 0; i < n; i += stride) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      svg << Px(sx(s.x[i])) << "," << Px(sy(s.y[i])) << " ";
+    }
+    svg << "\"/>\n";
+  }
+  for (const PlotMarker& m : markers) {
+    if (!std::isfinite(m.x) || !std::isfinite(m.y)) continue;
+    svg << "<circle cx=\"" << Px(sx(m.x)) << "\" cy=\"" << Px(sy(m.y)) << "\" r=\"4\" fill=\"none\" stroke=\"#d62728\""
+        << " stroke-width=\"1.5\"/>\n"
+        << "<text x=\"" << Px(sx(m.x) + 7) << "\" y=\"" << Px(sy(m.y) - 7) << "\" fill=\"#d62728\">" << Escape(m.label)
+        << "</text>\n";
+  }
+  double legend_y = top + 16;
+  for (const PlotSeries& s : series) {
+    if (s.label.empty()) continue;
+    svg << "<line x1=\"" << Px(left + w - 150) << "\" y1=\"" << Px(legend_y - 4) << "\" x2=\"" << Px(left + w - 125)
+        << "\" y2=\"" << Px(legend_y - 4) << "\" stroke=\"" << Escape(s.color) << "\" stroke-width=\"2\"/>\n"
+        << "<text x=\"" << Px(left + w - 120) << "\" y=\"" << Px(legend_y) << "\">" << Escape(s.label) << "</text>\n";
+    legend_y += 16;
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+}  // namespace pelletcal::cli

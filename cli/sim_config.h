@@ -1,0 +1,67 @@
+// The `pelletcal simulate` configuration: a TOML file whose sections and keys mirror
+// core::SimulationConfig (docs/simulate.md lists every key), resolved to SI once here so the
+// rest of the program only sees value types. Also the report names of TPA metrics, shared by
+// `simulate`, `tpa` and the HDF5 writer.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pelletcal/core/simulate.h"
+#include "pelletcal/core/tpa_analysis.h"
+
+namespace pelletcal::cli {
+
+// Everything one simulation run reads from its configuration, in SI.
+struct SimulateInputs {
+  core::SimulationConfig simulation;
+  // Analysis of the simulated curve; trigger_force_n always equals simulation.tpa.trigger_force_n.
+  core::TpaAnalysisOptions analysis;
+  // [calibration]: when given, simulation.bond = core::ToBondParameters(calibration, [bond]).
+  bool calibration_given = false;
+  core::CalibrationFactors calibration;
+  std::string pellet_preset;  // "sample", "paper" or empty (no preset applied)
+  std::string source;         // file the configuration came from
+};
+
+// Loads `path` and applies `overrides` ("section.key=value", value in TOML syntax; a bare
+// word is taken as a string). Throws UserError with one line naming the file, key and value
+// for unknown keys (with the closest known key), wrong types, non-finite numbers, conflicting
+// keys and values that fail SimulationConfig::IsValid / TpaAnalysisOptions::IsValid.
+SimulateInputs LoadSimulateConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+// Same from TOML text; `source_name` is used in messages.
+SimulateInputs ParseSimulateConfig(const std::string& toml_text, const std::string& source_name,
+                                   const std::vector<std::string>& overrides = {});
+
+// The resolved configuration with canonical SI keys, nested by section.
+nlohmann::json SimulateInputsToJson(const SimulateInputs& inputs);
+// The resolved configuration as TOML that LoadSimulateConfig reads back to the same inputs.
+std::string SimulateInputsToToml(const SimulateInputs& inputs);
+// One entry per resolved setting, key "section.key" (canonical SI name).
+using SettingValue = std::variant<double, std::int64_t, std::string>;
+struct Setting {
+  std::string key;
+  SettingValue value;
+};
+std::vector<Setting> FlattenSimulateInputs(const SimulateInputs& inputs);
+// Every key the loader accepts, "section.key", unit variants included.
+std::vector<std::string> SimulateConfigKeys();
+
+// Report name of a metric: name + "_" + report unit ("hardness_N", "chewiness_mJ",
+// "cohesiveness"), or with the SI unit for archives ("chewiness_J", "springiness_m").
+std::string MetricReportKey(const core::MetricInfo& info);
+std::string MetricSiKey(const core::MetricInfo& info);
+// {"ok", "message", <report key>: value in report units (null when not defined)}.
+nlohmann::json TpaAnalysisToJson(const core::TpaAnalysis& analysis);
+// Shortest text that reads back to the same double (CSV output); "nan"/"inf" never occur in
+// callers' data except as missing values, which they write as empty cells.
+std::string ShortestNumber(double value);
+std::string AreaConventionName(core::AreaConvention convention);  // "down-up" | "downstroke"
+// Parses "down-up" / "downstroke"; throws UserError naming `what` otherwise.
+core::AreaConvention ParseAreaConvention(const std::string& text, const std::string& what);
+
+}  // namespace pelletcal::cli

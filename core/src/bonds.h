@@ -1,0 +1,42 @@
+// Bond state in its own flat arrays (reference section 2). Bonds are created once between
+// pellet particles closer than creation_scale (R_i + R_j) and are never re-created; a
+// broken bond is removed and the pair falls back to Hertz-Mindlin contact (overlay: bonded
+// pairs that overlap also carry Hertz-Mindlin forces, as in EDEM, reference 2.7).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "contact_laws.h"
+#include "neighbor_search.h"
+#include "particles.h"
+#include "pelletcal/core/simulate.h"
+
+namespace pelletcal::core::dem {
+
+struct BondArrays {
+  std::vector<std::int32_t> i, j;        // i < j, sorted by (i, j)
+  std::vector<double> length0;           // L_0, centre distance at creation, m
+  std::vector<double> ftx, fty, ftz;     // shear force on j, N
+  std::vector<double> mn;                // twisting moment on j along n, N m
+  std::vector<double> mtx, mty, mtz;     // bending moment on j, N m
+
+  int size() const { return static_cast<int>(i.size()); }
+  void Add(int a, int b, double distance_m);
+  // Removes the bonds flagged in `broken`, keeping the order of the rest.
+  void Compact(const std::vector<std::uint8_t>& broken);
+};
+
+// Bonds every pair with |x_j - x_i| <= creation_scale (R_i + R_j) (reference 2.2), with
+// zero initial force and moments.
+void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
+                 BondArrays* bonds);
+
+// Adds bond forces and torques to the particle arrays. Bonds whose stress reaches a critical
+// value are removed (no force in that step) and appended to *breaks. Returns the number of
+// bonds broken.
+int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
+                    double time_s, std::vector<std::uint8_t>* scratch,
+                    std::vector<BreakEvent>* breaks);
+
+}  // namespace pelletcal::core::dem

@@ -1,0 +1,106 @@
+// The time-stepping engine: particles, the Verlet contact list, bonds and two horizontal
+// kinematic plates, advanced by velocity Verlet (reference 3.1):
+//
+//   v(n+1/2) = v(n) + dt/2m F(n),  w(n+1/2) = w(n) + dt/2I T(n)
+//   x(n+1)   = x(n) + dt v(n+1/2)          plates moved to their prescribed position
+//   forces from x(n+1), v(n+1/2), w(n+1/2)  (pairs, bonds, plates)
+//   v(n+1)   = v(n+1/2) + dt/2m F(n+1),  w(n+1) = ...
+//
+// Using the half-step velocities in the incremental laws makes v dt the actual displacement
+// of the step (reference 2.4). Each stage is one loop over a flat array; the law choices
+// (rolling resistance, bond dashpot) are made once per step. No allocation happens in a
+// step except when the neighbour list grows or a bond breaks.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "bonds.h"
+#include "contact_laws.h"
+#include "neighbor_search.h"
+#include "particles.h"
+#include "pelletcal/core/simulate.h"
+
+namespace pelletcal::core::dem {
+
+struct PlateState {
+  bool bottom_enabled = false;   // plate z = bottom_z, normal +z, at rest
+  bool top_enabled = false;      // plate z = top_z, normal -z, moving with top_vz
+  double bottom_z_m = 0.0;
+  double top_z_m = 0.0;
+  double top_vz_m_s = 0.0;
+};
+
+struct WorldParams {
+  HertzMindlinParams pair;       // particle-particle
+  HertzMindlinParams plate;      // particle-plate
+  BondLaw bond;
+  double time_step_s = 0.0;
+  double gravity_m_s2 = 0.0;     // along -z
+  double skin_m = 0.0;           // Verlet skin
+};
+
+class DemWorld {
+ public:
+  DemWorld(ParticleArrays particles, const WorldParams& params);
+
+  // Bonds every pair closer than creation_scale (R_i + R_j) (reference 2.2).
+  void CreateBonds(double creation_scale);
+  // Computes the forces of the current state (call after setting up, before Step).
+  void Initialize(const PlateState& plates);
+  // Advances by one time step; `plates` is the plate state at the end of the step.
+  void Step(const PlateState& plates);
+
+  ParticleArrays& particles() { return p_; }
+  const ParticleArrays& particles() const { return p_; }
+  const BondArrays& bonds() const { return bonds_; }
+  BondArrays& bonds() { return bonds_; }
+  const ContactList& contacts() const { return contacts_; }
+  const WorldParams& params() const { return params_; }
+  double time_s() const { return time_s_; }
+  std::int64_t steps() const { return steps_; }
+  int neighbor_builds() const { return neighbors_.builds(); }
+
+  // z-component of the force the particles exert on each plate at the last evaluation
+  // (the bottom plate is pushed down, so compression gives a negative value there).
+  double bottom_plate_force_z_n() const { return bottom_force_z_; }
+  double top_plate_force_z_n() const { return top_force_z_; }
+  // Largest particle-particle or particle-plate overlap since the last reset, m.
+  double max_overlap_m() const { return max_overlap_m_; }
+  void ResetMaxOverlap() { max_overlap_m_ = 0.0; }
+
+  // Break events since the start (appended in time order).
+  const std::vector<BreakEvent>& breaks() const { return breaks_; }
+
+  double KineticEnergy() const;
+  // Elastic energy of the Hertz contacts, (8/15) E* sqrt(R*) d^2.5 per contact (pairs and
+  // plates; tangential springs and bonds not included).
+  double HertzElasticEnergy() const;
+
+ private:
+  void ComputeForces();
+  template <bool kRolling>
+  void ApplyPairForces();
+  template <bool kRolling>
+  void ApplyPlateForces();
+
+  ParticleArrays p_;
+  WorldParams params_;
+  PlateState plates_;
+  NeighborList neighbors_;
+  ContactList contacts_;
+  CellGrid bond_grid_;
+  BondArrays bonds_;
+  std::vector<std::uint8_t> broken_scratch_;
+  std::vector<BreakEvent> breaks_;
+  // Tangential history of particle-plate contacts, one per particle and plate.
+  std::vector<double> bottom_hx_, bottom_hy_, bottom_hz_;
+  std::vector<double> top_hx_, top_hy_, top_hz_;
+  double time_s_ = 0.0;
+  std::int64_t steps_ = 0;
+  double bottom_force_z_ = 0.0;
+  double top_force_z_ = 0.0;
+  double max_overlap_m_ = 0.0;
+};
+
+}  // namespace pelletcal::core::dem

@@ -1,0 +1,91 @@
+// Particle state as flat structure-of-arrays. Hot loops take raw pointers to the columns
+// they need; the arrays are sized once and never reallocated during a run.
+#pragma once
+
+#include <cstddef>
+#include <initializer_list>
+#include <numbers>
+#include <vector>
+
+#include "vec3.h"
+
+namespace pelletcal::core::dem {
+
+struct ParticleArrays {
+  std::vector<double> x, y, z;        // position, m
+  std::vector<double> vx, vy, vz;     // velocity, m/s
+  std::vector<double> wx, wy, wz;     // angular velocity, rad/s
+  std::vector<double> fx, fy, fz;     // force, N
+  std::vector<double> tx, ty, tz;     // torque, N m
+  std::vector<double> radius;         // m
+  std::vector<double> mass;           // kg (kept for kinetic energy and gravity)
+  std::vector<double> inv_mass;       // 1/kg (0: kinematic, velocity prescribed)
+  std::vector<double> inertia;        // kg m^2, 2/5 m R^2
+  std::vector<double> inv_inertia;    // 0: kinematic rotation
+
+  int size() const { return static_cast<int>(x.size()); }
+
+  void Resize(int n) {
+    const auto count = static_cast<std::size_t>(n);
+    for (std::vector<double>* column : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz,
+                                        &tx, &ty, &tz, &radius, &mass, &inv_mass, &inertia,
+                                        &inv_inertia}) {
+      column->assign(count, 0.0);
+    }
+  }
+
+  // Solid sphere of the given density; mass_scale multiplies mass and inertia (s^2).
+  void SetSphere(int k, Vec3 position, double r, double density_kg_m3, double mass_scale = 1.0) {
+    const auto u = static_cast<std::size_t>(k);
+    x[u] = position.x;
+    y[u] = position.y;
+    z[u] = position.z;
+    radius[u] = r;
+    mass[u] = mass_scale * density_kg_m3 * (4.0 / 3.0) * std::numbers::pi * r * r * r;
+    inv_mass[u] = 1.0 / mass[u];
+    inertia[u] = 0.4 * mass[u] * r * r;
+    inv_inertia[u] = 1.0 / inertia[u];
+  }
+
+  // Velocity and spin are prescribed by the caller and not changed by forces.
+  void MakeKinematic(int k) {
+    const auto u = static_cast<std::size_t>(k);
+    inv_mass[u] = 0.0;
+    inv_inertia[u] = 0.0;
+  }
+
+  Vec3 Position(int k) const {
+    const auto u = static_cast<std::size_t>(k);
+    return {x[u], y[u], z[u]};
+  }
+  Vec3 Velocity(int k) const {
+    const auto u = static_cast<std::size_t>(k);
+    return {vx[u], vy[u], vz[u]};
+  }
+  Vec3 Spin(int k) const {
+    const auto u = static_cast<std::size_t>(k);
+    return {wx[u], wy[u], wz[u]};
+  }
+  Vec3 Force(int k) const {
+    const auto u = static_cast<std::size_t>(k);
+    return {fx[u], fy[u], fz[u]};
+  }
+  Vec3 Torque(int k) const {
+    const auto u = static_cast<std::size_t>(k);
+    return {tx[u], ty[u], tz[u]};
+  }
+  void SetVelocity(int k, Vec3 v) {
+    const auto u = static_cast<std::size_t>(k);
+    vx[u] = v.x;
+    vy[u] = v.y;
+    vz[u] = v.z;
+  }
+  void SetSpin(int k, Vec3 w) {
+    const auto u = static_cast<std::size_t>(k);
+    wx[u] = w.x;
+    wy[u] = w.y;
+    wz[u] = w.z;
+  }
+};
+
+}  // namespace pelletcal::core::dem

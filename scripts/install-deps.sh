@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian packages pelletcal needs. Idempotent: packages already present are
+# skipped, so running it again costs one dpkg query.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libnlopt-cxx-dev libgsl-dev libhdf5-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo_cmd apt-get update -qq
+  $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+echo "dependencies: all ${#packages[@]} packages present"

@@ -1,0 +1,10 @@
+# End-to-end tests of the pelletcal program: each test runs build/bin/pelletcal as a user
+# would and checks its output, exit code and files.
+file(GLOB PELLETCAL_CLI_TEST_SOURCES CONFIGURE_DEPENDS *_test.cpp)
+if(NOT TARGET pelletcal OR NOT PELLETCAL_CLI_TEST_SOURCES)
+  return()
+endif()
+pelletcal_add_test(cli_test SOURCES ${PELLETCAL_CLI_TEST_SOURCES} support/run_program.cpp
+  LIBS nlohmann_json::nlohmann_json HDF5::HDF5 LABELS cli)
+target_include_directories(cli_test PRIVATE support)
+add_dependencies(cli_test pelletcal)
