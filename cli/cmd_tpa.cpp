@@ -263,7 +263,7 @@ std::string CsvField(const std::string& text) {
 const char* PaperTerm(std::string_view name) {
   if (name == "springiness") return "elasticity";
   if (name == "gumminess") return "tackiness";
-  if (name == "area1") return "paper_chewiness";
+  if (name == "area1") return "chewiness";
   return "";
 }
 
@@ -286,7 +286,8 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
                        {"fracturability_drop", options.fracturability_drop},
                        {"displacement_inverted", o.invert_displacement}};
       j["message"] = analysis.message;
-      for (const auto& [key, value] : TpaAnalysisToJson(analysis).items())
+      const nlohmann::json metrics = TpaAnalysisToJson(analysis);
+      for (const auto& [key, value] : metrics.items())
         if (key != "ok" && key != "message") j[key] = value;
       out << j.dump(2) << "\n";
       break;
@@ -323,7 +324,7 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
         const std::string term = PaperTerm(info.name);
         std::string line = name + std::string(name.size() < 28 ? 28 - name.size() : 1, ' ') +
                            (std::isfinite(v) ? FormatNumber(v) : "none");
-        if (!term.empty()) line += std::string(line.size() < 44 ? 44 - line.size() : 1, ' ') + "(paper: " + term + ")";
+        if (!term.empty()) line += std::string(line.size() < 44 ? 44 - line.size() : 1, ' ') + "(the paper's " + term + ")";
         out << line << "\n";
       }
       break;
@@ -361,7 +362,15 @@ int RunTpa(const TpaCommandOptions& o) {
   options.fracturability_drop = o.fracturability_drop;
   options.areas = ParseAreaConvention(o.areas, "--areas");
   std::string error;
-  if (!options.IsValid(&error)) throw UserError("invalid analysis option: " + error);
+  if (!options.IsValid(&error)) {
+    // Name the flag the user typed rather than the option field.
+    for (const auto& [field, flag] : {std::pair<std::string, std::string>{"trigger_force_n", "--trigger-force"},
+                                      {"averaging_window_s", "--window"},
+                                      {"fracturability_drop", "--fracturability-drop"}}) {
+      if (error.rfind(field, 0) == 0) error = flag + error.substr(field.size());
+    }
+    throw UserError(error);
+  }
 
   const LoadedCurve loaded = LoadCurve(o);
   const core::TpaAnalysis analysis = core::AnalyzeTpa(loaded.curve, options);

@@ -12,5 +12,6 @@ void AddAnovaCommand(CLI::App& app);
 void AddOptimizeCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddTpaCommand(CLI::App& app);
+void AddCalibrateCommand(CLI::App& app);
 
 }  // namespace pelletcal::cli

@@ -149,6 +149,14 @@ std::vector<double> Table::Column(const std::string& name) const {
   return values;
 }
 
+std::vector<std::string> Table::TextColumn(const std::string& name) const {
+  if (ColumnIndex(name) < 0) Column(name);  // throws with the column list
+  const auto index = static_cast<std::size_t>(ColumnIndex(name));
+  std::vector<std::string> values;
+  for (const auto& row : cells) values.push_back(row[index]);
+  return values;
+}
+
 Table ReadCsvTable(const std::string& path, const std::vector<std::string>& numeric_columns) {
   std::ifstream in(path);
   if (!in) {
@@ -204,6 +212,8 @@ Table ReadCsvTable(const std::string& path, const std::vector<std::string>& nume
       row[c] = value;
     }
     table.rows.push_back(std::move(row));
+    table.cells.push_back(fields);
+    table.line_numbers.push_back(line_number);
   }
   if (table.rows.empty()) throw UserError(path + ": no data rows after the header");
   return table;

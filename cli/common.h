@@ -37,10 +37,13 @@ std::string TemporaryPathFor(const std::string& path);
 struct Table {
   std::string path;
   std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;  // rows[r][c]
+  std::vector<std::vector<double>> rows;  // rows[r][c]; NaN in columns not read as numbers
+  std::vector<std::vector<std::string>> cells;  // the raw text, rows[r][c]
+  std::vector<int> line_numbers;                // line of each row in the file
   int ColumnIndex(const std::string& name) const;  // -1 if absent
   // Column values; throws UserError naming the column and listing the available ones.
   std::vector<double> Column(const std::string& name) const;
+  std::vector<std::string> TextColumn(const std::string& name) const;
 };
 // Reads `path`. Only the columns in `numeric_columns` must be numeric (all if empty); other
 // columns may hold text and are read as NaN.

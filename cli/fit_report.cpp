@@ -298,49 +298,60 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
   return svg.str();
 }
 
-std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const ActualCoding& coding,
-                             double extent, const std::string& title, const std::string& inputs) {
-  auto html_table = [](const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
-    std::ostringstream t;
-    t << "<table><tr>";
-    for (const auto& h : header) t << "<th>" << HtmlEscape(h) << "</th>";
+namespace {
+std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream t;
+  t << "<table><tr>";
+  for (const auto& h : header) t << "<th>" << HtmlEscape(h) << "</th>";
+  t << "</tr>";
+  for (const auto& row : rows) {
+    t << "<tr>";
+    for (const auto& cell : row) t << "<td>" << HtmlEscape(cell) << "</td>";
     t << "</tr>";
-    for (const auto& row : rows) {
-      t << "<tr>";
-      for (const auto& cell : row) t << "<td>" << HtmlEscape(cell) << "</td>";
-      t << "</tr>";
-    }
-    t << "</table>";
-    return t.str();
-  };
+  }
+  t << "</table>";
+  return t.str();
+}
+}  // namespace
+
+std::string HtmlPage(const std::string& title, const std::string& body) {
   std::ostringstream h;
   h << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" << HtmlEscape(title) << "</title><style>"
     << "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
     << "table{border-collapse:collapse;margin:0.5em 0 1.2em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
     << "td:first-child,th:first-child{text-align:left}th{background:#f2f2f2}code{background:#f6f6f6;padding:2px 4px}"
-    << ".plots{display:flex;flex-wrap:wrap;gap:8px}pre{background:#f6f6f6;padding:8px;overflow:auto}</style></head><body>";
-  h << "<h1>" << HtmlEscape(title) << "</h1><p>pelletcal " << kProgramVersion << "</p>";
-  h << "<details><summary>Inputs</summary><pre>" << HtmlEscape(inputs) << "</pre></details>";
-  for (const auto& r : reports) {
-    h << "<h2>" << HtmlEscape(r.response_name) << "</h2>";
-    if (!r.ok()) {
-      h << "<p>Fit failed: " << HtmlEscape(r.message) << "</p>";
-      continue;
-    }
-    h << "<h3>ANOVA (partial sums of squares)</h3>" << html_table(kAnovaHeader, AnovaRows(r))
-      << "<p>** p &lt; 0.01, * p &lt; 0.05</p>";
-    h << "<h3>Fit statistics</h3>" << html_table({"Statistic", "Value"}, StatRows(r));
-    h << "<h3>Coefficients (coded factors)</h3>" << html_table(kCoefHeader, CoefRows(r));
-    h << "<p>Coded: <code>" << HtmlEscape(r.model.Equation(r.response_name, 6)) << "</code></p>";
-    if (!coding.empty()) h << "<p>Actual: <code>" << HtmlEscape(ActualEq(r, coding)) << "</code></p>";
-    h << "<h3>Response surface (other factors at the centre)</h3><div class='plots'>";
-    const int k = static_cast<int>(r.model.factor_names.size());
-    for (int i = 0; i < k; ++i)
-      for (int j = i + 1; j < k; ++j) h << ContourSvg(r.model, i, j, extent, r.response_name);
-    h << "</div>";
-  }
-  h << "</body></html>\n";
+    << ".plots{display:flex;flex-wrap:wrap;gap:8px}pre{background:#f6f6f6;padding:8px;overflow:auto}</style></head><body>"
+    << "<h1>" << HtmlEscape(title) << "</h1><p>pelletcal " << kProgramVersion << "</p>" << body << "</body></html>\n";
   return h.str();
+}
+
+std::string FitReportHtmlSection(const fit::FitReport& r, const ActualCoding& coding, double extent) {
+  std::ostringstream h;
+  h << "<h2>" << HtmlEscape(r.response_name) << "</h2>";
+  if (!r.ok()) {
+    h << "<p>Fit failed: " << HtmlEscape(r.message) << "</p>";
+    return h.str();
+  }
+  h << "<h3>ANOVA (partial sums of squares)</h3>" << HtmlTable(kAnovaHeader, AnovaRows(r))
+    << "<p>** p &lt; 0.01, * p &lt; 0.05</p>";
+  h << "<h3>Fit statistics</h3>" << HtmlTable({"Statistic", "Value"}, StatRows(r));
+  h << "<h3>Coefficients (coded factors)</h3>" << HtmlTable(kCoefHeader, CoefRows(r));
+  h << "<p>Coded: <code>" << HtmlEscape(r.model.Equation(r.response_name, 6)) << "</code></p>";
+  if (!coding.empty()) h << "<p>Actual: <code>" << HtmlEscape(ActualEq(r, coding)) << "</code></p>";
+  h << "<h3>Response surface (other factors at the centre)</h3><div class='plots'>";
+  const int k = static_cast<int>(r.model.factor_names.size());
+  for (int i = 0; i < k; ++i)
+    for (int j = i + 1; j < k; ++j) h << ContourSvg(r.model, i, j, extent, r.response_name);
+  h << "</div>";
+  return h.str();
+}
+
+std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const ActualCoding& coding,
+                             double extent, const std::string& title, const std::string& inputs) {
+  std::ostringstream body;
+  body << "<details><summary>Inputs</summary><pre>" << HtmlEscape(inputs) << "</pre></details>";
+  for (const auto& r : reports) body << FitReportHtmlSection(r, coding, extent);
+  return HtmlPage(title, body.str());
 }
 
 }  // namespace pelletcal::cli

@@ -34,5 +34,9 @@ std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const A
                              double extent, const std::string& title, const std::string& inputs);
 
 std::string HtmlEscape(const std::string& text);
+// One response's tables, equations and contour maps as an HTML fragment.
+std::string FitReportHtmlSection(const fit::FitReport& report, const ActualCoding& coding, double extent);
+// A complete self-contained page around `body` (styles inline, no external resources).
+std::string HtmlPage(const std::string& title, const std::string& body);
 
 }  // namespace pelletcal::cli

@@ -12,5 +12,6 @@ int main(int argc, char** argv) {
   pelletcal::cli::AddOptimizeCommand(app);
   pelletcal::cli::AddSimulateCommand(app);
   pelletcal::cli::AddTpaCommand(app);
+  pelletcal::cli::AddCalibrateCommand(app);
   return pelletcal::cli::RunApp(app, argc, argv);
 }

@@ -539,23 +539,39 @@ nlohmann::json SimulateInputsToJson(const SimulateInputs& in) {
 }
 
 std::string SimulateInputsToToml(const SimulateInputs& in) {
-  toml::table root;
-  for (const std::string& section : SectionNames()) {
-    if (section == "calibration" && !in.calibration_given) continue;
-    root.insert(section, toml::table{});
-  }
+  // Written by hand rather than through toml++'s formatter so that sections and keys keep the
+  // table's order and numbers their shortest round-trip form.
+  auto real = [](double v) {
+    std::string text = ShortestNumber(v);
+    if (text.find_first_of(".eEn") == std::string::npos) text += ".0";  // stays a TOML float
+    return text;
+  };
+  auto quoted = [](const std::string& v) {
+    std::string text = "\"";
+    for (char c : v) {
+      if (c == '"' || c == '\\') text += '\\';
+      text += c;
+    }
+    return text + "\"";
+  };
+  std::ostringstream s;
+  s << "# Resolved pelletcal simulate configuration (SI units)\n";
+  std::string section;
   for (const KeyDef& d : KeyTable()) {
     if (!Reported(d, in)) continue;
     if (in.calibration_given && SetByCalibration(d)) continue;  // [calibration] sets them on reload
-    toml::table& section = *root[d.section].as_table();
-    switch (d.kind) {
-      case Kind::kReal: section.insert(d.Canonical(), d.Real(in)); break;
-      case Kind::kInteger: section.insert(d.Canonical(), d.get_int(in)); break;
-      case Kind::kChoice: section.insert(d.Canonical(), d.get_choice(in)); break;
+    if (d.section != section) {
+      section = d.section;
+      s << "\n[" << section << "]\n";
     }
+    s << d.Canonical() << " = ";
+    switch (d.kind) {
+      case Kind::kReal: s << real(d.Real(in)); break;
+      case Kind::kInteger: s << d.get_int(in); break;
+      case Kind::kChoice: s << quoted(d.get_choice(in)); break;
+    }
+    s << "\n";
   }
-  std::ostringstream s;
-  s << "# Resolved pelletcal simulate configuration (SI units)\n" << root << "\n";
   return s.str();
 }
 

@@ -115,7 +115,7 @@ double PureErrorSs(const Eigen::VectorXd& y, const std::vector<int>& group, int 
   double ss = 0.0;
   for (std::size_t r = 0; r < group.size(); ++r) {
     const auto g = static_cast<std::size_t>(group[r]);
-    if (all_equal[g] && false) continue;
+    if (all_equal[g]) continue;
     const double d = y[static_cast<Eigen::Index>(r)] - sum[g] / count[g];
     ss += d * d;
   }

@@ -1,0 +1,193 @@
+#include "campaign_archive.h"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "common.h"
+#include "hdf5_output.h"
+
+namespace pelletcal::cli {
+namespace {
+
+// Closes an HDF5 identifier with the matching function.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+bool ReadDoubleAttribute(hid_t object, const char* name, double* value) {
+  if (H5Aexists(object, name) <= 0) return false;
+  Handle a(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+  return a.valid() && H5Aread(a.get(), H5T_NATIVE_DOUBLE, value) >= 0;
+}
+
+bool ReadStringAttribute(hid_t object, const char* name, std::string* value) {
+  if (H5Aexists(object, name) <= 0) return false;
+  Handle a(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    char* text = nullptr;
+    if (H5Aread(a.get(), mem.get(), &text) < 0) return false;
+    *value = text ? text : "";
+    H5free_memory(text);
+    return true;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  std::string buffer(size, '\0');
+  if (H5Aread(a.get(), type.get(), buffer.data()) < 0) return false;
+  *value = buffer.c_str();
+  return true;
+}
+
+std::vector<double> ReadVector(hid_t file, const char* path) {
+  std::vector<double> values;
+  if (H5Lexists(file, path, H5P_DEFAULT) <= 0) return values;
+  Handle d(H5Dopen2(file, path, H5P_DEFAULT), H5Dclose);
+  Handle space(H5Dget_space(d.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n <= 0) return values;
+  values.resize(static_cast<std::size_t>(n));
+  if (H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) values.clear();
+  return values;
+}
+
+void WriteStringAttribute(hid_t object, const std::string& name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* text = value.c_str();
+  if (!a.valid() || H5Awrite(a.get(), type.get(), &text) < 0)
+    throw std::runtime_error("cannot write HDF5 attribute '" + name + "'");
+}
+
+}  // namespace
+
+std::mutex& HdfMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::string HashText(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
+  return buffer;
+}
+
+std::string JournalDirFor(const std::string& archive_path) { return archive_path + ".runs"; }
+
+RunRecord StoreRun(const std::string& path, const std::string& key, const SimulateInputs& inputs,
+                   const core::SimulationResult& result) {
+  {
+    std::lock_guard<std::mutex> lock(HdfMutex());
+    WriteSimulationFile(path, inputs, result);
+  }
+  RunRecord record;
+  record.key = key;
+  record.file = path;
+  record.ok = result.status == core::RunStatus::kCompleted && result.tpa.ok;
+  record.message = result.status != core::RunStatus::kCompleted ? result.message : result.tpa.message;
+  for (const core::MetricInfo& info : core::TpaMetricTable())
+    record.metrics_si[std::string(info.name)] = result.tpa.metrics.*info.field;
+  for (const auto& s : result.curve) {
+    record.displacement_m.push_back(s.displacement_m);
+    record.force_n.push_back(s.force_fixed_n);
+  }
+  record.wall_s = result.wall_s;
+  return record;
+}
+
+bool LoadRun(const std::string& path, const std::string& key, RunRecord* record) {
+  std::lock_guard<std::mutex> lock(HdfMutex());
+  H5E_auto2_t old_func = nullptr;
+  void* old_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // an unreadable file is reported by the return value
+  bool ok = false;
+  {
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (file.valid() && H5Lexists(file.get(), "tpa", H5P_DEFAULT) > 0 &&
+        H5Lexists(file.get(), "summary", H5P_DEFAULT) > 0) {
+      Handle tpa(H5Gopen2(file.get(), "tpa", H5P_DEFAULT), H5Gclose);
+      Handle summary(H5Gopen2(file.get(), "summary", H5P_DEFAULT), H5Gclose);
+      RunRecord r;
+      r.key = key;
+      r.file = path;
+      r.resumed = true;
+      std::string status, message, tpa_message;
+      double tpa_ok = 0.0;
+      ReadStringAttribute(summary.get(), "status", &status);
+      ReadStringAttribute(summary.get(), "message", &message);
+      ReadStringAttribute(tpa.get(), "message", &tpa_message);
+      {
+        // "ok" is an integer attribute; reading it as double converts.
+        ReadDoubleAttribute(tpa.get(), "ok", &tpa_ok);
+      }
+      ReadDoubleAttribute(summary.get(), "wall_s", &r.wall_s);
+      for (const core::MetricInfo& info : core::TpaMetricTable()) {
+        double v = std::nan("");
+        ReadDoubleAttribute(tpa.get(), MetricSiKey(info).c_str(), &v);
+        r.metrics_si[std::string(info.name)] = v;
+      }
+      r.displacement_m = ReadVector(file.get(), "curve/displacement_m");
+      r.force_n = ReadVector(file.get(), "curve/force_fixed_N");
+      r.ok = status == core::RunStatusName(core::RunStatus::kCompleted) && tpa_ok != 0.0;
+      r.message = r.ok ? tpa_message : (message.empty() ? tpa_message : message);
+      *record = std::move(r);
+      ok = !status.empty();
+    }
+  }
+  H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
+  return ok;
+}
+
+void WriteArchive(const std::string& path, const ArchiveContents& contents) {
+  std::lock_guard<std::mutex> lock(HdfMutex());
+  const std::string tmp = TemporaryPathFor(path);
+  try {
+    {
+      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+      if (!file.valid()) throw std::runtime_error("cannot create '" + tmp + "'");
+      WriteStringAttribute(file.get(), "program_version", kProgramVersion);
+      WriteStringAttribute(file.get(), "campaign_toml", contents.campaign_toml);
+      WriteStringAttribute(file.get(), "measurements_csv", contents.measurements_csv);
+      WriteStringAttribute(file.get(), "command_line", contents.command_line);
+      WriteStringAttribute(file.get(), "decisions_json", contents.decisions.dump(1));
+      Handle runs(H5Gcreate2(file.get(), "runs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      for (const RunRecord& r : contents.runs) {
+        Handle src(H5Fopen(r.file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+        if (!src.valid()) throw std::runtime_error("cannot open run file '" + r.file + "'");
+        if (H5Ocopy(src.get(), "/", runs.get(), r.key.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+          throw std::runtime_error("cannot copy run '" + r.key + "' into the archive");
+      }
+      H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename archive to '" + path + "'");
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+}
+
+}  // namespace pelletcal::cli

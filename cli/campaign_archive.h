@@ -1,0 +1,60 @@
+// Storage of a calibration campaign.
+//
+// Every finished simulation is first written atomically as its own HDF5 file in the run
+// journal, `<archive>.runs/<key>-<hash>.h5` (the hash covers every resolved input and the
+// program version, so a changed configuration never reuses a stale run). The campaign
+// archive `<archive>` is then rebuilt under a temporary name and renamed: it holds a copy of
+// every finished run under /runs/<key>, and each moisture content's design, fitted models,
+// search and verification decisions as JSON documents. A kill or power loss at any moment
+// leaves the previous archive and every finished run intact; a half-written run is only a
+// temporary file, discarded on the next start.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pelletcal/core/simulate.h"
+#include "sim_config.h"
+
+namespace pelletcal::cli {
+
+// What the campaign needs back from one simulation.
+struct RunRecord {
+  std::string key;                           // e.g. "m10-r1-design-07"
+  std::string file;                          // journal file
+  bool ok = false;
+  std::string message;
+  std::map<std::string, double> metrics_si;  // by canonical metric name
+  std::vector<double> displacement_m, force_n;
+  double wall_s = 0.0;
+  bool resumed = false;                      // read back from the journal
+};
+
+// HDF5 (serial build) is not thread-safe: every call in the campaign holds this lock.
+std::mutex& HdfMutex();
+
+// 64-bit FNV-1a of the text, as 16 hex digits.
+std::string HashText(const std::string& text);
+
+std::string JournalDirFor(const std::string& archive_path);
+
+// Writes the run file atomically and returns the record; on a failed write throws.
+RunRecord StoreRun(const std::string& path, const std::string& key, const SimulateInputs& inputs,
+                   const core::SimulationResult& result);
+// Reads a finished run file; false if it is unreadable (then it is treated as missing).
+bool LoadRun(const std::string& path, const std::string& key, RunRecord* record);
+
+struct ArchiveContents {
+  std::string campaign_toml, measurements_csv, command_line;
+  std::vector<RunRecord> runs;   // finished runs, copied from their journal files
+  nlohmann::json decisions;      // per moisture: designs, models, searches, verification
+};
+// Rebuilds `path` atomically from `contents`.
+void WriteArchive(const std::string& path, const ArchiveContents& contents);
+
+}  // namespace pelletcal::cli

@@ -1,0 +1,287 @@
+#include "campaign_config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "common.h"
+
+namespace pelletcal::cli {
+namespace {
+
+const char* const kFactorKeys[kNumCalibrationFactors] = {"bond_stiffness", "critical_stress", "bond_radius_scale"};
+const char* const kFactorSuffix[kNumCalibrationFactors] = {"_n_m3", "_pa", ""};
+
+std::string Where(const std::string& source, const toml::node& node) {
+  const auto& s = node.source();
+  return s.begin.line > 0 ? source + ":" + std::to_string(s.begin.line) : source;
+}
+
+double Real(const toml::node& node, const std::string& key, const std::string& source) {
+  if (const auto v = node.value<double>()) {
+    if (!std::isfinite(*v)) throw UserError(Where(source, node) + ": " + key + " = " + FormatNumber(*v) + " is not finite");
+    return *v;
+  }
+  throw UserError(Where(source, node) + ": " + key + " must be a number");
+}
+
+std::int64_t Integer(const toml::node& node, const std::string& key, const std::string& source) {
+  if (const auto v = node.value_exact<std::int64_t>()) return *v;
+  throw UserError(Where(source, node) + ": " + key + " must be an integer");
+}
+
+std::string String(const toml::node& node, const std::string& key, const std::string& source) {
+  if (const auto v = node.value_exact<std::string>()) return *v;
+  throw UserError(Where(source, node) + ": " + key + " must be a string");
+}
+
+const toml::table& AsTable(const toml::node& node, const std::string& key, const std::string& source) {
+  if (const auto* t = node.as_table()) return *t;
+  throw UserError(Where(source, node) + ": [" + key + "] must be a table");
+}
+
+// [factors] or [moisture.N.factors]: bond_stiffness = {centre_n_m3, step_n_m3}, ...
+void ReadFactorLevels(const toml::table& table, const std::string& prefix, const std::string& source,
+                      std::array<FactorLevels, kNumCalibrationFactors>& levels, bool require_all) {
+  std::set<std::string> seen;
+  for (const auto& [key, node] : table) {
+    const std::string name(key.str());
+    int index = -1;
+    for (int f = 0; f < kNumCalibrationFactors; ++f)
+      if (name == kFactorKeys[f]) index = f;
+    if (index < 0)
+      throw UserError(Where(source, node) + ": unknown factor '" + prefix + name +
+                      "' (factors: bond_stiffness, critical_stress, bond_radius_scale)");
+    seen.insert(name);
+    const std::string suffix = kFactorSuffix[index];
+    bool have_centre = false, have_step = false;
+    for (const auto& [field, value] : AsTable(node, prefix + name, source)) {
+      const std::string f(field.str());
+      const std::string full = prefix + name + "." + f;
+      if (f == "centre" + suffix) {
+        levels[static_cast<std::size_t>(index)].centre = Real(value, full, source);
+        have_centre = true;
+      } else if (f == "step" + suffix) {
+        levels[static_cast<std::size_t>(index)].step = Real(value, full, source);
+        have_step = true;
+      } else {
+        throw UserError(Where(source, value) + ": unknown key '" + full + "' (expected centre" + suffix + " and step" +
+                        suffix + ")");
+      }
+    }
+    if (!have_centre || !have_step)
+      throw UserError(source + ": " + prefix + name + " needs both centre" + suffix + " and step" + suffix);
+    if (levels[static_cast<std::size_t>(index)].step == 0.0)
+      throw UserError(source + ": " + prefix + name + ".step" + suffix + " = 0 must be non-zero");
+  }
+  if (require_all)
+    for (int f = 0; f < kNumCalibrationFactors; ++f)
+      if (!seen.count(kFactorKeys[f]))
+        throw UserError(source + ": [factors." + std::string(kFactorKeys[f]) + "] is missing (centre" +
+                        kFactorSuffix[f] + ", step" + kFactorSuffix[f] + ")");
+}
+
+}  // namespace
+
+const std::vector<std::string>& CalibrationFactorNames() {
+  static const std::vector<std::string> names{"bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"};
+  return names;
+}
+
+core::CalibrationFactors ToCalibrationFactors(const double (&actual)[kNumCalibrationFactors]) {
+  core::CalibrationFactors f;
+  f.bond_stiffness_n_m3 = actual[0];
+  f.critical_stress_pa = actual[1];
+  f.bond_radius_scale = actual[2];
+  return f;
+}
+
+std::array<FactorLevels, kNumCalibrationFactors> CampaignConfig::LevelsFor(int moisture_pct) const {
+  const auto it = levels_by_moisture.find(moisture_pct);
+  return it == levels_by_moisture.end() ? default_levels : it->second;
+}
+
+CampaignConfig LoadCampaignConfig(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw UserError(path + ": no such file");
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::string what(e.description());
+    throw UserError(path + ":" + std::to_string(e.source().begin.line) + ": " + what);
+  }
+  CampaignConfig c;
+  c.source = path;
+  static const std::set<std::string> kSections{"campaign", "simulation", "factors", "moisture", "responses"};
+  for (const auto& [key, node] : root) {
+    if (!kSections.count(std::string(key.str())))
+      throw UserError(Where(path, node) + ": unknown section '" + std::string(key.str()) +
+                      "' (sections: campaign, simulation, factors, moisture, responses)");
+  }
+
+  if (const auto* campaign = root["campaign"].as_table()) {
+    for (const auto& [key, node] : *campaign) {
+      const std::string k(key.str());
+      const std::string full = "campaign." + k;
+      if (k == "loading") {
+        const std::string v = String(node, full, path);
+        if (v != "axial" && v != "radial") throw UserError(Where(path, node) + ": " + full + " = '" + v + "' must be axial or radial");
+        c.loading = v == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+      } else if (k == "replicates") {
+        const auto v = Integer(node, full, path);
+        if (v < 1 || v > 100) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 1..100");
+        c.replicates = static_cast<int>(v);
+      } else if (k == "tolerance_percent") {
+        c.tolerance_percent = Real(node, full, path);
+        if (!(c.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(c.tolerance_percent) + " must be > 0");
+      } else if (k == "max_rounds") {
+        const auto v = Integer(node, full, path);
+        if (v < 1 || v > 20) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 1..20");
+        c.max_rounds = static_cast<int>(v);
+      } else if (k == "shrink") {
+        c.shrink = Real(node, full, path);
+        if (!(c.shrink > 0 && c.shrink <= 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(c.shrink) + " must be in (0, 1]");
+      } else if (k == "seed") {
+        const auto v = Integer(node, full, path);
+        if (v < 0) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be >= 0");
+        c.seed = static_cast<std::uint64_t>(v);
+      } else if (k == "alpha") {
+        if (const auto s = node.value_exact<std::string>()) c.alpha = *s;
+        else c.alpha = FormatNumber(Real(node, full, path), 17);
+      } else if (k == "centre_points") {
+        const auto v = Integer(node, full, path);
+        if (v < -1 || v > 100) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be -1 (automatic) or 0..100");
+        c.centre_points = static_cast<int>(v);
+      } else if (k == "region") {
+        c.region = String(node, full, path);
+        if (c.region != "box" && c.region != "sphere") throw UserError(Where(path, node) + ": " + full + " = '" + c.region + "' must be box or sphere");
+      } else {
+        throw UserError(Where(path, node) + ": unknown key '" + full +
+                        "' (keys: loading, replicates, tolerance_percent, max_rounds, shrink, seed, alpha, centre_points, region)");
+      }
+    }
+  }
+
+  // [simulation] is a complete `simulate` configuration; it is resolved by the same loader.
+  toml::table simulation;
+  if (const auto* s = root["simulation"].as_table()) simulation = *s;
+  std::ostringstream text;
+  text << simulation;
+  c.simulation_toml = text.str();
+  c.simulation = ParseSimulateConfig(c.simulation_toml, path + " [simulation]");
+  c.simulation.simulation.pellet.loading = c.loading;
+
+  const toml::node_view<toml::node> factors = root["factors"];
+  if (!factors) throw UserError(path + ": [factors] is missing (bond_stiffness, critical_stress, bond_radius_scale)");
+  ReadFactorLevels(AsTable(*factors.node(), "factors", path), "factors.", path, c.default_levels, true);
+  if (const auto* moisture = root["moisture"].as_table()) {
+    for (const auto& [key, node] : *moisture) {
+      const std::string m(key.str());
+      int value = 0;
+      try {
+        std::size_t used = 0;
+        value = std::stoi(m, &used);
+        if (used != m.size()) throw std::invalid_argument(m);
+      } catch (const std::exception&) {
+        throw UserError(Where(path, node) + ": [moisture." + m + "] must name a moisture content in percent, e.g. [moisture.10]");
+      }
+      auto levels = c.default_levels;
+      for (const auto& [sub, subnode] : AsTable(node, "moisture." + m, path)) {
+        if (sub.str() != "factors")
+          throw UserError(Where(path, subnode) + ": unknown key 'moisture." + m + "." + std::string(sub.str()) + "' (expected factors)");
+        ReadFactorLevels(AsTable(subnode, "moisture." + m + ".factors", path), "moisture." + m + ".factors.", path, levels, false);
+      }
+      c.levels_by_moisture[value] = levels;
+    }
+  }
+
+  const auto* responses = root["responses"].as_table();
+  if (!responses || responses->empty())
+    throw UserError(path + ": [responses] is missing: map each measured column to a simulated metric, e.g. hardness_N = { metric = \"hardness\", weight = 1 }");
+  for (const auto& [key, node] : *responses) {
+    ResponseMapping r;
+    r.column = std::string(key.str());
+    const std::string full = "responses." + r.column;
+    std::string metric;
+    if (const auto s = node.value_exact<std::string>()) {
+      metric = *s;
+    } else {
+      for (const auto& [field, value] : AsTable(node, full, path)) {
+        const std::string f(field.str());
+        if (f == "metric") metric = String(value, full + ".metric", path);
+        else if (f == "weight") {
+          r.weight = Real(value, full + ".weight", path);
+          if (r.weight < 0) throw UserError(Where(path, value) + ": " + full + ".weight = " + FormatNumber(r.weight) + " must be >= 0");
+        } else throw UserError(Where(path, value) + ": unknown key '" + full + "." + f + "' (expected metric, weight)");
+      }
+    }
+    r.metric = core::FindMetric(metric);
+    if (!r.metric) {
+      std::string names;
+      for (const auto& m : core::TpaMetricTable()) names += (names.empty() ? "" : ", ") + std::string(m.name);
+      throw UserError(Where(path, node) + ": " + full + ": unknown metric '" + metric + "' (metrics: " + names + ")");
+    }
+    c.responses.push_back(r);
+  }
+  int matched = 0;
+  for (const auto& r : c.responses) matched += r.weight > 0;
+  if (matched == 0) throw UserError(path + ": no response has weight > 0, so nothing would be calibrated");
+  return c;
+}
+
+std::vector<MeasuredRow> LoadMeasurements(const std::string& path, const CampaignConfig& config) {
+  // First pass: the header, to learn which optional columns (loading, SDs) are present.
+  const cli::Table header = ReadCsvTable(path, {"moisture_pct"});
+  std::vector<std::string> numeric{"moisture_pct"};
+  std::map<std::string, std::string> sd_column;
+  for (const auto& r : config.responses) {
+    if (header.ColumnIndex(r.column) < 0) header.Column(r.column);  // throws naming the column
+    numeric.push_back(r.column);
+    const auto underscore = r.column.rfind('_');
+    const std::string stem = underscore == std::string::npos ? r.column : r.column.substr(0, underscore);
+    for (const std::string& candidate : {r.column + "_sd", stem + "_sd"})
+      if (header.ColumnIndex(candidate) >= 0) {
+        sd_column[r.column] = candidate;
+        numeric.push_back(candidate);
+        break;
+      }
+  }
+  const cli::Table table = ReadCsvTable(path, numeric);
+  const bool has_loading = table.ColumnIndex("loading") >= 0;
+  const std::string wanted = config.loading == core::Loading::kRadial ? "radial" : "axial";
+  std::vector<MeasuredRow> rows;
+  std::set<int> seen;
+  const int moisture_col = table.ColumnIndex("moisture_pct");
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const std::string where = path + ":" + std::to_string(table.line_numbers[r]);
+    if (has_loading) {
+      const std::string loading = table.cells[r][static_cast<std::size_t>(table.ColumnIndex("loading"))];
+      if (loading != "axial" && loading != "radial")
+        throw UserError(where + ": column 'loading' value '" + loading + "' must be axial or radial");
+      if (loading != wanted) continue;
+    }
+    const double m = table.rows[r][static_cast<std::size_t>(moisture_col)];
+    if (!(m > 0 && m < 100) || std::abs(m - std::round(m)) > 1e-9)
+      throw UserError(where + ": moisture_pct = " + FormatNumber(m) + " must be a whole percentage in 1..99");
+    MeasuredRow row;
+    row.moisture_pct = static_cast<int>(std::lround(m));
+    if (!seen.insert(row.moisture_pct).second)
+      throw UserError(where + ": moisture_pct = " + std::to_string(row.moisture_pct) + " appears twice for " + wanted + " loading");
+    for (const auto& resp : config.responses) {
+      const double v = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(resp.column))];
+      if (!(v > 0))
+        throw UserError(where + ": column '" + resp.column + "' = " + FormatNumber(v) + " must be > 0 (a measured target)");
+      row.mean[resp.column] = v;
+      if (sd_column.count(resp.column))
+        row.sd[resp.column] = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(sd_column[resp.column]))];
+    }
+    rows.push_back(row);
+  }
+  if (rows.empty()) throw UserError(path + ": no rows for " + wanted + " loading");
+  return rows;
+}
+
+}  // namespace pelletcal::cli

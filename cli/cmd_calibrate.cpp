@@ -1,0 +1,308 @@
+// pelletcal calibrate: the per-moisture calibration campaign end to end.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "campaign.h"
+#include "commands.h"
+#include "common.h"
+#include "fit_report.h"
+
+namespace pelletcal::cli {
+namespace {
+
+struct CalibrateOptions {
+  std::string config, measurements, archive, html, output, loading;
+  std::vector<int> moistures;
+  std::vector<double> predict_moisture;
+  int jobs = 1;
+  Format format = Format::kTable;
+  std::string command_line;
+};
+
+std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
+
+// Rows of the final table: one per moisture content.
+std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, const CampaignConfig& config,
+                                                  std::vector<std::string>* header) {
+  *header = {"moisture_pct", "status", "bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"};
+  for (const auto& r : config.responses) {
+    header->push_back(r.column + " measured");
+    header->push_back(r.column + " predicted");
+    header->push_back(r.column + " simulated mean");
+    header->push_back(r.column + " simulated sd");
+    header->push_back(r.column + " delta_percent");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& m : result.results) {
+    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
+    std::vector<std::string> row{std::to_string(m.moisture_pct), m.status, Fmt(r.chosen_actual[0], 5),
+                                 Fmt(r.chosen_actual[1], 5), Fmt(r.chosen_actual[2], 5)};
+    for (std::size_t k = 0; k < config.responses.size(); ++k) {
+      const ResponseStats& s = r.responses[k];
+      row.push_back(Fmt(s.measured));
+      row.push_back(Fmt(s.predicted));
+      row.push_back(Fmt(s.mean));
+      row.push_back(Fmt(s.sd, 2));
+      row.push_back(Fmt(s.delta_percent, 3));
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string Csv(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream out;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    std::string h = header[c];
+    std::replace(h.begin(), h.end(), ' ', '_');
+    out << (c ? "," : "") << h;
+  }
+  out << "\n";
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) out << (c ? "," : "") << (row[c] == "-" ? "" : row[c]);
+    out << "\n";
+  }
+  return out.str();
+}
+
+std::string Markdown(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream out;
+  out << "|";
+  for (const auto& h : header) out << " " << h << " |";
+  out << "\n|";
+  for (std::size_t c = 0; c < header.size(); ++c) out << (c < 2 ? " --- |" : " ---: |");
+  out << "\n";
+  for (const auto& row : rows) {
+    out << "|";
+    for (const auto& cell : row) out << " " << cell << " |";
+    out << "\n";
+  }
+  return out.str();
+}
+
+// Grouped bars: measured (with SD) and simulated (with SD) per moisture content.
+std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::string& name) {
+  const double w = 520, h = 280, left = 55, bottom = 40, top = 25;
+  double max_v = 0;
+  for (const auto& m : result.results) {
+    const auto& s = m.rounds[static_cast<std::size_t>(m.chosen_round)].responses[k];
+    max_v = std::max({max_v, s.measured + (std::isfinite(s.measured_sd) ? s.measured_sd : 0),
+                      s.mean + (std::isfinite(s.sd) ? s.sd : 0)});
+  }
+  if (!(max_v > 0)) max_v = 1;
+  max_v *= 1.1;
+  const double plot_h = h - bottom - top, plot_w = w - left - 10;
+  const double group = plot_w / std::max<std::size_t>(1, result.results.size());
+  auto y = [&](double v) { return top + plot_h * (1 - v / max_v); };
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>" << HtmlEscape(name)
+    << ": measured (grey) and simulated (blue), mean and SD</text>";
+  for (int t = 0; t <= 4; ++t) {
+    const double v = max_v * t / 4;
+    s << "<line x1='" << left << "' x2='" << w - 10 << "' y1='" << y(v) << "' y2='" << y(v) << "' stroke='#ddd'/>"
+      << "<text x='" << left - 4 << "' y='" << y(v) + 4 << "' text-anchor='end'>" << FormatNumber(v, 3) << "</text>";
+  }
+  for (std::size_t i = 0; i < result.results.size(); ++i) {
+    const auto& m = result.results[i];
+    const auto& st = m.rounds[static_cast<std::size_t>(m.chosen_round)].responses[k];
+    const double x0 = left + group * static_cast<double>(i) + group * 0.15, bw = group * 0.33;
+    const double values[2] = {st.measured, st.mean}, sds[2] = {st.measured_sd, st.sd};
+    const char* colours[2] = {"#999", "#3b6fb6"};
+    for (int b = 0; b < 2; ++b) {
+      const double x = x0 + b * bw;
+      s << "<rect x='" << x << "' y='" << y(values[b]) << "' width='" << bw * 0.95 << "' height='"
+        << y(0) - y(values[b]) << "' fill='" << colours[b] << "'/>";
+      if (std::isfinite(sds[b]))
+        s << "<line x1='" << x + bw * 0.47 << "' x2='" << x + bw * 0.47 << "' y1='" << y(values[b] - sds[b])
+          << "' y2='" << y(values[b] + sds[b]) << "' stroke='black'/>";
+    }
+    s << "<text x='" << x0 + bw << "' y='" << h - bottom + 15 << "' text-anchor='middle'>" << m.moisture_pct
+      << " %</text>";
+  }
+  s << "<text x='" << left + plot_w / 2 << "' y='" << h - 5 << "' text-anchor='middle'>moisture content</text></svg>";
+  return s.str();
+}
+
+// Force-displacement curves of the verification runs of one moisture content.
+std::string CurvesSvg(const RoundResult& r, int moisture) {
+  const double w = 520, h = 300, left = 55, bottom = 40, top = 25;
+  double max_d = 0, max_f = 0;
+  for (const auto& run : r.verification_runs)
+    for (std::size_t i = 0; i < run.force_n.size(); ++i) {
+      max_d = std::max(max_d, run.displacement_m[i] * 1e3);
+      max_f = std::max(max_f, run.force_n[i]);
+    }
+  if (!(max_d > 0)) max_d = 1;
+  if (!(max_f > 0)) max_f = 1;
+  max_f *= 1.1;
+  const double pw = w - left - 10, ph = h - top - bottom;
+  auto px = [&](double d) { return left + pw * d / max_d; };
+  auto py = [&](double f) { return top + ph * (1 - f / max_f); };
+  const char* colours[] = {"#3b6fb6", "#d9534f", "#5cb85c", "#f0ad4e", "#8e44ad"};
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>moisture " << moisture
+    << " %: verification runs, force on the fixed plate</text>";
+  s << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='black'/>";
+  for (int t = 0; t <= 4; ++t) {
+    s << "<text x='" << px(max_d * t / 4) << "' y='" << h - bottom + 14 << "' text-anchor='middle'>"
+      << FormatNumber(max_d * t / 4, 3) << "</text><text x='" << left - 4 << "' y='" << py(max_f * t / 4) + 4
+      << "' text-anchor='end'>" << FormatNumber(max_f * t / 4, 3) << "</text>";
+  }
+  for (std::size_t c = 0; c < r.verification_runs.size(); ++c) {
+    const auto& run = r.verification_runs[c];
+    s << "<polyline fill='none' stroke-width='1' stroke='" << colours[c % 5] << "' points='";
+    for (std::size_t i = 0; i < run.force_n.size(); ++i)
+      s << FormatNumber(px(run.displacement_m[i] * 1e3), 5) << "," << FormatNumber(py(run.force_n[i]), 5) << " ";
+    s << "'/>";
+  }
+  s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
+    << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
+  return s.str();
+}
+
+std::string HtmlReport(const CampaignResult& result, const CampaignConfig& config, const std::string& table_md,
+                       const std::string& inputs) {
+  std::ostringstream b;
+  b << "<details><summary>Inputs</summary><pre>" << HtmlEscape(inputs) << "</pre></details>";
+  b << "<h2>Calibrated parameters</h2><pre>" << HtmlEscape(table_md) << "</pre>";
+  b << "<h2>Measured and simulated responses</h2><div class='plots'>";
+  for (std::size_t k = 0; k < config.responses.size(); ++k) b << BarsSvg(result, k, config.responses[k].column);
+  b << "</div><h2>Force-displacement curves of the verification runs</h2><div class='plots'>";
+  for (const auto& m : result.results) b << CurvesSvg(m.rounds[static_cast<std::size_t>(m.chosen_round)], m.moisture_pct);
+  b << "</div>";
+  for (const auto& m : result.results) {
+    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
+    b << "<h2>Moisture " << m.moisture_pct << " %: response surfaces of round " << r.round << " (" << HtmlEscape(m.status)
+      << ")</h2><p>" << HtmlEscape(r.search.selection_rule) << "</p>";
+    ActualCoding coding;
+    for (int f = 0; f < kNumCalibrationFactors; ++f) {
+      coding.centre.push_back(r.levels[static_cast<std::size_t>(f)].centre);
+      coding.step.push_back(r.levels[static_cast<std::size_t>(f)].step);
+      coding.names.push_back(CalibrationFactorNames()[static_cast<std::size_t>(f)]);
+    }
+    const double alpha = r.coded.cwiseAbs().maxCoeff();
+    for (const auto& model : r.models) b << FitReportHtmlSection(model, coding, alpha);
+  }
+  return HtmlPage("Calibration per moisture content", b.str());
+}
+
+int RunCalibrate(const CalibrateOptions& o) {
+  CampaignConfig config = LoadCampaignConfig(o.config);
+  if (!o.loading.empty()) {
+    if (o.loading != "axial" && o.loading != "radial")
+      throw UserError("--loading '" + o.loading + "' must be axial or radial");
+    config.loading = o.loading == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+  }
+  if (o.jobs < 1) throw UserError("--jobs = " + std::to_string(o.jobs) + " must be >= 1");
+  for (double m : o.predict_moisture)
+    if (!(m > 0 && m < 100)) throw UserError("--predict-moisture = " + FormatNumber(m) + " must be in (0, 100)");
+  const std::vector<MeasuredRow> measured = LoadMeasurements(o.measurements, config);
+  for (int m : o.moistures) {
+    bool found = false;
+    for (const auto& r : measured) found |= r.moisture_pct == m;
+    if (!found) throw UserError(o.measurements + ": no measurements for --moisture " + std::to_string(m));
+  }
+  CampaignOptions options;
+  options.moistures = o.moistures;
+  options.jobs = o.jobs;
+  options.archive_path = o.archive.empty() ? std::filesystem::path(o.config).stem().string() + ".h5" : o.archive;
+  options.command_line = o.command_line;
+  options.measurements_path = o.measurements;
+  options.show_progress = StderrIsTerminal();
+
+  const CampaignResult result = RunCampaign(config, measured, options);
+  const std::vector<ParameterTrend> trends = FitParameterTrends(result);
+
+  std::vector<std::string> header;
+  const auto rows = SummaryRows(result, config, &header);
+  std::string text;
+  if (o.format == Format::kJson) {
+    nlohmann::json j;
+    j["results"] = nlohmann::json::array();
+    for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, config, false));
+    j["wall_s"] = result.wall_s;
+    j["runs_simulated"] = result.runs_simulated;
+    j["runs_resumed"] = result.runs_resumed;
+    j["archive"] = options.archive_path;
+    nlohmann::json tj = nlohmann::json::array();
+    for (const auto& t : trends) {
+      nlohmann::json e = {{"parameter", t.parameter}};
+      e["intercept"] = std::isfinite(t.intercept) ? nlohmann::json(t.intercept) : nlohmann::json(nullptr);
+      e["slope_per_pct"] = std::isfinite(t.slope_per_pct) ? nlohmann::json(t.slope_per_pct) : nlohmann::json(nullptr);
+      e["r2"] = std::isfinite(t.r2) ? nlohmann::json(t.r2) : nlohmann::json(nullptr);
+      tj.push_back(e);
+    }
+    j["trends"] = tj;
+    if (!o.predict_moisture.empty()) {
+      j["predicted_parameters"] = nlohmann::json::array();
+      for (double m : o.predict_moisture) {
+        nlohmann::json p = {{"moisture_pct", m}};
+        for (const auto& t : trends)
+          p[t.parameter] = std::isfinite(t.slope_per_pct) ? nlohmann::json(t.At(m)) : nlohmann::json(nullptr);
+        j["predicted_parameters"].push_back(p);
+      }
+    }
+    j["program_version"] = kProgramVersion;
+    j["input"] = {{"config", o.config}, {"measurements", o.measurements}, {"jobs", o.jobs}};
+    text = j.dump(2) + "\n";
+  } else if (o.format == Format::kCsv) {
+    text = Csv(header, rows);
+  } else {
+    std::ostringstream out;
+    out << Markdown(header, rows);
+    out << "\nParameter trends against moisture content (least-squares line):\n";
+    for (const auto& t : trends)
+      out << "  " << t.parameter << " = " << Fmt(t.intercept, 6) << " + " << Fmt(t.slope_per_pct, 6)
+          << " * moisture_pct   (R^2 " << Fmt(t.r2, 3) << ")\n";
+    for (double m : o.predict_moisture) {
+      out << "Parameters predicted at " << FormatNumber(m) << " % moisture:";
+      for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.At(m), 5);
+      out << "\n";
+    }
+    for (const auto& m : result.results) out << "moisture " << m.moisture_pct << " %: " << m.message << "\n";
+    out << "runs simulated " << result.runs_simulated << ", resumed " << result.runs_resumed << ", wall "
+        << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
+    text = out.str();
+  }
+  if (!o.html.empty()) WriteFileAtomic(o.html, HtmlReport(result, config, Markdown(header, rows), o.command_line));
+  if (o.output.empty()) std::cout << text;
+  else WriteFileAtomic(o.output, text);
+  bool all_verified = true;
+  for (const auto& m : result.results) all_verified &= m.verified;
+  // A calibration that the verification did not confirm is reported, but not as a success.
+  if (!all_verified) throw CLI::RuntimeError(4);
+  return 0;
+}
+
+}  // namespace
+
+void AddCalibrateCommand(CLI::App& app) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "Calibrate the bond parameters per moisture content: design, DEM runs, ANOVA, search, verification");
+  cmd->add_option("--config", o->config, "Campaign configuration (TOML; docs/calibrate.md)")->required();
+  cmd->add_option("--measurements", o->measurements, "Measured TPA table (CSV: loading, moisture_pct, response columns)")
+      ->required();
+  cmd->add_option("--moisture", o->moistures, "Moisture content(s) in percent to calibrate (default: all measured)");
+  cmd->add_option("--loading", o->loading, "axial or radial (default: from the configuration)");
+  cmd->add_option("--jobs", o->jobs, "Simulations run at once (default 1)");
+  cmd->add_option("--archive", o->archive, "Campaign archive (HDF5; default <config name>.h5); rerun to resume");
+  cmd->add_option("--predict-moisture", o->predict_moisture, "Also print the parameters the trend lines give at this moisture content");
+  cmd->add_option("--html", o->html, "Write a self-contained HTML report");
+  AddFormatOption(cmd, &o->format);
+  cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically)");
+  cmd->callback([o, cmd] {
+    o->command_line = "pelletcal calibrate";
+    for (const auto& opt : cmd->get_options())
+      for (const auto& v : opt->results()) o->command_line += " " + opt->get_name() + " " + v;
+    RunCalibrate(*o);
+  });
+}
+
+}  // namespace pelletcal::cli
