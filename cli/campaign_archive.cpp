@@ -39,10 +39,9 @@ bool ReadStringAttribute(hid_t object, const char* name, std::string* value) {
   Handle a(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
   Handle type(H5Aget_type(a.get()), H5Tclose);
   if (H5Tis_variable_str(type.get()) > 0) {
-    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem.get(), H5T_VARIABLE);
+    // Read with the stored type itself: a UTF-8 string does not convert to the ASCII C type.
     char* text = nullptr;
-    if (H5Aread(a.get(), mem.get(), &text) < 0) return false;
+    if (H5Aread(a.get(), type.get(), &text) < 0) return false;
     *value = text ? text : "";
     H5free_memory(text);
     return true;

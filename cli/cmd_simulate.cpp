@@ -245,6 +245,7 @@ int RunSimulate(const SimulateOptions& o) {
   // the defaults), so the reported metrics always follow the configuration.
   result.tpa = core::AnalyzeTpa(MeasuredCurve(result), inputs.analysis);
   if (!result.tpa.ok) std::cerr << "pelletcal: warning: TPA analysis of the simulated curve failed: " << result.tpa.message << "\n";
+  else if (result.tpa.message != "ok") std::cerr << "pelletcal: warning: simulated curve: " << result.tpa.message << "\n";
 
   if (!o.output_h5.empty() && !WriteSimulationFile(o.output_h5, inputs, result, Interrupted)) {
     std::cerr << "pelletcal: interrupted; no output written\n";

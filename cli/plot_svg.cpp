@@ -65,17 +65,24 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
       y_hi = std::max(y_hi, s.y[i]);
     }
   }
-  if (!std::isfinite(x_lo)) x_lo = 0.0, x_hi = 1.0, y_lo = 0.0, y_hi = 1.0;
+  if (!std::isfinite(x_lo)) {
+    x_lo = 0.0;
+    x_hi = 1.0;
+    y_lo = 0.0;
+    y_hi = 1.0;
+  }
   y_lo = std::min(y_lo, 0.0);  // force axes start at zero so adhesion dips show as negative
   if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
   if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
+  // Headroom so that peaks, markers and the legend do not sit on the frame.
+  const double x_pad = 0.02 * (x_hi - x_lo), y_pad = 0.08 * (y_hi - y_lo);
+  x_lo -= x_pad;
+  x_hi += x_pad;
+  y_hi += y_pad;
+  if (y_lo < 0.0) y_lo -= 0.02 * (y_hi - y_lo);
   const std::vector<double> x_ticks = NiceTicks(x_lo, x_hi), y_ticks = NiceTicks(y_lo, y_hi);
   const double x_step = x_ticks.size() > 1 ? x_ticks[1] - x_ticks[0] : 1.0;
   const double y_step = y_ticks.size() > 1 ? y_ticks[1] - y_ticks[0] : 1.0;
-  x_lo = std::min(x_lo, x_ticks.front());
-  x_hi = std::max(x_hi, x_ticks.back());
-  y_lo = std::min(y_lo, y_ticks.front());
-  y_hi = std::max(y_hi, y_ticks.back());
 
   const double left = 70, right = 20, top = o.title.empty() ? 20 : 45, bottom = 55;
   const double w = o.width_px - left - right, h = o.height_px - top - bottom;
@@ -129,18 +136,33 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
   }
   for (const PlotMarker& m : markers) {
     if (!std::isfinite(m.x) || !std::isfinite(m.y)) continue;
+    // Labels right of the point, or left of it in the right half of the plot.
+    const bool left_of_point = sx(m.x) > left + 0.5 * w;
     svg << "<circle cx=\"" << Px(sx(m.x)) << "\" cy=\"" << Px(sy(m.y)) << "\" r=\"4\" fill=\"none\" stroke=\"#d62728\""
         << " stroke-width=\"1.5\"/>\n"
-        << "<text x=\"" << Px(sx(m.x) + 7) << "\" y=\"" << Px(sy(m.y) - 7) << "\" fill=\"#d62728\">" << Escape(m.label)
-        << "</text>\n";
+        << "<text x=\"" << Px(sx(m.x) + (left_of_point ? -8 : 8)) << "\" y=\"" << Px(sy(m.y) - 6) << "\" fill=\"#d62728\""
+        << (left_of_point ? " text-anchor=\"end\"" : "") << ">" << Escape(m.label) << "</text>\n";
   }
-  double legend_y = top + 16;
+  // Legend in the upper left corner, where a compression curve starts low; its width is
+  // estimated from the label lengths (about 7 px per character at 12 px).
+  std::size_t longest = 0, entries = 0;
   for (const PlotSeries& s : series) {
     if (s.label.empty()) continue;
-    svg << "<line x1=\"" << Px(left + w - 150) << "\" y1=\"" << Px(legend_y - 4) << "\" x2=\"" << Px(left + w - 125)
-        << "\" y2=\"" << Px(legend_y - 4) << "\" stroke=\"" << Escape(s.color) << "\" stroke-width=\"2\"/>\n"
-        << "<text x=\"" << Px(left + w - 120) << "\" y=\"" << Px(legend_y) << "\">" << Escape(s.label) << "</text>\n";
-    legend_y += 16;
+    longest = std::max(longest, s.label.size());
+    ++entries;
+  }
+  if (entries > 0) {
+    const double box_x = left + 10, box_y = top + 8, box_w = 45 + 7.0 * static_cast<double>(longest);
+    svg << "<rect x=\"" << Px(box_x) << "\" y=\"" << Px(box_y) << "\" width=\"" << Px(box_w) << "\" height=\""
+        << Px(8 + 16.0 * static_cast<double>(entries)) << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#cccccc\"/>\n";
+    double legend_y = box_y + 18;
+    for (const PlotSeries& s : series) {
+      if (s.label.empty()) continue;
+      svg << "<line x1=\"" << Px(box_x + 8) << "\" y1=\"" << Px(legend_y - 4) << "\" x2=\"" << Px(box_x + 33)
+          << "\" y2=\"" << Px(legend_y - 4) << "\" stroke=\"" << Escape(s.color) << "\" stroke-width=\"2\"/>\n"
+          << "<text x=\"" << Px(box_x + 38) << "\" y=\"" << Px(legend_y) << "\">" << Escape(s.label) << "</text>\n";
+      legend_y += 16;
+    }
   }
   svg << "</svg>\n";
   return svg.str();

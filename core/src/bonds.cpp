@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <initializer_list>
 
 namespace pelletcal::core::dem {
@@ -38,6 +39,22 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
   }
 }
 
+void BondArrays::IndexEnds(int particle_count) {
+  end_offset.assign(static_cast<std::size_t>(particle_count) + 1, 0);
+  for (std::size_t k = 0; k < i.size(); ++k) {
+    ++end_offset[static_cast<std::size_t>(i[k]) + 1];
+    ++end_offset[static_cast<std::size_t>(j[k]) + 1];
+  }
+  for (std::size_t q = 1; q < end_offset.size(); ++q) end_offset[q] += end_offset[q - 1];
+  end_code.resize(2 * i.size());
+  std::vector<std::int32_t> fill(end_offset.begin(), end_offset.end() - 1);
+  for (std::size_t k = 0; k < i.size(); ++k) {
+    const auto code = static_cast<std::int32_t>(2 * k);
+    end_code[static_cast<std::size_t>(fill[static_cast<std::size_t>(i[k])]++)] = code;
+    end_code[static_cast<std::size_t>(fill[static_cast<std::size_t>(j[k])]++)] = code + 1;
+  }
+}
+
 void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
                  BondArrays* bonds) {
   *bonds = BondArrays{};
@@ -57,114 +74,250 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
         creation_scale * (p.radius[static_cast<std::size_t>(a)] + p.radius[static_cast<std::size_t>(b)]);
     if (distance <= limit) bonds->Add(a, b, distance);
   }
+  bonds->IndexEnds(n);
 }
 
 namespace {
 
-template <bool kDamped>
-int ApplyBondForcesImpl(ParticleArrays& p, BondArrays& b, const BondLaw& law, double dt,
-                        double time_s, std::vector<std::uint8_t>* broken,
-                        std::vector<BreakEvent>* breaks) {
+// Raw column pointers for the bond loop (loaded once, not re-read through the vectors).
+struct BondLoop {
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius, *mass, *inertia;
+  const std::int32_t *bi, *bj;
+  const double* length0;
+  double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
+  const double *nx, *ny, *nz, *distance;
+  double *efx, *efy, *efz, *etx, *ety, *etz;
+  const ParticleArrays* p;
+  const BondArrays* b;
+  const BondLaw* law;
+  BondScratch* scratch;
+  std::vector<BreakEvent>* breaks;
+  double dt;
+  double time_s;
+  int broken = 0;
+};
+
+// Records a failed bond (no force is applied in the step it fails, reference 2.8) and
+// zeroes its end forces.
+void RecordBreak(BondLoop& L, std::size_t k) {
+  const ParticleArrays& p = *L.p;
+  const BondArrays& b = *L.b;
+  const auto i = static_cast<std::size_t>(b.i[k]);
+  const auto j = static_cast<std::size_t>(b.j[k]);
+  const double distance = L.distance[k];
+  const Vec3 n{L.nx[k], L.ny[k], L.nz[k]};
+  const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
+  const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}};
+  BondLoad load;
+  load.fn = -L.law->kn * s.area * (distance - b.length0[k]);
+  load.tension_excess = 0.0;  // a break was signalled: classify by the stress ratios
+  const BondCheck check = ClassifyBond(load, state, s, *L.law);
+  if (L.broken == 0) L.scratch->broken.assign(b.i.size(), 0);
+  L.scratch->broken[k] = 1;
+  ++L.broken;
+  for (const std::size_t e : {2 * k, 2 * k + 1}) {
+    L.efx[e] = L.efy[e] = L.efz[e] = 0.0;
+    L.etx[e] = L.ety[e] = L.etz[e] = 0.0;
+  }
+  const double arm_i = p.radius[i] + 0.5 * (distance - p.radius[i] - p.radius[j]);
+  const Vec3 c = p.Position(static_cast<int>(i)) + arm_i * n;
+  L.breaks->push_back({L.time_s, c.x, c.y, c.z,
+                       check == BondCheck::kShear ? BreakMode::kShear : BreakMode::kTension,
+                       b.i[k], b.j[k]});
+}
+
+// Stores the end values of bonds k .. k + width - 1 at end codes 2k .. 2k + 2 width - 1:
+// (on i, on j) interleaved.
+inline void StoreEnds(double* a, std::size_t k, double on_i, double on_j) {
+  a[2 * k] = on_i;
+  a[2 * k + 1] = on_j;
+}
+inline void StoreEnds(double* a, std::size_t k, Pack on_i, Pack on_j) {
+  const Pack lo = __builtin_shuffle(on_i, on_j, PackMask{0, 4, 1, 5});
+  const Pack hi = __builtin_shuffle(on_i, on_j, PackMask{2, 6, 3, 7});
+  std::memcpy(a + 2 * k, &lo, sizeof lo);
+  std::memcpy(a + 2 * k + kLanes, &hi, sizeof hi);
+}
+
+// The bond law for bonds k .. k + width - 1 (width 1 for T = double, kLanes for Pack). The
+// forces and torques go to the end arrays; the particles gather them afterwards.
+// kDamped adds the optional dashpot (scalar only).
+template <class T, bool kDamped>
+PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
+  using IO = Lanes<T>;
+  const BondLaw& law = *L.law;
+  const std::int32_t* bi = L.bi + k;
+  const std::int32_t* bj = L.bj + k;
+
+  const Vec3T<T> n{IO::Load(L.nx + k), IO::Load(L.ny + k), IO::Load(L.nz + k)};
+  const T distance = IO::Load(L.distance + k);
+  const T ri = IO::Gather(L.radius, bi), rj = IO::Gather(L.radius, bj);
+  const T half_gap = 0.5 * (distance - ri - rj);
+  const T arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (2.4)
+  const Vec3T<T> vi{IO::Gather(L.vx, bi), IO::Gather(L.vy, bi), IO::Gather(L.vz, bi)};
+  const Vec3T<T> vj{IO::Gather(L.vx, bj), IO::Gather(L.vy, bj), IO::Gather(L.vz, bj)};
+  const Vec3T<T> wi{IO::Gather(L.wx, bi), IO::Gather(L.wy, bi), IO::Gather(L.wz, bi)};
+  const Vec3T<T> wj{IO::Gather(L.wx, bj), IO::Gather(L.wy, bj), IO::Gather(L.wz, bj)};
+
+  BondKinematicsT<T> kin;
+  kin.n = n;
+  kin.distance = distance;
+  kin.v_rel = RelativeContactVelocity(vi, vj, wi, wj, arm_i, arm_j, n);
+  kin.w_rel = wj - wi;
+  kin.spin_angle = (0.5 * L.dt) * Dot(wi + wj, n);
+
+  const BondSectionT<T> section = MakeBondSection(law.disc_scale * Min(ri, rj));
+  BondStateT<T> state{{IO::Load(L.ftx + k), IO::Load(L.fty + k), IO::Load(L.ftz + k)},
+                      IO::Load(L.mn + k),
+                      {IO::Load(L.mtx + k), IO::Load(L.mty + k), IO::Load(L.mtz + k)}};
+  const BondLoadT<T> load = UpdateBond(kin, section, law, IO::Load(L.length0 + k), L.dt, &state);
+  IO::Store(L.ftx + k, state.ft.x);
+  IO::Store(L.fty + k, state.ft.y);
+  IO::Store(L.ftz + k, state.ft.z);
+  IO::Store(L.mn + k, state.mn);
+  IO::Store(L.mtx + k, state.mt.x);
+  IO::Store(L.mty + k, state.mt.y);
+  IO::Store(L.mtz + k, state.mt.z);
+
+  Vec3T<T> force = load.fn * n + load.ft;
+  Vec3T<T> couple = load.couple;
+  if constexpr (kDamped) {
+    const auto i = static_cast<std::size_t>(*bi), j = static_cast<std::size_t>(*bj);
+    const double m_eff = L.mass[i] * L.mass[j] / (L.mass[i] + L.mass[j]);
+    const double inertia_eff = L.inertia[i] * L.inertia[j] / (L.inertia[i] + L.inertia[j]);
+    force += BondDamping(kin, section, law, m_eff, inertia_eff, &couple);
+  }
+  // Torques: (c - x_j) x F = -arm_j n x F on j and (c - x_i) x (-F) = -arm_i n x F on i,
+  // plus the bond couple on j and its negative on i (reference 2.6).
+  const Vec3T<T> nxf = Cross(n, force);
+  const Vec3T<T> torque_j = couple - arm_j * nxf;
+  const Vec3T<T> torque_i = -arm_i * nxf - couple;
+  StoreEnds(L.efx, k, -force.x, force.x);
+  StoreEnds(L.efy, k, -force.y, force.y);
+  StoreEnds(L.efz, k, -force.z, force.z);
+  StoreEnds(L.etx, k, torque_i.x, torque_j.x);
+  StoreEnds(L.ety, k, torque_i.y, torque_j.y);
+  StoreEnds(L.etz, k, torque_i.z, torque_j.z);
+
+  for (int l = 0; l < IO::kWidth; ++l) {
+    if (IO::Lane(load.tension_excess, l) >= 0.0 || IO::Lane(load.shear_excess, l) >= 0.0) [[unlikely]] {
+      RecordBreak(L, k + static_cast<std::size_t>(l));
+    }
+  }
+}
+
+// Pass 1, geometry: short independent iterations, so the square roots and divisions of
+// successive bonds overlap instead of forming one long dependency chain per bond.
+void BondGeometry(const ParticleArrays& p, const BondArrays& b, BondScratch* scratch) {
+  const std::size_t count = b.i.size();
+  scratch->nx.resize(count);
+  scratch->ny.resize(count);
+  scratch->nz.resize(count);
+  scratch->distance.resize(count);
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
-  const double* __restrict radius = p.radius.data();
+  const std::int32_t* __restrict bi = b.i.data();
+  const std::int32_t* __restrict bj = b.j.data();
+  double* __restrict snx = scratch->nx.data();
+  double* __restrict sny = scratch->ny.data();
+  double* __restrict snz = scratch->nz.data();
+  double* __restrict sdist = scratch->distance.data();
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto i = static_cast<std::size_t>(bi[k]);
+    const auto j = static_cast<std::size_t>(bj[k]);
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv = 1.0 / distance;
+    sdist[k] = distance;
+    snx[k] = dx * inv;
+    sny[k] = dy * inv;
+    snz[k] = dz * inv;
+  }
+}
+
+// Pass 2 without dashpot: kLanes bonds at a time, the remainder one by one. Compiled for
+// AVX2 and for the baseline ISA, chosen at load time; the lanes compute exactly what the
+// scalar instantiation computes, so both clones give identical results.
+__attribute__((target_clones("avx2", "default"))) void UndampedBondLaw(BondLoop& L) {
+  const std::size_t count = L.b->i.size();
+  std::size_t k = 0;
+  for (; k + kLanes <= count; k += kLanes) BondBlock<Pack, false>(L, k);
+  for (; k < count; ++k) BondBlock<double, false>(L, k);
+}
+
+void DampedBondLaw(BondLoop& L) {
+  const std::size_t count = L.b->i.size();
+  for (std::size_t k = 0; k < count; ++k) BondBlock<double, true>(L, k);
+}
+
+}  // namespace
+
+int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
+                    double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks) {
+  BondGeometry(p, bonds, scratch);
+  const std::size_t ends = 2 * bonds.i.size();
+  for (std::vector<double>* column :
+       {&scratch->efx, &scratch->efy, &scratch->efz, &scratch->etx, &scratch->ety, &scratch->etz}) {
+    column->resize(ends);
+  }
+  BondLoop loop{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
+                p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data(),
+                p.inertia.data(), bonds.i.data(), bonds.j.data(), bonds.length0.data(),
+                bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
+                bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), scratch->nx.data(),
+                scratch->ny.data(), scratch->nz.data(), scratch->distance.data(),
+                scratch->efx.data(), scratch->efy.data(), scratch->efz.data(),
+                scratch->etx.data(), scratch->ety.data(), scratch->etz.data(), &p, &bonds, &law,
+                scratch, breaks, dt, time_s};
+  // The dashpot choice is made once per step, never per bond.
+  if (law.damping_ratio > 0.0) {
+    DampedBondLaw(loop);
+  } else {
+    UndampedBondLaw(loop);
+  }
+
+  // Gather: each particle sums its bond ends in bond order (a fixed order, independent of
+  // how the bond loop was blocked).
+  const int n = p.size();
+  const std::int32_t* __restrict offset = bonds.end_offset.data();
+  const std::int32_t* __restrict code = bonds.end_code.data();
+  const double* __restrict efx = scratch->efx.data();
+  const double* __restrict efy = scratch->efy.data();
+  const double* __restrict efz = scratch->efz.data();
+  const double* __restrict etx = scratch->etx.data();
+  const double* __restrict ety = scratch->ety.data();
+  const double* __restrict etz = scratch->etz.data();
   double* __restrict fx = p.fx.data();
   double* __restrict fy = p.fy.data();
   double* __restrict fz = p.fz.data();
   double* __restrict tx = p.tx.data();
   double* __restrict ty = p.ty.data();
   double* __restrict tz = p.tz.data();
-  const double half_dt = 0.5 * dt;
-
-  int n_broken = 0;
-  const std::size_t count = b.i.size();
-  for (std::size_t k = 0; k < count; ++k) {
-    const auto i = static_cast<std::size_t>(b.i[k]);
-    const auto j = static_cast<std::size_t>(b.j[k]);
-    const Vec3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
-    const double distance = std::sqrt(Norm2(d));
-    const Vec3 n = (1.0 / distance) * d;
-    const double ri = radius[i], rj = radius[j];
-    const double half_gap = 0.5 * (distance - ri - rj);
-    const double arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (2.4)
-    const Vec3 wi{wx[i], wy[i], wz[i]}, wj{wx[j], wy[j], wz[j]};
-
-    BondKinematics kin;
-    kin.n = n;
-    kin.distance = distance;
-    kin.v_rel = RelativeContactVelocity({vx[i], vy[i], vz[i]}, {vx[j], vy[j], vz[j]}, wi, wj,
-                                        arm_i, arm_j, n);
-    kin.w_rel = wj - wi;
-    kin.spin_angle = half_dt * Dot(wi + wj, n);
-
-    const BondSection section = MakeBondSection(law.disc_scale * std::min(ri, rj));
-    BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}};
-    const BondLoad load = UpdateBond(kin, section, law, b.length0[k], dt, &state);
-    b.ftx[k] = state.ft.x;
-    b.fty[k] = state.ft.y;
-    b.ftz[k] = state.ft.z;
-    b.mn[k] = state.mn;
-    b.mtx[k] = state.mt.x;
-    b.mty[k] = state.mt.y;
-    b.mtz[k] = state.mt.z;
-
-    if (load.check != BondCheck::kIntact) [[unlikely]] {
-      if (n_broken == 0) broken->assign(count, 0);
-      (*broken)[k] = 1;
-      ++n_broken;
-      const Vec3 c = p.Position(static_cast<int>(i)) + arm_i * n;
-      breaks->push_back({time_s, c.x, c.y, c.z,
-                         load.check == BondCheck::kTension ? BreakMode::kTension : BreakMode::kShear,
-                         b.i[k], b.j[k]});
-      continue;
+  for (int q = 0; q < n; ++q) {
+    double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
+    for (std::int32_t e = offset[q]; e < offset[q + 1]; ++e) {
+      const auto c = static_cast<std::size_t>(code[e]);
+      sfx += efx[c];
+      sfy += efy[c];
+      sfz += efz[c];
+      stx += etx[c];
+      sty += ety[c];
+      stz += etz[c];
     }
-
-    Vec3 force = load.fn * n + load.ft;
-    Vec3 couple = load.couple;
-    if constexpr (kDamped) {
-      const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-      const double inertia_eff = 1.0 / (p.inv_inertia[i] + p.inv_inertia[j]);
-      force += BondDamping(kin, section, law, m_eff, inertia_eff, &couple);
-    }
-    // Torques: (c - x_j) x F = -arm_j n x F on j and (c - x_i) x (-F) = -arm_i n x F on i,
-    // plus the bond couple on j and its negative on i (reference 2.6).
-    const Vec3 nxf = Cross(n, force);
-    const Vec3 torque_j = couple - arm_j * nxf;
-    const Vec3 torque_i = -arm_i * nxf - couple;
-    fx[j] += force.x;
-    fy[j] += force.y;
-    fz[j] += force.z;
-    fx[i] -= force.x;
-    fy[i] -= force.y;
-    fz[i] -= force.z;
-    tx[j] += torque_j.x;
-    ty[j] += torque_j.y;
-    tz[j] += torque_j.z;
-    tx[i] += torque_i.x;
-    ty[i] += torque_i.y;
-    tz[i] += torque_i.z;
+    fx[q] += sfx;
+    fy[q] += sfy;
+    fz[q] += sfz;
+    tx[q] += stx;
+    ty[q] += sty;
+    tz[q] += stz;
   }
-  if (n_broken > 0) b.Compact(*broken);
-  return n_broken;
-}
 
-}  // namespace
-
-int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
-                    double time_s, std::vector<std::uint8_t>* scratch,
-                    std::vector<BreakEvent>* breaks) {
-  // The dashpot choice is made once per step, never per bond.
-  if (law.damping_ratio > 0.0) {
-    return ApplyBondForcesImpl<true>(p, bonds, law, dt, time_s, scratch, breaks);
+  if (loop.broken > 0) {
+    bonds.Compact(scratch->broken);
+    bonds.IndexEnds(n);
   }
-  return ApplyBondForcesImpl<false>(p, bonds, law, dt, time_s, scratch, breaks);
+  return loop.broken;
 }
 
 }  // namespace pelletcal::core::dem

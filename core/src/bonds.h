@@ -21,10 +21,24 @@ struct BondArrays {
   std::vector<double> mn;                // twisting moment on j along n, N m
   std::vector<double> mtx, mty, mtz;     // bending moment on j, N m
 
+  // Bond ends per particle (CSR): the ends of particle q are end_code[end_offset[q] ..
+  // end_offset[q + 1]), in bond order; code = 2 bond + (1 if q is the bond's j else 0).
+  std::vector<std::int32_t> end_offset, end_code;
+
   int size() const { return static_cast<int>(i.size()); }
   void Add(int a, int b, double distance_m);
   // Removes the bonds flagged in `broken`, keeping the order of the rest.
   void Compact(const std::vector<std::uint8_t>& broken);
+  // Rebuilds the per-particle end lists (after creation or compaction).
+  void IndexEnds(int particle_count);
+};
+
+// Per-step work arrays of the bond loop (sized once, reused).
+struct BondScratch {
+  std::vector<double> nx, ny, nz, distance;
+  // Force and torque on each bond end, indexed by end code (see BondArrays::end_code).
+  std::vector<double> efx, efy, efz, etx, ety, etz;
+  std::vector<std::uint8_t> broken;
 };
 
 // Bonds every pair with |x_j - x_i| <= creation_scale (R_i + R_j) (reference 2.2), with
@@ -36,7 +50,6 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
 // value are removed (no force in that step) and appended to *breaks. Returns the number of
 // bonds broken.
 int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
-                    double time_s, std::vector<std::uint8_t>* scratch,
-                    std::vector<BreakEvent>* breaks);
+                    double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks);
 
 }  // namespace pelletcal::core::dem

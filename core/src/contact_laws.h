@@ -14,9 +14,15 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include "pelletcal/core/simulate.h"
+#include "simd.h"
 #include "vec3.h"
+
+// The kernels are small and called from the innermost loops; at -O2 GCC would otherwise
+// keep the larger ones out of line (half the bond-loop time went to the call).
+#define PELLETCAL_KERNEL inline __attribute__((always_inline))
 
 namespace pelletcal::core::dem {
 
@@ -77,8 +83,9 @@ inline HertzMindlinParams MakeHertzMindlinParams(const Material& a, const Materi
 
 // Velocity of j relative to i at the contact point c, where c - x_i = arm_i n and
 // c - x_j = -arm_j n:  v_rel = (v_j + w_j x (c - x_j)) - (v_i + w_i x (c - x_i)).
-inline Vec3 RelativeContactVelocity(Vec3 v_i, Vec3 v_j, Vec3 w_i, Vec3 w_j, double arm_i,
-                                    double arm_j, Vec3 n) {
+template <class T>
+PELLETCAL_KERNEL Vec3T<T> RelativeContactVelocity(Vec3T<T> v_i, Vec3T<T> v_j, Vec3T<T> w_i,
+                                                  Vec3T<T> w_j, T arm_i, T arm_j, Vec3T<T> n) {
   return v_j - v_i - Cross(arm_j * w_j + arm_i * w_i, n);
 }
 
@@ -90,7 +97,8 @@ inline Vec3 RelativeContactVelocity(Vec3 v_i, Vec3 v_j, Vec3 w_i, Vec3 w_j, doub
 //     u - u x (n_o x n) = u - eps (u.t) n_o up to O(eps^2), so the old normal need not be
 //     stored. The magnitude changes by O(eps^2) per step (eps ~ 1e-6 here) and is not
 //     rescaled (LIGGGHTS' contact history also projects only).
-inline Vec3 RotateIntoPlane(Vec3 u, Vec3 n, double spin_angle) {
+template <class T>
+PELLETCAL_KERNEL Vec3T<T> RotateIntoPlane(Vec3T<T> u, Vec3T<T> n, T spin_angle) {
   u += spin_angle * Cross(n, u);
   return u - Dot(u, n) * n;
 }
@@ -98,19 +106,39 @@ inline Vec3 RotateIntoPlane(Vec3 u, Vec3 n, double spin_angle) {
 // ---------------------------------------------------------------------------------------
 // Hertz-Mindlin (no slip)
 
-struct ContactGeometry {
-  double overlap = 0.0;       // delta_n > 0
-  Vec3 n;                     // unit normal, i -> j
-  Vec3 v_rel;                 // velocity of j relative to i at the contact point
-  double spin_angle = 0.0;    // (dt/2)(w_i + w_j) . n
-  double r_eff = 0.0;         // R*
-  double m_eff = 0.0;         // m*
+template <class T>
+struct ContactGeometryT {
+  T overlap{};                // delta_n > 0
+  Vec3T<T> n;                 // unit normal, i -> j
+  Vec3T<T> v_rel;             // velocity of j relative to i at the contact point
+  T spin_angle{};             // (dt/2)(w_i + w_j) . n
+  T r_eff{};                  // R*
+  T m_eff{};                  // m*
 };
+using ContactGeometry = ContactGeometryT<double>;
 
-struct ContactForce {
-  Vec3 force;                 // on j: fn n + F_t
-  double fn = 0.0;            // normal force, compression positive (includes the dashpot)
+template <class T>
+struct ContactForceT {
+  Vec3T<T> force;             // on j: fn n + F_t
+  T fn{};                     // normal force, compression positive (includes the dashpot)
 };
+using ContactForce = ContactForceT<double>;
+
+// The two overlap-dependent square roots of a contact: root = sqrt(R* d) (both stiffnesses
+// are proportional to it) and q = sqrt(root m*) (both dashpots are proportional to it).
+// Kept separate so the pair loop can evaluate them for all contacts in a short loop of
+// independent iterations before the law itself.
+template <class T>
+struct HertzRootsT {
+  T root{};
+  T q{};
+};
+using HertzRoots = HertzRootsT<double>;
+
+PELLETCAL_KERNEL HertzRoots MakeHertzRoots(double overlap, double r_eff, double m_eff) {
+  const double root = std::sqrt(r_eff * overlap);
+  return {root, std::sqrt(root * m_eff)};
+}
 
 // Reference 1.2-1.3:
 //   S_n = 2 E* sqrt(R* d),  F_n = (2/3) S_n d - c_n v_n       (F_n^e = 4/3 E* sqrt(R*) d^1.5)
@@ -120,32 +148,52 @@ struct ContactForce {
 // The limit is tested on the elastic part and uses |F_n| with the dashpot (LIGGGHTS). With
 // mu = 0 the tangential force and history are exactly zero. No clamp F_n >= 0 is applied
 // (EDEM's behaviour is undocumented; the Tsuji dashpot vanishes as d -> 0 anyway).
-inline ContactForce HertzMindlin(const ContactGeometry& g, const HertzMindlinParams& p,
-                                 double dt, Vec3* shear_history) {
-  const double vn = Dot(g.v_rel, g.n);
-  const Vec3 vt = g.v_rel - vn * g.n;
-  const double root = std::sqrt(g.r_eff * g.overlap);
-  const double q = std::sqrt(root * g.m_eff);
-  const double sn = 2.0 * p.e_star_pa * root;
-  const double fn = (2.0 / 3.0) * sn * g.overlap - p.normal_damping * q * vn;
+// T = double branches; T = Pack evaluates both cases and selects per lane with the same
+// operations, so a lane equals the scalar result bit for bit.
+template <class T>
+PELLETCAL_KERNEL ContactForceT<T> HertzMindlin(const ContactGeometryT<T>& g, HertzRootsT<T> roots,
+                                               const HertzMindlinParams& p, double dt,
+                                               Vec3T<T>* shear_history) {
+  const T vn = Dot(g.v_rel, g.n);
+  const Vec3T<T> vt = g.v_rel - vn * g.n;
+  const T sn = (2.0 * p.e_star_pa) * roots.root;
+  const T fn = (2.0 / 3.0) * sn * g.overlap - p.normal_damping * roots.q * vn;
 
-  Vec3 h = RotateIntoPlane(*shear_history, g.n, g.spin_angle) + dt * vt;
-  const double st = 8.0 * p.g_star_pa * root;
-  const Vec3 ft_elastic = -st * h;
-  const double limit = p.friction * std::abs(fn);
-  const double ft2 = Norm2(ft_elastic);
-  Vec3 ft;
-  if (ft2 <= limit * limit && limit > 0.0) {
-    ft = ft_elastic - (p.tangential_damping * q) * vt;
-  } else if (ft2 > 0.0) {
-    const double scale = limit / std::sqrt(ft2);
-    ft = scale * ft_elastic;
-    h = scale * h;  // d_t = -F_t/S_t
+  Vec3T<T> h = RotateIntoPlane(*shear_history, g.n, g.spin_angle) + dt * vt;
+  const T st = (8.0 * p.g_star_pa) * roots.root;
+  const Vec3T<T> ft_elastic = -st * h;
+  const T limit = p.friction * Abs(fn);
+  const T ft2 = Norm2(ft_elastic);
+  Vec3T<T> ft;
+  if constexpr (std::is_same_v<T, double>) {
+    if (ft2 <= limit * limit && limit > 0.0) {
+      ft = ft_elastic - (p.tangential_damping * roots.q) * vt;
+    } else if (ft2 > 0.0) {
+      const double scale = limit / std::sqrt(ft2);
+      ft = scale * ft_elastic;
+      h = scale * h;  // d_t = -F_t/S_t
+    } else {
+      h = Vec3{};
+    }
   } else {
-    h = Vec3{};
+    const auto stick = (ft2 <= limit * limit) & (limit > 0.0);
+    const auto slide = ~stick & (ft2 > 0.0);
+    const T scale = limit / Sqrt(ft2);  // only used in sliding lanes
+    const Vec3T<T> ft_stick = ft_elastic - (p.tangential_damping * roots.q) * vt;
+    const T zero{};
+    ft = {stick ? ft_stick.x : (slide ? scale * ft_elastic.x : zero),
+          stick ? ft_stick.y : (slide ? scale * ft_elastic.y : zero),
+          stick ? ft_stick.z : (slide ? scale * ft_elastic.z : zero)};
+    h = {stick ? h.x : (slide ? scale * h.x : zero), stick ? h.y : (slide ? scale * h.y : zero),
+         stick ? h.z : (slide ? scale * h.z : zero)};
   }
   *shear_history = h;
   return {fn * g.n + ft, fn};
+}
+
+PELLETCAL_KERNEL ContactForce HertzMindlin(const ContactGeometry& g, const HertzMindlinParams& p,
+                                           double dt, Vec3* shear_history) {
+  return HertzMindlin(g, MakeHertzRoots(g.overlap, g.r_eff, g.m_eff), p, dt, shear_history);
 }
 
 // Elastic Hertz force alone, F = (4/3) E* sqrt(R*) d^1.5 (for time-step estimates and tests).
@@ -157,7 +205,7 @@ inline double HertzElasticForce(double overlap, double r_eff, double e_star_pa) 
 // driven by the tangential part of w_rel = w_j - w_i, magnitude mu_r |F_n| R*, equal and
 // opposite on i and j (conserves angular momentum) and capped so that it cannot reverse
 // w_rel within one step. Returns the torque on j.
-inline Vec3 RollingTorque(Vec3 w_rel, Vec3 n, double fn, double r_eff, double inv_inertia_sum,
+PELLETCAL_KERNEL Vec3 RollingTorque(Vec3 w_rel, Vec3 n, double fn, double r_eff, double inv_inertia_sum,
                           double dt, double rolling_friction) {
   const Vec3 wt = w_rel - Dot(w_rel, n) * n;
   const double w = Norm(wt);
@@ -180,15 +228,18 @@ struct BondLaw {
 };
 
 // Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (reference 2.3).
-struct BondSection {
-  double radius = 0.0;        // R_B
-  double area = 0.0;          // A = pi R_B^2
-  double inertia = 0.0;       // I = pi R_B^4 / 4 (bending)
-  double polar = 0.0;         // J = pi R_B^4 / 2 = 2 I (twisting)
+template <class T>
+struct BondSectionT {
+  T radius{};                 // R_B
+  T area{};                   // A = pi R_B^2
+  T inertia{};                // I = pi R_B^4 / 4 (bending)
+  T polar{};                  // J = pi R_B^4 / 2 = 2 I (twisting)
 };
+using BondSection = BondSectionT<double>;
 
-inline BondSection MakeBondSection(double bond_radius) {
-  BondSection s;
+template <class T>
+PELLETCAL_KERNEL BondSectionT<T> MakeBondSection(T bond_radius) {
+  BondSectionT<T> s;
   s.radius = bond_radius;
   s.area = std::numbers::pi * bond_radius * bond_radius;
   s.inertia = 0.25 * s.area * bond_radius * bond_radius;
@@ -196,29 +247,38 @@ inline BondSection MakeBondSection(double bond_radius) {
   return s;
 }
 
-struct BondKinematics {
-  Vec3 n;                     // unit normal i -> j
-  double distance = 0.0;      // |x_j - x_i|
-  Vec3 v_rel;                 // velocity of j relative to i at the bond point
-  Vec3 w_rel;                 // w_j - w_i
-  double spin_angle = 0.0;    // (dt/2)(w_i + w_j) . n
+template <class T>
+struct BondKinematicsT {
+  Vec3T<T> n;                 // unit normal i -> j
+  T distance{};               // |x_j - x_i|
+  Vec3T<T> v_rel;             // velocity of j relative to i at the bond point
+  Vec3T<T> w_rel;             // w_j - w_i
+  T spin_angle{};             // (dt/2)(w_i + w_j) . n
 };
+using BondKinematics = BondKinematicsT<double>;
 
 // Stored bond state; the normal force is recomputed from the total length change.
-struct BondState {
-  Vec3 ft;                    // shear force on j, perpendicular to n
-  double mn = 0.0;            // twisting moment on j along n (scalar: (M_n . n_o) n)
-  Vec3 mt;                    // bending moment on j, perpendicular to n
+template <class T>
+struct BondStateT {
+  Vec3T<T> ft;                // shear force on j, perpendicular to n
+  T mn{};                     // twisting moment on j along n (scalar: (M_n . n_o) n)
+  Vec3T<T> mt;                // bending moment on j, perpendicular to n
 };
+using BondState = BondStateT<double>;
 
 enum class BondCheck { kIntact, kTension, kShear };
 
-struct BondLoad {
-  double fn = 0.0;            // normal force, compression positive
-  Vec3 ft;                    // shear force on j
-  Vec3 couple;                // moment on j (twisting + bending), without the lever arm of ft
-  BondCheck check = BondCheck::kIntact;
+template <class T>
+struct BondLoadT {
+  T fn{};                     // normal force, compression positive
+  Vec3T<T> ft;                // shear force on j
+  Vec3T<T> couple;            // moment on j (twisting + bending), without the lever arm of ft
+  // The failure criteria as margins that are >= 0 exactly when the criterion is met (see
+  // UpdateBond); branch-free so that several bonds can be checked side by side.
+  T tension_excess{};
+  T shear_excess{};
 };
+using BondLoad = BondLoadT<double>;
 
 // One bond step (reference 2.5, 2.8), after the stored vectors are carried into the current
 // frame:
@@ -226,42 +286,50 @@ struct BondLoad {
 //                                    with the half-step velocities, without drift
 //   F_t += -k_t A v_t dt,  M_n += -k_t J w_n dt,  M_t += -k_n I w_t dt
 //   sigma = -F_n/A + |M_t| R_B/I,  tau = |F_t|/A + |M_n| R_B/J   (tension positive)
-// With R_B/I = 4/(A R_B) and R_B/J = 2/(A R_B) the checks read
-//   -F_n + 4|M_t|/R_B >= sigma_c A   and   |F_t| + 2|M_n|/R_B >= tau_c A.
-// When both criteria are met in the same step the larger stress ratio names the mode. The
-// stored state is updated even when the bond fails; the caller drops the bond and applies
-// no bond force in that step.
-inline BondLoad UpdateBond(const BondKinematics& k, const BondSection& s, const BondLaw& law,
-                           double length0, double dt, BondState* state) {
-  const double wn = Dot(k.w_rel, k.n);
-  const Vec3 wt = k.w_rel - wn * k.n;
-  const Vec3 vt = k.v_rel - Dot(k.v_rel, k.n) * k.n;
+// With R_B/I = 4/(A R_B) and R_B/J = 2/(A R_B), sigma >= sigma_c and tau >= tau_c become
+//   4 |M_t| >= a := (sigma_c A + F_n) R_B   and   |F_t| R_B >= b := tau_c A R_B - 2 |M_n|,
+// i.e. 16 |M_t|^2 - a |a| >= 0 and |F_t|^2 R_B^2 - b |b| >= 0 (a <= 0 or b <= 0: met
+// regardless of the moment): no division and no square root for an intact bond.
+// The stored state is updated even when the bond fails; the caller drops the bond and
+// applies no bond force in that step.
+template <class T>
+PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const BondSectionT<T>& s,
+                                         const BondLaw& law, T length0, double dt,
+                                         BondStateT<T>* state) {
+  const T wn = Dot(k.w_rel, k.n);
+  const Vec3T<T> wt = k.w_rel - wn * k.n;
+  const Vec3T<T> vt = k.v_rel - Dot(k.v_rel, k.n) * k.n;
 
-  BondState next;
-  next.ft = RotateIntoPlane(state->ft, k.n, k.spin_angle) - (law.kt * s.area * dt) * vt;
-  next.mt = RotateIntoPlane(state->mt, k.n, k.spin_angle) - (law.kn * s.inertia * dt) * wt;
-  next.mn = state->mn - law.kt * s.polar * dt * wn;
+  BondStateT<T> next;
+  next.ft = RotateIntoPlane(state->ft, k.n, k.spin_angle) - (law.kt * dt * s.area) * vt;
+  next.mt = RotateIntoPlane(state->mt, k.n, k.spin_angle) - (law.kn * dt * s.inertia) * wt;
+  next.mn = state->mn - (law.kt * dt * s.polar) * wn;
   *state = next;
 
-  BondLoad load;
+  BondLoadT<T> load;
   load.fn = -law.kn * s.area * (k.distance - length0);
   load.ft = next.ft;
   load.couple = next.mn * k.n + next.mt;
-
-  const double inv_rb = 1.0 / s.radius;
-  const double tension = -load.fn + 4.0 * Norm(next.mt) * inv_rb;
-  const double shear = Norm(next.ft) + 2.0 * std::abs(next.mn) * inv_rb;
-  const double tension_ratio = tension / (law.sigma_c * s.area);
-  const double shear_ratio = shear / (law.tau_c * s.area);
-  if (tension_ratio >= 1.0 || shear_ratio >= 1.0) {
-    load.check = tension_ratio >= shear_ratio ? BondCheck::kTension : BondCheck::kShear;
-  }
+  const T a = (law.sigma_c * s.area + load.fn) * s.radius;
+  const T b = law.tau_c * s.area * s.radius - 2.0 * Abs(next.mn);
+  load.tension_excess = 16.0 * Norm2(next.mt) - a * Abs(a);
+  load.shear_excess = Norm2(next.ft) * (s.radius * s.radius) - b * Abs(b);
   return load;
+}
+
+// Failure decision for one bond from UpdateBond's margins. When both criteria are met in
+// the same step the larger stress ratio names the mode.
+inline BondCheck ClassifyBond(const BondLoad& load, const BondState& state, const BondSection& s,
+                              const BondLaw& law) {
+  if (load.tension_excess < 0.0 && load.shear_excess < 0.0) return BondCheck::kIntact;
+  const double sigma = (-load.fn + 4.0 * Norm(state.mt) / s.radius) / s.area;
+  const double tau = (Norm(state.ft) + 2.0 * std::abs(state.mn) / s.radius) / s.area;
+  return sigma / law.sigma_c >= tau / law.tau_c ? BondCheck::kTension : BondCheck::kShear;
 }
 
 // Optional bond dashpot (reference 2.10, LIGGGHTS-fibers' 2 zeta sqrt(m k) form); returns the
 // force on j and adds the moment on j to *couple.
-inline Vec3 BondDamping(const BondKinematics& k, const BondSection& s, const BondLaw& law,
+PELLETCAL_KERNEL Vec3 BondDamping(const BondKinematics& k, const BondSection& s, const BondLaw& law,
                         double m_eff, double inertia_eff, Vec3* couple) {
   const double vn = Dot(k.v_rel, k.n);
   const Vec3 vt = k.v_rel - vn * k.n;

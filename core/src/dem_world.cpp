@@ -21,6 +21,19 @@ void DemWorld::CreateBonds(double creation_scale) {
   dem::CreateBonds(p_, creation_scale, &bond_grid_, &bonds_);
 }
 
+void DemWorld::SetExternalForce(int k, Vec3 force) {
+  if (ext_fx_.empty()) {
+    const auto n = static_cast<std::size_t>(p_.size());
+    ext_fx_.assign(n, 0.0);
+    ext_fy_.assign(n, 0.0);
+    ext_fz_.assign(n, 0.0);
+  }
+  const auto u = static_cast<std::size_t>(k);
+  ext_fx_[u] = force.x;
+  ext_fy_[u] = force.y;
+  ext_fz_[u] = force.z;
+}
+
 void DemWorld::Initialize(const PlateState& plates) {
   plates_ = plates;
   neighbors_.Rebuild(p_, &contacts_);
@@ -34,6 +47,11 @@ void DemWorld::Initialize(const PlateState& plates) {
     p_.tx[u] = 0.0;
     p_.ty[u] = 0.0;
     p_.tz[u] = 0.0;
+    if (!ext_fx_.empty()) {
+      p_.fx[u] += ext_fx_[u];
+      p_.fy[u] += ext_fy_[u];
+      p_.fz[u] += ext_fz_[u];
+    }
   }
   ComputeForces();
 }
@@ -92,6 +110,14 @@ void DemWorld::Step(const PlateState& plates) {
   time_s_ += dt;
   ++steps_;
 
+  if (!ext_fx_.empty()) {
+    for (int k = 0; k < n; ++k) {
+      fx[k] += ext_fx_[static_cast<std::size_t>(k)];
+      fy[k] += ext_fy_[static_cast<std::size_t>(k)];
+      fz[k] += ext_fz_[static_cast<std::size_t>(k)];
+    }
+  }
+
   const double half_skin = 0.5 * params_.skin_m;
   if (max_disp2 > half_skin * half_skin) neighbors_.Rebuild(p_, &contacts_);
 
@@ -117,7 +143,7 @@ void DemWorld::ComputeForces() {
     ApplyPairForces<false>();
   }
   if (bonds_.size() > 0) {
-    ApplyBondForces(p_, bonds_, params_.bond, params_.time_step_s, time_s_, &broken_scratch_,
+    ApplyBondForces(p_, bonds_, params_.bond, params_.time_step_s, time_s_, &bond_scratch_,
                     &breaks_);
   }
   if (params_.plate.rolling_friction > 0.0) {
@@ -127,95 +153,172 @@ void DemWorld::ComputeForces() {
   }
 }
 
+namespace {
+
+struct PairLoop {
+  ParticleArrays* p;
+  ContactList* c;
+  const HertzMindlinParams* law;
+  const std::int32_t* touching;   // indices into the contact list
+  const std::int32_t *ti, *tj;    // particle indices of the touching contacts
+  const double *nx, *ny, *nz, *overlap, *root, *q;   // per touching contact
+  double dt;
+};
+
+// Hertz-Mindlin for touching contacts t .. t + width - 1 (width 1 for T = double, kLanes
+// for Pack), then the scatter of their forces and torques in contact order.
+template <class T, bool kRolling>
+PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
+  using IO = Lanes<T>;
+  ParticleArrays& p = *L.p;
+  ContactList& c = *L.c;
+  const auto tu = static_cast<std::size_t>(t);
+  const std::int32_t* kk = L.touching + tu;
+  const std::int32_t* ii = L.ti + tu;
+  const std::int32_t* jj = L.tj + tu;
+  const Vec3T<T> n{IO::Load(L.nx + tu), IO::Load(L.ny + tu), IO::Load(L.nz + tu)};
+  const T overlap = IO::Load(L.overlap + tu);
+  const T arm_i = IO::Gather(p.radius.data(), ii) - 0.5 * overlap;
+  const T arm_j = IO::Gather(p.radius.data(), jj) - 0.5 * overlap;
+  const Vec3T<T> vi{IO::Gather(p.vx.data(), ii), IO::Gather(p.vy.data(), ii), IO::Gather(p.vz.data(), ii)};
+  const Vec3T<T> vj{IO::Gather(p.vx.data(), jj), IO::Gather(p.vy.data(), jj), IO::Gather(p.vz.data(), jj)};
+  const Vec3T<T> wi{IO::Gather(p.wx.data(), ii), IO::Gather(p.wy.data(), ii), IO::Gather(p.wz.data(), ii)};
+  const Vec3T<T> wj{IO::Gather(p.wx.data(), jj), IO::Gather(p.wy.data(), jj), IO::Gather(p.wz.data(), jj)};
+
+  ContactGeometryT<T> g;
+  g.overlap = overlap;
+  g.n = n;
+  g.v_rel = RelativeContactVelocity(vi, vj, wi, wj, arm_i, arm_j, n);
+  g.spin_angle = (0.5 * L.dt) * Dot(wi + wj, n);
+  g.r_eff = IO::Gather(c.r_eff.data(), kk);
+  g.m_eff = IO::Gather(c.m_eff.data(), kk);
+  Vec3T<T> h{IO::Gather(c.hx.data(), kk), IO::Gather(c.hy.data(), kk), IO::Gather(c.hz.data(), kk)};
+  const ContactForceT<T> cf =
+      HertzMindlin(g, HertzRootsT<T>{IO::Load(L.root + tu), IO::Load(L.q + tu)}, *L.law, L.dt, &h);
+
+  // (c - x_i) = arm_i n, (c - x_j) = -arm_j n (reference 1.4).
+  const Vec3T<T> nxf = Cross(n, cf.force);
+  Vec3T<T> torque_j = -arm_j * nxf;
+  Vec3T<T> torque_i = -arm_i * nxf;
+  if constexpr (kRolling) {
+    const auto i = static_cast<std::size_t>(ii[0]), j = static_cast<std::size_t>(jj[0]);
+    const Vec3T<T> roll = RollingTorque(wj - wi, n, cf.fn, g.r_eff,
+                                        p.inv_inertia[i] + p.inv_inertia[j], L.dt,
+                                        L.law->rolling_friction);
+    torque_j += roll;
+    torque_i -= roll;
+  }
+  for (int l = 0; l < IO::kWidth; ++l) {
+    const auto k = static_cast<std::size_t>(kk[l]);
+    const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
+    c.hx[k] = IO::Lane(h.x, l);
+    c.hy[k] = IO::Lane(h.y, l);
+    c.hz[k] = IO::Lane(h.z, l);
+    p.fx[j] += IO::Lane(cf.force.x, l);
+    p.fy[j] += IO::Lane(cf.force.y, l);
+    p.fz[j] += IO::Lane(cf.force.z, l);
+    p.fx[i] -= IO::Lane(cf.force.x, l);
+    p.fy[i] -= IO::Lane(cf.force.y, l);
+    p.fz[i] -= IO::Lane(cf.force.z, l);
+    p.tx[j] += IO::Lane(torque_j.x, l);
+    p.ty[j] += IO::Lane(torque_j.y, l);
+    p.tz[j] += IO::Lane(torque_j.z, l);
+    p.tx[i] += IO::Lane(torque_i.x, l);
+    p.ty[i] += IO::Lane(torque_i.y, l);
+    p.tz[i] += IO::Lane(torque_i.z, l);
+  }
+}
+
+// kLanes contacts at a time, the remainder one by one; compiled for AVX2 and the baseline
+// ISA (identical results, see simd.h).
+__attribute__((target_clones("avx2", "default"))) void UnrolledPairLaw(PairLoop& L, int m) {
+  int t = 0;
+  for (; t + kLanes <= m; t += kLanes) PairBlock<Pack, false>(L, t);
+  for (; t < m; ++t) PairBlock<double, false>(L, t);
+}
+
+}  // namespace
+
 template <bool kRolling>
 void DemWorld::ApplyPairForces() {
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vy = p_.vy.data();
-  const double* __restrict vz = p_.vz.data();
-  const double* __restrict wx = p_.wx.data();
-  const double* __restrict wy = p_.wy.data();
-  const double* __restrict wz = p_.wz.data();
   const double* __restrict radius = p_.radius.data();
-  const double* __restrict mass = p_.mass.data();
-  const double* __restrict inv_inertia = p_.inv_inertia.data();
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fy = p_.fy.data();
-  double* __restrict fz = p_.fz.data();
-  double* __restrict tx = p_.tx.data();
-  double* __restrict ty = p_.ty.data();
-  double* __restrict tz = p_.tz.data();
   const std::int32_t* __restrict ci = contacts_.i.data();
   const std::int32_t* __restrict cj = contacts_.j.data();
+  const double* __restrict c_reff = contacts_.r_eff.data();
+  const double* __restrict c_meff = contacts_.m_eff.data();
   double* __restrict hx = contacts_.hx.data();
   double* __restrict hy = contacts_.hy.data();
   double* __restrict hz = contacts_.hz.data();
-  const HertzMindlinParams law = params_.pair;
   const double dt = params_.time_step_s;
-  const double half_dt = 0.5 * dt;
-  double max_overlap = max_overlap_m_;
 
+  // Pass 1: which listed pairs touch. Branch-free compaction into touching_; open
+  // contacts lose their history (reference 1.3).
   const int count = contacts_.size();
+  touching_.resize(static_cast<std::size_t>(count));
+  touching_i_.resize(static_cast<std::size_t>(count));
+  touching_j_.resize(static_cast<std::size_t>(count));
+  std::int32_t* __restrict touching = touching_.data();
+  std::int32_t* __restrict touching_i = touching_i_.data();
+  std::int32_t* __restrict touching_j = touching_j_.data();
+  int m = 0;
   for (int k = 0; k < count; ++k) {
     const auto i = static_cast<std::size_t>(ci[k]);
     const auto j = static_cast<std::size_t>(cj[k]);
     const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    const double ri = radius[i], rj = radius[j];
-    const double sum_r = ri + rj;
-    if (d2 >= sum_r * sum_r) {
-      hx[k] = 0.0;  // the contact is open: its history is deleted (reference 1.3)
-      hy[k] = 0.0;
-      hz[k] = 0.0;
-      continue;
-    }
-    const double distance = std::sqrt(d2);
-    const Vec3 n = (1.0 / distance) * Vec3{dx, dy, dz};
-    const double overlap = sum_r - distance;
+    const double sum_r = radius[i] + radius[j];
+    const bool in_contact = dx * dx + dy * dy + dz * dz < sum_r * sum_r;
+    touching[m] = k;
+    touching_i[m] = ci[k];
+    touching_j[m] = cj[k];
+    m += in_contact ? 1 : 0;
+    const double keep = in_contact ? 1.0 : 0.0;
+    hx[k] *= keep;
+    hy[k] *= keep;
+    hz[k] *= keep;
+  }
+
+  // Pass 2: geometry and the Hertz square roots of the touching pairs (short independent
+  // iterations: the square roots and the division of successive contacts overlap).
+  for (std::vector<double>* column : {&t_nx_, &t_ny_, &t_nz_, &t_overlap_, &t_root_, &t_q_}) {
+    column->resize(static_cast<std::size_t>(m));
+  }
+  double* __restrict tnx = t_nx_.data();
+  double* __restrict tny = t_ny_.data();
+  double* __restrict tnz = t_nz_.data();
+  double* __restrict toverlap = t_overlap_.data();
+  double* __restrict troot = t_root_.data();
+  double* __restrict tq = t_q_.data();
+  double max_overlap = max_overlap_m_;
+  for (int t = 0; t < m; ++t) {
+    const auto k = static_cast<std::size_t>(touching[t]);
+    const auto i = static_cast<std::size_t>(touching_i[t]);
+    const auto j = static_cast<std::size_t>(touching_j[t]);
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv = 1.0 / distance;
+    const double overlap = radius[i] + radius[j] - distance;
     max_overlap = std::max(max_overlap, overlap);
-    const double arm_i = ri - 0.5 * overlap, arm_j = rj - 0.5 * overlap;
-    const Vec3 wi{wx[i], wy[i], wz[i]}, wj{wx[j], wy[j], wz[j]};
-
-    ContactGeometry g;
-    g.overlap = overlap;
-    g.n = n;
-    g.v_rel = RelativeContactVelocity({vx[i], vy[i], vz[i]}, {vx[j], vy[j], vz[j]}, wi, wj,
-                                      arm_i, arm_j, n);
-    g.spin_angle = half_dt * Dot(wi + wj, n);
-    g.r_eff = ri * rj / sum_r;
-    g.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
-    Vec3 h{hx[k], hy[k], hz[k]};
-    const ContactForce cf = HertzMindlin(g, law, dt, &h);
-    hx[k] = h.x;
-    hy[k] = h.y;
-    hz[k] = h.z;
-
-    // (c - x_i) = arm_i n, (c - x_j) = -arm_j n (reference 1.4).
-    const Vec3 nxf = Cross(n, cf.force);
-    Vec3 torque_j = -arm_j * nxf;
-    Vec3 torque_i = -arm_i * nxf;
-    if constexpr (kRolling) {
-      const Vec3 roll = RollingTorque(wj - wi, n, cf.fn, g.r_eff, inv_inertia[i] + inv_inertia[j],
-                                      dt, law.rolling_friction);
-      torque_j += roll;
-      torque_i -= roll;
-    }
-    fx[j] += cf.force.x;
-    fy[j] += cf.force.y;
-    fz[j] += cf.force.z;
-    fx[i] -= cf.force.x;
-    fy[i] -= cf.force.y;
-    fz[i] -= cf.force.z;
-    tx[j] += torque_j.x;
-    ty[j] += torque_j.y;
-    tz[j] += torque_j.z;
-    tx[i] += torque_i.x;
-    ty[i] += torque_i.y;
-    tz[i] += torque_i.z;
+    const HertzRoots roots = MakeHertzRoots(overlap, c_reff[k], c_meff[k]);
+    tnx[t] = dx * inv;
+    tny[t] = dy * inv;
+    tnz[t] = dz * inv;
+    toverlap[t] = overlap;
+    troot[t] = roots.root;
+    tq[t] = roots.q;
   }
   max_overlap_m_ = max_overlap;
+
+  // Pass 3: the contact law.
+  PairLoop loop{&p_, &contacts_, &params_.pair, touching, touching_i, touching_j,
+                tnx, tny, tnz, toverlap, troot, tq, dt};
+  if constexpr (kRolling) {
+    for (int t = 0; t < m; ++t) PairBlock<double, true>(loop, t);
+  } else {
+    UnrolledPairLaw(loop, m);
+  }
 }
 
 template <bool kRolling>
@@ -233,17 +336,17 @@ void DemWorld::ApplyPlateForces() {
   // One plate contact: the plate is body i (infinite radius and mass, R* = R_j, m* = m_j,
   // reference 1.7), n points from the plate into the particle. Returns the force on the
   // particle; the plate receives its negative.
-  auto contact = [&](std::size_t j, double overlap, Vec3 n, Vec3 plate_velocity, double* hx,
+  auto contact = [&](std::size_t j, double overlap, Vec3 normal, Vec3 plate_velocity, double* hx,
                      double* hy, double* hz) {
     const double rj = p_.radius[j];
     const double arm_j = rj - 0.5 * overlap;
     const Vec3 wj = p_.Spin(static_cast<int>(j));
     ContactGeometry g;
     g.overlap = overlap;
-    g.n = n;
+    g.n = normal;
     g.v_rel = RelativeContactVelocity(plate_velocity, p_.Velocity(static_cast<int>(j)), Vec3{},
-                                      wj, 0.0, arm_j, n);
-    g.spin_angle = half_dt * Dot(wj, n);
+                                      wj, 0.0, arm_j, normal);
+    g.spin_angle = half_dt * Dot(wj, normal);
     g.r_eff = rj;
     g.m_eff = p_.mass[j];
     Vec3 h{hx[j], hy[j], hz[j]};
@@ -251,9 +354,9 @@ void DemWorld::ApplyPlateForces() {
     hx[j] = h.x;
     hy[j] = h.y;
     hz[j] = h.z;
-    Vec3 torque = -arm_j * Cross(n, cf.force);
+    Vec3 torque = -arm_j * Cross(normal, cf.force);
     if constexpr (kRolling) {
-      torque += RollingTorque(wj, n, cf.fn, g.r_eff, p_.inv_inertia[j], dt, law.rolling_friction);
+      torque += RollingTorque(wj, normal, cf.fn, g.r_eff, p_.inv_inertia[j], dt, law.rolling_friction);
     }
     p_.fx[j] += cf.force.x;
     p_.fy[j] += cf.force.y;

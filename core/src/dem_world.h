@@ -50,6 +50,8 @@ class DemWorld {
   void Initialize(const PlateState& plates);
   // Advances by one time step; `plates` is the plate state at the end of the step.
   void Step(const PlateState& plates);
+  // Constant external force on particle k (added to gravity at every step).
+  void SetExternalForce(int k, Vec3 force);
 
   ParticleArrays& particles() { return p_; }
   const ParticleArrays& particles() const { return p_; }
@@ -91,8 +93,12 @@ class DemWorld {
   ContactList contacts_;
   CellGrid bond_grid_;
   BondArrays bonds_;
-  std::vector<std::uint8_t> broken_scratch_;
+  BondScratch bond_scratch_;
+  // Pair loop work arrays: the touching contacts of the step and their geometry.
+  std::vector<std::int32_t> touching_, touching_i_, touching_j_;
+  std::vector<double> t_nx_, t_ny_, t_nz_, t_overlap_, t_root_, t_q_;
   std::vector<BreakEvent> breaks_;
+  std::vector<double> ext_fx_, ext_fy_, ext_fz_;   // empty unless SetExternalForce was used
   // Tangential history of particle-plate contacts, one per particle and plate.
   std::vector<double> bottom_hx_, bottom_hy_, bottom_hz_;
   std::vector<double> top_hx_, top_hy_, top_hz_;

@@ -112,6 +112,14 @@ void NeighborList::Rebuild(const ParticleArrays& p, ContactList* contacts) {
   next_.hx.assign(pairs, 0.0);
   next_.hy.assign(pairs, 0.0);
   next_.hz.assign(pairs, 0.0);
+  next_.r_eff.resize(pairs);
+  next_.m_eff.resize(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const auto a = static_cast<std::size_t>(next_.i[k]);
+    const auto b = static_cast<std::size_t>(next_.j[k]);
+    next_.r_eff[k] = p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]);
+    next_.m_eff[k] = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+  }
 
   // Both lists are sorted by (i, j): a single merge pass carries the history over.
   const std::size_t old_pairs = contacts->i.size();

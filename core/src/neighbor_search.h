@@ -32,6 +32,7 @@ class CellGrid {
 struct ContactList {
   std::vector<std::int32_t> i, j;        // i < j
   std::vector<double> hx, hy, hz;        // tangential displacement history, m (0 when apart)
+  std::vector<double> r_eff, m_eff;      // R* and m* of the pair, fixed while it is listed
 
   int size() const { return static_cast<int>(i.size()); }
 };

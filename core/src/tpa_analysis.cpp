@@ -296,7 +296,8 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
   m.chewiness_j = m.gumminess_n * m.springiness_m;
   m.chewiness_ratio_n = m.gumminess_n * m.springiness_ratio;
   result.ok = true;
-  result.message = second_contact ? "ok" : "ok; the force never reached the trigger in the second compression";
+  result.message = second_contact ? "ok"
+                                   : "no contact in the second compression (force below the trigger): D2 and A2 are 0";
   return result;
 }
 

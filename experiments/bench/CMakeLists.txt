@@ -5,5 +5,7 @@ endif()
 foreach(src ${PELLETCAL_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  # The DEM benchmark drives the engine's private stepping API directly (core/src).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
   target_link_libraries(${name} PRIVATE pelletcal_core pelletcal_warnings)
 endforeach()

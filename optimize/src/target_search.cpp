@@ -3,7 +3,8 @@
 // Flow: validate -> resolve targets (limits, match intervals) -> local search from the
 // centre and from scrambled Sobol starts -> global DIRECT-L pass, polished locally -> keep
 // the distinct optima -> if several distinct matches exist, apply the selection rule
-// (nearest the centre: a constrained minimum-norm polish from every match) -> status.
+// (nearest the centre: a minimum-norm polish along the exact solutions from every match)
+// -> status.
 //
 // NLopt is used through its C++ wrapper, which reports failures as exceptions. Every call
 // into NLopt is wrapped so that no exception leaves this file: each becomes one line in
@@ -13,10 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <limits>
-#include <new>
-#include <stdexcept>
 #include <utility>
 
 #include <nlopt.hpp>
@@ -156,38 +154,72 @@ struct LocalResult {
 
 // Local polish of the search objective. BOBYQA (Powell 2009) builds quadratic models and
 // suits the smooth J in the box. COBYLA (Powell 1994) handles the sphere as a nonlinear
-// inequality and tolerates the kinks of the desirability at T and at its limits.
+// inequality (for either objective). The desirability in the box has kinks at T and at its
+// limits, which stall quadratic models (BOBYQA then ends roundoff-limited) and make COBYLA
+// cycle near the bounds; Subplex (Rowan 1990, a Nelder-Mead variant on subspaces) only
+// compares function values and copes with both.
 LocalResult LocalSearch(const Problem& problem, const Eigen::VectorXd& start,
                         const SearchOptions& options, int* evaluations) {
   const int n = problem.dimension();
-  const bool cobyla = problem.sphere() || problem.objective() == Objective::kDesirability;
-  const nlopt::algorithm algorithm = cobyla ? nlopt::LN_COBYLA : nlopt::LN_BOBYQA;
+  nlopt::algorithm algorithm = nlopt::LN_BOBYQA;
+  const char* name = "LN_BOBYQA";
+  if (problem.sphere()) {
+    algorithm = nlopt::LN_COBYLA;
+    name = "LN_COBYLA";
+  } else if (problem.objective() == Objective::kDesirability) {
+    algorithm = nlopt::LN_SBPLX;
+    name = "LN_SBPLX";
+  }
   ObjectiveData data{&problem, false, evaluations};
   double alpha = problem.alpha();
-  std::vector<double> x = ToStd(start);
+  // J >= 0 and 1 - D >= 0: stop as soon as an exact match (to round-off) is reached, which
+  // ends searches quickly on a manifold of exact solutions.
+  const double stopval = problem.objective() == Objective::kRelativeSquaredError ? 1e-30 : 0.0;
   LocalResult result;
-  result.algorithm = cobyla ? "LN_COBYLA" : "LN_BOBYQA";
-  result.outcome = Guarded(
-      [&] {
-        nlopt::opt opt(algorithm, static_cast<unsigned>(n));
-        SetBox(opt, n, alpha);
-        opt.set_min_objective(SearchObjectiveCallback, &data);
-        if (problem.sphere()) opt.add_inequality_constraint(SphereConstraint, &alpha, 0.0);
-        opt.set_xtol_rel(options.xtol_rel);
-        // A relative tolerance alone never triggers near X = 0 (the design centre).
-        opt.set_xtol_abs(options.xtol_rel * alpha);
-        opt.set_ftol_rel(1e-15);
-        opt.set_maxeval(options.max_evaluations);
-        // J >= 0 and 1 - D >= 0: stop as soon as an exact match (to round-off) is reached,
-        // which ends searches quickly on a manifold of exact solutions.
-        opt.set_stopval(problem.objective() == Objective::kRelativeSquaredError ? 1e-30 : 0.0);
-        double f = 0.0;
-        return opt.optimize(x, f);
-      },
-      options.max_evaluations);
-  // COBYLA may end a hair outside the sphere (its constraints are met only to round-off);
-  // moving the point onto the region keeps ||X|| <= alpha exactly.
-  result.x = problem.ProjectToRegion(ToEigen(x));
+  result.algorithm = name;
+  // Restarts: a model-based method can declare convergence early where J is degenerate
+  // (at an isolated exact match J grows like |X - X*|^4, and BOBYQA's quadratic model then
+  // shrinks its trust region too soon). Restarting from the returned point with a fresh
+  // model continues until a restart no longer moves the point.
+  constexpr int kMaxRounds = 4;
+  Eigen::VectorXd current = start;
+  bool have_point = false;
+  for (int round = 0; round < kMaxRounds; ++round) {
+    std::vector<double> x = ToStd(current);
+    const RunOutcome outcome = Guarded(
+        [&] {
+          nlopt::opt opt(algorithm, static_cast<unsigned>(n));
+          SetBox(opt, n, alpha);
+          opt.set_min_objective(SearchObjectiveCallback, &data);
+          if (problem.sphere()) opt.add_inequality_constraint(SphereConstraint, &alpha, 0.0);
+          opt.set_xtol_rel(options.xtol_rel);
+          // A relative tolerance alone never triggers near X = 0 (the design centre).
+          opt.set_xtol_abs(options.xtol_rel * alpha);
+          opt.set_ftol_rel(1e-15);  // smaller relative changes of f are round-off
+          opt.set_maxeval(options.max_evaluations);
+          opt.set_stopval(stopval);
+          double f = 0.0;
+          return opt.optimize(x, f);
+        },
+        options.max_evaluations);
+    if (!outcome.usable) {
+      // A failed restart leaves the point of the previous round, which is still valid.
+      if (!have_point) result.outcome = outcome;
+      else result.outcome.note = "restart " + std::to_string(round) + ": " + outcome.note;
+      break;
+    }
+    // COBYLA may end a hair outside the sphere (its constraints are met only to
+    // round-off); moving the point onto the region keeps ||X|| <= alpha exactly.
+    const Eigen::VectorXd next = problem.ProjectToRegion(ToEigen(x));
+    const double moved = (next - current).norm();
+    current = next;
+    have_point = true;
+    result.outcome = outcome;
+    if (problem.SearchObjective(current) <= stopval ||
+        moved <= 1e-3 * options.distinct_distance || outcome.budget_spent)
+      break;
+  }
+  result.x = current;
   return result;
 }
 
@@ -217,52 +249,83 @@ LocalResult GlobalSearch(const Problem& problem, const SearchOptions& options,
   return result;
 }
 
-// Minimum ||X||^2 subject to every target staying matched (and the region). SLSQP uses the
-// analytic gradients of the surrogates; COBYLA is the fallback when SLSQP fails or ends
-// outside the match intervals. The intervals are shrunk by 0.1 % of their half-width so
-// that round-off in the final point cannot push a match out of them.
+// Minimum ||X||^2 from a match, keeping every target matched (and the region), by SLSQP
+// with the analytic gradients of the surrogates, in up to three stages:
+//   1. kTarget goals as equalities Yhat_k = T_k (other goals keep their match intervals):
+//      the nearest-centre point of the exact solution set, independent of the tolerance;
+//   2. if that is infeasible (targets matched only approximately, e.g. more targets than
+//      factors), every target within its match interval;
+//   3. the same with COBYLA.
+// Stage 1 is preferred because the match band |Yhat - T| <= tol |T| is a thin tube around
+// the exact solutions: SLSQP's linearised step leaves it, the line search fails and the
+// run ends where it started (XTOL_REACHED after about ten evaluations). The intervals of
+// stages 2-3 are shrunk by 0.1 % of their half-width so that round-off in the final point
+// cannot push a match out of them.
 LocalResult NearestCentrePolish(const Problem& problem, const Eigen::VectorXd& start,
                                 const SearchOptions& options, int* evaluations,
                                 bool* matched) {
   const int n = problem.dimension();
-  MatchConstraintData constraints{&problem, {}};
+  MatchConstraintData band{&problem, {}}, others{&problem, {}}, exact{&problem, {}};
   for (std::size_t k = 0; k < problem.targets().size(); ++k) {
     const ResolvedTarget& t = problem.targets()[k];
     double half = options.match_tolerance * t.scale;
     if (std::isfinite(t.match_low) && std::isfinite(t.match_high))
       half = std::min(half, 0.5 * (t.match_high - t.match_low));
     const double shrink = 1e-3 * half;
-    if (std::isfinite(t.match_high)) constraints.bounds.push_back({k, 1.0, t.match_high - shrink});
-    if (std::isfinite(t.match_low)) constraints.bounds.push_back({k, -1.0, t.match_low + shrink});
+    MatchConstraintData& inequalities = t.goal == Goal::kTarget ? band : others;
+    if (std::isfinite(t.match_high)) inequalities.bounds.push_back({k, 1.0, t.match_high - shrink});
+    if (std::isfinite(t.match_low)) inequalities.bounds.push_back({k, -1.0, t.match_low + shrink});
+    if (t.goal == Goal::kTarget) exact.bounds.push_back({k, 1.0, t.value});
   }
+  band.bounds.insert(band.bounds.end(), others.bounds.begin(), others.bounds.end());
+
+  struct Stage {
+    nlopt::algorithm algorithm;
+    const char* name;
+    bool equalities;
+  };
+  std::vector<Stage> stages;
+  if (!exact.bounds.empty()) stages.push_back({nlopt::LD_SLSQP, "LD_SLSQP, exact", true});
+  stages.push_back({nlopt::LD_SLSQP, "LD_SLSQP, within tolerance", false});
+  stages.push_back({nlopt::LN_COBYLA, "LN_COBYLA, within tolerance", false});
+
   NormData data{evaluations};
   double alpha = problem.alpha();
   LocalResult result;
   *matched = false;
-  for (const nlopt::algorithm algorithm : {nlopt::LD_SLSQP, nlopt::LN_COBYLA}) {
+  for (const Stage& stage : stages) {
     std::vector<double> x = ToStd(start);
-    result.algorithm = algorithm == nlopt::LD_SLSQP ? "LD_SLSQP" : "LN_COBYLA";
+    result.algorithm = stage.name;
+    MatchConstraintData& inequalities = stage.equalities ? others : band;
     result.outcome = Guarded(
         [&] {
-          nlopt::opt opt(algorithm, static_cast<unsigned>(n));
+          nlopt::opt opt(stage.algorithm, static_cast<unsigned>(n));
           SetBox(opt, n, alpha);
           opt.set_min_objective(SquaredNorm, &data);
-          if (!constraints.bounds.empty()) {
-            opt.add_inequality_mconstraint(
-                MatchConstraints, &constraints,
-                std::vector<double>(constraints.bounds.size(), 0.0));
-          }
+          if (stage.equalities)
+            opt.add_equality_mconstraint(MatchConstraints, &exact,
+                                         std::vector<double>(exact.bounds.size(), 0.0));
+          if (!inequalities.bounds.empty())
+            opt.add_inequality_mconstraint(MatchConstraints, &inequalities,
+                                           std::vector<double>(inequalities.bounds.size(), 0.0));
           if (problem.sphere()) opt.add_inequality_constraint(SphereConstraint, &alpha, 0.0);
           opt.set_xtol_rel(options.xtol_rel);
           opt.set_xtol_abs(options.xtol_rel * alpha);
-          opt.set_ftol_abs(1e-16);
           opt.set_maxeval(options.max_evaluations);
           double f = 0.0;
           return opt.optimize(x, f);
         },
         options.max_evaluations);
     result.x = problem.ProjectToRegion(ToEigen(x));
-    if (result.outcome.usable && problem.Evaluate(result.x).matches) {
+    if (!result.outcome.usable) continue;
+    const Candidate c = problem.Evaluate(result.x);
+    bool accepted = c.matches;
+    // With inconsistent targets SLSQP ends (roundoff-limited) at a compromise that may lie
+    // inside the band without being an exact solution; that is stage 2's job.
+    if (stage.equalities)
+      for (const MatchBound& e : exact.bounds)
+        if (c.relative_error[e.target] > 1e-3 * options.match_tolerance) accepted = false;
+    if (accepted) {
       *matched = true;
       return result;
     }
@@ -617,9 +680,9 @@ SearchResult FindTargetSettings(const std::vector<NamedResponse>& responses,
     result.selection_rule =
         "nearest the design centre: each of the " + std::to_string(matches.size()) +
         " distinct settings matching every target within " + tol_text +
-        " was moved, by a constrained polish (LD_SLSQP, COBYLA as fallback), to the smallest "
-        "||X|| that still matches, and the smallest ||X|| found (" +
-        std::to_string(polished_ok) + " polishes succeeded) is reported";
+        " was moved to the smallest ||X|| at which the predictions still equal the targets "
+        "(LD_SLSQP; where exact equality is infeasible, still within the tolerance), and the "
+        "smallest ||X|| found (" + std::to_string(polished_ok) + " polishes succeeded) is reported";
   }
 
   for (const Found& f : distinct)

@@ -153,29 +153,14 @@ TEST(TargetSearch, PaperTargetsAreMatchedButNotUnique) {
     EXPECT_NE(r.selection_rule.find("nearest the design centre"), std::string::npos)
         << r.selection_rule;
     EXPECT_NE(r.message.find("not unique"), std::string::npos) << r.message;
-    // Both responses reproduced (well inside 0.5 %), checked with an independent evaluation.
-    EXPECT_LE(std::abs(Eval3(kEq10, r.best.x) - 14.02) / 14.02, 1e-3 + 1e-12);
-    EXPECT_LE(std::abs(Eval3(kEq11, r.best.x) - 13.41) / 13.41, 1e-3 + 1e-12);
-    // Minimum norm within the 0.1 % tolerance band: at most the exact minimum norm and close
-    // to its point (the band lets it move about 0.01 towards the centre).
-    EXPECT_LE(r.best.norm, kMinimumNorm.norm() + 1e-3);
-    EXPECT_LT((r.best.x - kMinimumNorm).norm(), 0.02) << r.best.x.transpose();
+    // Both responses reproduced (far inside 0.5 %), checked with an independent evaluation:
+    // the nearest-centre point is an exact solution.
+    EXPECT_LE(std::abs(Eval3(kEq10, r.best.x) - 14.02) / 14.02, 1e-9);
+    EXPECT_LE(std::abs(Eval3(kEq11, r.best.x) - 13.41) / 13.41, 1e-9);
+    // The minimum-norm exact solution of section 8.2 (given there to 3 decimals).
+    EXPECT_LT((r.best.x - kMinimumNorm).cwiseAbs().maxCoeff(), 1e-3) << r.best.x.transpose();
+    EXPECT_NEAR(r.best.norm, 0.737, 1e-3);
     EXPECT_GE(r.alternatives.size(), 2u);
-  }
-}
-
-TEST(TargetSearch, NearestCentreRuleGivesTheMinimumNormSolution) {
-  // With a tight match tolerance the nearest-centre polish lands on the exact minimum-norm
-  // solution of section 8.2, whatever the half-width of the box.
-  for (const double alpha : {2.0, 1.682}) {
-    SearchOptions options;
-    options.alpha = alpha;
-    options.match_tolerance = 1e-7;
-    const SearchResult r = FindTargetSettings(PaperResponses(), PaperTargets(), options);
-    ASSERT_EQ(r.status, SearchStatus::kMatched) << r.message;
-    EXPECT_TRUE(r.solutions_not_unique);
-    EXPECT_LT((r.best.x - kMinimumNorm).cwiseAbs().maxCoeff(), 1.5e-3) << r.best.x.transpose();
-    EXPECT_NEAR(r.best.norm, 0.737, 1.5e-3);
     // Every other exact match is farther from the centre.
     for (const Candidate& c : r.alternatives) {
       if (c.matches) {
@@ -183,6 +168,51 @@ TEST(TargetSearch, NearestCentreRuleGivesTheMinimumNormSolution) {
       }
     }
   }
+}
+
+TEST(TargetSearch, NearestCentreRuleGivesTheMinimumNormSolutionOnTheSphere) {
+  SearchOptions options;
+  options.alpha = 1.682;
+  options.region = Region::kBoxAndSphere;
+  const SearchResult r = FindTargetSettings(PaperResponses(), PaperTargets(), options);
+  ASSERT_EQ(r.status, SearchStatus::kMatched) << r.message;
+  EXPECT_TRUE(r.solutions_not_unique);
+  EXPECT_LT((r.best.x - kMinimumNorm).cwiseAbs().maxCoeff(), 1e-3) << r.best.x.transpose();
+}
+
+TEST(TargetSearch, NearestCentreSolutionDoesNotDependOnTheTolerance) {
+  // The polish moves along the exact solutions, so the tolerance only decides what counts
+  // as a match, not where the chosen point lies.
+  SearchOptions options;
+  options.alpha = 2.0;
+  const SearchResult loose = FindTargetSettings(PaperResponses(), PaperTargets(), options);
+  options.match_tolerance = 1e-7;
+  const SearchResult tight = FindTargetSettings(PaperResponses(), PaperTargets(), options);
+  ASSERT_EQ(loose.status, SearchStatus::kMatched);
+  ASSERT_EQ(tight.status, SearchStatus::kMatched);
+  EXPECT_TRUE(tight.solutions_not_unique);
+  EXPECT_LT((loose.best.x - tight.best.x).norm(), 1e-6);
+}
+
+TEST(TargetSearch, ApproximateMatchesArePolishedWithinTheTolerance) {
+  // Two targets on proportional surfaces (y_b = 2 y_a) that disagree by 0.05 %: no exact
+  // solution exists, but every X with 11.994 <= y_a <= 12.012 matches both within 0.1 %.
+  // On the plane X1 + X2 + X3 = s the point nearest the centre is (s/3)(1, 1, 1), so the
+  // rule must pick s = 1.994, the low end of the band.
+  const ResponseSurface a{kFactors, ModelTerms(3, ModelOrder::kLinear),
+                          Eigen::Vector4d(10.0, 1.0, 1.0, 1.0)};
+  const ResponseSurface b{kFactors, ModelTerms(3, ModelOrder::kLinear),
+                          Eigen::Vector4d(20.0, 2.0, 2.0, 2.0)};
+  SearchOptions options;
+  const SearchResult r = FindTargetSettings({{"a", a}, {"b", b}},
+                                            {MakeTarget("a", 12.0), MakeTarget("b", 24.012)},
+                                            options);
+  ASSERT_EQ(r.status, SearchStatus::kMatched) << r.message;
+  EXPECT_TRUE(r.solutions_not_unique);
+  EXPECT_LT((r.best.x - Eigen::Vector3d::Constant(1.994 / 3.0)).norm(), 1e-4)
+      << r.best.x.transpose();
+  EXPECT_LE(r.best.relative_error[0], 1e-3);
+  EXPECT_LE(r.best.relative_error[1], 1e-3);
 }
 
 TEST(TargetSearch, AlternativesLieOnTheSolutionCurve) {
@@ -419,12 +449,13 @@ TEST(Desirability, MaximisingDReachesTheTargetsOfThePaper) {
   options.objective = Objective::kDesirability;
   const SearchResult r = FindTargetSettings(PaperResponses(), PaperTargets(), options);
   ASSERT_EQ(r.status, SearchStatus::kMatched) << r.message;
-  EXPECT_GT(r.best.desirability, 0.998);
+  EXPECT_NEAR(r.best.desirability, 1.0, 1e-9);
   EXPECT_NEAR(r.best.objective, 1.0 - r.best.desirability, 1e-15);
   EXPECT_TRUE(r.solutions_not_unique);
   EXPECT_LE(std::abs(Eval3(kEq10, r.best.x) - 14.02) / 14.02, 5e-3);
   EXPECT_LE(std::abs(Eval3(kEq11, r.best.x) - 13.41) / 13.41, 5e-3);
-  EXPECT_LT((r.best.x - kMinimumNorm).norm(), 0.02) << r.best.x.transpose();
+  // Same rule, same exact solution set: the nearest-centre point of section 8.2 again.
+  EXPECT_LT((r.best.x - kMinimumNorm).cwiseAbs().maxCoeff(), 1e-3) << r.best.x.transpose();
 }
 
 TEST(Desirability, StartsInTheFlatRegionAreLedBackByTheTail) {
@@ -441,12 +472,11 @@ TEST(Desirability, StartsInTheFlatRegionAreLedBackByTheTail) {
   options.objective = Objective::kDesirability;
   const SearchResult r = FindTargetSettings({{"y", model}}, {t}, options);
   ASSERT_EQ(r.status, SearchStatus::kMatched) << r.message;
-  EXPECT_NEAR(r.best.predicted[0], 10.2, 1e-3 * 10.2);
-  // The match band |y - T| <= 1e-3 |T| costs at most 1e-3 |T| / (T - L) of desirability.
-  EXPECT_GE(r.best.desirability, 1.0 - 1e-3 * 10.2 / 0.7 - 1e-9);
+  EXPECT_NEAR(r.best.predicted[0], 10.2, 1e-9);
+  EXPECT_NEAR(r.best.desirability, 1.0, 1e-9);
   // Nearest the centre on the plane 10 + g.x = 10.2: x = 0.2 g / |g|^2.
   const Eigen::Vector3d g(10.0, 5.0, 3.0);
-  EXPECT_LT((r.best.x - 0.2 * g / g.squaredNorm()).norm(), 2e-3) << r.best.x.transpose();
+  EXPECT_LT((r.best.x - 0.2 * g / g.squaredNorm()).norm(), 1e-8) << r.best.x.transpose();
 }
 
 // ---------------------------------------------------------------------------------------

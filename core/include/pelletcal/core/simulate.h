@@ -133,8 +133,11 @@ struct SimulationResult {
   int particles = 0;
   int bonds_initial = 0, bonds_final = 0;
   double mean_bonds_per_particle = 0.0;
-  double solid_fraction = 0.0;
+  double solid_fraction = 0.0;           // sum of sphere volumes / nominal cylinder volume
+  double solid_fraction_core = 0.0;      // point-sampled >= one mean diameter from the mould walls
+  double mean_particle_radius_m = 0.0;   // achieved; below particle_radius_m if the mould jammed
   double specimen_height_m = 0.0;        // between the plates, before the test
+  double max_overlap_ratio = 0.0;        // largest contact overlap during the run / mean radius
   std::int64_t steps = 0;
   double time_step_s = 0.0;
   double wall_s = 0.0;

@@ -46,16 +46,29 @@ struct Target {
   double shape_lower = 1.0, shape_upper = 1.0;
 };
 
+// Local methods: LN_BOBYQA for J in the box, LN_SBPLX for the desirability in the box (it
+// has kinks), LN_COBYLA whenever the sphere constraint is on; each is restarted from its
+// result until a restart no longer moves it. The nearest-centre polish minimises ||X||
+// with LD_SLSQP and the surrogates' gradients subject to Yhat_k = T_k (the exact
+// solutions), or, where that is infeasible, to every target staying within
+// match_tolerance (LN_COBYLA as the last fallback). Every local
+// search stops on xtol_rel (and an absolute xtol_rel * alpha, for points near the centre),
+// on max_evaluations, or on an exact match to round-off; the global DIRECT-L pass gets
+// max_evaluations too. xtol_rel must be in (0, 1). See docs/optimize.md.
 struct SearchOptions {
   Objective objective = Objective::kRelativeSquaredError;
   Region region = Region::kBox;
   double alpha = 1.682;              // half-width of the box / radius of the sphere, > 0
   Selection selection = Selection::kNearestCentre;
   int num_starts = 64;               // multistart points, >= 1
+  // (num_starts scrambled Sobol points, at most 1000000; the centre is always tried too.)
   std::uint64_t seed = 1;            // scrambles the low-discrepancy starts
   int max_evaluations = 20000;       // per local search, >= 10
   double xtol_rel = 1e-10;
   // A point "matches" when every |Yhat_k - T_k| / |T_k| <= match_tolerance.
+  // (Desirability goals other than kTarget: kMaximize / kMinimize match when d_k >=
+  // 1 - match_tolerance, kInRange when L <= Yhat <= U. A zero target, allowed only for the
+  // desirability with explicit limits, uses (U - L) / 2 in place of |T|.) In (0, 1).
   double match_tolerance = 1e-3;
   // Two optima are distinct when their coded distance exceeds this.
   double distinct_distance = 1e-2;
@@ -101,8 +114,11 @@ SearchResult FindTargetSettings(const std::vector<NamedResponse>& responses,
                                 const SearchOptions& options);
 
 // Derringer-Suich individual desirability of y for `target` (limits resolved as above).
+// kMaximize uses shape_lower, kMinimize shape_upper. NaN when the limits or shapes are
+// invalid (see FindTargetSettings' checks).
 double Desirability(double y, const Target& target);
 
+// "not_run", "matched", "unreachable", "invalid_input", "failure".
 std::string SearchStatusName(SearchStatus status);
 
 }  // namespace pelletcal::optimize

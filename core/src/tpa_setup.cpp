@@ -1,0 +1,120 @@
+#include "tpa_setup.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace pelletcal::core::dem {
+
+void PlateProfile::At(double t, double* z, double* vz) const {
+  const double ts = stroke_time_s();
+  if (t < ts) {
+    *z = start_z_m - speed_m_s * t;
+    *vz = -speed_m_s;
+  } else if (t < 2.0 * ts) {
+    *z = start_z_m - stroke_m + speed_m_s * (t - ts);
+    *vz = speed_m_s;
+  } else if (t < 2.0 * ts + wait_s) {
+    *z = start_z_m;
+    *vz = 0.0;
+  } else if (t < 3.0 * ts + wait_s) {
+    *z = start_z_m - speed_m_s * (t - 2.0 * ts - wait_s);
+    *vz = -speed_m_s;
+  } else if (t < total_time_s()) {
+    *z = start_z_m - stroke_m + speed_m_s * (t - 3.0 * ts - wait_s);
+    *vz = speed_m_s;
+  } else {
+    *z = start_z_m;
+    *vz = 0.0;
+  }
+}
+
+WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m) {
+  WorldParams params;
+  const Material& mp = config.particle;
+  const Material& mw = config.plate;
+  // Particle-particle coefficients come from the particle material; the particle-plate
+  // restitution and friction are the plate material's (the interaction values of the pair).
+  params.pair = MakeHertzMindlinParams(mp, mp, mp.restitution, mp.friction_sliding, mp.friction_rolling);
+  params.plate = MakeHertzMindlinParams(mp, mw, mw.restitution, mw.friction_sliding, mw.friction_rolling);
+  params.bond.kn = config.bond.normal_stiffness_n_m3;
+  params.bond.kt = config.bond.shear_stiffness_n_m3;
+  params.bond.sigma_c = config.bond.critical_normal_stress_pa;
+  params.bond.tau_c = config.bond.critical_shear_stress_pa;
+  params.bond.disc_scale = config.bond.disc_scale;
+  params.bond.damping_ratio = config.bond.damping_ratio;
+  params.gravity_m_s2 = config.numerics.gravity_m_s2;
+  params.skin_m = config.numerics.skin_fraction * mean_radius_m;
+  return params;
+}
+
+bool BuildTpaSetup(const SimulationConfig& config, TpaSetup* setup, std::string* error) {
+  setup->packing = GeneratePacking(config.pellet);
+  const Packing& pk = setup->packing;
+  if (!pk.ok) {
+    *error = pk.message;
+    return false;
+  }
+
+  // Orientation: axial keeps the cylinder axis along z (perpendicular to the plates);
+  // radial turns it to x (rotation by 90 degrees about y). Then the pellet is lowered onto
+  // the bottom plate at z = 0.
+  const auto n = pk.x.size();
+  const double half_height = 0.5 * config.pellet.height_m;
+  std::vector<Vec3> position(n);
+  double z_min = std::numeric_limits<double>::max();
+  for (std::size_t k = 0; k < n; ++k) {
+    position[k] = config.pellet.loading == Loading::kAxial
+                      ? Vec3{pk.x[k], pk.y[k], pk.z[k]}
+                      : Vec3{pk.z[k] - half_height, pk.y[k], -pk.x[k]};
+    z_min = std::min(z_min, position[k].z - pk.r[k]);
+  }
+  ParticleArrays particles;
+  particles.Resize(static_cast<int>(n));
+  double mean_radius = 0.0, r_min = std::numeric_limits<double>::max(), h0 = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 x = position[k];
+    x.z -= z_min;
+    particles.SetSphere(static_cast<int>(k), x, pk.r[k], config.particle.density_kg_m3,
+                        config.numerics.mass_scaling);
+    mean_radius += pk.r[k];
+    r_min = std::min(r_min, pk.r[k]);
+    h0 = std::max(h0, x.z + pk.r[k]);
+  }
+  mean_radius /= static_cast<double>(n);
+
+  WorldParams params = MakeWorldParams(config, mean_radius);
+  BondArrays bonds;
+  {
+    CellGrid grid;
+    CreateBonds(particles, config.bond.creation_scale, &grid, &bonds);
+  }
+  setup->limits = EstimateTimeStepLimits(particles, config.particle, params.pair, params.plate,
+                                         bonds, params.bond);
+  params.time_step_s = config.numerics.time_step_s > 0.0
+                           ? config.numerics.time_step_s
+                           : config.numerics.safety_factor * setup->limits.Smallest();
+
+  setup->world = std::make_unique<DemWorld>(std::move(particles), params);
+  setup->world->bonds() = std::move(bonds);
+
+  setup->h0_m = h0;
+  setup->mean_radius_m = mean_radius;
+  setup->min_radius_m = r_min;
+  setup->profile.start_z_m = h0;
+  setup->profile.stroke_m = config.tpa.strain * h0;
+  setup->profile.speed_m_s = config.tpa.plate_speed_m_s;
+  setup->profile.wait_s = config.tpa.wait_s;
+
+  setup->plates.bottom_enabled = true;
+  setup->plates.top_enabled = true;
+  setup->plates.bottom_z_m = 0.0;
+  setup->plates.top_z_m = h0;
+  setup->plates.top_vz_m_s = -config.tpa.plate_speed_m_s;
+  setup->world->Initialize(setup->plates);
+  return true;
+}
+
+}  // namespace pelletcal::core::dem

@@ -1,0 +1,157 @@
+// DEM engine throughput on one core.
+//
+//   dem_bench [--no-full] [--max-scale K]
+//
+// 1. The reference pellet (sample preset, default configuration) during the first
+//    compression with its bonds intact: particle-steps per second, particle, bond and
+//    contact counts.
+// 2. The wall time of the full reference TPA simulation (RunTpaSimulation).
+// 3. The same compression measurement on cylinders with about 10x, 100x and 1000x the
+//    particles (diameter and height scaled by K^(1/3)), to show the cost per particle-step
+//    does not grow with N.
+// Rates are given per CPU second of the process (single-threaded) and per wall second.
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "pelletcal/core/simulate.h"
+#include "tpa_setup.h"
+
+namespace {
+
+using pelletcal::core::SimulationConfig;
+namespace dem = pelletcal::core::dem;
+
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+int TouchingContacts(const dem::DemWorld& w) {
+  const dem::ParticleArrays& p = w.particles();
+  const dem::ContactList& c = w.contacts();
+  int touching = 0;
+  for (int k = 0; k < c.size(); ++k) {
+    const int i = c.i[static_cast<std::size_t>(k)], j = c.j[static_cast<std::size_t>(k)];
+    const double d = dem::Norm(p.Position(j) - p.Position(i));
+    if (d < p.radius[static_cast<std::size_t>(i)] + p.radius[static_cast<std::size_t>(j)]) ++touching;
+  }
+  return touching;
+}
+
+// Steps the first compression of `config` with every bond intact: a warm-up, then up to
+// `particle_steps` / N steps but never past the first bond break, repeated `repeats` times
+// from the same state; the fastest repeat is reported (the others are disturbed by
+// whatever else runs on the machine).
+void MeasureCompression(const char* label, const SimulationConfig& config, double particle_steps,
+                        int repeats) {
+  const double gen_start = WallSeconds();
+  dem::TpaSetup setup;
+  std::string error;
+  if (!dem::BuildTpaSetup(config, &setup, &error)) {
+    std::printf("%s: set-up failed: %s\n", label, error.c_str());
+    return;
+  }
+  const double gen_wall = WallSeconds() - gen_start;
+  const int n = setup.world->particles().size();
+  const int bonds0 = setup.world->bonds().size();
+  const double dt = setup.world->params().time_step_s;
+  auto advance = [&](dem::DemWorld& world, long count, bool stop_at_break) {
+    dem::PlateState plates = setup.plates;
+    long s = 0;
+    for (; s < count; ++s) {
+      if (stop_at_break && world.bonds().size() < bonds0) break;
+      double z = 0.0, vz = 0.0;
+      setup.profile.At(world.time_s() + dt, &z, &vz);
+      plates.top_z_m = z;
+      plates.top_vz_m_s = vz;
+      world.Step(plates);
+    }
+    return s;
+  };
+  const long budget = std::max(1000L, static_cast<long>(particle_steps / n));
+  advance(*setup.world, std::min(2000L, budget / 10), false);  // warm-up
+  const dem::DemWorld start = *setup.world;
+
+  double best_cpu = 1e300, best_wall = 1e300;
+  long steps = budget;
+  int builds = 0, intact = 0, contacts = 0;
+  for (int r = 0; r < repeats; ++r) {
+    dem::DemWorld world = start;
+    const int builds0 = world.neighbor_builds();
+    const double cpu0 = CpuSeconds(), wall0 = WallSeconds();
+    const long done = advance(world, steps, true);
+    const double cpu = CpuSeconds() - cpu0, wall = WallSeconds() - wall0;
+    if (r == 0) steps = done;  // later repeats run exactly the same, break-free steps
+    best_cpu = std::min(best_cpu, cpu);
+    best_wall = std::min(best_wall, wall);
+    builds = world.neighbor_builds() - builds0;
+    intact = world.bonds().size();
+    contacts = TouchingContacts(world);
+  }
+  const double ps = static_cast<double>(n) * static_cast<double>(steps);
+  std::printf(
+      "%-6s N %7d  bonds %8d (intact %8d)  contacts %7d  generation %6.2f s  steps %6ld  "
+      "dt %.3g s  rebuilds %4d  %.3g particle-steps/s CPU (%.3g wall)  %.1f ns/particle-step\n",
+      label, n, bonds0, intact, contacts, gen_wall, steps, dt, builds, ps / best_cpu,
+      ps / best_wall, 1e9 * best_cpu / ps);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool full = true;
+  int max_scale = 1000;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--no-full") == 0) {
+      full = false;
+    } else if (std::strcmp(argv[a], "--max-scale") == 0 && a + 1 < argc) {
+      max_scale = std::atoi(argv[++a]);
+    } else {
+      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K]\n");
+      return 2;
+    }
+  }
+
+  SimulationConfig config;
+  config.pellet = pelletcal::core::SamplePelletPreset();
+  std::printf("reference: sample pellet %.2f x %.2f mm, R %.2f mm, plate speed %.3g m/s, safety %.2f\n",
+              1e3 * config.pellet.diameter_m, 1e3 * config.pellet.height_m,
+              1e3 * config.pellet.particle_radius_m, config.tpa.plate_speed_m_s,
+              config.numerics.safety_factor);
+  MeasureCompression("x1", config, 2e7, 5);
+
+  if (full) {
+    const double cpu0 = CpuSeconds();
+    const pelletcal::core::SimulationResult r = pelletcal::core::RunTpaSimulation(config);
+    const double cpu = CpuSeconds() - cpu0;
+    std::printf(
+        "full TPA: status %s  N %d  bonds %d -> %d  steps %lld  wall %.2f s  CPU %.2f s  "
+        "%.3g particle-steps/s (wall)  hardness %.3f N\n",
+        pelletcal::core::RunStatusName(r.status).c_str(), r.particles, r.bonds_initial,
+        r.bonds_final, static_cast<long long>(r.steps), r.wall_s, cpu, r.particle_steps_per_s,
+        r.tpa.metrics.hardness_n);
+    std::fflush(stdout);
+  }
+
+  for (int scale = 10; scale <= max_scale; scale *= 10) {
+    SimulationConfig big = config;
+    const double f = std::cbrt(static_cast<double>(scale));
+    big.pellet.diameter_m *= f;
+    big.pellet.height_m *= f;
+    const std::string label = "x" + std::to_string(scale);
+    MeasureCompression(label.c_str(), big, 4e7, scale >= 1000 ? 1 : 3);
+  }
+  return 0;
+}
