@@ -502,6 +502,11 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
     j["search_status"] = optimize::SearchStatusName(r.search.status);
   }
   j["rounds_run"] = m.rounds.size();
+  nlohmann::json decisions = nlohmann::json::array();
+  for (const auto& r : m.rounds)
+    decisions.push_back({{"round", r.round}, {"verified", r.verified},
+                         {"search_status", optimize::SearchStatusName(r.search.status)}, {"decision", r.decision}});
+  j["round_decisions"] = decisions;
   if (full) {
     nlohmann::json rounds = nlohmann::json::array();
     for (const auto& r : m.rounds) {

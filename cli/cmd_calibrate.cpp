@@ -54,6 +54,44 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
   return rows;
 }
 
+// The terminal table: parameters, then per response "measured", "simulated mean +- sd" and
+// delta; responses that are not targets are marked with "(not matched)".
+std::string TerminalTable(const CampaignResult& result, const CampaignConfig& config) {
+  std::vector<std::string> header{"moisture %", "status", "k_n N/m^3", "sigma_c Pa", "lambda_B"};
+  for (const auto& r : config.responses) {
+    header.push_back(r.column + (r.weight > 0 ? "" : " (not matched)"));
+    header.push_back("simulated");
+    header.push_back("delta %");
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& m : result.results) {
+    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
+    std::vector<std::string> row{std::to_string(m.moisture_pct), m.status, Fmt(r.chosen_actual[0], 4),
+                                 Fmt(r.chosen_actual[1], 4), Fmt(r.chosen_actual[2], 4)};
+    for (std::size_t k = 0; k < config.responses.size(); ++k) {
+      const ResponseStats& st = r.responses[k];
+      row.push_back(Fmt(st.measured));
+      row.push_back(Fmt(st.mean) + " +- " + Fmt(st.sd, 2));
+      row.push_back(Fmt(st.delta_percent, 3));
+    }
+    rows.push_back(row);
+  }
+  std::vector<std::size_t> width(header.size());
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    width[c] = header[c].size();
+    for (const auto& row : rows) width[c] = std::max(width[c], row[c].size());
+  }
+  std::ostringstream out;
+  auto line = [&](const std::vector<std::string>& cells) {
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      out << (c ? "  " : "") << std::string(width[c] - cells[c].size(), ' ') << cells[c];
+    out << "\n";
+  };
+  line(header);
+  for (const auto& row : rows) line(row);
+  return out.str();
+}
+
 std::string Csv(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   std::ostringstream out;
   for (std::size_t c = 0; c < header.size(); ++c) {
@@ -255,9 +293,10 @@ int RunCalibrate(const CalibrateOptions& o) {
     text = Csv(header, rows);
   } else {
     std::ostringstream out;
-    out << Markdown(header, rows);
+    out << (o.format == Format::kMarkdown ? Markdown(header, rows) : TerminalTable(result, config));
     out << "\nParameter trends against moisture content (least-squares line):\n";
-    for (const auto& t : trends)
+    if (result.results.size() < 2) out << "  (needs two or more moisture contents)\n";
+    else for (const auto& t : trends)
       out << "  " << t.parameter << " = " << Fmt(t.intercept, 6) << " + " << Fmt(t.slope_per_pct, 6)
           << " * moisture_pct   (R^2 " << Fmt(t.r2, 3) << ")\n";
     for (double m : o.predict_moisture) {

@@ -95,16 +95,6 @@ void CheckOutputDirectory(const std::string& path, const char* flag) {
   if (std::filesystem::is_directory(path, ec)) throw UserError(std::string(flag) + " " + path + ": is a directory");
 }
 
-core::TpaCurve MeasuredCurve(const core::SimulationResult& r) {
-  core::TpaCurve c;
-  for (const core::CurveSample& s : r.curve) {
-    c.time_s.push_back(s.time_s);
-    c.displacement_m.push_back(s.displacement_m);
-    c.force_n.push_back(s.force_fixed_n);
-  }
-  return c;
-}
-
 std::string CurveCsv(const core::SimulationResult& r) {
   std::ostringstream out;
   out << "time_s,gap_m,displacement_m,force_moving_N,force_fixed_N,intact_bonds,kinetic_energy_J,external_work_J\n";
@@ -243,7 +233,7 @@ int RunSimulate(const SimulateOptions& o) {
 
   // The curve is analysed here with the [analysis] options (the engine's own analysis uses
   // the defaults), so the reported metrics always follow the configuration.
-  result.tpa = core::AnalyzeTpa(MeasuredCurve(result), inputs.analysis);
+  result.tpa = AnalyzeSimulatedCurve(inputs, result);
   if (!result.tpa.ok) std::cerr << "pelletcal: warning: TPA analysis of the simulated curve failed: " << result.tpa.message << "\n";
   else if (result.tpa.message != "ok") std::cerr << "pelletcal: warning: simulated curve: " << result.tpa.message << "\n";
 

@@ -405,10 +405,16 @@ SimulateInputs Resolve(toml::table& root, const std::string& source) {
   for (auto&& [section_key, section_node] : root) {
     const std::string section(section_key.str());
     if (std::find(SectionNames().begin(), SectionNames().end(), section) == SectionNames().end()) {
-      if (!section_node.is_table())
-        throw UserError(Origin(section_node, source) + ": top-level key '" + section +
-                        "' is not allowed; keys belong to a section such as [pellet]" +
-                        Suggest(section, SectionNames()));
+      if (!section_node.is_table()) {
+        std::string hint = "; keys belong to a section such as [pellet]";
+        for (const auto& [known, match] : KeyIndex()) {
+          if (known.substr(known.find('.') + 1) == section) {
+            hint = "; did you mean '" + known + "' (key " + section + " in [" + match.def->section + "])?";
+            break;
+          }
+        }
+        throw UserError(Origin(section_node, source) + ": top-level key '" + section + "' is not allowed" + hint);
+      }
       throw UserError(Origin(section_node, source) + ": unknown section [" + section + "]" +
                       Suggest(section, SectionNames()));
     }
@@ -580,6 +586,19 @@ std::vector<std::string> SimulateConfigKeys() {
   for (const KeyDef& d : KeyTable())
     for (const UnitVariant& v : Variants(d.dim)) keys.push_back(d.section + "." + d.stem + v.suffix);
   return keys;
+}
+
+core::TpaAnalysis AnalyzeSimulatedCurve(const SimulateInputs& inputs, const core::SimulationResult& result) {
+  core::TpaCurve curve;
+  curve.time_s.reserve(result.curve.size());
+  curve.displacement_m.reserve(result.curve.size());
+  curve.force_n.reserve(result.curve.size());
+  for (const core::CurveSample& s : result.curve) {
+    curve.time_s.push_back(s.time_s);
+    curve.displacement_m.push_back(s.displacement_m);
+    curve.force_n.push_back(s.force_fixed_n);  // the stationary plate: the measured force (reference I14)
+  }
+  return core::AnalyzeTpa(curve, inputs.analysis);
 }
 
 std::string MetricReportKey(const core::MetricInfo& info) {

@@ -51,6 +51,11 @@ std::vector<Setting> FlattenSimulateInputs(const SimulateInputs& inputs);
 // Every key the loader accepts, "section.key", unit variants included.
 std::vector<std::string> SimulateConfigKeys();
 
+// The TPA of a simulated run as `simulate` reports it: AnalyzeTpa of (displacement_m,
+// force_fixed_n) with inputs.analysis. The engine's own result.tpa uses default analysis
+// options, so callers that honour [analysis] replace result.tpa with this.
+core::TpaAnalysis AnalyzeSimulatedCurve(const SimulateInputs& inputs, const core::SimulationResult& result);
+
 // Report name of a metric: name + "_" + report unit ("hardness_N", "chewiness_mJ",
 // "cohesiveness"), or with the SI unit for archives ("chewiness_J", "springiness_m").
 std::string MetricReportKey(const core::MetricInfo& info);

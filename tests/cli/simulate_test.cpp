@@ -138,7 +138,7 @@ TEST(SimulateCommand, Hdf5ArchiveHoldsTheRunAndNoTemporaryFile) {
   TempDir dir;
   dir.Write("tiny.toml", kTinyConfig);
   const ProgramOutput r = RunPelletcal({"simulate", "--config", dir.File("tiny.toml"), "--format", "json", "-o",
-                                        dir.File("run.h5"), "--set", "numerics.snapshot_every_steps=40000"});
+                                        dir.File("run.h5"), "--set", "numerics.snapshot_every_steps=10000"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   std::vector<std::string> files = dir.List();

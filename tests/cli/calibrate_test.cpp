@@ -1,0 +1,190 @@
+// End-to-end checks of `pelletcal calibrate` on a coarse test campaign (tests/data/calibrate):
+// every stage runs, a killed campaign resumes to the same table, the decisions (unreachable
+// targets, refinement after a missed verification) and bad input.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "run_program.h"
+
+namespace pelletcal::testing {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::string kCampaign = DataPath("calibrate/campaign.toml");
+const std::string kMeasured = DataPath("calibrate/measured.csv");
+
+std::vector<std::string> CalibrateArgs(const TempDir& dir, const std::string& config = kCampaign,
+                                       const std::string& measured = kMeasured) {
+  return {"calibrate", "--config", config, "--measurements", measured, "--jobs", "2",
+          "--archive", dir.File("campaign.h5"), "--format", "json"};
+}
+
+// The campaign text with `replacements` applied (regex -> text), written into `dir`.
+std::string VariantConfig(const TempDir& dir, const std::string& name,
+                          const std::vector<std::pair<std::string, std::string>>& replacements) {
+  std::string text = ReadFile(kCampaign);
+  for (const auto& [pattern, value] : replacements) text = std::regex_replace(text, std::regex(pattern), value);
+  dir.Write(name, text);
+  return dir.File(name);
+}
+
+// The results without the fields that legitimately differ between two runs.
+json Comparable(json j) {
+  j.erase("wall_s");
+  j.erase("runs_simulated");
+  j.erase("runs_resumed");
+  j.erase("archive");
+  return j;
+}
+
+int CountRunFiles(const std::string& journal) {
+  int n = 0;
+  if (!fs::exists(journal)) return 0;
+  for (const auto& e : fs::directory_iterator(journal)) n += e.path().extension() == ".h5";
+  return n;
+}
+
+TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
+  TempDir dir;
+  const ProgramOutput r = RunPelletcal(CalibrateArgs(dir));
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["results"].size(), 1u);
+  const json& m = j["results"][0];
+  EXPECT_EQ(m["moisture_pct"], 10);
+  for (const char* key : {"bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"})
+    EXPECT_GT(m["parameters"][key].get<double>(), 0.0) << key;
+  for (const char* key : {"X1", "X2", "X3"}) EXPECT_LE(std::abs(m["coded"][key].get<double>()), 1.682 + 1e-9);
+  for (const char* resp : {"hardness_N", "chewiness_mJ"}) {
+    const double mean = m["verified"][resp]["mean"];
+    const double measured = m["measured"][resp]["mean"];
+    EXPECT_NEAR(m["delta_percent"][resp].get<double>(), 100.0 * std::abs(mean - measured) / measured, 1e-9);
+    EXPECT_TRUE(m["predicted"].contains(resp));
+    EXPECT_GE(m["verified"][resp]["sd"].get<double>(), 0.0);
+  }
+  // A verified status must be backed by the verification itself.
+  if (m["status"] == "verified")
+    for (const char* resp : {"hardness_N", "chewiness_mJ"}) EXPECT_LE(m["delta_percent"][resp].get<double>(), 5.0);
+  else
+    EXPECT_EQ(r.exit_code, 4);
+  EXPECT_TRUE(j.contains("wall_s"));
+  EXPECT_TRUE(fs::exists(dir.File("campaign.h5")));
+  const int runs_per_round = 23 + 3;
+  EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), runs_per_round * m["rounds_run"].get<int>());
+}
+
+TEST(CalibrateCommand, KilledCampaignResumesToTheSameTable) {
+  TempDir reference_dir, dir;
+  const ProgramOutput reference = RunPelletcal(CalibrateArgs(reference_dir));
+  ASSERT_TRUE(reference.exit_code == 0 || reference.exit_code == 4) << reference.err;
+
+  // Start the same campaign elsewhere and kill it (SIGKILL: no clean-up) once some runs are in.
+  const std::vector<std::string> args = CalibrateArgs(dir);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    dup2(devnull, 2);
+    std::vector<char*> argv;
+    std::string program = PELLETCAL_BINARY;
+    argv.push_back(program.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(program.c_str(), argv.data());
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (CountRunFiles(dir.File("campaign.h5.runs")) < 5 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const int finished_before_kill = CountRunFiles(dir.File("campaign.h5.runs"));
+  ASSERT_GE(finished_before_kill, 5);
+
+  const ProgramOutput resumed = RunPelletcal(CalibrateArgs(dir));
+  ASSERT_EQ(resumed.exit_code, reference.exit_code) << resumed.err;
+  const json a = json::parse(reference.out), b = json::parse(resumed.out);
+  EXPECT_GE(b["runs_resumed"].get<int>(), finished_before_kill);
+  EXPECT_EQ(Comparable(a), Comparable(b));
+  // No temporary file is left behind in the journal.
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))
+    EXPECT_EQ(e.path().extension(), ".h5") << e.path();
+}
+
+TEST(CalibrateCommand, UnreachableTargetIsReportedAsUnreachable) {
+  TempDir dir;
+  dir.Write("measured.csv",
+            "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N,chewiness_mJ\naxial,10,500,0.11,0.26,400\n");
+  const std::string config = VariantConfig(dir, "c.toml", {{"max_rounds = 3", "max_rounds = 1"}});
+  const ProgramOutput r = RunPelletcal(CalibrateArgs(dir, config, dir.File("measured.csv")));
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["results"][0]["status"], "unreachable");
+  EXPECT_EQ(j["results"][0]["search_status"], "unreachable");
+  EXPECT_GT(j["results"][0]["delta_percent"]["hardness_N"].get<double>(), 50.0);
+}
+
+TEST(CalibrateCommand, MissedVerificationTriggersARefinementRound) {
+  TempDir dir;
+  // A tolerance no coarse pellet meets: every round misses, so all rounds run.
+  const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
+                                                           {"max_rounds = 3", "max_rounds = 2"}});
+  const ProgramOutput r = RunPelletcal(CalibrateArgs(dir, config));
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  const json j = json::parse(r.out);
+  const json& m = j["results"][0];
+  EXPECT_EQ(m["rounds_run"], 2);
+  EXPECT_NE(m["status"], "verified");
+  const std::string first = m["round_decisions"][0]["decision"];
+  EXPECT_NE(first.find("next round re-centred"), std::string::npos) << first;
+  EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 2 * 26);
+}
+
+void ExpectCleanFailure(const ProgramOutput& r, const TempDir& dir, const std::string& must_contain) {
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(must_contain), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.File("campaign.h5")));
+  EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 0);
+}
+
+TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {
+  TempDir dir;
+  std::vector<std::string> args = CalibrateArgs(dir);
+  args.push_back("--moisture");
+  args.push_back("11");
+  ExpectCleanFailure(RunPelletcal(args), dir, "11");
+
+  dir.Write("no_chew.csv", "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N\naxial,10,14,0.1,0.2\n");
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, kCampaign, dir.File("no_chew.csv"))), dir, "chewiness_mJ");
+
+  dir.Write("zero.csv", "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N,chewiness_mJ\naxial,10,0,0.1,0.2,13\n");
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, kCampaign, dir.File("zero.csv"))), dir, "hardness_N");
+
+  // 2e9 - 1.682 * 1.5e9 < 0: the axial point would have a negative stiffness.
+  const std::string negative = VariantConfig(dir, "neg.toml", {{"step_n_m3 = 0.5e9", "step_n_m3 = 1.5e9"}});
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, negative)), dir, "bond_stiffness");
+
+  const std::string unknown = VariantConfig(dir, "unknown.toml", {{"replicates = 3", "replicas = 3"}});
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, unknown)), dir, "replicas");
+
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, dir.File("missing.toml"))), dir, "missing.toml");
+}
+
+}  // namespace
+}  // namespace pelletcal::testing
