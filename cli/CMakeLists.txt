@@ -15,3 +15,11 @@ endif()
 if(TARGET CLI11::CLI11)
   target_link_libraries(pelletcal PRIVATE CLI11::CLI11)
 endif()
+
+# Optional: distribute campaign runs over the ranks of an MPI job (OpenMPI from Debian).
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  target_link_libraries(pelletcal PRIVATE MPI::MPI_C)
+  target_compile_definitions(pelletcal PRIVATE PELLETCAL_HAVE_MPI)
+  message(STATUS "pelletcal: MPI support on")
+endif()

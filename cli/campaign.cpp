@@ -12,6 +12,7 @@
 
 #include "common.h"
 #include "fit_report.h"
+#include "mpi_runs.h"
 #include "pelletcal/doe/design.h"
 
 namespace pelletcal::cli {
@@ -141,8 +142,10 @@ class Runner {
     archive_.decisions = nlohmann::json::object();
   }
 
-  // Runs (or reads back) every planned run, `jobs` at a time. Records come back in plan order.
+  // Runs (or reads back) every planned run, `jobs` at a time (or on the MPI workers).
+  // Records come back in plan order.
   std::vector<RunRecord> Run(const std::vector<PlannedRun>& plan) {
+    if (CurrentMpiSession().Distributed() && !options_.archive_path.empty()) return RunDistributed(plan);
     std::vector<RunRecord> records(plan.size());
     std::atomic<std::size_t> next{0};
     std::mutex mutex;
@@ -169,13 +172,40 @@ class Runner {
     for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
     worker();
     for (auto& t : threads) t.join();
-    ClearProgress();
-    if (!failure.empty()) throw std::runtime_error(failure);
-    if (g_interrupted) {
-      SaveArchive(true);
-      throw UserError("interrupted: " + std::to_string(done_) +
-                      " finished runs are kept in the journal; run the same command again to resume");
+    EndBatch(failure);
+    return records;
+  }
+
+  // Rank 0 of an MPI job: finished runs are read back here, the rest go to the workers, which
+  // write their run files into the journal; each is then read back like a resumed run.
+  std::vector<RunRecord> RunDistributed(const std::vector<PlannedRun>& plan) {
+    std::vector<RunRecord> records(plan.size());
+    std::vector<RemoteRun> remote;
+    std::vector<std::size_t> remote_index;
+    for (std::size_t i = 0; i < plan.size(); ++i) {
+      const std::string path = JournalPath(plan[i]);
+      if (std::filesystem::exists(path) && LoadRun(path, plan[i].key, &records[i])) {
+        Finished(records[i]);
+        continue;
+      }
+      remote.push_back({plan[i].key, path, SimulateInputsToToml(plan[i].inputs)});
+      remote_index.push_back(i);
     }
+    std::string failure;
+    RunOnWorkers(
+        remote,
+        [&](std::size_t k, const std::string& error) {
+          const std::size_t i = remote_index[k];
+          if (!error.empty() || !LoadRun(remote[k].journal_path, plan[i].key, &records[i])) {
+            if (failure.empty()) failure = plan[i].key + ": " + (error.empty() ? "run file unreadable" : error);
+            g_interrupted = 1;
+            return;
+          }
+          records[i].resumed = false;
+          Finished(records[i]);
+        },
+        [] { return g_interrupted != 0; });
+    EndBatch(failure);
     return records;
   }
 
@@ -194,11 +224,26 @@ class Runner {
   void AddPlanned(int n) { planned_total_ += n; }
 
  private:
-  RunRecord RunOne(const PlannedRun& run) {
+  void EndBatch(const std::string& failure) {
+    ClearProgress();
+    if (!failure.empty()) throw std::runtime_error(failure);
+    if (g_interrupted) {
+      SaveArchive(true);
+      throw UserError("interrupted: " + std::to_string(done_) +
+                      " finished runs are kept in the journal; run the same command again to resume");
+    }
+  }
+
+  // Journal file of a run: the key plus a hash of every resolved input and the version.
+  std::string JournalPath(const PlannedRun& run) const {
     const std::string hash = HashText(SimulateInputsToToml(run.inputs) + "\nprogram_version = " + kProgramVersion);
+    return JournalDirFor(options_.archive_path) + "/" + run.key + "-" + hash + ".h5";
+  }
+
+  RunRecord RunOne(const PlannedRun& run) {
     std::string path;
     if (!options_.archive_path.empty()) {
-      path = JournalDirFor(options_.archive_path) + "/" + run.key + "-" + hash + ".h5";
+      path = JournalPath(run);
       RunRecord resumed;
       if (std::filesystem::exists(path) && LoadRun(path, run.key, &resumed)) return resumed;
     }

@@ -2,8 +2,16 @@
 
 #include "commands.h"
 #include "common.h"
+#include "mpi_runs.h"
 
 int main(int argc, char** argv) {
+  // Under mpirun, ranks other than 0 only run simulations that rank 0 hands them.
+  const pelletcal::cli::MpiSession mpi = pelletcal::cli::StartMpi(&argc, &argv);
+  if (mpi.rank > 0) {
+    const int code = pelletcal::cli::RunMpiWorker();
+    pelletcal::cli::StopMpi(mpi);
+    return code;
+  }
   CLI::App app{"pelletcal: calibrate a bonded-particle DEM model of pellet feed against texture-analyzer (TPA) measurements"};
   app.set_version_flag("--version", std::string("pelletcal ") + pelletcal::cli::kProgramVersion);
   app.require_subcommand(1);
@@ -13,5 +21,7 @@ int main(int argc, char** argv) {
   pelletcal::cli::AddSimulateCommand(app);
   pelletcal::cli::AddTpaCommand(app);
   pelletcal::cli::AddCalibrateCommand(app);
-  return pelletcal::cli::RunApp(app, argc, argv);
+  const int code = pelletcal::cli::RunApp(app, argc, argv);
+  pelletcal::cli::StopMpi(mpi);
+  return code;
 }

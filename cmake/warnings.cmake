@@ -1,9 +1,10 @@
 # Warning flags shared by every project target (linked PRIVATE so users of the libraries
 # are not forced to compile with them).
+# -Wnull-dereference is left out: GCC 12 reports false positives inside libstdc++ strings.
 add_library(pelletcal_warnings INTERFACE)
 target_compile_options(pelletcal_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
-  -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  -Woverloaded-virtual -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 if(PELLETCAL_WERROR)
   target_compile_options(pelletcal_warnings INTERFACE -Werror)
 endif()

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev libgsl-dev libhdf5-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin hdf5-tools
   python3
 )
 missing=()

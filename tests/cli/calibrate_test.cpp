@@ -46,6 +46,7 @@ json Comparable(json j) {
   j.erase("runs_simulated");
   j.erase("runs_resumed");
   j.erase("archive");
+  j["input"].erase("jobs");
   return j;
 }
 
@@ -153,6 +154,26 @@ TEST(CalibrateCommand, MissedVerificationTriggersARefinementRound) {
   const std::string first = m["round_decisions"][0]["decision"];
   EXPECT_NE(first.find("next round re-centred"), std::string::npos) << first;
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 2 * 26);
+}
+
+TEST(CalibrateCommand, MpiRanksGiveTheSameTableAsThreads) {
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
+  TempDir threads_dir, mpi_dir;
+  const std::string config = VariantConfig(threads_dir, "c.toml", {{"max_rounds = 3", "max_rounds = 1"}});
+  const ProgramOutput threaded = RunPelletcal(CalibrateArgs(threads_dir, config));
+  ASSERT_TRUE(threaded.exit_code == 0 || threaded.exit_code == 4) << threaded.err;
+  // Rank 0 coordinates and writes; ranks 1 and 2 simulate.
+  const std::string command = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+                              "mpirun -np 3 " + std::string(PELLETCAL_BINARY) + " calibrate --config " + config +
+                              " --measurements " + kMeasured + " --archive " + mpi_dir.File("campaign.h5") +
+                              " --format json > " + mpi_dir.File("out.json") + " 2> " + mpi_dir.File("err.txt");
+  std::system(command.c_str());
+  const std::string out = ReadFile(mpi_dir.File("out.json"));
+  ASSERT_FALSE(out.empty()) << ReadFile(mpi_dir.File("err.txt"));
+  const json a = json::parse(threaded.out), b = json::parse(out);
+  EXPECT_EQ(b["runs_simulated"], 26);
+  EXPECT_EQ(Comparable(a), Comparable(b));
+  EXPECT_EQ(CountRunFiles(mpi_dir.File("campaign.h5.runs")), 26);
 }
 
 void ExpectCleanFailure(const ProgramOutput& r, const TempDir& dir, const std::string& must_contain) {

@@ -44,8 +44,10 @@ TEST(ScrambledSobol, EveryCoordinateIsStratifiedAfterScrambling) {
     const ScrambledSobol sobol(ScrambledSobol::kMaxSobolDimension, seed);
     for (int d = 0; d < ScrambledSobol::kMaxSobolDimension; ++d) {
       std::set<int> cells;
-      for (int i = 0; i < (1 << m); ++i)
-        cells.insert(static_cast<int>(sobol.Point(static_cast<std::uint32_t>(i))[static_cast<std::size_t>(d)] * (1 << m)));
+      for (int i = 0; i < (1 << m); ++i) {
+        const std::vector<double> u = sobol.Point(static_cast<std::uint32_t>(i));
+        cells.insert(static_cast<int>(u[static_cast<std::size_t>(d)] * (1 << m)));
+      }
       EXPECT_EQ(cells.size(), static_cast<std::size_t>(1 << m)) << "seed " << seed << " dim " << d;
     }
   }

@@ -96,7 +96,8 @@ TEST(TargetSearch, TargetAboveTheReachableMaximumEndsOnTheBoundary) {
                               Eigen::Vector4d(10.0, g[0], g[1], g[2])};
   SearchOptions options;
   options.alpha = 1.682;
-  SearchResult r = FindTargetSettings({{"hardness", model}}, {MakeTarget("hardness", 40.0)}, options);
+  SearchResult r =
+      FindTargetSettings({{"hardness", model}}, {MakeTarget("hardness", 40.0)}, options);
   ASSERT_EQ(r.status, SearchStatus::kUnreachable) << r.message;
   const Eigen::Vector3d box_max(1.682, -1.682, 1.682);
   EXPECT_LT((r.best.x - box_max).norm(), 1e-7) << r.best.x.transpose();
@@ -317,7 +318,6 @@ TEST(TargetSearch, SphereConstraintIsRespected) {
     }
   }
   // A target reachable only outside the ball (on the box corner) is out of reach with it.
-  const Eigen::Vector3d g(1.0, 1.0, 1.0);
   const ResponseSurface linear{kFactors, ModelTerms(3, ModelOrder::kLinear),
                                Eigen::Vector4d(0.0, 1.0, 1.0, 1.0)};
   SearchOptions options;
@@ -524,7 +524,8 @@ TEST(SearchOptions, EachBadOptionIsRejectedByName) {
   }
 }
 
-SearchResult RunWith(const std::vector<NamedResponse>& responses, const std::vector<Target>& targets,
+SearchResult RunWith(const std::vector<NamedResponse>& responses,
+                     const std::vector<Target>& targets,
                      Objective objective = Objective::kRelativeSquaredError) {
   SearchOptions options;
   options.objective = objective;

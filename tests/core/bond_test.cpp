@@ -1,0 +1,292 @@
+// Potyondy-Cundall bond against hand-worked cases: axial stiffness k_n A and tensile
+// strength sigma_c A, shear strength tau_c A, bending M = k_n I theta and twisting
+// M = k_t J theta with their failure angles, a cantilever against beam theory, and the
+// conservation of momentum in a random bonded cluster with contacts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "contact_laws.h"
+#include "dem_test_support.h"
+#include "dem_world.h"
+#include "pellet_generator.h"
+#include "rng.h"
+#include "time_step.h"
+
+namespace pelletcal::core::testing {
+namespace {
+
+constexpr double kRadius = 0.4e-3;
+constexpr double kGap = 20e-6;                 // bonded but not touching (lambda_c = 1.05)
+constexpr double kLength = 2.0 * kRadius + kGap;
+
+struct BondedPair {
+  dem::DemWorld world;
+  double area, inertia, polar, bond_radius;
+};
+
+// Two kinematic spheres on the x axis, bonded; velocities and spins set by the test.
+BondedPair MakePair(const dem::BondLaw& law, double dt) {
+  dem::ParticleArrays p = Spheres({{0, 0, 0}, {kLength, 0, 0}}, kRadius);
+  p.MakeKinematic(0);
+  p.MakeKinematic(1);
+  dem::WorldParams params = Params(Feed(), Steel(), dt);
+  params.bond = law;
+  BondedPair pair{dem::DemWorld(std::move(p), params), 0, 0, 0, 0};
+  pair.world.CreateBonds(1.05);
+  pair.bond_radius = law.disc_scale * kRadius;
+  pair.area = std::numbers::pi * pair.bond_radius * pair.bond_radius;
+  pair.inertia = std::numbers::pi * std::pow(pair.bond_radius, 4) / 4.0;
+  pair.polar = 2.0 * pair.inertia;
+  return pair;
+}
+
+TEST(Bond, CreatedOnlyWithinTheCreationDistance) {
+  dem::ParticleArrays p = Spheres({{0, 0, 0}, {kLength, 0, 0}, {2 * kLength + 0.2 * kRadius, 0, 0}},
+                                  kRadius);
+  dem::DemWorld world(std::move(p), Params(Feed(), Steel(), 1e-7));
+  world.CreateBonds(1.05);  // 0-1: gap 0.05 R -> bonded; 1-2: gap 0.25 R -> not
+  ASSERT_EQ(world.bonds().size(), 1);
+  EXPECT_EQ(world.bonds().i[0], 0);
+  EXPECT_EQ(world.bonds().j[0], 1);
+}
+
+TEST(Bond, AxialStiffnessIsKnAAndTensionBreaksAtSigmaCA) {
+  const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  const double v = 0.01, dt = 1e-7;  // 1 nm per step; failure at sigma_c/k_n = 40 um
+  BondedPair pair = MakePair(law, dt);
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  double last_tension = 0.0;
+  int steps = 0;
+  while (pair.world.breaks().empty() && steps < 100000) {
+    pair.world.Step(NoPlates());
+    ++steps;
+    if (!pair.world.breaks().empty()) break;
+    const double stretch = pair.world.particles().x[1] - kLength;
+    const double tension = -pair.world.particles().fx[1];  // pulls j back towards i
+    ASSERT_NEAR(tension, 1e9 * pair.area * stretch, 1e-9 * 1e9 * pair.area * stretch + 1e-15);
+    last_tension = tension;
+  }
+  ASSERT_EQ(pair.world.breaks().size(), 1u);
+  const BreakEvent& b = pair.world.breaks()[0];
+  EXPECT_EQ(b.mode, BreakMode::kTension);
+  EXPECT_EQ(b.particle_a, 0);
+  EXPECT_EQ(b.particle_b, 1);
+  EXPECT_NEAR(last_tension, law.sigma_c * pair.area, 0.01 * law.sigma_c * pair.area);
+  // The bond point is the middle of the gap.
+  EXPECT_NEAR(b.x_m, 0.5 * pair.world.particles().x[1], 1e-9);
+  EXPECT_EQ(pair.world.bonds().size(), 0);
+  EXPECT_EQ(pair.world.particles().fx[1], 0.0);  // no force once broken (no contact either)
+}
+
+TEST(Bond, CompressionDoesNotCountAsTension) {
+  // Sign-aware criterion (reference 2.8): pushing the pair together by more than the
+  // tensile failure stretch does not break the bond.
+  const dem::BondLaw law = Bond(1e9, 1e9, 10e3, 40e3, 1.1);  // fails at 10 um stretch
+  BondedPair pair = MakePair(law, 1e-7);
+  pair.world.particles().SetVelocity(1, {-0.01, 0, 0});
+  pair.world.Initialize(NoPlates());
+  for (int s = 0; s < 19000; ++s) pair.world.Step(NoPlates());  // 19 um, gap is 20 um
+  EXPECT_TRUE(pair.world.breaks().empty());
+  EXPECT_NEAR(pair.world.particles().fx[1], 1e9 * pair.area * 19e-6, 1e-3 * 1e9 * pair.area * 19e-6);
+}
+
+TEST(Bond, ShearBreaksAtTauCA) {
+  const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  const double v = 0.01, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  pair.world.particles().SetVelocity(1, {0, v, 0});
+  pair.world.Initialize(NoPlates());
+  double last_shear = 0.0;
+  int steps = 0;
+  while (pair.world.breaks().empty() && steps < 100000) {
+    pair.world.Step(NoPlates());
+    ++steps;
+    if (!pair.world.breaks().empty()) break;
+    const dem::BondArrays& b = pair.world.bonds();
+    last_shear = std::sqrt(b.ftx[0] * b.ftx[0] + b.fty[0] * b.fty[0] + b.ftz[0] * b.ftz[0]);
+    // Shear stiffness k_t A against the tangential displacement of the bond point.
+    const double displacement = steps * v * dt;
+    ASSERT_NEAR(last_shear, law.kt * pair.area * displacement, 2e-3 * law.kt * pair.area * displacement);
+  }
+  ASSERT_EQ(pair.world.breaks().size(), 1u);
+  EXPECT_EQ(pair.world.breaks()[0].mode, BreakMode::kShear);
+  EXPECT_NEAR(last_shear, law.tau_c * pair.area, 0.01 * law.tau_c * pair.area);
+}
+
+// Counter-rotating the two spheres about an axis through their centres bends (or twists)
+// the bond without shearing it: the bond point does not move.
+void CounterRotate(BondedPair& pair, Vec3 axis, double omega) {
+  pair.world.particles().SetSpin(0, -0.5 * omega * axis);
+  pair.world.particles().SetSpin(1, 0.5 * omega * axis);
+}
+
+TEST(Bond, BendingMomentIsKnITheta) {
+  const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  const double omega = 20.0, dt = 1e-7;  // 2e-6 rad per step
+  BondedPair pair = MakePair(law, dt);
+  CounterRotate(pair, {0, 0, 1}, omega);
+  pair.world.Initialize(NoPlates());
+  double last_moment = 0.0;
+  int steps = 0;
+  while (pair.world.breaks().empty() && steps < 200000) {
+    pair.world.Step(NoPlates());
+    ++steps;
+    if (!pair.world.breaks().empty()) break;
+    const double theta = steps * omega * dt;
+    const dem::BondArrays& b = pair.world.bonds();
+    last_moment = -b.mtz[0];  // restoring moment on j
+    ASSERT_NEAR(last_moment, law.kn * pair.inertia * theta, 1e-9 * law.kn * pair.inertia * theta);
+    ASSERT_NEAR(b.fty[0], 0.0, 1e-18);  // no shear
+  }
+  // sigma = |M| R_B / I reaches sigma_c at theta = sigma_c / (k_n R_B).
+  ASSERT_EQ(pair.world.breaks().size(), 1u);
+  EXPECT_EQ(pair.world.breaks()[0].mode, BreakMode::kTension);
+  const double theta_break = law.sigma_c / (law.kn * pair.bond_radius);
+  EXPECT_NEAR(steps * omega * dt, theta_break, 0.01 * theta_break);
+  EXPECT_NEAR(last_moment, law.sigma_c * pair.inertia / pair.bond_radius, 0.01 * law.sigma_c * pair.inertia / pair.bond_radius);
+}
+
+TEST(Bond, TwistingMomentIsKtJThetaAndBreaksInShear) {
+  const dem::BondLaw law = Bond(1e9, 0.7e9, 40e3, 30e3, 1.1);
+  const double omega = 20.0, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  CounterRotate(pair, {1, 0, 0}, omega);
+  pair.world.Initialize(NoPlates());
+  int steps = 0;
+  while (pair.world.breaks().empty() && steps < 200000) {
+    pair.world.Step(NoPlates());
+    ++steps;
+    if (!pair.world.breaks().empty()) break;
+    const double theta = steps * omega * dt;
+    ASSERT_NEAR(-pair.world.bonds().mn[0], law.kt * pair.polar * theta, 1e-9 * law.kt * pair.polar * theta);
+  }
+  // tau = |M_n| R_B / J reaches tau_c at theta = tau_c / (k_t R_B).
+  ASSERT_EQ(pair.world.breaks().size(), 1u);
+  EXPECT_EQ(pair.world.breaks()[0].mode, BreakMode::kShear);
+  const double theta_break = law.tau_c / (law.kt * pair.bond_radius);
+  EXPECT_NEAR(steps * omega * dt, theta_break, 0.01 * theta_break);
+}
+
+// A straight chain of N = 5 bonded spheres, the first clamped, a small transverse force F at
+// the tip, damped to rest. Beam theory for a chain of rigid segments joined by the bond
+// springs: across bond k (bond point c_k = (k + 1/2) L) the rotation jumps by
+// M_k / (k_n I) with M_k = F (x_tip - c_k), and the deflection by
+// F / (k_t A) + (theta_k + theta_(k+1)) L / 2.
+TEST(Bond, CantileverMatchesBeamTheory) {
+  const int n = 5;
+  const double force = 1e-5;
+  std::vector<Vec3> centres;
+  for (int k = 0; k < n; ++k) centres.push_back({k * kLength, 0, 0});
+  dem::ParticleArrays p = Spheres(centres, kRadius);
+  p.MakeKinematic(0);
+  const dem::BondLaw law = Bond(1e9, 0.8e9, 1e9, 1e9, 1.0, /*damping=*/1.0);
+  dem::WorldParams params = Params(Feed(), Steel(), 1.0);
+  params.bond = law;
+  dem::DemWorld world(std::move(p), params);
+  world.CreateBonds(1.05);
+  ASSERT_EQ(world.bonds().size(), n - 1);
+  const dem::TimeStepLimits limits = dem::EstimateTimeStepLimits(
+      world.particles(), Feed(), params.pair, params.plate, world.bonds(), law);
+  params.time_step_s = 0.2 * limits.bond_s;  // no contacts: only the bond springs matter
+  dem::DemWorld chain(world.particles(), params);
+  chain.CreateBonds(1.05);
+  chain.SetExternalForce(n - 1, {0, 0, force});
+  chain.Initialize(NoPlates());
+  const int steps = static_cast<int>(0.3 / params.time_step_s);
+  for (int s = 0; s < steps; ++s) chain.Step(NoPlates());
+
+  const double rb = kRadius;
+  const double area = std::numbers::pi * rb * rb;
+  const double inertia = std::numbers::pi * std::pow(rb, 4) / 4.0;
+  double theta = 0.0, w = 0.0;
+  const double x_tip = (n - 1) * kLength;
+  for (int k = 0; k < n - 1; ++k) {
+    const double moment = force * (x_tip - (k + 0.5) * kLength);
+    const double theta_next = theta + moment / (law.kn * inertia);
+    w += force / (law.kt * area) + 0.5 * (theta + theta_next) * kLength;
+    theta = theta_next;
+  }
+  const double simulated = chain.particles().z[static_cast<std::size_t>(n - 1)];
+  EXPECT_NEAR(simulated, w, 0.01 * w);
+  EXPECT_LT(std::abs(chain.particles().vz[static_cast<std::size_t>(n - 1)]) * 0.3, 1e-3 * w);
+  // Continuum Euler-Bernoulli limit with EI = k_n I L (bending only): same order.
+  const double euler_bernoulli = force * std::pow(x_tip, 3) / (3.0 * law.kn * inertia * kLength);
+  EXPECT_NEAR(simulated, euler_bernoulli, 0.15 * euler_bernoulli);
+}
+
+// Internal forces come in action-reaction pairs: in a random bonded cluster with frictional,
+// damped contacts, rolling resistance and (optionally) bond dashpots, the total force and the total
+// torque about the origin vanish at every step, so momentum is conserved.
+class BondedCluster : public ::testing::TestWithParam<double> {};
+
+TEST_P(BondedCluster, ConservesMomentum) {
+  PelletOptions o;
+  o.diameter_m = 2.4e-3;
+  o.height_m = 2.4e-3;
+  o.particle_radius_m = 0.3e-3;
+  o.radius_spread = 0.2;
+  o.solid_fraction = 0.45;
+  o.seed = 5;
+  const dem::Packing pk = dem::GeneratePacking(o);
+  ASSERT_TRUE(pk.ok) << pk.message;
+  dem::ParticleArrays p;
+  p.Resize(static_cast<int>(pk.x.size()));
+  dem::Xoshiro256 rng(3);
+  for (int k = 0; k < p.size(); ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    p.SetSphere(k, {pk.x[u], pk.y[u], pk.z[u]}, pk.r[u], 860.0);
+    p.SetVelocity(k, {rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)});
+    p.SetSpin(k, {rng.Uniform(-500, 500), rng.Uniform(-500, 500), rng.Uniform(-500, 500)});
+  }
+  Material feed = Feed(0.5, 0.5);
+  feed.friction_rolling = 0.05;
+  dem::WorldParams params = Params(feed, Steel(), 5e-8);
+  params.bond = Bond(1e9, 1e9, 5e3, 5e3, 1.1, GetParam());  // weak: some bonds break
+  dem::DemWorld world(std::move(p), params);
+  world.CreateBonds(1.05);
+  ASSERT_GT(world.bonds().size(), world.particles().size());
+  world.Initialize(NoPlates());
+
+  auto momentum = [&] {
+    const dem::ParticleArrays& q = world.particles();
+    Vec3 linear, angular;
+    for (int k = 0; k < q.size(); ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      linear += q.mass[u] * q.Velocity(k);
+      angular += q.mass[u] * dem::Cross(q.Position(k), q.Velocity(k)) + q.inertia[u] * q.Spin(k);
+    }
+    return std::pair{linear, angular};
+  };
+  const auto [p0, l0] = momentum();
+  double force_scale = 0.0;
+  for (int s = 0; s < 4000; ++s) {
+    world.Step(NoPlates());
+    const dem::ParticleArrays& q = world.particles();
+    Vec3 total_force, total_torque;
+    double magnitude = 0.0;
+    for (int k = 0; k < q.size(); ++k) {
+      total_force += q.Force(k);
+      total_torque += dem::Cross(q.Position(k), q.Force(k)) + q.Torque(k);
+      magnitude += dem::Norm(q.Force(k));
+    }
+    force_scale = std::max(force_scale, magnitude);
+    ASSERT_LT(dem::Norm(total_force), 1e-12 * magnitude + 1e-18) << "step " << s;
+    ASSERT_LT(dem::Norm(total_torque), 1e-12 * magnitude * 3e-3 + 1e-21) << "step " << s;
+  }
+  EXPECT_GT(force_scale, 1e-3);                     // contacts and bonds were loaded
+  EXPECT_FALSE(world.breaks().empty());             // some bonds broke on the way
+  const auto [p1, l1] = momentum();
+  const double p_scale = 1e-6;                      // ~ total mass x velocity
+  EXPECT_LT(dem::Norm(p1 - p0), 1e-12 * p_scale);
+  EXPECT_LT(dem::Norm(l1 - l0), 1e-12 * p_scale * 3e-3);
+}
+
+// Undamped bonds run the multi-lane bond loop, damped ones the dashpot variant.
+INSTANTIATE_TEST_SUITE_P(Bond, BondedCluster, ::testing::Values(0.0, 0.2));
+
+}  // namespace
+}  // namespace pelletcal::core::testing

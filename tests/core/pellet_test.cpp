@@ -1,0 +1,156 @@
+// Pellet generator: particle count and solid fraction, containment in the mould, absence of
+// overlaps, determinism by seed, radius spread, orientation of the loading directions.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "pellet_generator.h"
+#include "pelletcal/core/simulate.h"
+#include "tpa_setup.h"
+
+namespace pelletcal::core::testing {
+namespace {
+
+double SphereVolume(double r) { return (4.0 / 3.0) * std::numbers::pi * r * r * r; }
+
+void ExpectInsideMouldWithoutOverlap(const dem::Packing& pk, const PelletOptions& o) {
+  const double tol = 1e-5 * o.particle_radius_m;
+  for (std::size_t k = 0; k < pk.x.size(); ++k) {
+    const double rho = std::hypot(pk.x[k], pk.y[k]);
+    ASSERT_LE(rho + pk.r[k], 0.5 * o.diameter_m + tol) << k;
+    ASSERT_GE(pk.z[k] - pk.r[k], -tol) << k;
+    ASSERT_LE(pk.z[k] + pk.r[k], o.height_m + tol) << k;
+    for (std::size_t m = k + 1; m < pk.x.size(); ++m) {
+      const double d = std::hypot(pk.x[m] - pk.x[k], pk.y[m] - pk.y[k], pk.z[m] - pk.z[k]);
+      ASSERT_GE(d, pk.r[k] + pk.r[m] - tol) << k << " " << m;
+    }
+  }
+}
+
+TEST(PelletGenerator, SamplePresetHasTheTargetCount) {
+  const PelletOptions o = SamplePelletPreset();
+  // N = phi V / (4/3 pi R^3) = 0.6 x 65.42 mm^3 / 0.2681 mm^3 = 146.4
+  const double cylinder = std::numbers::pi * 0.25 * 3.5e-3 * 3.5e-3 * 6.8e-3;
+  EXPECT_EQ(dem::PelletParticleCount(o), static_cast<int>(std::lround(0.6 * cylinder / SphereVolume(0.4e-3))));
+  EXPECT_EQ(dem::PelletParticleCount(o), 146);
+  const dem::Packing pk = dem::GeneratePacking(o);
+  ASSERT_TRUE(pk.ok) << pk.message;
+  EXPECT_EQ(pk.x.size(), 146u);
+  ExpectInsideMouldWithoutOverlap(pk, o);
+  // The 3.5 mm mould (D/d = 4.4) jams below phi = 0.6: growth stops at the largest
+  // overlap-free radius, and the reported fraction is the one achieved.
+  double solid = 0.0;
+  for (const double r : pk.r) solid += SphereVolume(r);
+  EXPECT_NEAR(pk.solid_fraction, solid / cylinder, 1e-12);
+  EXPECT_GT(pk.radius_scale, 0.94);
+  EXPECT_LE(pk.radius_scale, 1.0);
+  EXPECT_NEAR(pk.r[0], pk.radius_scale * 0.4e-3, 1e-15);
+  EXPECT_GT(pk.solid_fraction, 0.50);
+  // In the core, away from the wall layering, the packing is close to the target.
+  EXPECT_GT(pk.solid_fraction_core, 0.56);
+  EXPECT_LT(pk.solid_fraction_core, 0.66);
+}
+
+TEST(PelletGenerator, HitsTheTargetFractionBelowJamming) {
+  PelletOptions o = PaperPelletPreset();
+  o.solid_fraction = 0.50;
+  const dem::Packing pk = dem::GeneratePacking(o);
+  ASSERT_TRUE(pk.ok) << pk.message;
+  EXPECT_EQ(pk.radius_scale, 1.0);
+  const double cylinder = std::numbers::pi * 0.25 * o.diameter_m * o.diameter_m * o.height_m;
+  const int n = dem::PelletParticleCount(o);
+  EXPECT_EQ(static_cast<int>(pk.x.size()), n);
+  // Within the rounding of N to an integer.
+  EXPECT_NEAR(pk.solid_fraction, 0.50, 0.5 * SphereVolume(0.4e-3) / cylinder);
+  ExpectInsideMouldWithoutOverlap(pk, o);
+  EXPECT_LT(pk.max_overlap_ratio, 1e-5);
+}
+
+TEST(PelletGenerator, ExplicitCountIsKept) {
+  PelletOptions o = SamplePelletPreset();
+  o.particle_count = 100;
+  const dem::Packing pk = dem::GeneratePacking(o);
+  ASSERT_TRUE(pk.ok) << pk.message;
+  EXPECT_EQ(pk.x.size(), 100u);
+  EXPECT_EQ(pk.radius_scale, 1.0);
+}
+
+TEST(PelletGenerator, SameSeedSamePackingOtherSeedOtherPacking) {
+  PelletOptions o = SamplePelletPreset();
+  o.seed = 42;
+  const dem::Packing a = dem::GeneratePacking(o);
+  const dem::Packing b = dem::GeneratePacking(o);
+  ASSERT_TRUE(a.ok && b.ok);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.z, b.z);
+  EXPECT_EQ(a.r, b.r);
+  o.seed = 43;
+  const dem::Packing c = dem::GeneratePacking(o);
+  ASSERT_TRUE(c.ok);
+  EXPECT_NE(a.x, c.x);
+}
+
+TEST(PelletGenerator, RadiusSpreadIsUniformWithinBounds) {
+  PelletOptions o = PaperPelletPreset();
+  o.solid_fraction = 0.45;
+  o.radius_spread = 0.25;
+  const dem::Packing pk = dem::GeneratePacking(o);
+  ASSERT_TRUE(pk.ok) << pk.message;
+  const auto [lo, hi] = std::minmax_element(pk.r.begin(), pk.r.end());
+  EXPECT_GE(*lo, 0.75 * 0.4e-3 * pk.radius_scale * (1 - 1e-12));
+  EXPECT_LE(*hi, 1.25 * 0.4e-3 * pk.radius_scale * (1 + 1e-12));
+  EXPECT_LT(*lo, 0.80 * 0.4e-3);
+  EXPECT_GT(*hi, 1.20 * 0.4e-3 * pk.radius_scale);
+  double mean = 0.0;
+  for (const double r : pk.r) mean += r;
+  mean /= static_cast<double>(pk.r.size());
+  EXPECT_NEAR(mean, 0.4e-3 * pk.radius_scale, 0.03 * 0.4e-3);
+  ExpectInsideMouldWithoutOverlap(pk, o);
+}
+
+TEST(PelletGenerator, NoParticleIsLeftWithoutABond) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  dem::TpaSetup setup;
+  std::string error;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
+  const dem::BondArrays& b = setup.world->bonds();
+  for (int q = 0; q < setup.world->particles().size(); ++q) {
+    EXPECT_GT(b.end_offset[static_cast<std::size_t>(q) + 1], b.end_offset[static_cast<std::size_t>(q)]) << q;
+  }
+  const double per_particle = 2.0 * b.size() / setup.world->particles().size();
+  EXPECT_GT(per_particle, 4.0);
+  EXPECT_LT(per_particle, 8.0);
+}
+
+TEST(PelletGenerator, AxialAndRadialOrientation) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  std::string error;
+  dem::TpaSetup axial;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &axial, &error)) << error;
+  config.pellet.loading = Loading::kRadial;
+  dem::TpaSetup radial;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &radial, &error)) << error;
+  // Axial: the specimen stands on its end face (height ~ H); radial: it lies on its side
+  // (height ~ D), the axis along x.
+  EXPECT_NEAR(axial.h0_m, 6.8e-3, 0.02 * 6.8e-3);
+  EXPECT_NEAR(radial.h0_m, 3.5e-3, 0.03 * 3.5e-3);
+  double x_min = 1, x_max = -1;
+  const dem::ParticleArrays& p = radial.world->particles();
+  for (int k = 0; k < p.size(); ++k) {
+    x_min = std::min(x_min, p.x[static_cast<std::size_t>(k)] - p.radius[static_cast<std::size_t>(k)]);
+    x_max = std::max(x_max, p.x[static_cast<std::size_t>(k)] + p.radius[static_cast<std::size_t>(k)]);
+  }
+  EXPECT_NEAR(x_max - x_min, 6.8e-3, 0.02 * 6.8e-3);
+  // Both rest on the bottom plate at z = 0 with the top plate at the specimen top.
+  EXPECT_EQ(axial.plates.bottom_z_m, 0.0);
+  EXPECT_EQ(axial.plates.top_z_m, axial.h0_m);
+}
+
+}  // namespace
+}  // namespace pelletcal::core::testing

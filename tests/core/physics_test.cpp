@@ -1,0 +1,180 @@
+// Whole-pellet runs (seconds each): a pellet under gravity with and without bonds, the TPA
+// driver's determinism, sampling, cancellation, progress and instability reporting.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "pelletcal/core/simulate.h"
+#include "tpa_setup.h"
+
+namespace pelletcal::core::testing {
+namespace {
+
+double SpecimenTop(const dem::ParticleArrays& p) {
+  double top = 0.0;
+  for (int k = 0; k < p.size(); ++k) {
+    top = std::max(top, p.z[static_cast<std::size_t>(k)] + p.radius[static_cast<std::size_t>(k)]);
+  }
+  return top;
+}
+
+// The sample pellet standing on the bottom plate under 10 g, no top plate, frictionless
+// spheres: without bonds the column collapses; with bonds it stands.
+double HeightAfterSettling(bool bonded, int* bonds_left) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.particle.friction_sliding = 0.0;
+  config.numerics.gravity_m_s2 = 98.1;
+  dem::TpaSetup setup;
+  std::string error;
+  EXPECT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
+  dem::DemWorld& world = *setup.world;
+  if (!bonded) world.bonds() = dem::BondArrays{};
+  dem::PlateState plates = setup.plates;
+  plates.top_enabled = false;
+  world.Initialize(plates);
+  const double dt = world.params().time_step_s;
+  const auto steps = static_cast<long>(0.015 / dt);  // free fall of the height: 12 ms
+  for (long s = 0; s < steps; ++s) world.Step(plates);
+  *bonds_left = world.bonds().size();
+  return SpecimenTop(world.particles()) / setup.h0_m;
+}
+
+TEST(PelletUnderGravity, UnbondedCollapsesBondedStands) {
+  int bonds = 0;
+  const double unbonded = HeightAfterSettling(false, &bonds);
+  EXPECT_LT(unbonded, 0.6);
+  const double bonded = HeightAfterSettling(true, &bonds);
+  EXPECT_GT(bonded, 0.995);
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  dem::TpaSetup setup;
+  std::string error;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error));
+  EXPECT_EQ(bonds, setup.world->bonds().size());  // no bond broke
+}
+
+SimulationConfig QuickTpa() {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.tpa.strain = 0.10;
+  config.tpa.plate_speed_m_s = 0.2;
+  return config;
+}
+
+void ExpectSameSample(const CurveSample& a, const CurveSample& b, std::size_t k) {
+  EXPECT_EQ(a.time_s, b.time_s) << k;
+  EXPECT_EQ(a.gap_m, b.gap_m) << k;
+  EXPECT_EQ(a.displacement_m, b.displacement_m) << k;
+  EXPECT_EQ(a.force_moving_n, b.force_moving_n) << k;
+  EXPECT_EQ(a.force_fixed_n, b.force_fixed_n) << k;
+  EXPECT_EQ(a.intact_bonds, b.intact_bonds) << k;
+  EXPECT_EQ(a.kinetic_energy_j, b.kinetic_energy_j) << k;
+  EXPECT_EQ(a.external_work_j, b.external_work_j) << k;
+}
+
+TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
+  const SimulationConfig config = QuickTpa();
+  const SimulationResult a = RunTpaSimulation(config);
+  const SimulationResult b = RunTpaSimulation(config);
+  ASSERT_EQ(a.status, RunStatus::kCompleted) << a.message;
+  ASSERT_EQ(b.status, RunStatus::kCompleted) << b.message;
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (std::size_t k = 0; k < a.curve.size(); ++k) ExpectSameSample(a.curve[k], b.curve[k], k);
+  ASSERT_EQ(a.breaks.size(), b.breaks.size());
+  for (std::size_t k = 0; k < a.breaks.size(); ++k) {
+    EXPECT_EQ(a.breaks[k].time_s, b.breaks[k].time_s);
+    EXPECT_EQ(a.breaks[k].particle_a, b.breaks[k].particle_a);
+    EXPECT_EQ(a.breaks[k].particle_b, b.breaks[k].particle_b);
+    EXPECT_EQ(a.breaks[k].x_m, b.breaks[k].x_m);
+  }
+  EXPECT_EQ(a.tpa.metrics.hardness_n, b.tpa.metrics.hardness_n);
+
+  // A different packing seed gives a different curve.
+  SimulationConfig other = config;
+  other.pellet.seed = config.pellet.seed + 1;
+  const SimulationResult c = RunTpaSimulation(other);
+  ASSERT_EQ(c.status, RunStatus::kCompleted);
+  EXPECT_NE(c.tpa.metrics.hardness_n, a.tpa.metrics.hardness_n);
+}
+
+TEST(TpaSimulation, CurveFollowsTheDoubleCompressionProtocol) {
+  SimulationConfig config = QuickTpa();
+  config.tpa.wait_s = 1e-3;
+  const SimulationResult r = RunTpaSimulation(config);
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+  const double h0 = r.specimen_height_m;
+  const double stroke = config.tpa.strain * h0;
+  const double ts = stroke / config.tpa.plate_speed_m_s;
+  ASSERT_GT(r.curve.size(), 800u);  // 200 samples per stroke by default
+  EXPECT_EQ(r.curve.front().time_s, 0.0);
+  EXPECT_EQ(r.curve.front().displacement_m, 0.0);
+  EXPECT_NEAR(r.curve.back().time_s, 4 * ts + config.tpa.wait_s, 2 * r.time_step_s);
+  EXPECT_NEAR(r.curve.back().displacement_m, 0.0, 1e-12);
+  double max_disp = 0.0;
+  for (const CurveSample& s : r.curve) {
+    EXPECT_NEAR(s.gap_m + s.displacement_m, h0, 1e-12);
+    max_disp = std::max(max_disp, s.displacement_m);
+    // Displacement follows the prescribed plate motion.
+    double expected;
+    const double t = s.time_s;
+    if (t <= ts) expected = config.tpa.plate_speed_m_s * t;
+    else if (t <= 2 * ts) expected = stroke - config.tpa.plate_speed_m_s * (t - ts);
+    else if (t <= 2 * ts + config.tpa.wait_s) expected = 0.0;
+    else if (t <= 3 * ts + config.tpa.wait_s) expected = config.tpa.plate_speed_m_s * (t - 2 * ts - config.tpa.wait_s);
+    else expected = stroke - config.tpa.plate_speed_m_s * (t - 3 * ts - config.tpa.wait_s);
+    EXPECT_NEAR(s.displacement_m, expected, config.tpa.plate_speed_m_s * 2 * r.time_step_s) << t;
+  }
+  EXPECT_NEAR(max_disp, stroke, config.tpa.plate_speed_m_s * 2 * r.time_step_s);
+  // The pellet carries load in the first compression, bonds break, work is done.
+  EXPECT_GT(r.tpa.metrics.hardness_n, config.tpa.trigger_force_n);
+  EXPECT_LT(r.bonds_final, r.bonds_initial);
+  EXPECT_EQ(r.bonds_initial - r.bonds_final, static_cast<int>(r.breaks.size()));
+  EXPECT_GT(r.curve.back().external_work_j, 0.0);
+  EXPECT_TRUE(r.tpa.ok) << r.tpa.message;
+  EXPECT_GT(r.particle_steps_per_s, 0.0);
+  EXPECT_EQ(r.particles, 146);
+  // Every break event names an existing pair and a time inside the run.
+  for (const BreakEvent& b : r.breaks) {
+    EXPECT_LT(b.particle_a, b.particle_b);
+    EXPECT_GE(b.time_s, 0.0);
+    EXPECT_LE(b.time_s, r.curve.back().time_s);
+  }
+}
+
+TEST(TpaSimulation, CancellationStopsTheRun) {
+  int polls = 0;
+  RunCallbacks callbacks;
+  callbacks.should_cancel = [&] { return ++polls >= 3; };
+  const SimulationResult r = RunTpaSimulation(QuickTpa(), callbacks);
+  EXPECT_EQ(r.status, RunStatus::kCancelled);
+  EXPECT_EQ(polls, 3);
+  EXPECT_LT(r.steps, 5000);
+}
+
+TEST(TpaSimulation, ProgressIsMonotonicAndBounded) {
+  std::vector<double> progress;
+  RunCallbacks callbacks;
+  callbacks.on_progress = [&](double f) { progress.push_back(f); };
+  SimulationConfig config = QuickTpa();
+  config.tpa.strain = 0.03;
+  const SimulationResult r = RunTpaSimulation(config, callbacks);
+  ASSERT_EQ(r.status, RunStatus::kCompleted);
+  ASSERT_FALSE(progress.empty());
+  EXPECT_LE(progress.size(), 101u);
+  EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+  EXPECT_DOUBLE_EQ(progress.back(), 1.0);
+}
+
+TEST(TpaSimulation, ExcessiveTimeStepIsReportedUnstable) {
+  SimulationConfig config = QuickTpa();
+  config.numerics.time_step_s = 5e-6;  // ~10x the contact limit
+  const SimulationResult r = RunTpaSimulation(config);
+  EXPECT_EQ(r.status, RunStatus::kUnstable) << r.message;
+  EXPECT_NE(r.message.find("unstable"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pelletcal::core::testing
