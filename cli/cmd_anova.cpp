@@ -30,6 +30,7 @@ std::string DescribeInputs(const AnovaOptions& o) {
 }
 
 int RunAnova(const AnovaOptions& o) {
+  if (o.design.data_path.empty()) throw UserError("DATA is required: the CSV file of the design and its responses");
   const fit::FitOptions fit_options = o.design.FitOptions();
   const DesignData data = LoadDesignData(o.design.data_path, o.design.FactorNames(), o.responses, o.design.Coding());
   const std::vector<fit::FitReport> reports = FitAll(data, fit_options);

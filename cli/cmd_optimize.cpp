@@ -2,6 +2,8 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <algorithm>
+#include <fstream>
 #include <sstream>
 
 #include "commands.h"
@@ -25,7 +27,57 @@ struct OptimizeOptions {
   double tolerance = 1e-3;
   Format format = Format::kTable;
   std::string output;
+  std::vector<std::string> model_files;  // fitted models (anova JSON) instead of DATA
 };
+
+// Reads a model written by `pelletcal anova --format json` (or by hand: an object with
+// "response", "coefficients" {term: value} and optionally "input": {"factors": [...]}).
+// Term names are Intercept, A, A*B, A^2 over the factor names.
+optimize::NamedResponse LoadModelFile(const std::string& path, const std::vector<std::string>& factors) {
+  std::ifstream in(path);
+  if (!in) throw UserError(path + ": no such file");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw UserError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object() || !j.contains("response") || !j.contains("coefficients") || !j["coefficients"].is_object())
+    throw UserError(path + ": expected an object with \"response\" and \"coefficients\" (the output of anova --format json)");
+  optimize::NamedResponse r;
+  r.name = j["response"].get<std::string>();
+  r.model.factor_names = factors;
+  const auto k = factors.size();
+  std::vector<double> values;
+  for (const auto& [term, value] : j["coefficients"].items()) {
+    if (!value.is_number()) throw UserError(path + ": coefficient '" + term + "' is not a number");
+    fit::Term t{std::vector<int>(k, 0)};
+    if (term != "Intercept") {
+      std::stringstream parts(term);
+      std::string part;
+      while (std::getline(parts, part, '*')) {
+        int power = 1;
+        const auto caret = part.find('^');
+        if (caret != std::string::npos) {
+          try {
+            power = std::stoi(part.substr(caret + 1));
+          } catch (const std::exception&) {
+            power = 0;
+          }
+          part = part.substr(0, caret);
+        }
+        const auto it = std::find(factors.begin(), factors.end(), part);
+        if (it == factors.end() || power < 1)
+          throw UserError(path + ": term '" + term + "' names no factor of --factors");
+        t.powers[static_cast<std::size_t>(it - factors.begin())] += power;
+      }
+    }
+    r.model.terms.push_back(t);
+    values.push_back(value.get<double>());
+  }
+  r.model.coefficients = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  return r;
+}
 
 std::pair<std::string, double> ParseAssignment(const std::string& text, const std::string& flag) {
   const auto eq = text.find('=');
@@ -108,15 +160,24 @@ int RunOptimize(const OptimizeOptions& o) {
   search.seed = o.seed;
   search.match_tolerance = o.tolerance;
 
-  const fit::FitOptions fit_options = o.design.FitOptions();
-  const DesignData data = LoadDesignData(o.design.data_path, o.design.FactorNames(), response_names, o.design.Coding());
-  search.alpha = o.alpha > 0 ? o.alpha : data.coded.cwiseAbs().maxCoeff();
   if (o.alpha < 0) throw UserError("--alpha = " + FormatNumber(o.alpha) + " must be > 0");
+  std::vector<optimize::NamedResponse> responses;
+  DesignData data;
+  if (!o.model_files.empty()) {
+    if (!o.design.data_path.empty()) throw UserError("give either DATA or --model-file, not both");
+    if (!(o.alpha > 0)) throw UserError("--alpha is required with --model-file (the design's axial distance)");
+    data.factor_names = o.design.FactorNames();
+    for (const auto& f : o.model_files) responses.push_back(LoadModelFile(f, data.factor_names));
+    search.alpha = o.alpha;
+  } else {
+    if (o.design.data_path.empty()) throw UserError("DATA is required (or --model-file files from anova --format json)");
+    const fit::FitOptions fit_options = o.design.FitOptions();
+    data = LoadDesignData(o.design.data_path, o.design.FactorNames(), response_names, o.design.Coding());
+    search.alpha = o.alpha > 0 ? o.alpha : data.coded.cwiseAbs().maxCoeff();
+    for (const auto& r : FitAll(data, fit_options)) responses.push_back({r.response_name, r.model});
+  }
   std::string error;
   if (!search.IsValid(&error)) throw UserError(error);
-  const std::vector<fit::FitReport> reports = FitAll(data, fit_options);
-  std::vector<optimize::NamedResponse> responses;
-  for (const auto& r : reports) responses.push_back({r.response_name, r.model});
 
   const optimize::SearchResult result = optimize::FindTargetSettings(responses, targets, search);
   if (result.status == optimize::SearchStatus::kInvalidInput || result.status == optimize::SearchStatus::kFailure)
@@ -139,7 +200,7 @@ int RunOptimize(const OptimizeOptions& o) {
     j["region"] = {{"shape", o.region}, {"alpha", search.alpha}};
     j["evaluations"] = result.evaluations;
     j["program_version"] = kProgramVersion;
-    j["input"] = {{"data", o.design.data_path}, {"factors", data.factor_names}, {"model", o.design.model},
+    j["input"] = {{"data", o.design.data_path}, {"model_files", o.model_files}, {"factors", data.factor_names}, {"model", o.design.model},
                   {"recode_axial", o.design.recode_axial}, {"objective", o.objective}, {"seed", o.seed},
                   {"starts", o.starts}, {"tolerance", o.tolerance}};
     text = j.dump(2) + "\n";
@@ -196,6 +257,8 @@ void AddOptimizeCommand(CLI::App& app) {
       "optimize", "Fit response surfaces and search (NLopt) for factor settings whose predictions match targets");
   AddDesignArgs(cmd, &o->design);
   cmd->add_option("--target", o->targets, "Target for a response column, NAME=VALUE (repeatable)")->required();
+  cmd->add_option("--model-file", o->model_files,
+                  "Search fitted models (JSON of anova --format json, repeatable) instead of fitting DATA");
   cmd->add_option("--weight", o->weights, "Weight of a target, NAME=W (default 1)");
   cmd->add_option("--objective", o->objective, "rse (weighted squared relative error, default) or desirability");
   cmd->add_option("--region", o->region, "box (|X_i| <= alpha, default) or sphere (also ||X|| <= alpha)");

@@ -70,8 +70,7 @@ ActualCoding DesignArgs::Actual() const {
 }
 
 void AddDesignArgs(CLI::App* cmd, DesignArgs* args) {
-  cmd->add_option("DATA", args->data_path, "CSV file: a header row, one row per run, factor and response columns")
-      ->required();
+  cmd->add_option("DATA", args->data_path, "CSV file: a header row, one row per run, factor and response columns");
   cmd->add_option("--factors", args->factors, "Factor columns, comma separated (default X1,X2,X3)");
   cmd->add_option("--centre", args->centre,
                   "Factor columns hold actual values; coded X = (x - centre)/step. One centre per factor");

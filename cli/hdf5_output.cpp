@@ -124,6 +124,7 @@ void WriteSummary(hid_t group, const core::SimulationResult& r) {
   WriteAttribute(g.get(), "kinetic_to_work_ratio", r.quasi_static.kinetic_to_work_ratio);
   WriteAttribute(g.get(), "force_imbalance", r.quasi_static.force_imbalance);
   WriteAttribute(g.get(), "inertial_number", r.quasi_static.inertial_number);
+  WriteAttribute(g.get(), "kinetic_to_work_after_peak", r.quasi_static.kinetic_to_work_after_peak);
 }
 
 void WriteCurve(hid_t group, const core::SimulationResult& r) {

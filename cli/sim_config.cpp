@@ -199,6 +199,8 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.numerics.gravity_m_s2; }));
     d.push_back(RealKey("numerics", "skin_fraction", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.numerics.skin_fraction; }));
+    d.push_back(RealKey("numerics", "local_damping", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.numerics.local_damping; }));
     d.push_back(IntKey(
         "numerics", "threads", INT_MIN, INT_MAX,
         [](const SimulateInputs& s) -> std::int64_t { return s.simulation.numerics.threads; },

@@ -1,6 +1,6 @@
 // DEM engine throughput on one core.
 //
-//   dem_bench [--no-full] [--max-scale K]
+//   dem_bench [--no-full] [--max-scale K] [--skin F]
 //
 // 1. The reference pellet (sample preset, default configuration) during the first
 //    compression with its bonds intact: particle-steps per second, particle, bond and
@@ -113,19 +113,23 @@ void MeasureCompression(const char* label, const SimulationConfig& config, doubl
 int main(int argc, char** argv) {
   bool full = true;
   int max_scale = 1000;
+  double skin = 0.0;  // 0: default
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--no-full") == 0) {
       full = false;
+    } else if (std::strcmp(argv[a], "--skin") == 0 && a + 1 < argc) {
+      skin = std::atof(argv[++a]);
     } else if (std::strcmp(argv[a], "--max-scale") == 0 && a + 1 < argc) {
       max_scale = std::atoi(argv[++a]);
     } else {
-      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K]\n");
+      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K] [--skin F]\n");
       return 2;
     }
   }
 
   SimulationConfig config;
   config.pellet = pelletcal::core::SamplePelletPreset();
+  if (skin > 0.0) config.numerics.skin_fraction = skin;
   std::printf("reference: sample pellet %.2f x %.2f mm, R %.2f mm, plate speed %.3g m/s, safety %.2f\n",
               1e3 * config.pellet.diameter_m, 1e3 * config.pellet.height_m,
               1e3 * config.pellet.particle_radius_m, config.tpa.plate_speed_m_s,

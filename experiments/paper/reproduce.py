@@ -97,9 +97,11 @@ def main():
           f"PRESS {f['press']:.4g}, adequate precision {f['adeq_precision']:.4g}, "
           f"std. dev. {f['std_dev']:.4g}, C.V. {f['cv_percent']:.4g} % (not printed in the paper)\n")
 
-    w("## Optimum for the 10 % targets (14.02 N, 13.41 mJ)\n")
-    opt = run(a.pelletcal, ["optimize", TABLE4, "--factors", "X1,X2,X3", "--target", "hardness_N=14.02",
-                            "--target", "chewiness_mJ=13.41", "--alpha", "2", "--format", "json"])
+    w("## Optimum for the 10 % targets (14.02 N, 13.41 mJ) on Equations (10)-(11)\n")
+    # The paper searched its printed Equations (10) and (11) in the cube [-2, 2]^3.
+    opt = run(a.pelletcal, ["optimize", "--model-file", os.path.join(HERE, "eq10_hardness.json"),
+                            "--model-file", os.path.join(HERE, "eq11_chewiness.json"), "--alpha", "2",
+                            "--target", "hardness_N=14.02", "--target", "chewiness_mJ=13.41", "--format", "json"])
     x = opt["x"]
     w("| | X1 | X2 | X3 | hardness (N) | chewiness (mJ) |")
     w("|---|---:|---:|---:|---:|---:|")

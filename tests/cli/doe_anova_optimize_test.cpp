@@ -182,6 +182,37 @@ TEST(OptimizeCommand, UnreachableTargetIsReportedNotFaked) {
   EXPECT_LT(j["predicted"]["hardness_N"].get<double>(), 100.0);
 }
 
+TEST(OptimizeCommand, ModelFilesOfThePaperEquationsGiveTheMinimumNormSolution) {
+  // Reference 8.2: on Equations (10)-(11) the exact solution nearest the centre is
+  // X = (-0.350, 0.640, 0.109).
+  const ProgramOutput r = RunPelletcal({"optimize", "--model-file", SourcePath("experiments/paper/eq10_hardness.json"),
+                                        "--model-file", SourcePath("experiments/paper/eq11_chewiness.json"), "--alpha",
+                                        "2", "--target", "hardness_N=14.02", "--target", "chewiness_mJ=13.41",
+                                        "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(j["x"]["X1"].get<double>(), -0.350, 2e-3);
+  EXPECT_NEAR(j["x"]["X2"].get<double>(), 0.640, 2e-3);
+  EXPECT_NEAR(j["x"]["X3"].get<double>(), 0.109, 2e-3);
+  EXPECT_NEAR(j["predicted"]["hardness_N"].get<double>(), 14.02, 1e-6);
+}
+
+TEST(OptimizeCommand, ModelFileFromAnovaRoundTrips) {
+  TempDir dir;
+  ProgramOutput r = RunPelletcal({"anova", kTable4, "--response", "hardness_N", "--format", "json", "-o",
+                                  dir.File("h.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ProgramOutput from_file = RunPelletcal({"optimize", "--model-file", dir.File("h.json"), "--alpha", "2",
+                                                "--target", "hardness_N=12", "--format", "json"});
+  const ProgramOutput from_data = RunPelletcal({"optimize", kTable4, "--target", "hardness_N=12", "--format", "json"});
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  ASSERT_EQ(from_data.exit_code, 0) << from_data.err;
+  EXPECT_EQ(json::parse(from_file.out)["x"], json::parse(from_data.out)["x"]);
+  ExpectOneLineError(RunPelletcal({"optimize", "--model-file", dir.File("nope.json"), "--alpha", "2", "--target",
+                                   "hardness_N=12"}),
+                     "nope.json");
+}
+
 TEST(OptimizeCommand, BadTargets) {
   ExpectOneLineError(RunPelletcal({"optimize", kTable4, "--target", "hardness_N"}), "NAME=VALUE");
   ExpectOneLineError(RunPelletcal({"optimize", kTable4, "--target", "hardness_N=abc"}), "abc");
