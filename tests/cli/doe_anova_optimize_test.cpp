@@ -207,7 +207,9 @@ TEST(OptimizeCommand, ModelFileFromAnovaRoundTrips) {
   const ProgramOutput from_data = RunPelletcal({"optimize", kTable4, "--target", "hardness_N=12", "--format", "json"});
   ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
   ASSERT_EQ(from_data.exit_code, 0) << from_data.err;
-  EXPECT_EQ(json::parse(from_file.out)["x"], json::parse(from_data.out)["x"]);
+  // Same model, terms summed in another order: equal to round-off.
+  const json a = json::parse(from_file.out)["x"], b = json::parse(from_data.out)["x"];
+  for (const char* f : {"X1", "X2", "X3"}) EXPECT_NEAR(a[f].get<double>(), b[f].get<double>(), 1e-8) << f;
   ExpectOneLineError(RunPelletcal({"optimize", "--model-file", dir.File("nope.json"), "--alpha", "2", "--target",
                                    "hardness_N=12"}),
                      "nope.json");
