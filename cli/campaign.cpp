@@ -249,7 +249,9 @@ class Runner {
     }
     core::RunCallbacks callbacks;
     callbacks.should_cancel = [] { return g_interrupted != 0; };
-    const core::SimulationResult result = core::RunTpaSimulation(run.inputs.simulation, callbacks);
+    core::SimulationResult result = core::RunTpaSimulation(run.inputs.simulation, callbacks);
+    // The metrics follow the configuration's [analysis] options (averaging window, areas).
+    if (result.status == core::RunStatus::kCompleted) result.tpa = AnalyzeSimulatedCurve(run.inputs, result);
     if (result.status == core::RunStatus::kCancelled) return RunRecord{};
     if (result.status == core::RunStatus::kInvalidConfig) throw UserError(result.message);
     if (path.empty()) {

@@ -86,8 +86,9 @@ int RunMpiWorker() {
     std::string error;
     try {
       const SimulateInputs inputs = ParseSimulateConfig(message.substr(second + 1), key);
-      const core::SimulationResult result = core::RunTpaSimulation(inputs.simulation);
+      core::SimulationResult result = core::RunTpaSimulation(inputs.simulation);
       if (result.status == core::RunStatus::kInvalidConfig) throw std::runtime_error(result.message);
+      if (result.status == core::RunStatus::kCompleted) result.tpa = AnalyzeSimulatedCurve(inputs, result);
       WriteSimulationFile(path, inputs, result);
     } catch (const std::exception& e) {
       error = e.what();

@@ -33,6 +33,18 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
     mtz[out] = mtz[k];
     ++out;
   }
+  if (!c_normal.empty()) {
+    std::size_t d = 0;
+    for (std::size_t k = 0; k < broken.size(); ++k) {
+      if (broken[k]) continue;
+      c_normal[d] = c_normal[k];
+      c_shear[d] = c_shear[k];
+      c_twist[d] = c_twist[k];
+      c_bend[d] = c_bend[k];
+      ++d;
+    }
+    for (std::vector<double>* column : {&c_normal, &c_shear, &c_twist, &c_bend}) column->resize(out);
+  }
   for (std::vector<std::int32_t>* column : {&i, &j}) column->resize(out);
   for (std::vector<double>* column : {&length0, &ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz}) {
     column->resize(out);
@@ -52,6 +64,23 @@ void BondArrays::IndexEnds(int particle_count) {
     const auto code = static_cast<std::int32_t>(2 * k);
     end_code[static_cast<std::size_t>(fill[static_cast<std::size_t>(i[k])]++)] = code;
     end_code[static_cast<std::size_t>(fill[static_cast<std::size_t>(j[k])]++)] = code + 1;
+  }
+}
+
+void BondArrays::PrepareDashpots(const ParticleArrays& p, const BondLaw& law) {
+  const std::size_t count = i.size();
+  for (std::vector<double>* column : {&c_normal, &c_shear, &c_twist, &c_bend}) column->resize(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto a = static_cast<std::size_t>(i[k]);
+    const auto b = static_cast<std::size_t>(j[k]);
+    const BondSection s = MakeBondSection(law.disc_scale * std::min(p.radius[a], p.radius[b]));
+    const double m_eff = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+    const double inertia_eff = p.inertia[a] * p.inertia[b] / (p.inertia[a] + p.inertia[b]);
+    const BondDashpot d = MakeBondDashpot(s, law, m_eff, inertia_eff);
+    c_normal[k] = d.normal;
+    c_shear[k] = d.shear;
+    c_twist[k] = d.twist;
+    c_bend[k] = d.bend;
   }
 }
 
@@ -84,6 +113,7 @@ struct BondLoop {
   const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius, *mass, *inertia;
   const std::int32_t *bi, *bj;
   const double* length0;
+  const double *c_normal, *c_shear, *c_twist, *c_bend;
   double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
   const double *nx, *ny, *nz, *distance;
   double *efx, *efy, *efz, *etx, *ety, *etz;
@@ -141,7 +171,7 @@ inline void StoreEnds(double* a, std::size_t k, Pack on_i, Pack on_j) {
 
 // The bond law for bonds k .. k + width - 1 (width 1 for T = double, kLanes for Pack). The
 // forces and torques go to the end arrays; the particles gather them afterwards.
-// kDamped adds the optional dashpot (scalar only).
+// kDamped adds the optional dashpot.
 template <class T, bool kDamped>
 PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   using IO = Lanes<T>;
@@ -182,10 +212,9 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   Vec3T<T> force = load.fn * n + load.ft;
   Vec3T<T> couple = load.couple;
   if constexpr (kDamped) {
-    const auto i = static_cast<std::size_t>(*bi), j = static_cast<std::size_t>(*bj);
-    const double m_eff = L.mass[i] * L.mass[j] / (L.mass[i] + L.mass[j]);
-    const double inertia_eff = L.inertia[i] * L.inertia[j] / (L.inertia[i] + L.inertia[j]);
-    force += BondDamping(kin, section, law, m_eff, inertia_eff, &couple);
+    const BondDashpotT<T> dashpot{IO::Load(L.c_normal + k), IO::Load(L.c_shear + k),
+                                  IO::Load(L.c_twist + k), IO::Load(L.c_bend + k)};
+    force += BondDamping(kin, dashpot, &couple);
   }
   // Torques: (c - x_j) x F = -arm_j n x F on j and (c - x_i) x (-F) = -arm_i n x F on i,
   // plus the bond couple on j and its negative on i (reference 2.6).
@@ -246,15 +275,20 @@ __attribute__((target_clones("avx2", "default"))) void UndampedBondLaw(BondLoop&
   for (; k < count; ++k) BondBlock<double, false>(L, k);
 }
 
-void DampedBondLaw(BondLoop& L) {
+__attribute__((target_clones("avx2", "default"))) void DampedBondLaw(BondLoop& L) {
   const std::size_t count = L.b->i.size();
-  for (std::size_t k = 0; k < count; ++k) BondBlock<double, true>(L, k);
+  std::size_t k = 0;
+  for (; k + kLanes <= count; k += kLanes) BondBlock<Pack, true>(L, k);
+  for (; k < count; ++k) BondBlock<double, true>(L, k);
 }
 
 }  // namespace
 
 int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
                     double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks) {
+  if (law.damping_ratio > 0.0 && bonds.c_normal.size() != bonds.i.size()) {
+    bonds.PrepareDashpots(p, law);
+  }
   BondGeometry(p, bonds, scratch);
   const std::size_t ends = 2 * bonds.i.size();
   for (std::vector<double>* column :
@@ -264,6 +298,7 @@ int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, do
   BondLoop loop{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
                 p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data(),
                 p.inertia.data(), bonds.i.data(), bonds.j.data(), bonds.length0.data(),
+                bonds.c_normal.data(), bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
                 bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
                 bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), scratch->nx.data(),
                 scratch->ny.data(), scratch->nz.data(), scratch->distance.data(),

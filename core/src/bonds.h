@@ -20,6 +20,8 @@ struct BondArrays {
   std::vector<double> ftx, fty, ftz;     // shear force on j, N
   std::vector<double> mn;                // twisting moment on j along n, N m
   std::vector<double> mtx, mty, mtz;     // bending moment on j, N m
+  // Dashpot coefficients (only when the bond law has damping; see MakeBondDashpot).
+  std::vector<double> c_normal, c_shear, c_twist, c_bend;
 
   // Bond ends per particle (CSR): the ends of particle q are end_code[end_offset[q] ..
   // end_offset[q + 1]), in bond order; code = 2 bond + (1 if q is the bond's j else 0).
@@ -31,6 +33,8 @@ struct BondArrays {
   void Compact(const std::vector<std::uint8_t>& broken);
   // Rebuilds the per-particle end lists (after creation or compaction).
   void IndexEnds(int particle_count);
+  // Computes the dashpot coefficients of every bond (once, at the first damped step).
+  void PrepareDashpots(const ParticleArrays& p, const BondLaw& law);
 };
 
 // Per-step work arrays of the bond loop (sized once, reused).

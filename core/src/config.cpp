@@ -146,6 +146,8 @@ bool SimulationConfig::IsValid(std::string* error) const {
           "numerics.mass_scaling", numerics.mass_scaling, "must be >= 1");
   r.NonNegative("numerics.gravity_m_s2", numerics.gravity_m_s2);
   r.Positive("numerics.skin_fraction", numerics.skin_fraction);
+  r.Check(numerics.local_damping >= 0.0 && numerics.local_damping < 1.0, "numerics.local_damping",
+          numerics.local_damping, "must be in [0, 1)");
   r.Check(numerics.threads >= 1, "numerics.threads", numerics.threads, "must be >= 1");
   r.Check(numerics.snapshot_every_steps >= 0, "numerics.snapshot_every_steps",
           numerics.snapshot_every_steps, "must be >= 0");

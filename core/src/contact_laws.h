@@ -327,21 +327,34 @@ inline BondCheck ClassifyBond(const BondLoad& load, const BondState& state, cons
   return sigma / law.sigma_c >= tau / law.tau_c ? BondCheck::kTension : BondCheck::kShear;
 }
 
-// Optional bond dashpot (reference 2.10, LIGGGHTS-fibers' 2 zeta sqrt(m k) form); returns the
-// force on j and adds the moment on j to *couple.
-PELLETCAL_KERNEL Vec3 BondDamping(const BondKinematics& k, const BondSection& s, const BondLaw& law,
-                        double m_eff, double inertia_eff, Vec3* couple) {
-  const double vn = Dot(k.v_rel, k.n);
-  const Vec3 vt = k.v_rel - vn * k.n;
-  const double wn = Dot(k.w_rel, k.n);
-  const Vec3 wt = k.w_rel - wn * k.n;
+// Optional bond dashpot (reference 2.10, LIGGGHTS-fibers' 2 zeta sqrt(m k) form):
+//   F^d = -c_n v_n n - c_t v_t,  M^d = -c_twist w_n n - c_bend w_t   (on j)
+// with c_n = 2 zeta sqrt(m* k_n A), c_t = 2 zeta sqrt(m* k_t A), c_twist = 2 zeta sqrt(I* k_t J),
+// c_bend = 2 zeta sqrt(I* k_n I), 1/I* = 1/I_i + 1/I_j. The coefficients depend only on the
+// pair and are computed once per bond.
+template <class T>
+struct BondDashpotT {
+  T normal{}, shear{}, twist{}, bend{};
+};
+using BondDashpot = BondDashpotT<double>;
+
+inline BondDashpot MakeBondDashpot(const BondSection& s, const BondLaw& law, double m_eff,
+                                   double inertia_eff) {
   const double z2 = 2.0 * law.damping_ratio;
-  const double cn = z2 * std::sqrt(m_eff * law.kn * s.area);
-  const double ct = z2 * std::sqrt(m_eff * law.kt * s.area);
-  const double c_twist = z2 * std::sqrt(inertia_eff * law.kt * s.polar);
-  const double c_bend = z2 * std::sqrt(inertia_eff * law.kn * s.inertia);
-  *couple += (-c_twist * wn) * k.n - c_bend * wt;
-  return (-cn * vn) * k.n - ct * vt;
+  return {z2 * std::sqrt(m_eff * law.kn * s.area), z2 * std::sqrt(m_eff * law.kt * s.area),
+          z2 * std::sqrt(inertia_eff * law.kt * s.polar), z2 * std::sqrt(inertia_eff * law.kn * s.inertia)};
+}
+
+// Returns the dashpot force on j and adds the dashpot moment on j to *couple.
+template <class T>
+PELLETCAL_KERNEL Vec3T<T> BondDamping(const BondKinematicsT<T>& k, const BondDashpotT<T>& c,
+                                      Vec3T<T>* couple) {
+  const T vn = Dot(k.v_rel, k.n);
+  const Vec3T<T> vt = k.v_rel - vn * k.n;
+  const T wn = Dot(k.w_rel, k.n);
+  const Vec3T<T> wt = k.w_rel - wn * k.n;
+  *couple += (-c.twist * wn) * k.n - c.bend * wt;
+  return (-c.normal * vn) * k.n - c.shear * vt;
 }
 
 }  // namespace pelletcal::core::dem

@@ -53,7 +53,9 @@ void DemWorld::Initialize(const PlateState& plates) {
       p_.fz[u] += ext_fz_[u];
     }
   }
-  ComputeForces();
+  // No step has been taken: the incremental laws (tangential histories, bond shear force
+  // and moments) must not advance, so the increment time is zero.
+  ComputeForces(0.0);
 }
 
 void DemWorld::Step(const PlateState& plates) {
@@ -121,8 +123,23 @@ void DemWorld::Step(const PlateState& plates) {
   const double half_skin = 0.5 * params_.skin_m;
   if (max_disp2 > half_skin * half_skin) neighbors_.Rebuild(p_, &contacts_);
 
-  ComputeForces();
+  ComputeForces(dt);
 
+  const double alpha = params_.local_damping;
+  if (alpha > 0.0) {
+    // sign(v) is taken from the half-step velocity, the one the forces were evaluated with.
+    auto damp = [alpha](double f, double v) {
+      return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
+    };
+    for (int k = 0; k < n; ++k) {
+      fx[k] = damp(fx[k], vx[k]);
+      fy[k] = damp(fy[k], vy[k]);
+      fz[k] = damp(fz[k], vz[k]);
+      tx[k] = damp(tx[k], wx[k]);
+      ty[k] = damp(ty[k], wy[k]);
+      tz[k] = damp(tz[k], wz[k]);
+    }
+  }
   for (int k = 0; k < n; ++k) {
     const double a = half_dt * inv_mass[k];
     const double b = half_dt * inv_inertia[k];
@@ -135,21 +152,21 @@ void DemWorld::Step(const PlateState& plates) {
   }
 }
 
-void DemWorld::ComputeForces() {
+void DemWorld::ComputeForces(double dt) {
   // Law variants chosen once per step (style guide 5.4), never per contact.
   if (params_.pair.rolling_friction > 0.0) {
-    ApplyPairForces<true>();
+    ApplyPairForces<true>(dt);
   } else {
-    ApplyPairForces<false>();
+    ApplyPairForces<false>(dt);
   }
   if (bonds_.size() > 0) {
-    ApplyBondForces(p_, bonds_, params_.bond, params_.time_step_s, time_s_, &bond_scratch_,
+    ApplyBondForces(p_, bonds_, params_.bond, dt, time_s_, &bond_scratch_,
                     &breaks_);
   }
   if (params_.plate.rolling_friction > 0.0) {
-    ApplyPlateForces<true>();
+    ApplyPlateForces<true>(dt);
   } else {
-    ApplyPlateForces<false>();
+    ApplyPlateForces<false>(dt);
   }
 }
 
@@ -240,7 +257,7 @@ __attribute__((target_clones("avx2", "default"))) void UnrolledPairLaw(PairLoop&
 }  // namespace
 
 template <bool kRolling>
-void DemWorld::ApplyPairForces() {
+void DemWorld::ApplyPairForces(double dt) {
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
@@ -252,7 +269,6 @@ void DemWorld::ApplyPairForces() {
   double* __restrict hx = contacts_.hx.data();
   double* __restrict hy = contacts_.hy.data();
   double* __restrict hz = contacts_.hz.data();
-  const double dt = params_.time_step_s;
 
   // Pass 1: which listed pairs touch. Branch-free compaction into touching_; open
   // contacts lose their history (reference 1.3).
@@ -322,13 +338,12 @@ void DemWorld::ApplyPairForces() {
 }
 
 template <bool kRolling>
-void DemWorld::ApplyPlateForces() {
+void DemWorld::ApplyPlateForces(double dt) {
   bottom_force_z_ = 0.0;
   top_force_z_ = 0.0;
   if (!plates_.bottom_enabled && !plates_.top_enabled) return;
 
   const HertzMindlinParams law = params_.plate;
-  const double dt = params_.time_step_s;
   const double half_dt = 0.5 * dt;
   const int n = p_.size();
   double max_overlap = max_overlap_m_;

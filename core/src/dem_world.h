@@ -38,6 +38,10 @@ struct WorldParams {
   double time_step_s = 0.0;
   double gravity_m_s2 = 0.0;     // along -z
   double skin_m = 0.0;           // Verlet skin
+  // Cundall local (non-viscous) damping alpha in [0, 1): each force and torque component
+  // is reduced by alpha |F| when it accelerates the particle, F -= alpha |F| sign(v)
+  // (PFC; Potyondy & Cundall 2004 used 0.7 for quasi-static BPM tests). 0: off.
+  double local_damping = 0.0;
 };
 
 class DemWorld {
@@ -80,11 +84,12 @@ class DemWorld {
   double HertzElasticEnergy() const;
 
  private:
-  void ComputeForces();
+  // dt: the time over which the incremental laws advance (0 for the initial evaluation).
+  void ComputeForces(double dt);
   template <bool kRolling>
-  void ApplyPairForces();
+  void ApplyPairForces(double dt);
   template <bool kRolling>
-  void ApplyPlateForces();
+  void ApplyPlateForces(double dt);
 
   ParticleArrays p_;
   WorldParams params_;

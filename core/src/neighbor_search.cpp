@@ -36,19 +36,27 @@ void CellGrid::FindPairs(const double* x, const double* y, const double* z, cons
     r_max = std::max(r_max, r[k]);
   }
 
+  // A diverged state (NaN or infinite coordinates) has no meaningful neighbours; the caller
+  // detects the instability from the particle state.
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a])) return;
+  }
+
   // Cells at least as large as the largest cutoff. The cell count is capped at about 2N so
   // that one particle far from the rest (a fragment thrown out) cannot blow up memory; the
   // cells then grow, which stays correct and only costs distance checks.
   double cell = 2.0 * r_max + margin_m;
-  const std::int64_t max_cells = std::max<std::int64_t>(64, 2 * static_cast<std::int64_t>(n));
-  int nx = 1, ny = 1, nz = 1;
+  const double max_cells = std::max(64.0, 2.0 * n);
   for (;;) {
-    nx = CellCount(hi[0] - lo[0], cell);
-    ny = CellCount(hi[1] - lo[1], cell);
-    nz = CellCount(hi[2] - lo[2], cell);
-    if (static_cast<std::int64_t>(nx) * ny * nz <= max_cells) break;
-    cell *= 1.25;
+    const double cells = (std::floor((hi[0] - lo[0]) / cell) + 1.0) *
+                         (std::floor((hi[1] - lo[1]) / cell) + 1.0) *
+                         (std::floor((hi[2] - lo[2]) / cell) + 1.0);
+    if (cells <= max_cells) break;
+    cell *= std::max(1.25, 0.5 * std::cbrt(cells / max_cells));
   }
+  const int nx = CellCount(hi[0] - lo[0], cell);
+  const int ny = CellCount(hi[1] - lo[1], cell);
+  const int nz = CellCount(hi[2] - lo[2], cell);
   const double inv_cell = 1.0 / cell;
 
   const auto count = static_cast<std::size_t>(n);

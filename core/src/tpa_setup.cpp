@@ -47,6 +47,7 @@ WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m
   params.bond.damping_ratio = config.bond.damping_ratio;
   params.gravity_m_s2 = config.numerics.gravity_m_s2;
   params.skin_m = config.numerics.skin_fraction * mean_radius_m;
+  params.local_damping = config.numerics.local_damping;
   return params;
 }
 

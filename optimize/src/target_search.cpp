@@ -459,7 +459,8 @@ bool ValidateInputs(const std::vector<NamedResponse>& responses,
     if (!KnownGoal(t.goal))
       return fail(where + ".goal = " + std::to_string(static_cast<int>(t.goal)) +
                   " is not a known Goal");
-    if (!std::isfinite(t.value)) return fail(where + ".value = " + Num(t.value) + " must be finite");
+    if (!std::isfinite(t.value))
+      return fail(where + ".value = " + Num(t.value) + " must be finite");
     if (!(std::isfinite(t.weight) && t.weight > 0.0))
       return fail(where + ".weight = " + Num(t.weight) + " must be finite and > 0");
     if (relative && t.value == 0.0)
@@ -665,8 +666,8 @@ SearchResult FindTargetSettings(const std::vector<NamedResponse>& responses,
     int polished_ok = 0;
     for (std::size_t m = 0; m < matches.size(); ++m) {
       bool matched = false;
-      const LocalResult run = NearestCentrePolish(problem, distinct[matches[m]].candidate.x, options,
-                                                  &result.evaluations, &matched);
+      const LocalResult run = NearestCentrePolish(problem, distinct[matches[m]].candidate.x,
+                                                  options, &result.evaluations, &matched);
       if (!run.outcome.note.empty() || !matched)
         result.nlopt_outcomes.push_back(
             "nearest-centre polish from match " + std::to_string(m) + " (" + run.algorithm +

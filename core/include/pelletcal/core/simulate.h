@@ -79,6 +79,9 @@ struct NumericsOptions {
   double mass_scaling = 1.0;             // density multiplier s^2 >= 1 (dynamically equivalent to faster plates)
   double gravity_m_s2 = 0.0;             // along -z, >= 0
   double skin_fraction = 0.1;            // Verlet skin relative to the mean radius, > 0
+  // Cundall local damping alpha in [0, 1): F -= alpha |F| sign(v) per component (PFC;
+  // Potyondy & Cundall 2004 use 0.7 for quasi-static tests). Does not act on free flight.
+  double local_damping = 0.0;
   int threads = 1;                       // >= 1
   int snapshot_every_steps = 0;          // 0: no particle snapshots
 };
@@ -119,10 +122,15 @@ struct Snapshot {                // positions and radii at one instant (optional
   std::vector<float> radius_m;   // 1 per particle; may be left empty for a monodisperse pellet
 };
 
+// Reference 3.4 checks, evaluated on the loading branch of the first compression: the
+// first-downstroke samples with F_fixed >= F_max / 2 up to the peak.
 struct QuasiStaticEvidence {
   double kinetic_to_work_ratio = kNoValue;   // max KE / external work around the peak
   double force_imbalance = kNoValue;         // |F_moving - F_fixed| / F_max around the peak
   double inertial_number = kNoValue;
+  // Max KE / external work after the peak (rest of the first downstroke with
+  // F_fixed >= F_max / 2): the energy released by brittle failure into fragment motion.
+  double kinetic_to_work_after_peak = kNoValue;
 };
 
 enum class RunStatus { kNotRun, kCompleted, kInvalidConfig, kUnstable, kCancelled };
