@@ -23,3 +23,20 @@ if(MPI_C_FOUND)
   target_compile_definitions(pelletcal PRIVATE PELLETCAL_HAVE_MPI)
   message(STATUS "pelletcal: MPI support on")
 endif()
+
+# Fingerprint of the code that turns a run's inputs into its stored results (the engine, the
+# configuration loader, the TPA analysis and the run file writer). It is part of every
+# campaign journal file name, so a rebuilt engine never reuses runs of an older one.
+file(GLOB_RECURSE PELLETCAL_ENGINE_FILES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/core/*.cpp)
+list(APPEND PELLETCAL_ENGINE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/sim_config.cpp ${CMAKE_CURRENT_SOURCE_DIR}/hdf5_output.cpp)
+list(SORT PELLETCAL_ENGINE_FILES)
+set(PELLETCAL_ENGINE_DIGESTS "")
+foreach(f ${PELLETCAL_ENGINE_FILES})
+  file(SHA256 ${f} digest)
+  string(APPEND PELLETCAL_ENGINE_DIGESTS "${digest}")
+endforeach()
+string(SHA256 PELLETCAL_ENGINE_HASH "${PELLETCAL_ENGINE_DIGESTS}")
+string(SUBSTRING "${PELLETCAL_ENGINE_HASH}" 0 16 PELLETCAL_ENGINE_HASH)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PELLETCAL_ENGINE_FILES})
+set_source_files_properties(campaign.cpp PROPERTIES COMPILE_DEFINITIONS PELLETCAL_ENGINE_HASH="${PELLETCAL_ENGINE_HASH}")

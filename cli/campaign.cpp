@@ -20,7 +20,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-volatile std::sig_atomic_t g_interrupted = 0;
+// Lock-free atomic: safe to set from the signal handler and to read from the worker threads.
+std::atomic<int> g_interrupted{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 extern "C" void OnCampaignInterrupt(int) { g_interrupted = 1; }
 
 class InterruptGuard {
@@ -127,7 +129,20 @@ class Runner {
  public:
   Runner(const CampaignConfig& config, const CampaignOptions& options, CampaignResult& result, int planned_total)
       : config_(config), options_(options), result_(result), planned_total_(planned_total), start_(Clock::now()) {
-    if (!options_.archive_path.empty()) std::filesystem::create_directories(JournalDirFor(options_.archive_path));
+    if (!options_.archive_path.empty()) {
+      const std::string journal = JournalDirFor(options_.archive_path);
+      std::filesystem::create_directories(journal);
+      // A run or archive killed while being written leaves only its temporary file: discard it.
+      for (const auto& e : std::filesystem::directory_iterator(journal))
+        if (e.path().filename().string().rfind(".", 0) == 0 && e.path().filename().string().find(".tmp-") != std::string::npos)
+          std::filesystem::remove(e.path());
+      const auto dir = std::filesystem::path(options_.archive_path).parent_path();
+      for (const auto& e : std::filesystem::directory_iterator(dir.empty() ? std::filesystem::path(".") : dir)) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind("." + std::filesystem::path(options_.archive_path).filename().string() + ".tmp-", 0) == 0)
+          std::filesystem::remove(e.path());
+      }
+    }
     if (!options_.measurements_path.empty()) {
       std::ifstream in(options_.measurements_path);
       std::ostringstream s;
@@ -139,7 +154,10 @@ class Runner {
     s << in.rdbuf();
     archive_.campaign_toml = s.str();
     archive_.command_line = options_.command_line;
-    archive_.decisions = nlohmann::json::object();
+    // Decisions of earlier invocations on the same archive (other moisture contents) are kept;
+    // WriteArchive keeps their runs too.
+    archive_.decisions = options_.archive_path.empty() ? nlohmann::json::object()
+                                                       : ReadArchiveDecisions(options_.archive_path);
   }
 
   // Runs (or reads back) every planned run, `jobs` at a time (or on the MPI workers).
@@ -160,6 +178,13 @@ class Runner {
           if (g_interrupted && !r.resumed && r.file.empty()) return;
           records[i] = std::move(r);
           Finished(records[i]);
+        } catch (const UserError& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (failure.empty()) {
+            failure = plan[i].key + ": " + e.what();
+            failure_is_user_error_ = true;
+          }
+          g_interrupted = 1;
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(mutex);
           if (failure.empty()) failure = plan[i].key + ": " + e.what();
@@ -226,7 +251,10 @@ class Runner {
  private:
   void EndBatch(const std::string& failure) {
     ClearProgress();
-    if (!failure.empty()) throw std::runtime_error(failure);
+    if (!failure.empty()) {
+      if (failure_is_user_error_) throw UserError(failure);
+      throw std::runtime_error(failure);
+    }
     if (g_interrupted) {
       SaveArchive(true);
       throw UserError("interrupted: " + std::to_string(done_) +
@@ -236,7 +264,8 @@ class Runner {
 
   // Journal file of a run: the key plus a hash of every resolved input and the version.
   std::string JournalPath(const PlannedRun& run) const {
-    const std::string hash = HashText(SimulateInputsToToml(run.inputs) + "\nprogram_version = " + kProgramVersion);
+    const std::string hash = HashText(SimulateInputsToToml(run.inputs) + "\nprogram_version = " + kProgramVersion +
+                                      "\nengine = " + PELLETCAL_ENGINE_HASH);
     return JournalDirFor(options_.archive_path) + "/" + run.key + "-" + hash + ".h5";
   }
 
@@ -311,6 +340,7 @@ class Runner {
   CampaignResult& result_;
   int planned_total_ = 0;
   int done_ = 0;
+  bool failure_is_user_error_ = false;
   bool drawn_ = false;
   Clock::time_point start_;
   Clock::time_point last_save_{};
@@ -399,6 +429,12 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
         for (std::size_t r = 0; r < rr.design_runs.size(); ++r)
           y[static_cast<Eigen::Index>(r)] = MetricValue(rr.design_runs[r], resp);
         fit::FitReport report = fit::FitResponseSurface(rr.coded, y, {"X1", "X2", "X3"}, resp.column, fit_options);
+        if (!report.ok() && resp.weight == 0.0) {
+          // A reported-only response (e.g. fracturability when nothing fractures) may be
+          // undefined on some runs: it is reported as not fitted, the campaign goes on.
+          rr.models.push_back(std::move(report));
+          continue;
+        }
         if (!report.ok())
           throw std::runtime_error("moisture " + std::to_string(moisture) + " %: cannot fit " + resp.column + ": " +
                                    report.message);
@@ -446,19 +482,17 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
         s.measured = target.mean.at(resp.column);
         if (target.sd.count(resp.column)) s.measured_sd = target.sd.at(resp.column);
         Eigen::VectorXd x = rr.search.best.x;
-        s.predicted = rr.models[k].model.Predict(x);
-        double sum = 0.0, sum2 = 0.0;
+        s.predicted = rr.models[k].ok() ? rr.models[k].model.Predict(x) : fit::kNaN;
         const double n = static_cast<double>(rr.verification_runs.size());
-        for (const auto& run : rr.verification_runs) {
-          const double v = MetricValue(run, resp);
-          sum += v;
-          sum2 += v * v;
-        }
+        double sum = 0.0;
+        for (const auto& run : rr.verification_runs) sum += MetricValue(run, resp);
         s.mean = sum / n;
-        s.sd = n > 1 ? std::sqrt(std::max(0.0, (sum2 - n * s.mean * s.mean) / (n - 1))) : fit::kNaN;
+        double squares = 0.0;  // two passes: no cancellation
+        for (const auto& run : rr.verification_runs) squares += std::pow(MetricValue(run, resp) - s.mean, 2);
+        s.sd = n > 1 ? std::sqrt(squares / (n - 1)) : fit::kNaN;
         s.delta_percent = 100.0 * std::abs(s.mean - s.measured) / s.measured;
         if (resp.weight > 0) {
-          score = std::max(score, s.delta_percent);
+          score = std::isfinite(s.delta_percent) ? std::max(score, s.delta_percent) : 1e300;
           if (!(s.delta_percent <= config.tolerance_percent)) rr.verified = false;
         }
         rr.responses.push_back(s);
@@ -605,13 +639,14 @@ std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result) {
   std::vector<double> m;
   std::vector<std::array<double, kNumCalibrationFactors>> p;
   for (const auto& r : result.results) {
-    if (r.chosen_round < 0) continue;
+    if (r.chosen_round < 0 || !r.verified) continue;  // only confirmed calibrations make a trend
     m.push_back(r.moisture_pct);
     p.push_back(r.rounds[static_cast<std::size_t>(r.chosen_round)].chosen_actual);
   }
   for (int f = 0; f < kNumCalibrationFactors; ++f) {
     ParameterTrend t;
     t.parameter = CalibrationFactorNames()[static_cast<std::size_t>(f)];
+    for (double mm : m) t.based_on_moisture_pct.push_back(static_cast<int>(mm));
     const std::size_t n = m.size();
     if (n >= 2) {
       double mx = 0, my = 0;

@@ -74,11 +74,13 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
 // JSON document of one moisture content's decisions (stored in the archive and printed).
 nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfig& config, bool full);
 
-// Linear trend of each calibrated parameter against moisture content (least squares), and
+// Linear trend of each calibrated parameter against moisture content (least squares over the
+// verified moisture contents only), and
 // the parameters it predicts at `moisture_pct`.
 struct ParameterTrend {
   std::string parameter;
   double intercept = fit::kNaN, slope_per_pct = fit::kNaN, r2 = fit::kNaN;
+  std::vector<int> based_on_moisture_pct;  // the verified moisture contents the line is fitted to
   double At(double moisture_pct) const { return intercept + slope_per_pct * moisture_pct; }
 };
 std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result);

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "common.h"
 #include "hdf5_output.h"
@@ -161,8 +162,36 @@ bool LoadRun(const std::string& path, const std::string& key, RunRecord* record)
   return ok;
 }
 
+// Silences HDF5's own error stack printing for a scope: failures are reported by pelletcal.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+nlohmann::json ReadArchiveDecisions(const std::string& path) {
+  std::lock_guard<std::mutex> lock(HdfMutex());
+  QuietHdf5 quiet;
+  if (!std::filesystem::exists(path)) return nlohmann::json::object();
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  std::string text;
+  if (!file.valid() || !ReadStringAttribute(file.get(), "decisions_json", &text)) return nlohmann::json::object();
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  return j.is_object() ? j : nlohmann::json::object();
+}
+
 void WriteArchive(const std::string& path, const ArchiveContents& contents) {
   std::lock_guard<std::mutex> lock(HdfMutex());
+  QuietHdf5 quiet;
   const std::string tmp = TemporaryPathFor(path);
   try {
     {
@@ -174,11 +203,29 @@ void WriteArchive(const std::string& path, const ArchiveContents& contents) {
       WriteStringAttribute(file.get(), "command_line", contents.command_line);
       WriteStringAttribute(file.get(), "decisions_json", contents.decisions.dump(1));
       Handle runs(H5Gcreate2(file.get(), "runs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      std::set<std::string> keys;
       for (const RunRecord& r : contents.runs) {
+        if (!keys.insert(r.key).second) continue;  // the same run listed twice
         Handle src(H5Fopen(r.file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
         if (!src.valid()) throw std::runtime_error("cannot open run file '" + r.file + "'");
         if (H5Ocopy(src.get(), "/", runs.get(), r.key.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
           throw std::runtime_error("cannot copy run '" + r.key + "' into the archive");
+      }
+      // Carry over the runs of earlier invocations that this one did not redo.
+      if (std::filesystem::exists(path)) {
+        Handle old(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+        if (old.valid() && H5Lexists(old.get(), "runs", H5P_DEFAULT) > 0) {
+          Handle old_runs(H5Gopen2(old.get(), "runs", H5P_DEFAULT), H5Gclose);
+          H5G_info_t info;
+          H5Gget_info(old_runs.get(), &info);
+          for (hsize_t i = 0; i < info.nlinks; ++i) {
+            char name[256];
+            if (H5Lget_name_by_idx(old_runs.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT) < 0)
+              continue;
+            if (keys.count(name)) continue;
+            if (H5Ocopy(old_runs.get(), name, runs.get(), name, H5P_DEFAULT, H5P_DEFAULT) >= 0) keys.insert(name);
+          }
+        }
       }
       H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
     }

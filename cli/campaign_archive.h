@@ -54,7 +54,10 @@ struct ArchiveContents {
   std::vector<RunRecord> runs;   // finished runs, copied from their journal files
   nlohmann::json decisions;      // per moisture: designs, models, searches, verification
 };
-// Rebuilds `path` atomically from `contents`.
+// Rebuilds `path` atomically from `contents`. Runs of an existing archive at `path` whose keys
+// `contents` does not hold (earlier invocations, other moisture contents) are carried over.
 void WriteArchive(const std::string& path, const ArchiveContents& contents);
+// The decisions document of an existing archive (an empty object if there is none).
+nlohmann::json ReadArchiveDecisions(const std::string& path);
 
 }  // namespace pelletcal::cli

@@ -27,7 +27,10 @@ std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumb
 
 // Rows of the final table: one per moisture content.
 std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, const CampaignConfig& config,
-                                                  std::vector<std::string>* header) {
+                                                  std::vector<std::string>* header, bool full_precision) {
+  const auto Fmt = [full_precision](double v, int digits = 4) {
+    return std::isfinite(v) ? FormatNumber(v, full_precision ? 17 : digits) : std::string("-");
+  };
   *header = {"moisture_pct", "status", "bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"};
   for (const auto& r : config.responses) {
     header->push_back(r.column + " measured");
@@ -240,14 +243,28 @@ int RunCalibrate(const CalibrateOptions& o) {
   if (o.jobs < 1) throw UserError("--jobs = " + std::to_string(o.jobs) + " must be >= 1");
   for (double m : o.predict_moisture)
     if (!(m > 0 && m < 100)) throw UserError("--predict-moisture = " + FormatNumber(m) + " must be in (0, 100)");
+  // Outputs are checked before hours of simulation, not after.
+  auto check_output = [](const std::string& path, const std::string& flag) {
+    if (path.empty()) return;
+    if (std::filesystem::is_directory(path)) throw UserError(flag + " '" + path + "' is a directory");
+    const auto parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw UserError(flag + " '" + path + "': directory '" + parent.string() + "' does not exist");
+  };
+  check_output(o.output, "-o");
+  check_output(o.html, "--html");
+  check_output(o.archive, "--archive");
+  std::vector<int> moistures;
+  for (int m : o.moistures)
+    if (std::find(moistures.begin(), moistures.end(), m) == moistures.end()) moistures.push_back(m);
   const std::vector<MeasuredRow> measured = LoadMeasurements(o.measurements, config);
-  for (int m : o.moistures) {
+  for (int m : moistures) {
     bool found = false;
     for (const auto& r : measured) found |= r.moisture_pct == m;
     if (!found) throw UserError(o.measurements + ": no measurements for --moisture " + std::to_string(m));
   }
   CampaignOptions options;
-  options.moistures = o.moistures;
+  options.moistures = moistures;
   options.jobs = o.jobs;
   options.archive_path = o.archive.empty() ? std::filesystem::path(o.config).stem().string() + ".h5" : o.archive;
   options.command_line = o.command_line;
@@ -258,7 +275,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   const std::vector<ParameterTrend> trends = FitParameterTrends(result);
 
   std::vector<std::string> header;
-  const auto rows = SummaryRows(result, config, &header);
+  const auto rows = SummaryRows(result, config, &header, o.format == Format::kCsv);
   std::string text;
   if (o.format == Format::kJson) {
     nlohmann::json j;
@@ -270,7 +287,7 @@ int RunCalibrate(const CalibrateOptions& o) {
     j["archive"] = options.archive_path;
     nlohmann::json tj = nlohmann::json::array();
     for (const auto& t : trends) {
-      nlohmann::json e = {{"parameter", t.parameter}};
+      nlohmann::json e = {{"parameter", t.parameter}, {"based_on_moisture_pct", t.based_on_moisture_pct}};
       e["intercept"] = std::isfinite(t.intercept) ? nlohmann::json(t.intercept) : nlohmann::json(nullptr);
       e["slope_per_pct"] = std::isfinite(t.slope_per_pct) ? nlohmann::json(t.slope_per_pct) : nlohmann::json(nullptr);
       e["r2"] = std::isfinite(t.r2) ? nlohmann::json(t.r2) : nlohmann::json(nullptr);
@@ -295,7 +312,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     std::ostringstream out;
     out << (o.format == Format::kMarkdown ? Markdown(header, rows) : TerminalTable(result, config));
     out << "\nParameter trends against moisture content (least-squares line):\n";
-    if (result.results.size() < 2) out << "  (needs two or more moisture contents)\n";
+    if (trends.empty() || trends[0].based_on_moisture_pct.size() < 2)
+      out << "  (needs two or more verified moisture contents)\n";
     else for (const auto& t : trends)
       out << "  " << t.parameter << " = " << Fmt(t.intercept, 6) << " + " << Fmt(t.slope_per_pct, 6)
           << " * moisture_pct   (R^2 " << Fmt(t.r2, 3) << ")\n";
@@ -309,7 +327,9 @@ int RunCalibrate(const CalibrateOptions& o) {
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
     text = out.str();
   }
-  if (!o.html.empty()) WriteFileAtomic(o.html, HtmlReport(result, config, Markdown(header, rows), o.command_line));
+  if (!o.html.empty())
+    WriteFileAtomic(o.html, HtmlReport(result, config, Markdown(header, SummaryRows(result, config, &header, false)),
+                                       o.command_line));
   if (o.output.empty()) std::cout << text;
   else WriteFileAtomic(o.output, text);
   bool all_verified = true;

@@ -30,6 +30,14 @@ CodingOptions DesignArgs::Coding() const {
   CodingOptions c;
   c.centre = Numbers(centre, "--centre");
   c.step = Numbers(step, "--step");
+  const std::size_t k = FactorNames().size();
+  if (!c.centre.empty() || !c.step.empty()) {
+    if (c.centre.size() != k || c.step.size() != k)
+      throw UserError("--centre and --step need one value each per factor (" + std::to_string(k) + " factors: " +
+                      factors + ")");
+    for (std::size_t i = 0; i < k; ++i)
+      if (c.step[i] == 0.0) throw UserError("--step for factor " + std::to_string(i + 1) + " is 0; it must be non-zero");
+  }
   if (!recode_axial.empty()) {
     const auto eq = recode_axial.find('=');
     if (eq == std::string::npos) throw UserError("--recode-axial '" + recode_axial + "' must look like FROM=TO, e.g. 2=1.682");

@@ -85,7 +85,7 @@ void MeasureCompression(const char* label, const SimulationConfig& config, doubl
 
   double best_cpu = 1e300, best_wall = 1e300;
   long steps = budget;
-  int builds = 0, intact = 0, contacts = 0;
+  int builds = 0, intact = 0, contacts = 0, listed = 0;
   for (int r = 0; r < repeats; ++r) {
     dem::DemWorld world = start;
     const int builds0 = world.neighbor_builds();
@@ -98,12 +98,13 @@ void MeasureCompression(const char* label, const SimulationConfig& config, doubl
     builds = world.neighbor_builds() - builds0;
     intact = world.bonds().size();
     contacts = TouchingContacts(world);
+    listed = world.contacts().size();
   }
   const double ps = static_cast<double>(n) * static_cast<double>(steps);
   std::printf(
-      "%-6s N %7d  bonds %8d (intact %8d)  contacts %7d  generation %6.2f s  steps %6ld  "
+      "%-6s N %7d  bonds %8d (intact %8d)  contacts %7d (listed %7d)  generation %6.2f s  steps %6ld  "
       "dt %.3g s  rebuilds %4d  %.3g particle-steps/s CPU (%.3g wall)  %.1f ns/particle-step\n",
-      label, n, bonds0, intact, contacts, gen_wall, steps, dt, builds, ps / best_cpu,
+      label, n, bonds0, intact, contacts, listed, gen_wall, steps, dt, builds, ps / best_cpu,
       ps / best_wall, 1e9 * best_cpu / ps);
   std::fflush(stdout);
 }

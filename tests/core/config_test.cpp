@@ -81,6 +81,7 @@ INSTANTIATE_TEST_SUITE_P(
         Rule{"numerics.mass_scaling = 0.5", [](SimulationConfig& c) { c.numerics.mass_scaling = 0.5; }},
         Rule{"numerics.threads = 0", [](SimulationConfig& c) { c.numerics.threads = 0; }},
         Rule{"numerics.skin_fraction = 0", [](SimulationConfig& c) { c.numerics.skin_fraction = 0.0; }},
+        Rule{"numerics.local_damping = 1", [](SimulationConfig& c) { c.numerics.local_damping = 1.0; }},
         Rule{"numerics.time_step_s = -1e-07", [](SimulationConfig& c) { c.numerics.time_step_s = -1e-7; }}));
 
 TEST(CalibrationFactors, MapToOneStiffnessOneStressAndTheDiscScale) {

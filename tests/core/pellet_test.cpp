@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "pellet_generator.h"
 #include "pelletcal/core/simulate.h"
@@ -119,9 +120,12 @@ TEST(PelletGenerator, NoParticleIsLeftWithoutABond) {
   std::string error;
   ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
   const dem::BondArrays& b = setup.world->bonds();
-  for (int q = 0; q < setup.world->particles().size(); ++q) {
-    EXPECT_GT(b.end_offset[static_cast<std::size_t>(q) + 1], b.end_offset[static_cast<std::size_t>(q)]) << q;
+  std::vector<int> bonds_of(static_cast<std::size_t>(setup.world->particles().size()), 0);
+  for (int k = 0; k < b.size(); ++k) {
+    ++bonds_of[static_cast<std::size_t>(b.i[static_cast<std::size_t>(k)])];
+    ++bonds_of[static_cast<std::size_t>(b.j[static_cast<std::size_t>(k)])];
   }
+  for (std::size_t q = 0; q < bonds_of.size(); ++q) EXPECT_GT(bonds_of[q], 0) << q;
   const double per_particle = 2.0 * b.size() / setup.world->particles().size();
   EXPECT_GT(per_particle, 4.0);
   EXPECT_LT(per_particle, 8.0);

@@ -144,6 +144,22 @@ TEST(TpaSimulation, CurveFollowsTheDoubleCompressionProtocol) {
   }
 }
 
+// The automatic time step is converged: halving the safety factor leaves the hardness of
+// the reference pellet unchanged (short stroke: the peak comes at ~1.6 % strain).
+TEST(TpaSimulation, HardnessIsConvergedInTheTimeStep) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.tpa.strain = 0.03;
+  const SimulationResult coarse = RunTpaSimulation(config);
+  config.numerics.safety_factor *= 0.5;
+  const SimulationResult fine = RunTpaSimulation(config);
+  ASSERT_EQ(coarse.status, RunStatus::kCompleted) << coarse.message;
+  ASSERT_EQ(fine.status, RunStatus::kCompleted) << fine.message;
+  EXPECT_NEAR(fine.time_step_s, 0.5 * coarse.time_step_s, 1e-12 * coarse.time_step_s);
+  EXPECT_NEAR(coarse.tpa.metrics.hardness_n, fine.tpa.metrics.hardness_n,
+              0.005 * fine.tpa.metrics.hardness_n);
+}
+
 TEST(TpaSimulation, CancellationStopsTheRun) {
   int polls = 0;
   RunCallbacks callbacks;
