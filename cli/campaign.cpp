@@ -20,32 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Lock-free atomic: safe to set from the signal handler and to read from the worker threads.
-std::atomic<int> g_interrupted{0};
-static_assert(std::atomic<int>::is_always_lock_free);
-extern "C" void OnCampaignInterrupt(int) { g_interrupted = 1; }
-
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    g_interrupted = 0;
-    struct sigaction action {};
-    action.sa_handler = OnCampaignInterrupt;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~InterruptGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 std::uint64_t SplitMix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -171,11 +145,11 @@ class Runner {
     auto worker = [&] {
       for (;;) {
         const std::size_t i = next++;
-        if (i >= plan.size() || g_interrupted) return;
+        if (i >= plan.size() || InterruptRequested()) return;
         try {
           RunRecord r = RunOne(plan[i]);
           std::lock_guard<std::mutex> lock(mutex);
-          if (g_interrupted && !r.resumed && r.file.empty()) return;
+          if (InterruptRequested() && !r.resumed && r.file.empty()) return;
           records[i] = std::move(r);
           Finished(records[i]);
         } catch (const UserError& e) {
@@ -184,11 +158,11 @@ class Runner {
             failure = plan[i].key + ": " + e.what();
             failure_is_user_error_ = true;
           }
-          g_interrupted = 1;
+          RequestInterrupt();
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(mutex);
           if (failure.empty()) failure = plan[i].key + ": " + e.what();
-          g_interrupted = 1;
+          RequestInterrupt();
         }
       }
     };
@@ -223,13 +197,13 @@ class Runner {
           const std::size_t i = remote_index[k];
           if (!error.empty() || !LoadRun(remote[k].journal_path, plan[i].key, &records[i])) {
             if (failure.empty()) failure = plan[i].key + ": " + (error.empty() ? "run file unreadable" : error);
-            g_interrupted = 1;
+            RequestInterrupt();
             return;
           }
           records[i].resumed = false;
           Finished(records[i]);
         },
-        [] { return g_interrupted != 0; });
+        [] { return InterruptRequested(); });
     EndBatch(failure);
     return records;
   }
@@ -255,7 +229,7 @@ class Runner {
       if (failure_is_user_error_) throw UserError(failure);
       throw std::runtime_error(failure);
     }
-    if (g_interrupted) {
+    if (InterruptRequested()) {
       SaveArchive(true);
       throw UserError("interrupted: " + std::to_string(done_) +
                       " finished runs are kept in the journal; run the same command again to resume");
@@ -277,7 +251,7 @@ class Runner {
       if (std::filesystem::exists(path) && LoadRun(path, run.key, &resumed)) return resumed;
     }
     core::RunCallbacks callbacks;
-    callbacks.should_cancel = [] { return g_interrupted != 0; };
+    callbacks.should_cancel = [] { return InterruptRequested(); };
     core::SimulationResult result = core::RunTpaSimulation(run.inputs.simulation, callbacks);
     // The metrics follow the configuration's [analysis] options (averaging window, areas).
     if (result.status == core::RunStatus::kCompleted) result.tpa = AnalyzeSimulatedCurve(run.inputs, result);

@@ -28,32 +28,6 @@ struct SimulateOptions {
   bool print_config = false;
 };
 
-// Ctrl-C (or SIGTERM) asks the engine to stop at its next poll; files are then not written.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void OnInterrupt(int) { g_interrupted = 1; }
-bool Interrupted() { return g_interrupted != 0; }
-
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    g_interrupted = 0;
-    struct sigaction action {};
-    action.sa_handler = OnInterrupt;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~InterruptGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 // Percent and remaining time on one stderr line, redrawn in place; only on a terminal.
 class Progress {
  public:
@@ -219,11 +193,11 @@ int RunSimulate(const SimulateOptions& o) {
   Progress progress(StderrIsTerminal());
   core::RunCallbacks callbacks;
   callbacks.on_progress = [&progress](double fraction) { progress.Update(fraction); };
-  callbacks.should_cancel = [] { return Interrupted(); };
+  callbacks.should_cancel = [] { return InterruptRequested(); };
   core::SimulationResult result = core::RunTpaSimulation(inputs.simulation, callbacks);
   progress.Clear();
 
-  if (result.status == core::RunStatus::kCancelled || Interrupted()) {
+  if (result.status == core::RunStatus::kCancelled || InterruptRequested()) {
     std::cerr << "pelletcal: interrupted; no output written\n";
     return 130;
   }
@@ -238,7 +212,7 @@ int RunSimulate(const SimulateOptions& o) {
   if (!result.tpa.ok) std::cerr << "pelletcal: warning: TPA analysis of the simulated curve failed: " << result.tpa.message << "\n";
   else if (result.tpa.message != "ok") std::cerr << "pelletcal: warning: simulated curve: " << result.tpa.message << "\n";
 
-  if (!o.output_h5.empty() && !WriteSimulationFile(o.output_h5, inputs, result, Interrupted)) {
+  if (!o.output_h5.empty() && !WriteSimulationFile(o.output_h5, inputs, result, InterruptRequested)) {
     std::cerr << "pelletcal: interrupted; no output written\n";
     return 130;
   }

@@ -242,4 +242,26 @@ std::string FormatNumber(double value, int significant) {
 
 bool StderrIsTerminal() { return isatty(2) != 0; }
 
+namespace {
+// Lock-free atomic: safe to set from a signal handler and to read from worker threads.
+std::atomic<int> g_interrupted{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void OnInterruptSignal(int) { g_interrupted = 1; }
+}  // namespace
+
+InterruptGuard::InterruptGuard() {
+  g_interrupted = 0;
+  struct sigaction action {};
+  action.sa_handler = OnInterruptSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, &old_int_);
+  sigaction(SIGTERM, &action, &old_term_);
+}
+InterruptGuard::~InterruptGuard() {
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+}
+bool InterruptRequested() { return g_interrupted != 0; }
+void RequestInterrupt() { g_interrupted = 1; }
+
 }  // namespace pelletcal::cli

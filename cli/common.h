@@ -2,6 +2,7 @@
 // input, atomic output files, the CSV table reader and output-format parsing.
 #pragma once
 
+#include <csignal>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,6 +55,21 @@ std::vector<std::string> SplitList(const std::string& text, const std::string& w
 
 // Shortest round-trip representation for JSON/CSV, "%.10g"-style for tables.
 std::string FormatNumber(double value, int significant = 6);
+
+// Ctrl-C / SIGTERM handling for long commands: while a guard lives, the signals only set a
+// flag that the engine polls (RunCallbacks::should_cancel), so outputs are never half written.
+class InterruptGuard {
+ public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+bool InterruptRequested();
+void RequestInterrupt();  // e.g. a worker thread that failed stops the others
 
 // True when stdout/stderr is a terminal (progress bars are shown only then).
 bool StderrIsTerminal();

@@ -51,22 +51,6 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
   }
 }
 
-void BondArrays::IndexEnds(int particle_count) {
-  end_offset.assign(static_cast<std::size_t>(particle_count) + 1, 0);
-  for (std::size_t k = 0; k < i.size(); ++k) {
-    ++end_offset[static_cast<std::size_t>(i[k]) + 1];
-    ++end_offset[static_cast<std::size_t>(j[k]) + 1];
-  }
-  for (std::size_t q = 1; q < end_offset.size(); ++q) end_offset[q] += end_offset[q - 1];
-  end_code.resize(2 * i.size());
-  std::vector<std::int32_t> fill(end_offset.begin(), end_offset.end() - 1);
-  for (std::size_t k = 0; k < i.size(); ++k) {
-    const auto code = static_cast<std::int32_t>(2 * k);
-    end_code[static_cast<std::size_t>(fill[static_cast<std::size_t>(i[k])]++)] = code;
-    end_code[static_cast<std::size_t>(fill[static_cast<std::size_t>(j[k])]++)] = code + 1;
-  }
-}
-
 void BondArrays::PrepareDashpots(const ParticleArrays& p, const BondLaw& law) {
   const std::size_t count = i.size();
   for (std::vector<double>* column : {&c_normal, &c_shear, &c_twist, &c_bend}) column->resize(count);
@@ -103,20 +87,18 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
         creation_scale * (p.radius[static_cast<std::size_t>(a)] + p.radius[static_cast<std::size_t>(b)]);
     if (distance <= limit) bonds->Add(a, b, distance);
   }
-  bonds->IndexEnds(n);
 }
 
 namespace {
 
 // Raw column pointers for the bond loop (loaded once, not re-read through the vectors).
 struct BondLoop {
-  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius, *mass, *inertia;
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius;
   const std::int32_t *bi, *bj;
   const double* length0;
   const double *c_normal, *c_shear, *c_twist, *c_bend;
   double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
-  const double *nx, *ny, *nz, *distance;
-  double *efx, *efy, *efz, *etx, *ety, *etz;
+  double *fx, *fy, *fz, *tx, *ty, *tz;
   const ParticleArrays* p;
   const BondArrays* b;
   const BondLaw* law;
@@ -127,15 +109,15 @@ struct BondLoop {
   int broken = 0;
 };
 
-// Records a failed bond (no force is applied in the step it fails, reference 2.8) and
-// zeroes its end forces.
+// Records a failed bond (no force is applied in the step it fails, reference 2.8).
 void RecordBreak(BondLoop& L, std::size_t k) {
   const ParticleArrays& p = *L.p;
   const BondArrays& b = *L.b;
   const auto i = static_cast<std::size_t>(b.i[k]);
   const auto j = static_cast<std::size_t>(b.j[k]);
-  const double distance = L.distance[k];
-  const Vec3 n{L.nx[k], L.ny[k], L.nz[k]};
+  const Vec3 d = p.Position(static_cast<int>(j)) - p.Position(static_cast<int>(i));
+  const double distance = Norm(d);
+  const Vec3 n = (1.0 / distance) * d;
   const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
   const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}};
   BondLoad load;
@@ -145,10 +127,6 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   if (L.broken == 0) L.scratch->broken.assign(b.i.size(), 0);
   L.scratch->broken[k] = 1;
   ++L.broken;
-  for (const std::size_t e : {2 * k, 2 * k + 1}) {
-    L.efx[e] = L.efy[e] = L.efz[e] = 0.0;
-    L.etx[e] = L.ety[e] = L.etz[e] = 0.0;
-  }
   const double arm_i = p.radius[i] + 0.5 * (distance - p.radius[i] - p.radius[j]);
   const Vec3 c = p.Position(static_cast<int>(i)) + arm_i * n;
   L.breaks->push_back({L.time_s, c.x, c.y, c.z,
@@ -156,22 +134,9 @@ void RecordBreak(BondLoop& L, std::size_t k) {
                        b.i[k], b.j[k]});
 }
 
-// Stores the end values of bonds k .. k + width - 1 at end codes 2k .. 2k + 2 width - 1:
-// (on i, on j) interleaved.
-inline void StoreEnds(double* a, std::size_t k, double on_i, double on_j) {
-  a[2 * k] = on_i;
-  a[2 * k + 1] = on_j;
-}
-inline void StoreEnds(double* a, std::size_t k, Pack on_i, Pack on_j) {
-  const Pack lo = __builtin_shuffle(on_i, on_j, PackMask{0, 4, 1, 5});
-  const Pack hi = __builtin_shuffle(on_i, on_j, PackMask{2, 6, 3, 7});
-  std::memcpy(a + 2 * k, &lo, sizeof lo);
-  std::memcpy(a + 2 * k + kLanes, &hi, sizeof hi);
-}
-
-// The bond law for bonds k .. k + width - 1 (width 1 for T = double, kLanes for Pack). The
-// forces and torques go to the end arrays; the particles gather them afterwards.
-// kDamped adds the optional dashpot.
+// The bond law for bonds k .. k + width - 1 (width 1 for T = double, kLanes for Pack), then
+// the scatter of their forces and torques lane by lane, i.e. in bond order whatever the
+// blocking. kDamped adds the optional dashpot.
 template <class T, bool kDamped>
 PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   using IO = Lanes<T>;
@@ -179,8 +144,12 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   const std::int32_t* bi = L.bi + k;
   const std::int32_t* bj = L.bj + k;
 
-  const Vec3T<T> n{IO::Load(L.nx + k), IO::Load(L.ny + k), IO::Load(L.nz + k)};
-  const T distance = IO::Load(L.distance + k);
+  const T dx = IO::Gather(L.x, bj) - IO::Gather(L.x, bi);
+  const T dy = IO::Gather(L.y, bj) - IO::Gather(L.y, bi);
+  const T dz = IO::Gather(L.z, bj) - IO::Gather(L.z, bi);
+  const T distance = Sqrt(dx * dx + dy * dy + dz * dz);
+  const T inv = 1.0 / distance;
+  const Vec3T<T> n{dx * inv, dy * inv, dz * inv};
   const T ri = IO::Gather(L.radius, bi), rj = IO::Gather(L.radius, bj);
   const T half_gap = 0.5 * (distance - ri - rj);
   const T arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (2.4)
@@ -221,51 +190,28 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   const Vec3T<T> nxf = Cross(n, force);
   const Vec3T<T> torque_j = couple - arm_j * nxf;
   const Vec3T<T> torque_i = -arm_i * nxf - couple;
-  StoreEnds(L.efx, k, -force.x, force.x);
-  StoreEnds(L.efy, k, -force.y, force.y);
-  StoreEnds(L.efz, k, -force.z, force.z);
-  StoreEnds(L.etx, k, torque_i.x, torque_j.x);
-  StoreEnds(L.ety, k, torque_i.y, torque_j.y);
-  StoreEnds(L.etz, k, torque_i.z, torque_j.z);
-
   for (int l = 0; l < IO::kWidth; ++l) {
     if (IO::Lane(load.tension_excess, l) >= 0.0 || IO::Lane(load.shear_excess, l) >= 0.0) [[unlikely]] {
       RecordBreak(L, k + static_cast<std::size_t>(l));
+      continue;
     }
+    const auto i = static_cast<std::size_t>(bi[l]), j = static_cast<std::size_t>(bj[l]);
+    L.fx[j] += IO::Lane(force.x, l);
+    L.fy[j] += IO::Lane(force.y, l);
+    L.fz[j] += IO::Lane(force.z, l);
+    L.fx[i] -= IO::Lane(force.x, l);
+    L.fy[i] -= IO::Lane(force.y, l);
+    L.fz[i] -= IO::Lane(force.z, l);
+    L.tx[j] += IO::Lane(torque_j.x, l);
+    L.ty[j] += IO::Lane(torque_j.y, l);
+    L.tz[j] += IO::Lane(torque_j.z, l);
+    L.tx[i] += IO::Lane(torque_i.x, l);
+    L.ty[i] += IO::Lane(torque_i.y, l);
+    L.tz[i] += IO::Lane(torque_i.z, l);
   }
 }
 
-// Pass 1, geometry: short independent iterations, so the square roots and divisions of
-// successive bonds overlap instead of forming one long dependency chain per bond.
-void BondGeometry(const ParticleArrays& p, const BondArrays& b, BondScratch* scratch) {
-  const std::size_t count = b.i.size();
-  scratch->nx.resize(count);
-  scratch->ny.resize(count);
-  scratch->nz.resize(count);
-  scratch->distance.resize(count);
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const std::int32_t* __restrict bi = b.i.data();
-  const std::int32_t* __restrict bj = b.j.data();
-  double* __restrict snx = scratch->nx.data();
-  double* __restrict sny = scratch->ny.data();
-  double* __restrict snz = scratch->nz.data();
-  double* __restrict sdist = scratch->distance.data();
-  for (std::size_t k = 0; k < count; ++k) {
-    const auto i = static_cast<std::size_t>(bi[k]);
-    const auto j = static_cast<std::size_t>(bj[k]);
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double inv = 1.0 / distance;
-    sdist[k] = distance;
-    snx[k] = dx * inv;
-    sny[k] = dy * inv;
-    snz[k] = dz * inv;
-  }
-}
-
-// Pass 2 without dashpot: kLanes bonds at a time, the remainder one by one. Compiled for
+// Without dashpot: kLanes bonds at a time, the remainder one by one. Compiled for
 // AVX2 and for the baseline ISA, chosen at load time; the lanes compute exactly what the
 // scalar instantiation computes, so both clones give identical results.
 __attribute__((target_clones("avx2", "default"))) void UndampedBondLaw(BondLoop& L) {
@@ -289,69 +235,21 @@ int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, do
   if (law.damping_ratio > 0.0 && bonds.c_normal.size() != bonds.i.size()) {
     bonds.PrepareDashpots(p, law);
   }
-  BondGeometry(p, bonds, scratch);
-  const std::size_t ends = 2 * bonds.i.size();
-  for (std::vector<double>* column :
-       {&scratch->efx, &scratch->efy, &scratch->efz, &scratch->etx, &scratch->ety, &scratch->etz}) {
-    column->resize(ends);
-  }
   BondLoop loop{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
-                p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data(),
-                p.inertia.data(), bonds.i.data(), bonds.j.data(), bonds.length0.data(),
-                bonds.c_normal.data(), bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
+                p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), bonds.i.data(),
+                bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
+                bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
                 bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
-                bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), scratch->nx.data(),
-                scratch->ny.data(), scratch->nz.data(), scratch->distance.data(),
-                scratch->efx.data(), scratch->efy.data(), scratch->efz.data(),
-                scratch->etx.data(), scratch->ety.data(), scratch->etz.data(), &p, &bonds, &law,
-                scratch, breaks, dt, time_s};
+                bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), p.fx.data(), p.fy.data(),
+                p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(), &p, &bonds, &law, scratch,
+                breaks, dt, time_s};
   // The dashpot choice is made once per step, never per bond.
   if (law.damping_ratio > 0.0) {
     DampedBondLaw(loop);
   } else {
     UndampedBondLaw(loop);
   }
-
-  // Gather: each particle sums its bond ends in bond order (a fixed order, independent of
-  // how the bond loop was blocked).
-  const int n = p.size();
-  const std::int32_t* __restrict offset = bonds.end_offset.data();
-  const std::int32_t* __restrict code = bonds.end_code.data();
-  const double* __restrict efx = scratch->efx.data();
-  const double* __restrict efy = scratch->efy.data();
-  const double* __restrict efz = scratch->efz.data();
-  const double* __restrict etx = scratch->etx.data();
-  const double* __restrict ety = scratch->ety.data();
-  const double* __restrict etz = scratch->etz.data();
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  double* __restrict tx = p.tx.data();
-  double* __restrict ty = p.ty.data();
-  double* __restrict tz = p.tz.data();
-  for (int q = 0; q < n; ++q) {
-    double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
-    for (std::int32_t e = offset[q]; e < offset[q + 1]; ++e) {
-      const auto c = static_cast<std::size_t>(code[e]);
-      sfx += efx[c];
-      sfy += efy[c];
-      sfz += efz[c];
-      stx += etx[c];
-      sty += ety[c];
-      stz += etz[c];
-    }
-    fx[q] += sfx;
-    fy[q] += sfy;
-    fz[q] += sfz;
-    tx[q] += stx;
-    ty[q] += sty;
-    tz[q] += stz;
-  }
-
-  if (loop.broken > 0) {
-    bonds.Compact(scratch->broken);
-    bonds.IndexEnds(n);
-  }
+  if (loop.broken > 0) bonds.Compact(scratch->broken);
   return loop.broken;
 }
 

@@ -23,25 +23,16 @@ struct BondArrays {
   // Dashpot coefficients (only when the bond law has damping; see MakeBondDashpot).
   std::vector<double> c_normal, c_shear, c_twist, c_bend;
 
-  // Bond ends per particle (CSR): the ends of particle q are end_code[end_offset[q] ..
-  // end_offset[q + 1]), in bond order; code = 2 bond + (1 if q is the bond's j else 0).
-  std::vector<std::int32_t> end_offset, end_code;
-
   int size() const { return static_cast<int>(i.size()); }
   void Add(int a, int b, double distance_m);
   // Removes the bonds flagged in `broken`, keeping the order of the rest.
   void Compact(const std::vector<std::uint8_t>& broken);
-  // Rebuilds the per-particle end lists (after creation or compaction).
-  void IndexEnds(int particle_count);
   // Computes the dashpot coefficients of every bond (once, at the first damped step).
   void PrepareDashpots(const ParticleArrays& p, const BondLaw& law);
 };
 
-// Per-step work arrays of the bond loop (sized once, reused).
+// Work array of the bond loop: the bonds that failed in the step (sized once, reused).
 struct BondScratch {
-  std::vector<double> nx, ny, nz, distance;
-  // Force and torque on each bond end, indexed by end code (see BondArrays::end_code).
-  std::vector<double> efx, efy, efz, etx, ety, etz;
   std::vector<std::uint8_t> broken;
 };
 

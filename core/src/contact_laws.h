@@ -135,9 +135,10 @@ struct HertzRootsT {
 };
 using HertzRoots = HertzRootsT<double>;
 
-PELLETCAL_KERNEL HertzRoots MakeHertzRoots(double overlap, double r_eff, double m_eff) {
-  const double root = std::sqrt(r_eff * overlap);
-  return {root, std::sqrt(root * m_eff)};
+template <class T>
+PELLETCAL_KERNEL HertzRootsT<T> MakeHertzRoots(T overlap, T r_eff, T m_eff) {
+  const T root = Sqrt(r_eff * overlap);
+  return {root, Sqrt(root * m_eff)};
 }
 
 // Reference 1.2-1.3:
@@ -169,7 +170,7 @@ PELLETCAL_KERNEL ContactForceT<T> HertzMindlin(const ContactGeometryT<T>& g, Her
     if (ft2 <= limit * limit && limit > 0.0) {
       ft = ft_elastic - (p.tangential_damping * roots.q) * vt;
     } else if (ft2 > 0.0) {
-      const double scale = limit / std::sqrt(ft2);
+      const double scale = limit / Sqrt(ft2);
       ft = scale * ft_elastic;
       h = scale * h;  // d_t = -F_t/S_t
     } else {

@@ -246,6 +246,47 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
   }
 }
 
+struct PairGeometry {
+  const double *x, *y, *z, *radius, *r_eff, *m_eff;
+  const std::int32_t *touching, *ti, *tj;
+  double *nx, *ny, *nz, *overlap, *root, *q;
+};
+
+// Unit normal, overlap and Hertz square roots of touching contacts t .. t + width - 1;
+// returns their largest overlap.
+template <class T>
+PELLETCAL_KERNEL double TouchingGeometryBlock(const PairGeometry& G, int t) {
+  using IO = Lanes<T>;
+  const auto tu = static_cast<std::size_t>(t);
+  const std::int32_t* ii = G.ti + tu;
+  const std::int32_t* jj = G.tj + tu;
+  const std::int32_t* kk = G.touching + tu;
+  const T dx = IO::Gather(G.x, jj) - IO::Gather(G.x, ii);
+  const T dy = IO::Gather(G.y, jj) - IO::Gather(G.y, ii);
+  const T dz = IO::Gather(G.z, jj) - IO::Gather(G.z, ii);
+  const T distance = Sqrt(dx * dx + dy * dy + dz * dz);
+  const T inv = 1.0 / distance;
+  const T overlap = IO::Gather(G.radius, ii) + IO::Gather(G.radius, jj) - distance;
+  const HertzRootsT<T> roots = MakeHertzRoots(overlap, IO::Gather(G.r_eff, kk), IO::Gather(G.m_eff, kk));
+  IO::Store(G.nx + tu, dx * inv);
+  IO::Store(G.ny + tu, dy * inv);
+  IO::Store(G.nz + tu, dz * inv);
+  IO::Store(G.overlap + tu, overlap);
+  IO::Store(G.root + tu, roots.root);
+  IO::Store(G.q + tu, roots.q);
+  double max_overlap = 0.0;
+  for (int l = 0; l < IO::kWidth; ++l) max_overlap = std::max(max_overlap, IO::Lane(overlap, l));
+  return max_overlap;
+}
+
+__attribute__((target_clones("avx2", "default"))) double TouchingGeometry(const PairGeometry& G, int m) {
+  double max_overlap = 0.0;
+  int t = 0;
+  for (; t + kLanes <= m; t += kLanes) max_overlap = std::max(max_overlap, TouchingGeometryBlock<Pack>(G, t));
+  for (; t < m; ++t) max_overlap = std::max(max_overlap, TouchingGeometryBlock<double>(G, t));
+  return max_overlap;
+}
+
 // kLanes contacts at a time, the remainder one by one; compiled for AVX2 and the baseline
 // ISA (identical results, see simd.h).
 __attribute__((target_clones("avx2", "default"))) void UnrolledPairLaw(PairLoop& L, int m) {
@@ -307,25 +348,9 @@ void DemWorld::ApplyPairForces(double dt) {
   double* __restrict toverlap = t_overlap_.data();
   double* __restrict troot = t_root_.data();
   double* __restrict tq = t_q_.data();
-  double max_overlap = max_overlap_m_;
-  for (int t = 0; t < m; ++t) {
-    const auto k = static_cast<std::size_t>(touching[t]);
-    const auto i = static_cast<std::size_t>(touching_i[t]);
-    const auto j = static_cast<std::size_t>(touching_j[t]);
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double distance = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double inv = 1.0 / distance;
-    const double overlap = radius[i] + radius[j] - distance;
-    max_overlap = std::max(max_overlap, overlap);
-    const HertzRoots roots = MakeHertzRoots(overlap, c_reff[k], c_meff[k]);
-    tnx[t] = dx * inv;
-    tny[t] = dy * inv;
-    tnz[t] = dz * inv;
-    toverlap[t] = overlap;
-    troot[t] = roots.root;
-    tq[t] = roots.q;
-  }
-  max_overlap_m_ = max_overlap;
+  PairGeometry geometry{x, y, z, radius, c_reff, c_meff, touching, touching_i, touching_j,
+                        tnx, tny, tnz, toverlap, troot, tq};
+  max_overlap_m_ = std::max(max_overlap_m_, TouchingGeometry(geometry, m));
 
   // Pass 3: the contact law.
   PairLoop loop{&p_, &contacts_, &params_.pair, touching, touching_i, touching_j,

@@ -9,10 +9,16 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 // Pack values never cross a translation unit or library boundary (every function taking or
 // returning one is inline), so the ABI note GCC gives for 32-byte vectors passed without
 // AVX enabled does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 
 namespace pelletcal::core::dem {
 
@@ -24,12 +30,25 @@ inline double Abs(double v) { return std::abs(v); }
 inline Pack Abs(Pack v) {
   return std::bit_cast<Pack>(std::bit_cast<PackMask>(v) & (PackMask{} + 0x7fffffffffffffffLL));
 }
-// Lane-wise square root (correctly rounded like std::sqrt, so lanes match the scalar path).
+// Square roots for the hot loops. std::sqrt must set errno for negative arguments (GCC's
+// default -fmath-errno), which costs a compare and branch around every call; the SSE2
+// instructions are the same correctly rounded IEEE square root without it, so results are
+// bit-identical to std::sqrt. SSE2 is part of x86-64; other targets use std::sqrt.
+#if defined(__SSE2__)
+inline double Sqrt(double v) { return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_set_sd(v), _mm_set_sd(v))); }
+inline Pack Sqrt(Pack v) {
+  const __m128d lo = _mm_sqrt_pd(__m128d{v[0], v[1]});
+  const __m128d hi = _mm_sqrt_pd(__m128d{v[2], v[3]});
+  return Pack{lo[0], lo[1], hi[0], hi[1]};
+}
+#else
+inline double Sqrt(double v) { return std::sqrt(v); }
 inline Pack Sqrt(Pack v) {
   Pack r;
   for (int l = 0; l < kLanes; ++l) r[l] = std::sqrt(v[l]);
   return r;
 }
+#endif
 inline double Min(double a, double b) { return b < a ? b : a; }
 inline Pack Min(Pack a, Pack b) { return b < a ? b : a; }
 
@@ -64,11 +83,5 @@ struct Lanes<Pack> {
   static void Store(double* a, Pack v) { std::memcpy(a, &v, sizeof v); }
   static double Lane(Pack v, int l) { return v[l]; }
 };
-
-// Broadcasts a double to every lane of T (identity for T = double).
-template <class T>
-inline T Splat(double v) {
-  return T{} + v;
-}
 
 }  // namespace pelletcal::core::dem

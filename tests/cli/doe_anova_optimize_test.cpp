@@ -15,18 +15,6 @@ using nlohmann::json;
 
 const std::string kTable4 = SourcePath("experiments/paper/table4_doe_10pct.csv");
 
-int CountLines(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
-void ExpectOneLineError(const ProgramOutput& r, const std::string& must_contain) {
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(must_contain), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-}
 
 TEST(DoeCommand, CsvHas23RunsForThreeFactors) {
   const ProgramOutput r = RunPelletcal({"doe", "--factors", "3", "--format", "csv"});

@@ -32,18 +32,6 @@ plate_speed_m_s = 0.2
 trigger_force_n = 0.01
 )";
 
-int CountLines(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
-void ExpectOneLineError(const ProgramOutput& r, const std::string& must_contain) {
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(must_contain), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-}
 
 // Reads HDF5 objects back for the checks; every call fails the test on a missing object.
 class H5File {

@@ -16,18 +16,6 @@ using nlohmann::json;
 
 const std::string kReference = DataPath("tpa/reference_curve_mm.csv");
 
-int CountLines(const std::string& text) {
-  int n = 0;
-  for (char c : text) n += c == '\n';
-  return n;
-}
-
-void ExpectOneLineError(const ProgramOutput& r, const std::string& must_contain) {
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(CountLines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(must_contain), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-}
 
 json RunJson(const std::vector<std::string>& args) {
   const ProgramOutput r = RunPelletcal(args);

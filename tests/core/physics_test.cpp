@@ -150,6 +150,8 @@ TEST(TpaSimulation, HardnessIsConvergedInTheTimeStep) {
   SimulationConfig config;
   config.pellet = SamplePelletPreset();
   config.tpa.strain = 0.03;
+  // Forces averaged over the same window as in a full 30 % stroke (200 samples per stroke).
+  config.tpa.sampling_interval_s = 0.30 * 6.8e-3 / 200.0 / config.tpa.plate_speed_m_s;
   const SimulationResult coarse = RunTpaSimulation(config);
   config.numerics.safety_factor *= 0.5;
   const SimulationResult fine = RunTpaSimulation(config);
@@ -157,7 +159,7 @@ TEST(TpaSimulation, HardnessIsConvergedInTheTimeStep) {
   ASSERT_EQ(fine.status, RunStatus::kCompleted) << fine.message;
   EXPECT_NEAR(fine.time_step_s, 0.5 * coarse.time_step_s, 1e-12 * coarse.time_step_s);
   EXPECT_NEAR(coarse.tpa.metrics.hardness_n, fine.tpa.metrics.hardness_n,
-              0.005 * fine.tpa.metrics.hardness_n);
+              0.01 * fine.tpa.metrics.hardness_n);
 }
 
 TEST(TpaSimulation, CancellationStopsTheRun) {

@@ -88,7 +88,7 @@ TEST(RateConvergence, HardnessIsRateConvergedForOtherPackings) {
     SimulationConfig config;
     config.pellet = SamplePelletPreset();
     config.pellet.seed = seed;
-    config.tpa.strain = 0.05;  // the peak comes at ~1.6 % strain; no need for the full stroke
+    config.tpa.strain = 0.03;  // the peak comes at ~1.6 % strain; no need for the full stroke
     const SimulationResult fast = RunTpaSimulation(config);
     config.tpa.plate_speed_m_s *= 0.5;
     const SimulationResult slow = RunTpaSimulation(config);

@@ -33,6 +33,10 @@ class TempDir {
 };
 
 std::string ReadFile(const std::string& path);
+int CountLines(const std::string& text);
+// A failed command as a user should see it: non-zero exit, exactly one line on stderr that
+// contains `must_contain`, nothing on stdout.
+void ExpectOneLineError(const ProgramOutput& r, const std::string& must_contain);
 std::string DataPath(const std::string& relative);  // under tests/data
 std::string SourcePath(const std::string& relative);  // under the source tree
 

@@ -57,7 +57,10 @@ struct PelletOptions {
   double particle_radius_m = 0.4e-3;     // mean radius, > 0
   double radius_spread = 0.0;            // half-width of a uniform radius distribution relative to the mean, in [0, 0.5)
   int particle_count = 0;                // 0: derived from solid_fraction
-  double solid_fraction = 0.60;          // target phi, in (0, 0.74)
+  // Target phi, in (0, 0.74). A narrow mould jams below it (the 3.5 mm sample mould at
+  // phi ~ 0.55): then the count is kept and the spheres stop growing at the largest
+  // overlap-free radius; SimulationResult reports the achieved phi and radius.
+  double solid_fraction = 0.60;
   std::uint64_t seed = 1;                // packing seed
   Loading loading = Loading::kAxial;
 };
@@ -67,7 +70,10 @@ PelletOptions PaperPelletPreset();
 
 struct TpaProtocol {
   double strain = 0.30;                  // compression per stroke relative to specimen height, in (0, 1)
-  double plate_speed_m_s = 0.05;         // speed of the moving plate, > 0
+  // Speed of the moving plate, > 0. 0.025 m/s (12.5x the instrument's 2 mm/s) keeps both
+  // loading directions quasi-static (inertial number < 1e-3; hardness and loading-branch
+  // work within 3 % of the half speed); docs/dem.md gives the rate study.
+  double plate_speed_m_s = 0.025;
   double wait_s = 0.0;                   // pause between the two compressions, >= 0
   double sampling_interval_s = 0.0;      // curve sampling; 0: 200 samples per stroke
   double trigger_force_n = 0.2;          // TPA trigger, >= 0
@@ -75,19 +81,26 @@ struct TpaProtocol {
 
 struct NumericsOptions {
   double time_step_s = 0.0;              // 0: automatic (safety_factor x the smallest limit)
-  double safety_factor = 0.2;            // in (0, 1]
+  // in (0, 1]. Multiplies the smallest limit, which for the feed pellet is the
+  // tangential-rotational mode of a particle-plate contact (1/omega at 1 % overlap,
+  // 0.53 us); 0.4 gives 0.21 us = 0.19 x the Rayleigh time (docs/dem.md: converged).
+  double safety_factor = 0.4;
   double mass_scaling = 1.0;             // density multiplier s^2 >= 1 (dynamically equivalent to faster plates)
   double gravity_m_s2 = 0.0;             // along -z, >= 0
   double skin_fraction = 0.1;            // Verlet skin relative to the mean radius, > 0
   // Cundall local damping alpha in [0, 1): F -= alpha |F| sign(v) per component (PFC;
   // Potyondy & Cundall 2004 use 0.7 for quasi-static tests). Does not act on free flight.
   double local_damping = 0.0;
-  int threads = 1;                       // >= 1
+  // >= 1. Accepted, but the engine steps on one thread: results must not depend on the
+  // thread count, and the calibration runs its design points in parallel instead
+  // (docs/dem.md, "Threads").
+  int threads = 1;
   int snapshot_every_steps = 0;          // 0: no particle snapshots
 };
 
 struct SimulationConfig {
-  Material particle;
+  Material particle;                     // restitution and friction: particle-particle contacts
+  // Steel plates; restitution and friction here are those of particle-plate contacts.
   Material plate{7800.0, 210e9, 0.3, 0.5, 0.3, 0.0};
   BondParameters bond;
   PelletOptions pellet;
