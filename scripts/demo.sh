@@ -19,5 +19,10 @@ build/bin/pelletcal anova experiments/paper/table4_doe_10pct.csv --factors X1,X2
   --response hardness_N --recode-axial 2=1.682 --html out/anova_hardness.html
 echo
 echo "Reports: out/demo_calibration.html, out/anova_hardness.html; campaign archive: out/demo_campaign.h5"
-# Exit 4 means the calibration ran but its verification missed the tolerance.
+# Exit 4 means the calibration ran but its verification missed the tolerance: the demo has
+# done its job and says so; any other failure is passed on.
+if [ "$status" -eq 4 ]; then
+  echo "Note: the coarse demo pellet was not verified within 5 % (status 'not verified' above)."
+  exit 0
+fi
 exit "$status"
