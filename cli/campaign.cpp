@@ -258,20 +258,7 @@ class Runner {
     if (result.status == core::RunStatus::kCancelled) return RunRecord{};
     if (result.status == core::RunStatus::kInvalidConfig) throw UserError(result.message);
     if (path.empty()) {
-      // No archive: keep the record in memory only.
-      RunRecord r;
-      r.key = run.key;
-      r.ok = result.status == core::RunStatus::kCompleted && result.tpa.ok;
-      r.message = result.status != core::RunStatus::kCompleted ? result.message : result.tpa.message;
-      for (const core::MetricInfo& info : core::TpaMetricTable())
-        r.metrics_si[std::string(info.name)] = result.tpa.metrics.*info.field;
-      for (const auto& s : result.curve) {
-        r.displacement_m.push_back(s.displacement_m);
-        r.force_n.push_back(s.force_fixed_n);
-      }
-      r.wall_s = result.wall_s;
-      r.file = "(memory)";
-      return r;
+      return RecordFromResult(run.key, "(memory)", result);  // no archive: kept in memory only
     }
     return StoreRun(path, run.key, run.inputs, result);
   }

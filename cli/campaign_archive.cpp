@@ -97,15 +97,26 @@ std::string HashText(const std::string& text) {
 
 std::string JournalDirFor(const std::string& archive_path) { return archive_path + ".runs"; }
 
-RunRecord StoreRun(const std::string& path, const std::string& key, const SimulateInputs& inputs,
-                   const core::SimulationResult& result) {
-  {
-    std::lock_guard<std::mutex> lock(HdfMutex());
-    WriteSimulationFile(path, inputs, result);
+// Silences HDF5's own error stack printing for a scope: failures are reported by pelletcal.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+RunRecord RecordFromResult(const std::string& key, const std::string& file, const core::SimulationResult& result) {
   RunRecord record;
   record.key = key;
-  record.file = path;
+  record.file = file;
   record.ok = result.status == core::RunStatus::kCompleted && result.tpa.ok;
   record.message = result.status != core::RunStatus::kCompleted ? result.message : result.tpa.message;
   for (const core::MetricInfo& info : core::TpaMetricTable())
@@ -118,12 +129,18 @@ RunRecord StoreRun(const std::string& path, const std::string& key, const Simula
   return record;
 }
 
+RunRecord StoreRun(const std::string& path, const std::string& key, const SimulateInputs& inputs,
+                   const core::SimulationResult& result) {
+  {
+    std::lock_guard<std::mutex> lock(HdfMutex());
+    WriteSimulationFile(path, inputs, result);
+  }
+  return RecordFromResult(key, path, result);
+}
+
 bool LoadRun(const std::string& path, const std::string& key, RunRecord* record) {
   std::lock_guard<std::mutex> lock(HdfMutex());
-  H5E_auto2_t old_func = nullptr;
-  void* old_data = nullptr;
-  H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // an unreadable file is reported by the return value
+  QuietHdf5 quiet;  // an unreadable file is reported by the return value
   bool ok = false;
   {
     Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -158,25 +175,8 @@ bool LoadRun(const std::string& path, const std::string& key, RunRecord* record)
       ok = !status.empty();
     }
   }
-  H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
   return ok;
 }
-
-// Silences HDF5's own error stack printing for a scope: failures are reported by pelletcal.
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietHdf5(const QuietHdf5&) = delete;
-  QuietHdf5& operator=(const QuietHdf5&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
 
 nlohmann::json ReadArchiveDecisions(const std::string& path) {
   std::lock_guard<std::mutex> lock(HdfMutex());

@@ -43,6 +43,8 @@ std::string HashText(const std::string& text);
 
 std::string JournalDirFor(const std::string& archive_path);
 
+// The record of a finished simulation stored (or, with file "(memory)", kept) under `file`.
+RunRecord RecordFromResult(const std::string& key, const std::string& file, const core::SimulationResult& result);
 // Writes the run file atomically and returns the record; on a failed write throws.
 RunRecord StoreRun(const std::string& path, const std::string& key, const SimulateInputs& inputs,
                    const core::SimulationResult& result);

@@ -110,21 +110,6 @@ std::string Csv(const std::vector<std::string>& header, const std::vector<std::v
   return out.str();
 }
 
-std::string Markdown(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
-  std::ostringstream out;
-  out << "|";
-  for (const auto& h : header) out << " " << h << " |";
-  out << "\n|";
-  for (std::size_t c = 0; c < header.size(); ++c) out << (c < 2 ? " --- |" : " ---: |");
-  out << "\n";
-  for (const auto& row : rows) {
-    out << "|";
-    for (const auto& cell : row) out << " " << cell << " |";
-    out << "\n";
-  }
-  return out.str();
-}
-
 // Grouped bars: measured (with SD) and simulated (with SD) per moisture content.
 std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::string& name) {
   const double w = 520, h = 280, left = 55, bottom = 40, top = 25;
@@ -310,7 +295,7 @@ int RunCalibrate(const CalibrateOptions& o) {
     text = Csv(header, rows);
   } else {
     std::ostringstream out;
-    out << (o.format == Format::kMarkdown ? Markdown(header, rows) : TerminalTable(result, config));
+    out << (o.format == Format::kMarkdown ? MarkdownTable(header, rows, 2) : TerminalTable(result, config));
     out << "\nParameter trends against moisture content (least-squares line):\n";
     if (trends.empty() || trends[0].based_on_moisture_pct.size() < 2)
       out << "  (needs two or more verified moisture contents)\n";
@@ -328,7 +313,7 @@ int RunCalibrate(const CalibrateOptions& o) {
     text = out.str();
   }
   if (!o.html.empty())
-    WriteFileAtomic(o.html, HtmlReport(result, config, Markdown(header, SummaryRows(result, config, &header, false)),
+    WriteFileAtomic(o.html, HtmlReport(result, config, MarkdownTable(header, SummaryRows(result, config, &header, false), 2),
                                        o.command_line));
   if (o.output.empty()) std::cout << text;
   else WriteFileAtomic(o.output, text);

@@ -54,21 +54,6 @@ std::string TextTable(const std::vector<std::string>& header, const std::vector<
   return out.str();
 }
 
-std::string MarkdownTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
-  std::ostringstream out;
-  out << "|";
-  for (const auto& h : header) out << " " << h << " |";
-  out << "\n|";
-  for (std::size_t c = 0; c < header.size(); ++c) out << (c ? " ---: |" : " :--- |");
-  out << "\n";
-  for (const auto& row : rows) {
-    out << "|";
-    for (const auto& cell : row) out << " " << cell << " |";
-    out << "\n";
-  }
-  return out.str();
-}
-
 const std::vector<std::string> kAnovaHeader{"Source", "Sum of Squares", "df", "Mean Square", "F Value", "p-value", ""};
 const std::vector<std::string> kCoefHeader{"Term", "Estimate", "Std. Error", "95% CI Low", "95% CI High", "t", "p-value", "VIF"};
 
@@ -114,6 +99,22 @@ std::string Colour(double t) {
 }
 
 }  // namespace
+
+std::string MarkdownTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                          std::size_t left_columns) {
+  std::ostringstream out;
+  out << "|";
+  for (const auto& h : header) out << " " << h << " |";
+  out << "\n|";
+  for (std::size_t c = 0; c < header.size(); ++c) out << (c < left_columns ? " :--- |" : " ---: |");
+  out << "\n";
+  for (const auto& row : rows) {
+    out << "|";
+    for (const auto& cell : row) out << " " << cell << " |";
+    out << "\n";
+  }
+  return out.str();
+}
 
 std::string HtmlEscape(const std::string& text) {
   std::string out;

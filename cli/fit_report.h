@@ -34,6 +34,9 @@ std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const A
                              double extent, const std::string& title, const std::string& inputs);
 
 std::string HtmlEscape(const std::string& text);
+// A Markdown table: the first `left_columns` columns left-aligned, the others right-aligned.
+std::string MarkdownTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                          std::size_t left_columns = 1);
 // One response's tables, equations and contour maps as an HTML fragment.
 std::string FitReportHtmlSection(const fit::FitReport& report, const ActualCoding& coding, double extent);
 // A complete self-contained page around `body` (styles inline, no external resources).
