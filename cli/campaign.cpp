@@ -354,10 +354,17 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
 
   for (int moisture : moistures) {
     const MeasuredRow& target = Measured(measured, moisture);
+    const auto moisture_start = Clock::now();
     MoistureResult mr;
     mr.moisture_pct = moisture;
     auto levels = config.LevelsFor(moisture);
     double best_score = 1e300;
+    // Every finished run of this moisture content with its factor settings (actual units).
+    struct EarlierRun {
+      std::array<double, kNumCalibrationFactors> actual;
+      RunRecord run;
+    };
+    std::vector<EarlierRun> earlier;
     for (int round = 1; round <= config.max_rounds; ++round) {
       if (round > 1) runner.AddPlanned(design_runs + config.replicates);
       RoundResult rr;
@@ -381,15 +388,47 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
         if (!run.ok)
           throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
 
+      // Earlier runs inside this round's design sphere are more observations of the same
+      // response there: the previous verification pellets sit exactly at the new centre, so
+      // pooling them pins the surface down where the search will look (the packing scatter of
+      // a coarse pellet makes single runs noisy).
+      std::vector<std::array<double, kNumCalibrationFactors>> pooled_points;
+      if (config.pool_earlier_runs) {
+        for (const auto& e : earlier) {
+          std::array<double, kNumCalibrationFactors> x{};
+          double norm2 = 0.0;
+          for (int f = 0; f < kNumCalibrationFactors; ++f) {
+            const auto& l = levels[static_cast<std::size_t>(f)];
+            x[static_cast<std::size_t>(f)] = (e.actual[static_cast<std::size_t>(f)] - l.centre) / l.step;
+            norm2 += x[static_cast<std::size_t>(f)] * x[static_cast<std::size_t>(f)];
+          }
+          if (std::sqrt(norm2) <= design.alpha * (1.0 + 1e-9)) {
+            pooled_points.push_back(x);
+            rr.pooled_runs.push_back(e.run);
+          }
+        }
+      }
+      rr.pooled_coded.resize(static_cast<Eigen::Index>(pooled_points.size()), kNumCalibrationFactors);
+      for (std::size_t i = 0; i < pooled_points.size(); ++i)
+        for (int f = 0; f < kNumCalibrationFactors; ++f)
+          rr.pooled_coded(static_cast<Eigen::Index>(i), f) = pooled_points[i][static_cast<std::size_t>(f)];
+      for (Eigen::Index r = 0; r < actual.rows(); ++r)
+        earlier.push_back({{actual(r, 0), actual(r, 1), actual(r, 2)}, rr.design_runs[static_cast<std::size_t>(r)]});
+
       // 3. Second-order models of every response.
+      const Eigen::Index n_fit = rr.coded.rows() + rr.pooled_coded.rows();
+      Eigen::MatrixXd fit_coded(n_fit, kNumCalibrationFactors);
+      fit_coded << rr.coded, rr.pooled_coded;
       fit::FitOptions fit_options;
       std::vector<optimize::NamedResponse> surfaces;
       std::vector<optimize::Target> targets;
       for (const auto& resp : config.responses) {
-        Eigen::VectorXd y(static_cast<Eigen::Index>(rr.design_runs.size()));
+        Eigen::VectorXd y(n_fit);
         for (std::size_t r = 0; r < rr.design_runs.size(); ++r)
           y[static_cast<Eigen::Index>(r)] = MetricValue(rr.design_runs[r], resp);
-        fit::FitReport report = fit::FitResponseSurface(rr.coded, y, {"X1", "X2", "X3"}, resp.column, fit_options);
+        for (std::size_t r = 0; r < rr.pooled_runs.size(); ++r)
+          y[rr.coded.rows() + static_cast<Eigen::Index>(r)] = MetricValue(rr.pooled_runs[r], resp);
+        fit::FitReport report = fit::FitResponseSurface(fit_coded, y, {"X1", "X2", "X3"}, resp.column, fit_options);
         if (!report.ok() && resp.weight == 0.0) {
           // A reported-only response (e.g. fracturability when nothing fractures) may be
           // undefined on some runs: it is reported as not fitted, the campaign goes on.
@@ -435,6 +474,7 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       for (const auto& run : rr.verification_runs)
         if (!run.ok)
           throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
+      for (const auto& run : rr.verification_runs) earlier.push_back({rr.chosen_actual, run});
       rr.verified = rr.search.status == optimize::SearchStatus::kMatched;
       double score = 0.0;
       for (std::size_t k = 0; k < config.responses.size(); ++k) {
@@ -503,6 +543,8 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       mr.message = "no round met the " + FormatNumber(config.tolerance_percent) +
                    " % tolerance; the round with the smallest delta is reported, not confirmed";
     }
+    for (const auto& r : mr.rounds) mr.runs += static_cast<int>(r.design_runs.size() + r.verification_runs.size());
+    mr.wall_s = std::chrono::duration<double>(Clock::now() - moisture_start).count();
     runner.RecordDecisions(moisture, MoistureResultToJson(mr, config, true));
     runner.SaveArchive(true);
     result.results.push_back(std::move(mr));
@@ -544,10 +586,14 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
     j["search_status"] = optimize::SearchStatusName(r.search.status);
   }
   j["rounds_run"] = m.rounds.size();
+  j["runs"] = m.runs;
+  j["wall_s"] = m.wall_s;
   nlohmann::json decisions = nlohmann::json::array();
   for (const auto& r : m.rounds)
     decisions.push_back({{"round", r.round}, {"verified", r.verified},
-                         {"search_status", optimize::SearchStatusName(r.search.status)}, {"decision", r.decision}});
+                         {"search_status", optimize::SearchStatusName(r.search.status)},
+                         {"design_runs", r.design_runs.size()}, {"pooled_runs", r.pooled_runs.size()},
+                         {"decision", r.decision}});
   j["round_decisions"] = decisions;
   if (full) {
     nlohmann::json rounds = nlohmann::json::array();
@@ -569,6 +615,16 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
         runs.push_back(run);
       }
       rj["design_runs"] = runs;
+      nlohmann::json pooled = nlohmann::json::array();
+      for (std::size_t i = 0; i < r.pooled_runs.size(); ++i) {
+        nlohmann::json run;
+        run["key"] = r.pooled_runs[i].key;
+        run["coded"] = {r.pooled_coded(static_cast<Eigen::Index>(i), 0), r.pooled_coded(static_cast<Eigen::Index>(i), 1),
+                        r.pooled_coded(static_cast<Eigen::Index>(i), 2)};
+        for (const auto& resp : config.responses) run[resp.column] = num(MetricValue(r.pooled_runs[i], resp));
+        pooled.push_back(run);
+      }
+      rj["pooled_runs"] = pooled;
       nlohmann::json models = nlohmann::json::array();
       for (const auto& model : r.models) models.push_back(FitReportToJson(model, ActualCoding{}));
       rj["models"] = models;

@@ -39,6 +39,10 @@ struct RoundResult {
   std::array<FactorLevels, kNumCalibrationFactors> levels;  // design centre and step
   Eigen::MatrixXd coded;                                    // design, N x 3
   std::vector<RunRecord> design_runs;
+  // Earlier runs of this moisture content (design and verification) that lie inside this
+  // round's design sphere, ||X|| <= alpha, and enter its fits (campaign.pool_earlier_runs).
+  std::vector<RunRecord> pooled_runs;
+  Eigen::MatrixXd pooled_coded;                             // their coded points, M x 3
   std::vector<fit::FitReport> models;                       // one per response
   optimize::SearchResult search;
   std::array<double, kNumCalibrationFactors> chosen_actual{};
@@ -55,6 +59,8 @@ struct MoistureResult {
   int chosen_round = -1;            // index into rounds of the reported answer (verified, or the best)
   std::string status;               // "verified", "not verified", "unreachable"
   std::string message;
+  int runs = 0;                     // design and verification runs of every round
+  double wall_s = 0.0;              // wall time of this moisture content (resumed runs cost ~0)
 };
 
 struct CampaignResult {

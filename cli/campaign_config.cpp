@@ -144,6 +144,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       } else if (k == "shrink") {
         c.shrink = Real(node, full, path);
         if (!(c.shrink > 0 && c.shrink <= 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(c.shrink) + " must be in (0, 1]");
+      } else if (k == "pool_earlier_runs") {
+        const auto v = node.value_exact<bool>();
+        if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
+        c.pool_earlier_runs = *v;
       } else if (k == "seed") {
         const auto v = Integer(node, full, path);
         if (v < 0) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be >= 0");
@@ -160,18 +164,18 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         if (c.region != "box" && c.region != "sphere") throw UserError(Where(path, node) + ": " + full + " = '" + c.region + "' must be box or sphere");
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, tolerance_percent, max_rounds, shrink, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
       }
     }
   }
 
   // [simulation] is a complete `simulate` configuration; it is resolved by the same loader.
   toml::table simulation;
-  if (const auto* s = root["simulation"].as_table()) simulation = *s;
+  if (auto* s = root["simulation"].as_table()) simulation = std::move(*s);  // keeps source lines
   std::ostringstream text;
   text << simulation;
   c.simulation_toml = text.str();
-  c.simulation = ParseSimulateConfig(c.simulation_toml, path + " [simulation]");
+  c.simulation = ResolveSimulateTable(simulation, path);
   c.simulation.simulation.pellet.loading = c.loading;
 
   const toml::node_view<toml::node> factors = root["factors"];
@@ -275,8 +279,13 @@ std::vector<MeasuredRow> LoadMeasurements(const std::string& path, const Campaig
       if (!(v > 0))
         throw UserError(where + ": column '" + resp.column + "' = " + FormatNumber(v) + " must be > 0 (a measured target)");
       row.mean[resp.column] = v;
-      if (sd_column.count(resp.column))
-        row.sd[resp.column] = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(sd_column[resp.column]))];
+      if (sd_column.count(resp.column)) {
+        const double sd = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(sd_column[resp.column]))];
+        if (!(sd >= 0))
+          throw UserError(where + ": column '" + sd_column[resp.column] + "' = " + FormatNumber(sd) +
+                          " must be >= 0 (a standard deviation)");
+        row.sd[resp.column] = sd;
+      }
     }
     rows.push_back(row);
   }

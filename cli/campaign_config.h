@@ -45,6 +45,7 @@ struct CampaignConfig {
   double tolerance_percent = 5.0;      // verification tolerance on delta, > 0
   int max_rounds = 3;                  // design rounds per moisture (1 = no refinement)
   double shrink = 0.5;                 // step multiplier of a refinement round, in (0, 1]
+  bool pool_earlier_runs = true;       // later rounds also fit the earlier runs inside their region
   std::uint64_t seed = 1;              // root of every packing seed
   std::string region = "box";          // optimizer region: box or sphere
 

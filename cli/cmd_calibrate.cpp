@@ -39,6 +39,7 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
     header->push_back(r.column + " simulated sd");
     header->push_back(r.column + " delta_percent");
   }
+  for (const char* h : {"rounds", "runs", "wall_s"}) header->push_back(h);
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
     const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
@@ -52,6 +53,9 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
       row.push_back(Fmt(s.sd, 2));
       row.push_back(Fmt(s.delta_percent, 3));
     }
+    row.push_back(std::to_string(m.rounds.size()));
+    row.push_back(std::to_string(m.runs));
+    row.push_back(Fmt(m.wall_s, 3));
     rows.push_back(row);
   }
   return rows;
@@ -307,7 +311,9 @@ int RunCalibrate(const CalibrateOptions& o) {
       for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.At(m), 5);
       out << "\n";
     }
-    for (const auto& m : result.results) out << "moisture " << m.moisture_pct << " %: " << m.message << "\n";
+    for (const auto& m : result.results)
+      out << "moisture " << m.moisture_pct << " %: " << m.message << " (" << m.runs << " runs, "
+          << FormatNumber(m.wall_s, 3) << " s)\n";
     out << "runs simulated " << result.runs_simulated << ", resumed " << result.runs_resumed << ", wall "
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
     text = out.str();

@@ -496,6 +496,10 @@ SimulateInputs ParseSimulateConfig(const std::string& toml_text, const std::stri
   return Resolve(root, source_name);
 }
 
+SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& source_name) {
+  return Resolve(table, source_name);
+}
+
 SimulateInputs LoadSimulateConfig(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw UserError(path + ": no such file");

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include "pelletcal/core/simulate.h"
 #include "pelletcal/core/tpa_analysis.h"
@@ -36,6 +37,11 @@ SimulateInputs LoadSimulateConfig(const std::string& path, const std::vector<std
 // Same from TOML text; `source_name` is used in messages.
 SimulateInputs ParseSimulateConfig(const std::string& toml_text, const std::string& source_name,
                                    const std::vector<std::string>& overrides = {});
+
+// Same from an already parsed table (e.g. the [simulation] table of a campaign file, moved out
+// of its parent: toml++ copies drop source positions), so messages cite `source_name`:LINE of
+// the original file. The table may be modified.
+SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& source_name);
 
 // The resolved configuration with canonical SI keys, nested by section.
 nlohmann::json SimulateInputsToJson(const SimulateInputs& inputs);

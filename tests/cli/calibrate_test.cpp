@@ -47,6 +47,7 @@ json Comparable(json j) {
   j.erase("runs_resumed");
   j.erase("archive");
   j["input"].erase("jobs");
+  for (auto& m : j["results"]) m.erase("wall_s");
   return j;
 }
 
@@ -84,6 +85,9 @@ TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
   EXPECT_TRUE(fs::exists(dir.File("campaign.h5")));
   const int runs_per_round = 23 + 3;
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), runs_per_round * m["rounds_run"].get<int>());
+  EXPECT_EQ(m["runs"], runs_per_round * m["rounds_run"].get<int>());
+  EXPECT_GT(m["wall_s"].get<double>(), 0.0);
+  EXPECT_LE(m["wall_s"].get<double>(), j["wall_s"].get<double>());
 }
 
 TEST(CalibrateCommand, KilledCampaignResumesToTheSameTable) {
@@ -154,6 +158,11 @@ TEST(CalibrateCommand, MissedVerificationTriggersARefinementRound) {
   const std::string first = m["round_decisions"][0]["decision"];
   EXPECT_NE(first.find("next round re-centred"), std::string::npos) << first;
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 2 * 26);
+  // Round 2 is centred on round 1's chosen point, where round 1's three verification pellets
+  // sit: they (and any other round-1 run inside the new design sphere) enter round 2's fits.
+  EXPECT_EQ(m["round_decisions"][0]["pooled_runs"], 0);
+  EXPECT_GE(m["round_decisions"][1]["pooled_runs"].get<int>(), 3);
+  EXPECT_EQ(m["round_decisions"][1]["design_runs"], 23);
 }
 
 TEST(CalibrateCommand, MpiRanksGiveTheSameTableAsThreads) {
@@ -193,6 +202,23 @@ TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {
 
   dir.Write("no_chew.csv", "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N\naxial,10,14,0.1,0.2\n");
   ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, kCampaign, dir.File("no_chew.csv"))), dir, "chewiness_mJ");
+
+  dir.Write("negative_sd.csv",
+            "loading,moisture_pct,hardness_N,hardness_sd,elasticity_mm,tackiness_N,chewiness_mJ\naxial,10,14,-0.3,0.1,0.2,13\n");
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, kCampaign, dir.File("negative_sd.csv"))), dir, "hardness_sd");
+
+  // A mistake inside [simulation] is reported at its line in the campaign file itself.
+  const std::string bad_sim = VariantConfig(dir, "bad_sim.toml", {{"friction_sliding = 0.5", "friction_slidin = 0.5"}});
+  const ProgramOutput sim = RunPelletcal(CalibrateArgs(dir, bad_sim));
+  ExpectCleanFailure(sim, dir, "friction_slidin");
+  std::size_t line = 0;
+  {
+    std::ifstream in(bad_sim);
+    std::string text;
+    for (std::size_t n = 1; std::getline(in, text); ++n)
+      if (text.find("friction_slidin =") != std::string::npos) line = n;
+  }
+  EXPECT_NE(sim.err.find("bad_sim.toml:" + std::to_string(line) + ":"), std::string::npos) << sim.err;
 
   dir.Write("zero.csv", "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N,chewiness_mJ\naxial,10,0,0.1,0.2,13\n");
   ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, kCampaign, dir.File("zero.csv"))), dir, "hardness_N");
