@@ -242,15 +242,24 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
   auto py = [&](double b) { return kTop + kSize - b * cell; };     // b along factor j (y axis)
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='430' height='375' font-family='sans-serif' font-size='11'>";
-  for (int a = 0; a < kCells; ++a)
-    for (int b = 0; b < kCells; ++b) {
-      const double mean = 0.25 * (at(a, b) + at(a + 1, b) + at(a, b + 1) + at(a + 1, b + 1));
-      svg << "<rect x='" << FormatNumber(px(a), 6) << "' y='" << FormatNumber(py(b + 1), 6) << "' width='"
-          << FormatNumber(cell + 0.3, 4) << "' height='" << FormatNumber(cell + 0.3, 4) << "' fill='"
-          << Colour((mean - lo) / (hi - lo)) << "'/>";
-    }
-  // Iso-lines by marching squares at ten levels.
+  // Filled bands between the iso-lines: each cell takes the colour of its band, and runs of
+  // equal colour along a row are one rectangle (a report holds dozens of these maps).
   constexpr int kLevels = 10;
+  auto band = [&](int a, int b) {
+    const double mean = 0.25 * (at(a, b) + at(a + 1, b) + at(a, b + 1) + at(a + 1, b + 1));
+    return std::clamp(static_cast<int>((mean - lo) / (hi - lo) * (kLevels + 1)), 0, kLevels);
+  };
+  for (int b = 0; b < kCells; ++b)
+    for (int a = 0; a < kCells;) {
+      const int colour = band(a, b);
+      int end = a + 1;
+      while (end < kCells && band(end, b) == colour) ++end;
+      svg << "<rect x='" << FormatNumber(px(a), 6) << "' y='" << FormatNumber(py(b + 1), 6) << "' width='"
+          << FormatNumber((end - a) * cell + 0.3, 5) << "' height='" << FormatNumber(cell + 0.3, 4) << "' fill='"
+          << Colour((colour + 0.5) / (kLevels + 1)) << "'/>";
+      a = end;
+    }
+  // Iso-lines by marching squares at the band edges.
   for (int l = 1; l <= kLevels; ++l) {
     const double level = lo + (hi - lo) * l / (kLevels + 1);
     std::ostringstream path;
