@@ -216,9 +216,14 @@ class Runner {
     if (options_.archive_path.empty()) return;
     std::lock_guard<std::mutex> lock(archive_mutex_);
     const auto now = Clock::now();
-    if (!force && std::chrono::duration<double>(now - last_save_).count() < 5.0) return;
+    // The archive is rebuilt whole (atomic rename), so its cost grows with the campaign: a
+    // throttled save waits at least 5 s and at least 10x the last rebuild, which keeps the
+    // rebuilds below ~10 % of the wall time however long the campaign gets.
+    const double interval = std::max(5.0, 10.0 * last_save_s_);
+    if (!force && std::chrono::duration<double>(now - last_save_).count() < interval) return;
     WriteArchive(options_.archive_path, archive_);
-    last_save_ = now;
+    last_save_ = Clock::now();
+    last_save_s_ = std::chrono::duration<double>(last_save_ - now).count();
   }
   void AddPlanned(int n) { planned_total_ += n; }
 
@@ -305,6 +310,7 @@ class Runner {
   bool drawn_ = false;
   Clock::time_point start_;
   Clock::time_point last_save_{};
+  double last_save_s_ = 0.0;  // duration of the last archive rebuild
   std::mutex archive_mutex_;
   ArchiveContents archive_;
 };
@@ -395,6 +401,11 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       std::vector<std::array<double, kNumCalibrationFactors>> pooled_points;
       if (config.pool_earlier_runs) {
         for (const auto& e : earlier) {
+          // A run with an undefined response (say, no second contact) would make every fit
+          // of this round fail; it stays out of the pool.
+          bool finite = true;
+          for (const auto& resp : config.responses) finite = finite && std::isfinite(MetricValue(e.run, resp));
+          if (!finite) continue;
           std::array<double, kNumCalibrationFactors> x{};
           double norm2 = 0.0;
           for (int f = 0; f < kNumCalibrationFactors; ++f) {
@@ -525,6 +536,8 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       } else {
         rr.decision = "verification missed the tolerance and no rounds are left";
       }
+      mr.runs += static_cast<int>(rr.design_runs.size() + rr.verification_runs.size());
+      mr.wall_s = std::chrono::duration<double>(Clock::now() - moisture_start).count();
       mr.rounds.push_back(std::move(rr));
       runner.RecordDecisions(moisture, MoistureResultToJson(mr, config, true));
       runner.SaveArchive(true);
@@ -543,7 +556,6 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       mr.message = "no round met the " + FormatNumber(config.tolerance_percent) +
                    " % tolerance; the round with the smallest delta is reported, not confirmed";
     }
-    for (const auto& r : mr.rounds) mr.runs += static_cast<int>(r.design_runs.size() + r.verification_runs.size());
     mr.wall_s = std::chrono::duration<double>(Clock::now() - moisture_start).count();
     runner.RecordDecisions(moisture, MoistureResultToJson(mr, config, true));
     runner.SaveArchive(true);
@@ -592,7 +604,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
   for (const auto& r : m.rounds)
     decisions.push_back({{"round", r.round}, {"verified", r.verified},
                          {"search_status", optimize::SearchStatusName(r.search.status)},
-                         {"design_runs", r.design_runs.size()}, {"pooled_runs", r.pooled_runs.size()},
+                         {"design_run_count", r.design_runs.size()}, {"pooled_run_count", r.pooled_runs.size()},
                          {"decision", r.decision}});
   j["round_decisions"] = decisions;
   if (full) {

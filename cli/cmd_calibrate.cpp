@@ -39,7 +39,8 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
     header->push_back(r.column + " simulated sd");
     header->push_back(r.column + " delta_percent");
   }
-  for (const char* h : {"rounds", "runs", "wall_s"}) header->push_back(h);
+  // Wall time is not a column: a resumed campaign must print the same table.
+  for (const char* h : {"rounds", "runs"}) header->push_back(h);
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
     const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
@@ -55,7 +56,6 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
     }
     row.push_back(std::to_string(m.rounds.size()));
     row.push_back(std::to_string(m.runs));
-    row.push_back(Fmt(m.wall_s, 3));
     rows.push_back(row);
   }
   return rows;

@@ -297,10 +297,11 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
       << HtmlEscape(model.factor_names[static_cast<std::size_t>(fi)]) << " (coded)</text>";
   svg << "<text transform='translate(14," << kTop + kSize / 2 << ") rotate(-90)' text-anchor='middle'>"
       << HtmlEscape(model.factor_names[static_cast<std::size_t>(fj)]) << " (coded)</text>";
-  // Colour bar.
-  for (int s = 0; s < 50; ++s)
-    svg << "<rect x='370' y='" << FormatNumber(kTop + kSize - (s + 1) * kSize / 50, 6) << "' width='14' height='"
-        << FormatNumber(kSize / 50 + 0.3, 4) << "' fill='" << Colour((s + 0.5) / 50) << "'/>";
+  // Colour bar: the same bands as the map.
+  constexpr int kBands = kLevels + 1;
+  for (int s = 0; s < kBands; ++s)
+    svg << "<rect x='370' y='" << FormatNumber(kTop + kSize - (s + 1) * kSize / kBands, 6) << "' width='14' height='"
+        << FormatNumber(kSize / kBands + 0.3, 4) << "' fill='" << Colour((s + 0.5) / kBands) << "'/>";
   svg << "<text x='388' y='" << kTop + 8 << "'>" << FormatNumber(hi, 4) << "</text>";
   svg << "<text x='388' y='" << kTop + kSize << "'>" << FormatNumber(lo, 4) << "</text>";
   svg << "<text x='370' y='" << kTop - 6 << "'>" << HtmlEscape(response_name) << "</text>";

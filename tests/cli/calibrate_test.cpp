@@ -160,9 +160,9 @@ TEST(CalibrateCommand, MissedVerificationTriggersARefinementRound) {
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 2 * 26);
   // Round 2 is centred on round 1's chosen point, where round 1's three verification pellets
   // sit: they (and any other round-1 run inside the new design sphere) enter round 2's fits.
-  EXPECT_EQ(m["round_decisions"][0]["pooled_runs"], 0);
-  EXPECT_GE(m["round_decisions"][1]["pooled_runs"].get<int>(), 3);
-  EXPECT_EQ(m["round_decisions"][1]["design_runs"], 23);
+  EXPECT_EQ(m["round_decisions"][0]["pooled_run_count"], 0);
+  EXPECT_GE(m["round_decisions"][1]["pooled_run_count"].get<int>(), 3);
+  EXPECT_EQ(m["round_decisions"][1]["design_run_count"], 23);
 }
 
 TEST(CalibrateCommand, MpiRanksGiveTheSameTableAsThreads) {
