@@ -165,6 +165,17 @@ TEST(CalibrateCommand, MissedVerificationTriggersARefinementRound) {
   EXPECT_EQ(m["round_decisions"][1]["design_run_count"], 23);
 }
 
+TEST(CalibrateCommand, PoolingCanBeSwitchedOff) {
+  TempDir dir;
+  const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
+                                                           {"max_rounds = 3", "max_rounds = 2\npool_earlier_runs = false"}});
+  const ProgramOutput r = RunPelletcal(CalibrateArgs(dir, config));
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  const json m = json::parse(r.out)["results"][0];
+  ASSERT_EQ(m["rounds_run"], 2);
+  EXPECT_EQ(m["round_decisions"][1]["pooled_run_count"], 0);
+}
+
 TEST(CalibrateCommand, MpiRanksGiveTheSameTableAsThreads) {
   if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
   TempDir threads_dir, mpi_dir;
@@ -226,6 +237,9 @@ TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {
   // 2e9 - 1.682 * 1.5e9 < 0: the axial point would have a negative stiffness.
   const std::string negative = VariantConfig(dir, "neg.toml", {{"step_n_m3 = 0.5e9", "step_n_m3 = 1.5e9"}});
   ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, negative)), dir, "bond_stiffness");
+
+  const std::string pool = VariantConfig(dir, "pool.toml", {{"max_rounds = 3", "max_rounds = 3\npool_earlier_runs = 1"}});
+  ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, pool)), dir, "campaign.pool_earlier_runs");
 
   const std::string unknown = VariantConfig(dir, "unknown.toml", {{"replicates = 3", "replicas = 3"}});
   ExpectCleanFailure(RunPelletcal(CalibrateArgs(dir, unknown)), dir, "replicas");
