@@ -196,11 +196,21 @@ std::string CurvesSvg(const RoundResult& r, int moisture) {
   return s.str();
 }
 
-std::string HtmlReport(const CampaignResult& result, const CampaignConfig& config, const std::string& table_md,
-                       const std::string& inputs) {
+std::string HtmlReport(const CampaignResult& result, const CampaignConfig& config, const std::vector<std::string>& header,
+                       const std::vector<std::vector<std::string>>& rows, const std::string& inputs) {
   std::ostringstream b;
   b << "<details><summary>Inputs</summary><pre>" << HtmlEscape(inputs) << "</pre></details>";
-  b << "<h2>Calibrated parameters</h2><pre>" << HtmlEscape(table_md) << "</pre>";
+  b << "<h2>Calibrated parameters</h2>" << HtmlTable(header, rows);
+  b << "<h2>Decisions</h2><ul>";
+  for (const auto& m : result.results) {
+    b << "<li>moisture " << m.moisture_pct << " %: " << HtmlEscape(m.message) << "<ol>";
+    for (const auto& r : m.rounds)
+      b << "<li>" << r.design_runs.size() << " design runs"
+        << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
+        << ", " << r.verification_runs.size() << " verification pellets: " << HtmlEscape(r.decision) << "</li>";
+    b << "</ol></li>";
+  }
+  b << "</ul>";
   b << "<h2>Measured and simulated responses</h2><div class='plots'>";
   for (std::size_t k = 0; k < config.responses.size(); ++k) b << BarsSvg(result, k, config.responses[k].column);
   b << "</div><h2>Force-displacement curves of the verification runs</h2><div class='plots'>";
@@ -318,9 +328,10 @@ int RunCalibrate(const CalibrateOptions& o) {
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
     text = out.str();
   }
-  if (!o.html.empty())
-    WriteFileAtomic(o.html, HtmlReport(result, config, MarkdownTable(header, SummaryRows(result, config, &header, false), 2),
-                                       o.command_line));
+  if (!o.html.empty()) {
+    const auto html_rows = SummaryRows(result, config, &header, false);
+    WriteFileAtomic(o.html, HtmlReport(result, config, header, html_rows, o.command_line));
+  }
   if (o.output.empty()) std::cout << text;
   else WriteFileAtomic(o.output, text);
   bool all_verified = true;
@@ -350,7 +361,9 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->callback([o, cmd] {
     o->command_line = "pelletcal calibrate";
     for (const auto& opt : cmd->get_options())
-      for (const auto& v : opt->results()) o->command_line += " " + opt->get_name() + " " + v;
+      for (const auto& v : opt->results())
+        // --format's results hold the mapped enum value; the command line shows the name given.
+        o->command_line += " " + opt->get_name() + " " + (opt->get_name() == "--format" ? FormatName(o->format) : v);
     RunCalibrate(*o);
   });
 }

@@ -98,6 +98,16 @@ void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv, bool allow_md) 
       ->transform(CLI::CheckedTransformer(map, CLI::ignore_case));
 }
 
+std::string FormatName(Format format) {
+  switch (format) {
+    case Format::kTable: return "table";
+    case Format::kJson: return "json";
+    case Format::kCsv: return "csv";
+    case Format::kMarkdown: return "md";
+  }
+  return "table";
+}
+
 std::string TemporaryPathFor(const std::string& path) {
   static std::atomic<int> counter{0};
   const std::filesystem::path p(path);

@@ -26,6 +26,8 @@ int RunApp(CLI::App& app, int argc, char** argv);
 enum class Format { kTable, kJson, kCsv, kMarkdown };
 // Adds --format with the given allowed values to `cmd`, storing into `out`.
 void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv = true, bool allow_md = true);
+// The option value that selects `format`: "table", "json", "csv" or "md".
+std::string FormatName(Format format);
 
 // Writes `contents` to `path` atomically: a temporary file beside it, fsync, then rename, so
 // an interrupted run never leaves a partial file under the final name.

@@ -309,7 +309,6 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
   return svg.str();
 }
 
-namespace {
 std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   std::ostringstream t;
   t << "<table><tr>";
@@ -323,6 +322,8 @@ std::string HtmlTable(const std::vector<std::string>& header, const std::vector<
   t << "</table>";
   return t.str();
 }
+
+namespace {
 }  // namespace
 
 std::string HtmlPage(const std::string& title, const std::string& body) {

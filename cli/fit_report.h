@@ -37,6 +37,8 @@ std::string HtmlEscape(const std::string& text);
 // A Markdown table: the first `left_columns` columns left-aligned, the others right-aligned.
 std::string MarkdownTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                           std::size_t left_columns = 1);
+// An HTML table with escaped cells.
+std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
 // One response's tables, equations and contour maps as an HTML fragment.
 std::string FitReportHtmlSection(const fit::FitReport& report, const ActualCoding& coding, double extent);
 // A complete self-contained page around `body` (styles inline, no external resources).

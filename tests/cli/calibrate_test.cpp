@@ -60,7 +60,9 @@ int CountRunFiles(const std::string& journal) {
 
 TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
   TempDir dir;
-  const ProgramOutput r = RunPelletcal(CalibrateArgs(dir));
+  std::vector<std::string> args = CalibrateArgs(dir);
+  args.insert(args.end(), {"--html", dir.File("report.html")});
+  const ProgramOutput r = RunPelletcal(args);
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
   const json j = json::parse(r.out);
   ASSERT_EQ(j["results"].size(), 1u);
@@ -86,6 +88,15 @@ TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
   const int runs_per_round = 23 + 3;
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), runs_per_round * m["rounds_run"].get<int>());
   EXPECT_EQ(m["runs"], runs_per_round * m["rounds_run"].get<int>());
+  // The self-contained report: the parameter table as HTML, the decisions, the plots.
+  const std::string html = ReadFile(dir.File("report.html"));
+  EXPECT_NE(html.find("<h2>Calibrated parameters</h2><table>"), std::string::npos);
+  EXPECT_NE(html.find("<h2>Decisions</h2>"), std::string::npos);
+  EXPECT_NE(html.find("--format json"), std::string::npos);  // the command line as typed
+  EXPECT_EQ(html.find("| :---"), std::string::npos);         // no Markdown left in the page
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);  // self-contained: no external resources
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));
   EXPECT_GT(m["wall_s"].get<double>(), 0.0);
   EXPECT_LE(m["wall_s"].get<double>(), j["wall_s"].get<double>());
 }
