@@ -401,10 +401,11 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       std::vector<std::array<double, kNumCalibrationFactors>> pooled_points;
       if (config.pool_earlier_runs) {
         for (const auto& e : earlier) {
-          // A run with an undefined response (say, no second contact) would make every fit
-          // of this round fail; it stays out of the pool.
+          // A run with an undefined matched response would make the search's fits fail; it
+          // stays out of the pool. (Undefined reported-only responses are skipped per fit below.)
           bool finite = true;
-          for (const auto& resp : config.responses) finite = finite && std::isfinite(MetricValue(e.run, resp));
+          for (const auto& resp : config.responses)
+            if (resp.weight > 0) finite = finite && std::isfinite(MetricValue(e.run, resp));
           if (!finite) continue;
           std::array<double, kNumCalibrationFactors> x{};
           double norm2 = 0.0;
@@ -426,19 +427,27 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
       for (Eigen::Index r = 0; r < actual.rows(); ++r)
         earlier.push_back({{actual(r, 0), actual(r, 1), actual(r, 2)}, rr.design_runs[static_cast<std::size_t>(r)]});
 
-      // 3. Second-order models of every response.
-      const Eigen::Index n_fit = rr.coded.rows() + rr.pooled_coded.rows();
-      Eigen::MatrixXd fit_coded(n_fit, kNumCalibrationFactors);
-      fit_coded << rr.coded, rr.pooled_coded;
+      // 3. Second-order models of every response: this round's design runs, then the pooled
+      // runs for which the response is defined.
       fit::FitOptions fit_options;
       std::vector<optimize::NamedResponse> surfaces;
       std::vector<optimize::Target> targets;
       for (const auto& resp : config.responses) {
-        Eigen::VectorXd y(n_fit);
-        for (std::size_t r = 0; r < rr.design_runs.size(); ++r)
-          y[static_cast<Eigen::Index>(r)] = MetricValue(rr.design_runs[r], resp);
+        std::vector<Eigen::Index> pooled_rows;
         for (std::size_t r = 0; r < rr.pooled_runs.size(); ++r)
-          y[rr.coded.rows() + static_cast<Eigen::Index>(r)] = MetricValue(rr.pooled_runs[r], resp);
+          if (std::isfinite(MetricValue(rr.pooled_runs[r], resp))) pooled_rows.push_back(static_cast<Eigen::Index>(r));
+        const Eigen::Index n_design = rr.coded.rows();
+        const Eigen::Index n_fit = n_design + static_cast<Eigen::Index>(pooled_rows.size());
+        Eigen::MatrixXd fit_coded(n_fit, kNumCalibrationFactors);
+        Eigen::VectorXd y(n_fit);
+        fit_coded.topRows(n_design) = rr.coded;
+        for (Eigen::Index r = 0; r < n_design; ++r)
+          y[r] = MetricValue(rr.design_runs[static_cast<std::size_t>(r)], resp);
+        for (std::size_t i = 0; i < pooled_rows.size(); ++i) {
+          const Eigen::Index row = n_design + static_cast<Eigen::Index>(i);
+          fit_coded.row(row) = rr.pooled_coded.row(pooled_rows[i]);
+          y[row] = MetricValue(rr.pooled_runs[static_cast<std::size_t>(pooled_rows[i])], resp);
+        }
         fit::FitReport report = fit::FitResponseSurface(fit_coded, y, {"X1", "X2", "X3"}, resp.column, fit_options);
         if (!report.ok() && resp.weight == 0.0) {
           // A reported-only response (e.g. fracturability when nothing fractures) may be
