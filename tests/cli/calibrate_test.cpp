@@ -2,7 +2,6 @@
 // every stage runs, a killed campaign resumes to the same table, the decisions (unreachable
 // targets, refinement after a missed verification) and bad input.
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -107,22 +106,7 @@ TEST(CalibrateCommand, KilledCampaignResumesToTheSameTable) {
   ASSERT_TRUE(reference.exit_code == 0 || reference.exit_code == 4) << reference.err;
 
   // Start the same campaign elsewhere and kill it (SIGKILL: no clean-up) once some runs are in.
-  const std::vector<std::string> args = CalibrateArgs(dir);
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    dup2(devnull, 1);
-    dup2(devnull, 2);
-    std::vector<char*> argv;
-    std::string program = PELLETCAL_BINARY;
-    argv.push_back(program.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(program.c_str(), argv.data());
-    _exit(127);
-  }
+  const pid_t pid = StartPelletcal(CalibrateArgs(dir));
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (CountRunFiles(dir.File("campaign.h5.runs")) < 5 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

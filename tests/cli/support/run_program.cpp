@@ -25,7 +25,34 @@ std::string Drain(int fd) {
   close(fd);
   return data;
 }
+
+// In the child: stdin from /dev/null, stdout/stderr to the given descriptors, then exec.
+[[noreturn]] void ExecPelletcal(const std::vector<std::string>& args, const std::string& cwd, int out_fd, int err_fd) {
+  dup2(out_fd, 1);
+  dup2(err_fd, 2);
+  const int devnull = open("/dev/null", O_RDONLY);
+  dup2(devnull, 0);
+  if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
+  std::vector<char*> argv;
+  std::string program = PELLETCAL_BINARY;
+  argv.push_back(program.data());
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  execv(program.c_str(), argv.data());
+  _exit(127);
+}
 }  // namespace
+
+pid_t StartPelletcal(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    const int devnull = open("/dev/null", O_WRONLY);
+    ExecPelletcal(args, "", devnull, devnull);
+  }
+  return pid;
+}
 
 ProgramOutput RunPelletcal(const std::vector<std::string>& args, const std::string& cwd) {
   int out_pipe[2], err_pipe[2];
@@ -33,21 +60,9 @@ ProgramOutput RunPelletcal(const std::vector<std::string>& args, const std::stri
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
-    dup2(out_pipe[1], 1);
-    dup2(err_pipe[1], 2);
     close(out_pipe[0]);
     close(err_pipe[0]);
-    const int devnull = open("/dev/null", O_RDONLY);
-    dup2(devnull, 0);
-    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
-    std::vector<char*> argv;
-    std::string program = PELLETCAL_BINARY;
-    argv.push_back(program.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(program.c_str(), argv.data());
-    _exit(127);
+    ExecPelletcal(args, cwd, out_pipe[1], err_pipe[1]);
   }
   close(out_pipe[1]);
   close(err_pipe[1]);

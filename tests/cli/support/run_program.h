@@ -1,6 +1,8 @@
 // Runs the pelletcal program in a child process and captures what a user would see.
 #pragma once
 
+#include <sys/types.h>
+
 #include <string>
 #include <vector>
 
@@ -15,6 +17,9 @@ struct ProgramOutput {
 // Runs build/bin/pelletcal with `args` (no shell: arguments are passed verbatim) and an
 // optional working directory; stdin is /dev/null.
 ProgramOutput RunPelletcal(const std::vector<std::string>& args, const std::string& cwd = "");
+// Starts build/bin/pelletcal with `args` in the background (output discarded) and returns its
+// process id, for tests that interrupt or kill it.
+pid_t StartPelletcal(const std::vector<std::string>& args);
 
 // A fresh empty directory under the system temp dir, removed by the destructor.
 class TempDir {
