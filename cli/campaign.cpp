@@ -409,10 +409,9 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
           if (!finite) continue;
           std::array<double, kNumCalibrationFactors> x{};
           double norm2 = 0.0;
-          for (int f = 0; f < kNumCalibrationFactors; ++f) {
-            const auto& l = levels[static_cast<std::size_t>(f)];
-            x[static_cast<std::size_t>(f)] = (e.actual[static_cast<std::size_t>(f)] - l.centre) / l.step;
-            norm2 += x[static_cast<std::size_t>(f)] * x[static_cast<std::size_t>(f)];
+          for (std::size_t f = 0; f < x.size(); ++f) {
+            x[f] = design.factors[f].ToCoded(e.actual[f]);
+            norm2 += x[f] * x[f];
           }
           if (std::sqrt(norm2) <= design.alpha * (1.0 + 1e-9)) {
             pooled_points.push_back(x);
@@ -574,8 +573,25 @@ CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<Measu
   return result;
 }
 
+namespace {
+// The runs of a round with their responses and, given `coded` (one row per run), coded points.
+nlohmann::json RunsToJson(const std::vector<RunRecord>& runs, const Eigen::MatrixXd* coded, const CampaignConfig& config) {
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    nlohmann::json run;
+    run["key"] = runs[i].key;
+    if (coded) {
+      const auto row = static_cast<Eigen::Index>(i);
+      run["coded"] = {(*coded)(row, 0), (*coded)(row, 1), (*coded)(row, 2)};
+    }
+    for (const auto& resp : config.responses) run[resp.column] = FiniteOrNull(MetricValue(runs[i], resp));
+    list.push_back(run);
+  }
+  return list;
+}
+}  // namespace
+
 nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfig& config, bool full) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j;
   j["moisture_pct"] = m.moisture_pct;
   j["status"] = m.status;
@@ -590,10 +606,10 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
     for (std::size_t k = 0; k < config.responses.size(); ++k) {
       const auto& name = config.responses[k].column;
       const ResponseStats& s = r.responses[k];
-      predicted[name] = num(s.predicted);
-      verified[name] = {{"mean", num(s.mean)}, {"sd", num(s.sd)}};
-      delta[name] = num(s.delta_percent);
-      measured[name] = {{"mean", num(s.measured)}, {"sd", num(s.measured_sd)}};
+      predicted[name] = FiniteOrNull(s.predicted);
+      verified[name] = {{"mean", FiniteOrNull(s.mean)}, {"sd", FiniteOrNull(s.sd)}};
+      delta[name] = FiniteOrNull(s.delta_percent);
+      measured[name] = {{"mean", FiniteOrNull(s.measured)}, {"sd", FiniteOrNull(s.measured_sd)}};
     }
     j["round"] = r.round;
     j["parameters"] = params;
@@ -626,26 +642,8 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
         levels[CalibrationFactorNames()[static_cast<std::size_t>(f)]] = {
             {"centre", r.levels[static_cast<std::size_t>(f)].centre}, {"step", r.levels[static_cast<std::size_t>(f)].step}};
       rj["levels"] = levels;
-      nlohmann::json runs = nlohmann::json::array();
-      for (std::size_t i = 0; i < r.design_runs.size(); ++i) {
-        nlohmann::json run;
-        run["key"] = r.design_runs[i].key;
-        run["coded"] = {r.coded(static_cast<Eigen::Index>(i), 0), r.coded(static_cast<Eigen::Index>(i), 1),
-                        r.coded(static_cast<Eigen::Index>(i), 2)};
-        for (const auto& resp : config.responses) run[resp.column] = num(MetricValue(r.design_runs[i], resp));
-        runs.push_back(run);
-      }
-      rj["design_runs"] = runs;
-      nlohmann::json pooled = nlohmann::json::array();
-      for (std::size_t i = 0; i < r.pooled_runs.size(); ++i) {
-        nlohmann::json run;
-        run["key"] = r.pooled_runs[i].key;
-        run["coded"] = {r.pooled_coded(static_cast<Eigen::Index>(i), 0), r.pooled_coded(static_cast<Eigen::Index>(i), 1),
-                        r.pooled_coded(static_cast<Eigen::Index>(i), 2)};
-        for (const auto& resp : config.responses) run[resp.column] = num(MetricValue(r.pooled_runs[i], resp));
-        pooled.push_back(run);
-      }
-      rj["pooled_runs"] = pooled;
+      rj["design_runs"] = RunsToJson(r.design_runs, &r.coded, config);
+      rj["pooled_runs"] = RunsToJson(r.pooled_runs, &r.pooled_coded, config);
       nlohmann::json models = nlohmann::json::array();
       for (const auto& model : r.models) models.push_back(FitReportToJson(model, ActualCoding{}));
       rj["models"] = models;
@@ -655,14 +653,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
                       {"selection_rule", r.search.selection_rule},
                       {"x", {r.search.best.x[0], r.search.best.x[1], r.search.best.x[2]}},
                       {"alternatives", r.search.alternatives.size()}};
-      nlohmann::json ver = nlohmann::json::array();
-      for (const auto& run : r.verification_runs) {
-        nlohmann::json vj;
-        vj["key"] = run.key;
-        for (const auto& resp : config.responses) vj[resp.column] = num(MetricValue(run, resp));
-        ver.push_back(vj);
-      }
-      rj["verification_runs"] = ver;
+      rj["verification_runs"] = RunsToJson(r.verification_runs, nullptr, config);
       rj["verified"] = r.verified;
       rj["decision"] = r.decision;
       rounds.push_back(rj);

@@ -287,9 +287,9 @@ int RunCalibrate(const CalibrateOptions& o) {
     nlohmann::json tj = nlohmann::json::array();
     for (const auto& t : trends) {
       nlohmann::json e = {{"parameter", t.parameter}, {"based_on_moisture_pct", t.based_on_moisture_pct}};
-      e["intercept"] = std::isfinite(t.intercept) ? nlohmann::json(t.intercept) : nlohmann::json(nullptr);
-      e["slope_per_pct"] = std::isfinite(t.slope_per_pct) ? nlohmann::json(t.slope_per_pct) : nlohmann::json(nullptr);
-      e["r2"] = std::isfinite(t.r2) ? nlohmann::json(t.r2) : nlohmann::json(nullptr);
+      e["intercept"] = FiniteOrNull(t.intercept);
+      e["slope_per_pct"] = FiniteOrNull(t.slope_per_pct);
+      e["r2"] = FiniteOrNull(t.r2);
       tj.push_back(e);
     }
     j["trends"] = tj;

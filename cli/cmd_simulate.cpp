@@ -136,11 +136,10 @@ nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, co
   j["curve_samples"] = r.curve.size();
   j["snapshots"] = r.snapshots.size();
   j["tpa"] = TpaAnalysisToJson(r.tpa);
-  auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  j["quasi_static"] = {{"kinetic_to_work_ratio", finite_or_null(r.quasi_static.kinetic_to_work_ratio)},
-                       {"force_imbalance", finite_or_null(r.quasi_static.force_imbalance)},
-                       {"inertial_number", finite_or_null(r.quasi_static.inertial_number)},
-                       {"kinetic_to_work_after_peak", finite_or_null(r.quasi_static.kinetic_to_work_after_peak)}};
+  j["quasi_static"] = {{"kinetic_to_work_ratio", FiniteOrNull(r.quasi_static.kinetic_to_work_ratio)},
+                       {"force_imbalance", FiniteOrNull(r.quasi_static.force_imbalance)},
+                       {"inertial_number", FiniteOrNull(r.quasi_static.inertial_number)},
+                       {"kinetic_to_work_after_peak", FiniteOrNull(r.quasi_static.kinetic_to_work_after_peak)}};
   j["config"] = SimulateInputsToJson(in);
   auto path_or_null = [](const std::string& p) { return p.empty() ? nlohmann::json(nullptr) : nlohmann::json(p); };
   j["outputs"] = {{"hdf5", path_or_null(o.output_h5)},

@@ -98,6 +98,8 @@ void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv, bool allow_md) 
       ->transform(CLI::CheckedTransformer(map, CLI::ignore_case));
 }
 
+nlohmann::json FiniteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 std::string FormatName(Format format) {
   switch (format) {
     case Format::kTable: return "table";

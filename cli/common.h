@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace pelletcal::cli {
 
@@ -26,6 +27,9 @@ int RunApp(CLI::App& app, int argc, char** argv);
 enum class Format { kTable, kJson, kCsv, kMarkdown };
 // Adds --format with the given allowed values to `cmd`, storing into `out`.
 void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv = true, bool allow_md = true);
+// A JSON number, or null when `v` is NaN or infinite (JSON has no such numbers).
+nlohmann::json FiniteOrNull(double v);
+
 // The option value that selects `format`: "table", "json", "csv" or "md".
 std::string FormatName(Format format);
 

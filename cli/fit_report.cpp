@@ -11,8 +11,6 @@
 namespace pelletcal::cli {
 namespace {
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 std::string Sci(double v, int digits = 4) {
   if (!std::isfinite(v)) return std::isnan(v) ? "" : (v > 0 ? "Inf" : "-Inf");
   return FormatNumber(v, digits);
@@ -140,22 +138,22 @@ nlohmann::json FitReportToJson(const fit::FitReport& r, const ActualCoding& codi
   nlohmann::json coefficients = nlohmann::json::object();
   nlohmann::json table = nlohmann::json::array();
   for (const auto& c : r.coefficients) {
-    coefficients[c.term] = Num(c.estimate);
-    table.push_back({{"term", c.term}, {"estimate", Num(c.estimate)}, {"std_error", Num(c.std_error)},
-                     {"ci_low", Num(c.ci_low)}, {"ci_high", Num(c.ci_high)}, {"t", Num(c.t)}, {"p", Num(c.p)},
-                     {"vif", Num(c.vif)}});
+    coefficients[c.term] = FiniteOrNull(c.estimate);
+    table.push_back({{"term", c.term}, {"estimate", FiniteOrNull(c.estimate)}, {"std_error", FiniteOrNull(c.std_error)},
+                     {"ci_low", FiniteOrNull(c.ci_low)}, {"ci_high", FiniteOrNull(c.ci_high)}, {"t", FiniteOrNull(c.t)}, {"p", FiniteOrNull(c.p)},
+                     {"vif", FiniteOrNull(c.vif)}});
   }
   j["coefficients"] = coefficients;
   j["coefficient_table"] = table;
   nlohmann::json anova = nlohmann::json::array();
   for (const auto& a : r.anova)
-    anova.push_back({{"source", a.source}, {"ss", Num(a.ss)}, {"df", a.df}, {"ms", Num(a.ms)}, {"f", Num(a.f)},
-                     {"p", Num(a.p)}, {"significance", a.Significance()}});
+    anova.push_back({{"source", a.source}, {"ss", FiniteOrNull(a.ss)}, {"df", a.df}, {"ms", FiniteOrNull(a.ms)}, {"f", FiniteOrNull(a.f)},
+                     {"p", FiniteOrNull(a.p)}, {"significance", a.Significance()}});
   j["anova"] = anova;
   const auto& s = r.statistics;
-  j["fit"] = {{"r2", Num(s.r2)},         {"adj_r2", Num(s.adj_r2)},   {"pred_r2", Num(s.pred_r2)},
-              {"press", Num(s.press)},   {"adeq_precision", Num(s.adeq_precision)},
-              {"std_dev", Num(s.std_dev)}, {"mean", Num(s.mean)},     {"cv_percent", Num(s.cv_percent)}};
+  j["fit"] = {{"r2", FiniteOrNull(s.r2)},         {"adj_r2", FiniteOrNull(s.adj_r2)},   {"pred_r2", FiniteOrNull(s.pred_r2)},
+              {"press", FiniteOrNull(s.press)},   {"adeq_precision", FiniteOrNull(s.adeq_precision)},
+              {"std_dev", FiniteOrNull(s.std_dev)}, {"mean", FiniteOrNull(s.mean)},     {"cv_percent", FiniteOrNull(s.cv_percent)}};
   j["removed_terms"] = r.removed_terms;
   if (r.ok()) {
     j["equation_coded"] = r.model.Equation(r.response_name, 6);
@@ -164,7 +162,7 @@ nlohmann::json FitReportToJson(const fit::FitReport& r, const ActualCoding& codi
       const Eigen::VectorXd a = fit::ToActualCoefficients(r.model, coding.centre, coding.step);
       nlohmann::json actual = nlohmann::json::object();
       for (std::size_t t = 0; t < r.model.terms.size(); ++t)
-        actual[r.model.terms[t].Name(coding.names)] = Num(a[static_cast<Eigen::Index>(t)]);
+        actual[r.model.terms[t].Name(coding.names)] = FiniteOrNull(a[static_cast<Eigen::Index>(t)]);
       j["coefficients_actual"] = actual;
     }
   }
