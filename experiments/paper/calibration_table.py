@@ -25,14 +25,21 @@ def percent(simulated, measured):
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: calibration_table.py CAMPAIGN.json")
-    campaign = json.loads(pathlib.Path(sys.argv[1]).read_text())
+    path = pathlib.Path(sys.argv[1])
+    try:
+        campaign = json.loads(path.read_text())
+        results = campaign["results"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        sys.exit(f"{path}: not the JSON of `pelletcal calibrate --format json` ({type(e).__name__}: {e})")
+    if not results or any("parameters" not in r for r in results):
+        sys.exit(f"{path}: a result has no parameters (the campaign did not finish a round)")
     with open(HERE / "tables6_7_paper_calibrated.csv", newline="") as f:
         paper = {int(r["moisture_pct"]): r for r in csv.DictReader(f)}
 
     print("| moisture | source | status | k_n (N/m³) | σ_c (kPa) | λ_B | hardness sim (N) | exp (N) | δ | "
           "chewiness sim (mJ) | exp (mJ) | δ |")
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for r in campaign["results"]:
+    for r in results:
         m = r["moisture_pct"]
         p, v, meas, d = r["parameters"], r["verified"], r["measured"], r["delta_percent"]
         rounds = r["rounds_run"]
@@ -52,7 +59,7 @@ def main():
     print()
     print("| moisture | rounds | runs | wall time (s) |")
     print("|---|---:|---:|---:|")
-    for r in campaign["results"]:
+    for r in results:
         print(f"| {r['moisture_pct']} % | {r['rounds_run']} | {r['runs']} | {r['wall_s']:.0f} |")
     print(f"| all | | {campaign['runs_simulated'] + campaign['runs_resumed']} | {campaign['wall_s']:.0f} |")
 
