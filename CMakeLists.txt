@@ -30,10 +30,12 @@ find_package(Threads REQUIRED)
 # compilers that would otherwise fuse multiply-adds differently (determinism tests rely on it).
 add_compile_options(-ffp-contract=off)
 
+add_subdirectory(core/base)  # pelletcal_base: shared utilities, used by every module
 add_subdirectory(core)
 add_subdirectory(doe)
 add_subdirectory(fit)
 add_subdirectory(optimize)
+add_subdirectory(optimize/calibration)
 add_subdirectory(cli)
 
 if(PELLETCAL_BUILD_TESTS)

@@ -1,5 +1,5 @@
 file(GLOB PELLETCAL_CLI_SOURCES CONFIGURE_DEPENDS *.cpp)
-foreach(dep pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize)
+foreach(dep pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize pelletcal_calibration)
   if(NOT TARGET ${dep})
     message(STATUS "pelletcal: ${dep} missing, executable skipped")
     return()
@@ -7,7 +7,7 @@ foreach(dep pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize)
 endforeach()
 add_executable(pelletcal ${PELLETCAL_CLI_SOURCES})
 target_compile_definitions(pelletcal PRIVATE PELLETCAL_VERSION="${PROJECT_VERSION}")
-target_link_libraries(pelletcal PRIVATE pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize
+target_link_libraries(pelletcal PRIVATE pelletcal_calibration pelletcal_base pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize
   nlohmann_json::nlohmann_json HDF5::HDF5 Threads::Threads pelletcal_warnings)
 if(TARGET tomlplusplus::tomlplusplus)
   target_link_libraries(pelletcal PRIVATE tomlplusplus::tomlplusplus)

@@ -7,88 +7,24 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
+#include "campaign_archive.h"
 #include "common.h"
 #include "fit_report.h"
 #include "mpi_runs.h"
-#include "pelletcal/doe/design.h"
 
 namespace pelletcal::cli {
 namespace {
 
+using calibration::FactorTable;
+using calibration::MoistureResult;
+using calibration::PlannedRun;
+using calibration::RoundOutcome;
+using calibration::RoundResult;
 using Clock = std::chrono::steady_clock;
-
-std::uint64_t SplitMix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// Packing seed of one run: a hash of the campaign seed and the run's place in the campaign,
-// so every run (and every replicate) has its own pellet and a rerun reproduces it.
-std::uint64_t RunSeed(std::uint64_t campaign_seed, int moisture, int round, int kind, int index) {
-  std::uint64_t h = SplitMix(campaign_seed);
-  h = SplitMix(h ^ static_cast<std::uint64_t>(moisture));
-  h = SplitMix(h ^ static_cast<std::uint64_t>(round));
-  h = SplitMix(h ^ static_cast<std::uint64_t>(kind));
-  h = SplitMix(h ^ static_cast<std::uint64_t>(index));
-  return h & 0x7fffffffffffffffULL;  // the configuration stores seeds as signed 64-bit
-}
-
-doe::Design MakeDesign(const CampaignConfig& config, const std::array<FactorLevels, kNumCalibrationFactors>& levels) {
-  doe::CcdOptions ccd;
-  ccd.num_factors = kNumCalibrationFactors;
-  ccd.centre_points = config.centre_points;
-  if (config.alpha == "rotatable") {
-    ccd.alpha_rule = doe::AlphaRule::kRotatable;
-  } else if (config.alpha == "face") {
-    ccd.alpha_rule = doe::AlphaRule::kFaceCentred;
-  } else {
-    ccd.alpha_rule = doe::AlphaRule::kCustom;
-    char* end = nullptr;
-    ccd.alpha = std::strtod(config.alpha.c_str(), &end);
-    if (end == config.alpha.c_str() || *end != '\0')
-      throw UserError(config.source + ": campaign.alpha = '" + config.alpha + "' must be rotatable, face or a number");
-  }
-  std::string error;
-  if (!ccd.IsValid(&error)) throw UserError(config.source + ": " + error);
-  std::vector<doe::Factor> factors;
-  for (int f = 0; f < kNumCalibrationFactors; ++f)
-    factors.push_back(doe::FactorFromCentreStep("X" + std::to_string(f + 1), "", levels[static_cast<std::size_t>(f)].centre,
-                                                levels[static_cast<std::size_t>(f)].step));
-  return doe::MakeCentralComposite(ccd, factors);
-}
-
-void CheckPositive(const doe::Design& design, int moisture, const std::string& source) {
-  const Eigen::MatrixXd actual = design.Actual();
-  for (Eigen::Index r = 0; r < actual.rows(); ++r)
-    for (Eigen::Index f = 0; f < actual.cols(); ++f)
-      if (!(actual(r, f) > 0.0))
-        throw UserError(source + ": moisture " + std::to_string(moisture) + " %: factor " +
-                        CalibrationFactorNames()[static_cast<std::size_t>(f)] + " = " + FormatNumber(actual(r, f)) +
-                        " at design point " + std::to_string(r + 1) + " (X" + std::to_string(f + 1) + " = " +
-                        FormatNumber(design.coded(r, f), 4) + ") must be > 0; reduce the step or raise the centre");
-}
-
-SimulateInputs RunInputs(const CampaignConfig& config, const std::array<double, kNumCalibrationFactors>& actual,
-                         std::uint64_t seed) {
-  SimulateInputs inputs = config.simulation;
-  const double values[kNumCalibrationFactors] = {actual[0], actual[1], actual[2]};
-  inputs.calibration_given = true;
-  inputs.calibration = ToCalibrationFactors(values);
-  inputs.simulation.bond = core::ToBondParameters(inputs.calibration, inputs.simulation.bond);
-  inputs.simulation.pellet.seed = seed;
-  inputs.simulation.pellet.loading = config.loading;
-  return inputs;
-}
-
-struct PlannedRun {
-  std::string key;
-  SimulateInputs inputs;
-};
 
 std::string FormatDuration(double s) {
   char buffer[32];
@@ -99,10 +35,13 @@ std::string FormatDuration(double s) {
   return buffer;
 }
 
-class Runner {
+// Runs the campaign's batches `jobs` at a time on threads, or on the ranks of an MPI job;
+// finished runs go to the journal (so a rerun resumes them) and into the archive, which is
+// rebuilt atomically after every round and at most every ~10 % of the wall time otherwise.
+class JournalExecutor : public calibration::RunExecutor {
  public:
-  Runner(const CampaignConfig& config, const CampaignOptions& options, CampaignResult& result, int planned_total)
-      : config_(config), options_(options), result_(result), planned_total_(planned_total), start_(Clock::now()) {
+  JournalExecutor(const CampaignConfig& config, const CampaignOptions& options)
+      : config_(config), options_(options), start_(Clock::now()) {
     if (!options_.archive_path.empty()) {
       const std::string journal = JournalDirFor(options_.archive_path);
       std::filesystem::create_directories(journal);
@@ -123,7 +62,7 @@ class Runner {
       s << in.rdbuf();
       archive_.measurements_csv = s.str();
     }
-    std::ifstream in(config_.source);
+    std::ifstream in(config_.plan.source);
     std::ostringstream s;
     s << in.rdbuf();
     archive_.campaign_toml = s.str();
@@ -136,7 +75,7 @@ class Runner {
 
   // Runs (or reads back) every planned run, `jobs` at a time (or on the MPI workers).
   // Records come back in plan order.
-  std::vector<RunRecord> Run(const std::vector<PlannedRun>& plan) {
+  std::vector<RunRecord> Run(const std::vector<PlannedRun>& plan) override {
     if (CurrentMpiSession().Distributed() && !options_.archive_path.empty()) return RunDistributed(plan);
     std::vector<RunRecord> records(plan.size());
     std::atomic<std::size_t> next{0};
@@ -187,7 +126,7 @@ class Runner {
         Finished(records[i]);
         continue;
       }
-      remote.push_back({plan[i].key, path, SimulateInputsToToml(plan[i].inputs)});
+      remote.push_back({plan[i].key, path, SimulateInputsToToml(Inputs(plan[i]))});
       remote_index.push_back(i);
     }
     std::string failure;
@@ -208,10 +147,18 @@ class Runner {
     return records;
   }
 
-  void RecordDecisions(int moisture, const nlohmann::json& document) {
-    std::lock_guard<std::mutex> lock(archive_mutex_);
-    archive_.decisions["moisture_" + std::to_string(moisture)] = document;
+  void ExpectRuns(int count) override { planned_total_ += count; }
+  void MoistureUpdated(const MoistureResult& partial) override {
+    {
+      std::lock_guard<std::mutex> lock(archive_mutex_);
+      archive_.decisions["moisture_" + std::to_string(partial.moisture_pct)] =
+          MoistureResultToJson(partial, config_.plan, true);
+    }
+    SaveArchive(true);
   }
+  int runs_simulated() const { return runs_simulated_; }
+  int runs_resumed() const { return runs_resumed_; }
+
   void SaveArchive(bool force) {
     if (options_.archive_path.empty()) return;
     std::lock_guard<std::mutex> lock(archive_mutex_);
@@ -225,8 +172,6 @@ class Runner {
     last_save_ = Clock::now();
     last_save_s_ = std::chrono::duration<double>(last_save_ - now).count();
   }
-  void AddPlanned(int n) { planned_total_ += n; }
-
  private:
   void EndBatch(const std::string& failure) {
     ClearProgress();
@@ -241,9 +186,19 @@ class Runner {
     }
   }
 
+  // The run as a `simulate` configuration: the campaign's [simulation] record with the run's
+  // configuration and factors (written into the run file and sent to MPI workers).
+  SimulateInputs Inputs(const PlannedRun& run) const {
+    SimulateInputs inputs = config_.simulation;
+    inputs.simulation = run.config;
+    inputs.calibration_given = true;
+    inputs.calibration = calibration::ToCalibrationFactors(run.factors);
+    return inputs;
+  }
+
   // Journal file of a run: the key plus a hash of every resolved input and the version.
   std::string JournalPath(const PlannedRun& run) const {
-    const std::string hash = HashText(SimulateInputsToToml(run.inputs) + "\nprogram_version = " + kProgramVersion +
+    const std::string hash = HashText(SimulateInputsToToml(Inputs(run)) + "\nprogram_version = " + kProgramVersion +
                                       "\nengine = " + PELLETCAL_ENGINE_HASH);
     return JournalDirFor(options_.archive_path) + "/" + run.key + "-" + hash + ".h5";
   }
@@ -257,21 +212,20 @@ class Runner {
     }
     core::RunCallbacks callbacks;
     callbacks.should_cancel = [] { return InterruptRequested(); };
-    core::SimulationResult result = core::RunTpaSimulation(run.inputs.simulation, callbacks);
-    // The metrics follow the configuration's [analysis] options (averaging window, areas).
-    if (result.status == core::RunStatus::kCompleted) result.tpa = AnalyzeSimulatedCurve(run.inputs, result);
+    const SimulateInputs inputs = Inputs(run);
+    core::SimulationResult result = core::RunTpaSimulation(inputs.simulation, callbacks);
     if (result.status == core::RunStatus::kCancelled) return RunRecord{};
     if (result.status == core::RunStatus::kInvalidConfig) throw UserError(result.message);
     if (path.empty()) {
       return RecordFromResult(run.key, "(memory)", result);  // no archive: kept in memory only
     }
-    return StoreRun(path, run.key, run.inputs, result);
+    return StoreRun(path, run.key, inputs, result);
   }
 
   void Finished(const RunRecord& r) {
     ++done_;
-    if (r.resumed) ++result_.runs_resumed;
-    else ++result_.runs_simulated;
+    if (r.resumed) ++runs_resumed_;
+    else ++runs_simulated_;
     if (!options_.archive_path.empty() && r.file != "(memory)") {
       {
         std::lock_guard<std::mutex> lock(archive_mutex_);
@@ -285,14 +239,14 @@ class Runner {
   void ShowProgress() {
     if (!options_.show_progress) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    const int simulated = result_.runs_simulated;
+    const int simulated = runs_simulated_;
     std::string eta = "--";
     if (simulated > 0) {
       const double per_run = elapsed / simulated;
       eta = FormatDuration(per_run * std::max(0, planned_total_ - done_) / std::max(1, options_.jobs));
     }
     std::fprintf(stderr, "\rcalibrate: runs %d/%d (%d resumed)  elapsed %s  ETA %s   ", done_, planned_total_,
-                 result_.runs_resumed, FormatDuration(elapsed).c_str(), eta.c_str());
+                 runs_resumed_, FormatDuration(elapsed).c_str(), eta.c_str());
     std::fflush(stderr);
     drawn_ = true;
   }
@@ -303,8 +257,8 @@ class Runner {
 
   const CampaignConfig& config_;
   const CampaignOptions& options_;
-  CampaignResult& result_;
   int planned_total_ = 0;
+  int runs_simulated_ = 0, runs_resumed_ = 0;
   int done_ = 0;
   bool failure_is_user_error_ = false;
   bool drawn_ = false;
@@ -315,297 +269,90 @@ class Runner {
   ArchiveContents archive_;
 };
 
-double MetricValue(const RunRecord& r, const ResponseMapping& m) {
-  const auto it = r.metrics_si.find(std::string(m.metric->name));
-  return it == r.metrics_si.end() ? fit::kNaN : it->second * m.metric->report_scale;
-}
-
-const MeasuredRow& Measured(const std::vector<MeasuredRow>& rows, int moisture) {
-  for (const auto& r : rows)
-    if (r.moisture_pct == moisture) return r;
-  throw UserError("no measurements for moisture " + std::to_string(moisture) + " %");
-}
-
 }  // namespace
 
-void ValidateCampaign(const CampaignConfig& config, const std::vector<MeasuredRow>& measured,
-                      const std::vector<int>& moistures) {
-  for (int m : moistures) {
-    Measured(measured, m);
-    CheckPositive(MakeDesign(config, config.LevelsFor(m)), m, config.source);
+CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<calibration::MeasuredRow>& measured,
+                               const CampaignOptions& options) {
+  InterruptGuard guard;
+  JournalExecutor executor(config, options);
+  CampaignRun run;
+  try {
+    run.result = calibration::RunCampaign(config.plan, measured, options.moistures, executor);
+  } catch (const calibration::PlanError& e) {
+    throw UserError(e.what());
   }
-  for (const auto& r : config.responses) {
-    const auto underscore = r.column.rfind('_');
-    const std::string unit = underscore == std::string::npos ? "" : r.column.substr(underscore + 1);
-    if (r.metric->report_unit != "-" && unit != r.metric->report_unit)
-      throw UserError(config.source + ": responses." + r.column + " is matched to metric '" +
-                      std::string(r.metric->name) + "' reported in " + std::string(r.metric->report_unit) +
-                      "; name the measured column with that unit (e.g. " + r.column.substr(0, underscore) + "_" +
-                      std::string(r.metric->report_unit) + ")");
-  }
+  run.runs_simulated = executor.runs_simulated();
+  run.runs_resumed = executor.runs_resumed();
+  return run;
 }
 
-CampaignResult RunCampaign(const CampaignConfig& config, const std::vector<MeasuredRow>& measured,
-                           const CampaignOptions& options) {
-  const auto start = Clock::now();
-  std::vector<int> moistures = options.moistures;
-  if (moistures.empty())
-    for (const auto& r : measured) moistures.push_back(r.moisture_pct);
-  ValidateCampaign(config, measured, moistures);
-
-  InterruptGuard guard;
-  CampaignResult result;
-  const int design_runs = MakeDesign(config, config.default_levels).NumRuns();
-  Runner runner(config, options, result, static_cast<int>(moistures.size()) * (design_runs + config.replicates));
-
-  for (int moisture : moistures) {
-    const MeasuredRow& target = Measured(measured, moisture);
-    const auto moisture_start = Clock::now();
-    MoistureResult mr;
-    mr.moisture_pct = moisture;
-    auto levels = config.LevelsFor(moisture);
-    double best_score = 1e300;
-    // Every finished run of this moisture content with its factor settings (actual units).
-    struct EarlierRun {
-      std::array<double, kNumCalibrationFactors> actual;
-      RunRecord run;
-    };
-    std::vector<EarlierRun> earlier;
-    for (int round = 1; round <= config.max_rounds; ++round) {
-      if (round > 1) runner.AddPlanned(design_runs + config.replicates);
-      RoundResult rr;
-      rr.round = round;
-      rr.levels = levels;
-      const doe::Design design = MakeDesign(config, levels);
-      CheckPositive(design, moisture, config.source);
-      rr.coded = design.coded;
-      const Eigen::MatrixXd actual = design.Actual();
-
-      // 1-2. The design runs, each with its own packing seed.
-      std::vector<PlannedRun> plan;
-      for (Eigen::Index r = 0; r < actual.rows(); ++r) {
-        char key[64];
-        std::snprintf(key, sizeof key, "m%02d-r%d-design-%02d", moisture, round, static_cast<int>(r + 1));
-        plan.push_back({key, RunInputs(config, {actual(r, 0), actual(r, 1), actual(r, 2)},
-                                       RunSeed(config.seed, moisture, round, 0, static_cast<int>(r)))});
-      }
-      rr.design_runs = runner.Run(plan);
-      for (const auto& run : rr.design_runs)
-        if (!run.ok)
-          throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
-
-      // Earlier runs inside this round's design sphere are more observations of the same
-      // response there: the previous verification pellets sit exactly at the new centre, so
-      // pooling them pins the surface down where the search will look (the packing scatter of
-      // a coarse pellet makes single runs noisy).
-      std::vector<std::array<double, kNumCalibrationFactors>> pooled_points;
-      if (config.pool_earlier_runs) {
-        for (const auto& e : earlier) {
-          // A run with an undefined matched response would make the search's fits fail; it
-          // stays out of the pool. (Undefined reported-only responses are skipped per fit below.)
-          bool finite = true;
-          for (const auto& resp : config.responses)
-            if (resp.weight > 0) finite = finite && std::isfinite(MetricValue(e.run, resp));
-          if (!finite) continue;
-          std::array<double, kNumCalibrationFactors> x{};
-          double norm2 = 0.0;
-          for (std::size_t f = 0; f < x.size(); ++f) {
-            x[f] = design.factors[f].ToCoded(e.actual[f]);
-            norm2 += x[f] * x[f];
-          }
-          if (std::sqrt(norm2) <= design.alpha * (1.0 + 1e-9)) {
-            pooled_points.push_back(x);
-            rr.pooled_runs.push_back(e.run);
-          }
-        }
-      }
-      rr.pooled_coded.resize(static_cast<Eigen::Index>(pooled_points.size()), kNumCalibrationFactors);
-      for (std::size_t i = 0; i < pooled_points.size(); ++i)
-        for (int f = 0; f < kNumCalibrationFactors; ++f)
-          rr.pooled_coded(static_cast<Eigen::Index>(i), f) = pooled_points[i][static_cast<std::size_t>(f)];
-      for (Eigen::Index r = 0; r < actual.rows(); ++r)
-        earlier.push_back({{actual(r, 0), actual(r, 1), actual(r, 2)}, rr.design_runs[static_cast<std::size_t>(r)]});
-
-      // 3. Second-order models of every response: this round's design runs, then the pooled
-      // runs for which the response is defined.
-      fit::FitOptions fit_options;
-      std::vector<optimize::NamedResponse> surfaces;
-      std::vector<optimize::Target> targets;
-      for (const auto& resp : config.responses) {
-        std::vector<Eigen::Index> pooled_rows;
-        for (std::size_t r = 0; r < rr.pooled_runs.size(); ++r)
-          if (std::isfinite(MetricValue(rr.pooled_runs[r], resp))) pooled_rows.push_back(static_cast<Eigen::Index>(r));
-        const Eigen::Index n_design = rr.coded.rows();
-        const Eigen::Index n_fit = n_design + static_cast<Eigen::Index>(pooled_rows.size());
-        Eigen::MatrixXd fit_coded(n_fit, kNumCalibrationFactors);
-        Eigen::VectorXd y(n_fit);
-        fit_coded.topRows(n_design) = rr.coded;
-        for (Eigen::Index r = 0; r < n_design; ++r)
-          y[r] = MetricValue(rr.design_runs[static_cast<std::size_t>(r)], resp);
-        for (std::size_t i = 0; i < pooled_rows.size(); ++i) {
-          const Eigen::Index row = n_design + static_cast<Eigen::Index>(i);
-          fit_coded.row(row) = rr.pooled_coded.row(pooled_rows[i]);
-          y[row] = MetricValue(rr.pooled_runs[static_cast<std::size_t>(pooled_rows[i])], resp);
-        }
-        fit::FitReport report = fit::FitResponseSurface(fit_coded, y, {"X1", "X2", "X3"}, resp.column, fit_options);
-        if (!report.ok() && resp.weight == 0.0) {
-          // A reported-only response (e.g. fracturability when nothing fractures) may be
-          // undefined on some runs: it is reported as not fitted, the campaign goes on.
-          rr.models.push_back(std::move(report));
-          continue;
-        }
-        if (!report.ok())
-          throw std::runtime_error("moisture " + std::to_string(moisture) + " %: cannot fit " + resp.column + ": " +
-                                   report.message);
-        if (resp.weight > 0) {
-          surfaces.push_back({resp.column, report.model});
-          optimize::Target t;
-          t.response = resp.column;
-          t.value = target.mean.at(resp.column);
-          t.weight = resp.weight;
-          targets.push_back(t);
-        }
-        rr.models.push_back(std::move(report));
-      }
-
-      // 4. Target search inside the design region.
-      optimize::SearchOptions search;
-      search.alpha = design.alpha;
-      search.region = config.region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
-      search.seed = config.seed;
-      rr.search = optimize::FindTargetSettings(surfaces, targets, search);
-      if (rr.search.status == optimize::SearchStatus::kInvalidInput ||
-          rr.search.status == optimize::SearchStatus::kFailure)
-        throw std::runtime_error("moisture " + std::to_string(moisture) + " %: target search failed: " +
-                                 rr.search.message);
-      for (int f = 0; f < kNumCalibrationFactors; ++f)
-        rr.chosen_actual[static_cast<std::size_t>(f)] =
-            levels[static_cast<std::size_t>(f)].centre + levels[static_cast<std::size_t>(f)].step * rr.search.best.x[f];
-
-      // 5. Verification with replicate pellets.
-      std::vector<PlannedRun> verify;
-      for (int rep = 0; rep < config.replicates; ++rep) {
-        char key[64];
-        std::snprintf(key, sizeof key, "m%02d-r%d-verify-%d", moisture, round, rep + 1);
-        verify.push_back({key, RunInputs(config, rr.chosen_actual, RunSeed(config.seed, moisture, round, 1, rep))});
-      }
-      rr.verification_runs = runner.Run(verify);
-      for (const auto& run : rr.verification_runs)
-        if (!run.ok)
-          throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
-      for (const auto& run : rr.verification_runs) earlier.push_back({rr.chosen_actual, run});
-      rr.verified = rr.search.status == optimize::SearchStatus::kMatched;
-      double score = 0.0;
-      for (std::size_t k = 0; k < config.responses.size(); ++k) {
-        const auto& resp = config.responses[k];
-        ResponseStats s;
-        s.measured = target.mean.at(resp.column);
-        if (target.sd.count(resp.column)) s.measured_sd = target.sd.at(resp.column);
-        Eigen::VectorXd x = rr.search.best.x;
-        s.predicted = rr.models[k].ok() ? rr.models[k].model.Predict(x) : fit::kNaN;
-        const double n = static_cast<double>(rr.verification_runs.size());
-        double sum = 0.0;
-        for (const auto& run : rr.verification_runs) sum += MetricValue(run, resp);
-        s.mean = sum / n;
-        double squares = 0.0;  // two passes: no cancellation
-        for (const auto& run : rr.verification_runs) squares += std::pow(MetricValue(run, resp) - s.mean, 2);
-        s.sd = n > 1 ? std::sqrt(squares / (n - 1)) : fit::kNaN;
-        s.delta_percent = 100.0 * std::abs(s.mean - s.measured) / s.measured;
-        if (resp.weight > 0) {
-          score = std::isfinite(s.delta_percent) ? std::max(score, s.delta_percent) : 1e300;
-          if (!(s.delta_percent <= config.tolerance_percent)) rr.verified = false;
-        }
-        rr.responses.push_back(s);
-      }
-
-      // 6. Decide: accept, or re-centre (and shrink) around the best point.
-      const bool unreachable = rr.search.status == optimize::SearchStatus::kUnreachable;
-      if (score < best_score) {
-        best_score = score;
-        mr.chosen_round = static_cast<int>(mr.rounds.size());
-      }
-      if (rr.verified) {
-        rr.decision = "verified: every matched response within " + FormatNumber(config.tolerance_percent) + " %";
-        mr.chosen_round = static_cast<int>(mr.rounds.size());
-      } else if (round < config.max_rounds) {
-        auto next = levels;
-        for (int f = 0; f < kNumCalibrationFactors; ++f) {
-          auto& l = next[static_cast<std::size_t>(f)];
-          l.centre = rr.chosen_actual[static_cast<std::size_t>(f)];
-          if (!unreachable) l.step *= config.shrink;
-          // Keep every design point positive: alpha * |step| < centre.
-          const double limit = 0.9 * l.centre / design.alpha;
-          if (std::abs(l.step) > limit) l.step = std::copysign(limit, l.step);
-        }
-        rr.decision = std::string(unreachable ? "target outside what the design reached" : "verification missed the tolerance") +
-                      " (largest delta " + FormatNumber(score, 3) + " %): next round re-centred on the chosen point" +
-                      (unreachable ? " with the same step" : ", step x " + FormatNumber(config.shrink));
-        levels = next;
-      } else {
-        rr.decision = "verification missed the tolerance and no rounds are left";
-      }
-      mr.runs += static_cast<int>(rr.design_runs.size() + rr.verification_runs.size());
-      mr.wall_s = std::chrono::duration<double>(Clock::now() - moisture_start).count();
-      mr.rounds.push_back(std::move(rr));
-      runner.RecordDecisions(moisture, MoistureResultToJson(mr, config, true));
-      runner.SaveArchive(true);
-      if (mr.rounds.back().verified) break;
-    }
-    mr.verified = mr.rounds[static_cast<std::size_t>(mr.chosen_round)].verified;
-    const auto& chosen = mr.rounds[static_cast<std::size_t>(mr.chosen_round)];
-    if (mr.verified) {
-      mr.status = "verified";
-      mr.message = "verified in round " + std::to_string(chosen.round);
-    } else if (chosen.search.status == optimize::SearchStatus::kUnreachable) {
-      mr.status = "unreachable";
-      mr.message = "the targets lie outside what the designs reached; the closest point is reported, not confirmed";
-    } else {
-      mr.status = "not verified";
-      mr.message = "no round met the " + FormatNumber(config.tolerance_percent) +
-                   " % tolerance; the round with the smallest delta is reported, not confirmed";
-    }
-    mr.wall_s = std::chrono::duration<double>(Clock::now() - moisture_start).count();
-    runner.RecordDecisions(moisture, MoistureResultToJson(mr, config, true));
-    runner.SaveArchive(true);
-    result.results.push_back(std::move(mr));
+std::string DecisionText(const RoundResult& round, const calibration::CampaignPlan& plan) {
+  const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %)";
+  switch (round.decision.outcome) {
+    case RoundOutcome::kVerified:
+      return "verified: every matched response within " + FormatNumber(plan.tolerance_percent) + " %";
+    case RoundOutcome::kRefine:
+      return "verification missed the tolerance" + delta + ": next round re-centred on the chosen point, step x " +
+             FormatNumber(plan.shrink);
+    case RoundOutcome::kRecentre:
+      return "target outside what the design reached" + delta +
+             ": next round re-centred on the chosen point with the same step";
+    case RoundOutcome::kUnreachable:
+      return "target outside what the design reached" + delta + " and no rounds are left";
+    case RoundOutcome::kStop:
+      return "verification missed the tolerance and no rounds are left";
   }
-  result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  return result;
+  return "";
+}
+
+std::string MoistureMessage(const MoistureResult& m, const calibration::CampaignPlan& plan) {
+  switch (m.status) {
+    case calibration::MoistureStatus::kVerified:
+      return "verified in round " + std::to_string(m.Chosen().round);
+    case calibration::MoistureStatus::kUnreachable:
+      return "the targets lie outside what the designs reached; the closest point is reported, not confirmed";
+    case calibration::MoistureStatus::kNotVerified:
+      break;
+  }
+  return "no round met the " + FormatNumber(plan.tolerance_percent) +
+         " % tolerance; the round with the smallest delta is reported, not confirmed";
 }
 
 namespace {
 // The runs of a round with their responses and, given `coded` (one row per run), coded points.
-nlohmann::json RunsToJson(const std::vector<RunRecord>& runs, const Eigen::MatrixXd* coded, const CampaignConfig& config) {
+nlohmann::json RunsToJson(const std::vector<RunRecord>& runs, const Eigen::MatrixXd* coded,
+                          const calibration::CampaignPlan& plan) {
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t i = 0; i < runs.size(); ++i) {
     nlohmann::json run;
     run["key"] = runs[i].key;
     if (coded) {
       const auto row = static_cast<Eigen::Index>(i);
-      run["coded"] = {(*coded)(row, 0), (*coded)(row, 1), (*coded)(row, 2)};
+      run["coded"] = nlohmann::json::array();
+      for (Eigen::Index f = 0; f < coded->cols(); ++f) run["coded"].push_back((*coded)(row, f));
     }
-    for (const auto& resp : config.responses) run[resp.column] = FiniteOrNull(MetricValue(runs[i], resp));
+    for (const auto& resp : plan.responses) run[resp.column] = FiniteOrNull(calibration::MetricValue(runs[i], resp));
     list.push_back(run);
   }
   return list;
 }
 }  // namespace
 
-nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfig& config, bool full) {
+nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::CampaignPlan& plan, bool full) {
   nlohmann::json j;
   j["moisture_pct"] = m.moisture_pct;
-  j["status"] = m.status;
-  j["message"] = m.message;
+  j["status"] = std::string(calibration::MoistureStatusName(m.status));
+  j["message"] = MoistureMessage(m, plan);
   if (m.chosen_round >= 0) {
-    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
+    const RoundResult& r = m.Chosen();
     nlohmann::json params, coded, predicted, verified, delta, measured;
-    for (int f = 0; f < kNumCalibrationFactors; ++f) {
-      params[CalibrationFactorNames()[static_cast<std::size_t>(f)]] = r.chosen_actual[static_cast<std::size_t>(f)];
-      coded["X" + std::to_string(f + 1)] = r.search.best.x[f];
+    for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+      params[std::string(FactorTable()[f].report_name)] = r.chosen_actual[f];
+      coded[std::string(FactorTable()[f].coded_name)] = r.search.best.x[static_cast<Eigen::Index>(f)];
     }
-    for (std::size_t k = 0; k < config.responses.size(); ++k) {
-      const auto& name = config.responses[k].column;
-      const ResponseStats& s = r.responses[k];
+    for (std::size_t k = 0; k < plan.responses.size(); ++k) {
+      const auto& name = plan.responses[k].column;
+      const calibration::ResponseStats& s = r.responses[k];
       predicted[name] = FiniteOrNull(s.predicted);
       verified[name] = {{"mean", FiniteOrNull(s.mean)}, {"sd", FiniteOrNull(s.sd)}};
       delta[name] = FiniteOrNull(s.delta_percent);
@@ -627,10 +374,11 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
   j["wall_s"] = m.wall_s;
   nlohmann::json decisions = nlohmann::json::array();
   for (const auto& r : m.rounds)
-    decisions.push_back({{"round", r.round}, {"verified", r.verified},
+    decisions.push_back({{"round", r.round}, {"verified", r.verified()},
+                         {"outcome", std::string(calibration::RoundOutcomeName(r.decision.outcome))},
                          {"search_status", optimize::SearchStatusName(r.search.status)},
                          {"design_run_count", r.design_runs.size()}, {"pooled_run_count", r.pooled_runs.size()},
-                         {"decision", r.decision}});
+                         {"decision", DecisionText(r, plan)}});
   j["round_decisions"] = decisions;
   if (full) {
     nlohmann::json rounds = nlohmann::json::array();
@@ -638,12 +386,11 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
       nlohmann::json rj;
       rj["round"] = r.round;
       nlohmann::json levels = nlohmann::json::object();
-      for (int f = 0; f < kNumCalibrationFactors; ++f)
-        levels[CalibrationFactorNames()[static_cast<std::size_t>(f)]] = {
-            {"centre", r.levels[static_cast<std::size_t>(f)].centre}, {"step", r.levels[static_cast<std::size_t>(f)].step}};
+      for (std::size_t f = 0; f < FactorTable().size(); ++f)
+        levels[std::string(FactorTable()[f].report_name)] = {{"centre", r.levels[f].centre}, {"step", r.levels[f].step}};
       rj["levels"] = levels;
-      rj["design_runs"] = RunsToJson(r.design_runs, &r.coded, config);
-      rj["pooled_runs"] = RunsToJson(r.pooled_runs, &r.pooled_coded, config);
+      rj["design_runs"] = RunsToJson(r.design_runs, &r.coded, plan);
+      rj["pooled_runs"] = RunsToJson(r.pooled_runs, &r.pooled_coded, plan);
       nlohmann::json models = nlohmann::json::array();
       for (const auto& model : r.models) models.push_back(FitReportToJson(model, ActualCoding{}));
       rj["models"] = models;
@@ -651,56 +398,17 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const CampaignConfi
                       {"message", r.search.message},
                       {"solutions_not_unique", r.search.solutions_not_unique},
                       {"selection_rule", r.search.selection_rule},
-                      {"x", {r.search.best.x[0], r.search.best.x[1], r.search.best.x[2]}},
+                      {"x", std::vector<double>(r.search.best.x.data(), r.search.best.x.data() + r.search.best.x.size())},
                       {"alternatives", r.search.alternatives.size()}};
-      rj["verification_runs"] = RunsToJson(r.verification_runs, nullptr, config);
-      rj["verified"] = r.verified;
-      rj["decision"] = r.decision;
+      rj["verification_runs"] = RunsToJson(r.verification_runs, nullptr, plan);
+      rj["verified"] = r.verified();
+      rj["outcome"] = std::string(calibration::RoundOutcomeName(r.decision.outcome));
+      rj["decision"] = DecisionText(r, plan);
       rounds.push_back(rj);
     }
     j["rounds"] = rounds;
   }
   return j;
-}
-
-std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result) {
-  std::vector<ParameterTrend> trends;
-  std::vector<double> m;
-  std::vector<std::array<double, kNumCalibrationFactors>> p;
-  for (const auto& r : result.results) {
-    if (r.chosen_round < 0 || !r.verified) continue;  // only confirmed calibrations make a trend
-    m.push_back(r.moisture_pct);
-    p.push_back(r.rounds[static_cast<std::size_t>(r.chosen_round)].chosen_actual);
-  }
-  for (int f = 0; f < kNumCalibrationFactors; ++f) {
-    ParameterTrend t;
-    t.parameter = CalibrationFactorNames()[static_cast<std::size_t>(f)];
-    for (double mm : m) t.based_on_moisture_pct.push_back(static_cast<int>(mm));
-    const std::size_t n = m.size();
-    if (n >= 2) {
-      double mx = 0, my = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        mx += m[i];
-        my += p[i][static_cast<std::size_t>(f)];
-      }
-      mx /= static_cast<double>(n);
-      my /= static_cast<double>(n);
-      double sxx = 0, sxy = 0, syy = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double dx = m[i] - mx, dy = p[i][static_cast<std::size_t>(f)] - my;
-        sxx += dx * dx;
-        sxy += dx * dy;
-        syy += dy * dy;
-      }
-      if (sxx > 0) {
-        t.slope_per_pct = sxy / sxx;
-        t.intercept = my - t.slope_per_pct * mx;
-        t.r2 = syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
-      }
-    }
-    trends.push_back(t);
-  }
-  return trends;
 }
 
 }  // namespace pelletcal::cli

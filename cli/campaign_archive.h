@@ -18,22 +18,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pelletcal/calibration/campaign.h"
 #include "pelletcal/core/simulate.h"
 #include "sim_config.h"
 
 namespace pelletcal::cli {
 
-// What the campaign needs back from one simulation.
-struct RunRecord {
-  std::string key;                           // e.g. "m10-r1-design-07"
-  std::string file;                          // journal file
-  bool ok = false;
-  std::string message;
-  std::map<std::string, double> metrics_si;  // by canonical metric name
-  std::vector<double> displacement_m, force_n;
-  double wall_s = 0.0;
-  bool resumed = false;                      // read back from the journal
-};
+using calibration::RunRecord;  // what the campaign needs back from one simulation
 
 // HDF5 (serial build) is not thread-safe: every call in the campaign holds this lock.
 std::mutex& HdfMutex();

@@ -12,8 +12,35 @@
 namespace pelletcal::cli {
 namespace {
 
-const char* const kFactorKeys[kNumCalibrationFactors] = {"bond_stiffness", "critical_stress", "bond_radius_scale"};
-const char* const kFactorSuffix[kNumCalibrationFactors] = {"_n_m3", "_pa", ""};
+using calibration::DesignLevels;
+using calibration::FactorTable;
+using calibration::kNumFactors;
+
+std::string FactorList() {
+  std::string list;
+  for (const auto& f : FactorTable()) list += (list.empty() ? "" : ", ") + std::string(f.key);
+  return list;
+}
+
+// "_pa, _kpa, ..." : the unit suffixes a factor's centre and step accept, SI first.
+std::string SuffixList(base::Dimension dimension) {
+  std::string list;
+  for (const base::Unit& u : base::UnitsOf(dimension))
+    list += (list.empty() ? "" : "/") + (u.key.empty() ? std::string() : "_" + std::string(u.key));
+  return list;
+}
+
+// Matches "centre_kpa" against `stem` ("centre") and the dimension's suffixes.
+bool MatchUnitKey(const std::string& key, const std::string& stem, base::Dimension dimension, double* to_si) {
+  for (const base::Unit& u : base::UnitsOf(dimension)) {
+    const std::string full = u.key.empty() ? stem : stem + "_" + std::string(u.key);
+    if (key == full) {
+      *to_si = u.to_si;
+      return true;
+    }
+  }
+  return false;
+}
 
 std::string Where(const std::string& source, const toml::node& node) {
   const auto& s = node.source();
@@ -43,65 +70,59 @@ const toml::table& AsTable(const toml::node& node, const std::string& key, const
   throw UserError(Where(source, node) + ": [" + key + "] must be a table");
 }
 
-// [factors] or [moisture.N.factors]: bond_stiffness = {centre_n_m3, step_n_m3}, ...
+// [factors] or [moisture.N.factors]: bond_stiffness = {centre_n_m3, step_n_m3}, ... in any
+// unit of the factor's dimension (critical_stress: centre_pa, centre_kpa, centre_mpa, ...).
 void ReadFactorLevels(const toml::table& table, const std::string& prefix, const std::string& source,
-                      std::array<FactorLevels, kNumCalibrationFactors>& levels, bool require_all) {
+                      DesignLevels& levels, bool require_all) {
   std::set<std::string> seen;
   for (const auto& [key, node] : table) {
     const std::string name(key.str());
     int index = -1;
-    for (int f = 0; f < kNumCalibrationFactors; ++f)
-      if (name == kFactorKeys[f]) index = f;
+    for (int f = 0; f < kNumFactors; ++f)
+      if (name == FactorTable()[static_cast<std::size_t>(f)].key) index = f;
     if (index < 0)
-      throw UserError(Where(source, node) + ": unknown factor '" + prefix + name +
-                      "' (factors: bond_stiffness, critical_stress, bond_radius_scale)");
+      throw UserError(Where(source, node) + ": unknown factor '" + prefix + name + "' (factors: " + FactorList() + ")");
     seen.insert(name);
-    const std::string suffix = kFactorSuffix[index];
+    const base::Dimension dimension = FactorTable()[static_cast<std::size_t>(index)].dimension;
+    const std::string suffixes = SuffixList(dimension);
     bool have_centre = false, have_step = false;
     for (const auto& [field, value] : AsTable(node, prefix + name, source)) {
       const std::string f(field.str());
       const std::string full = prefix + name + "." + f;
-      if (f == "centre" + suffix) {
-        levels[static_cast<std::size_t>(index)].centre = Real(value, full, source);
-        have_centre = true;
-      } else if (f == "step" + suffix) {
-        levels[static_cast<std::size_t>(index)].step = Real(value, full, source);
-        have_step = true;
-      } else {
-        throw UserError(Where(source, value) + ": unknown key '" + full + "' (expected centre" + suffix + " and step" +
-                        suffix + ")");
-      }
+      double to_si = 1.0;
+      const bool is_centre = MatchUnitKey(f, "centre", dimension, &to_si);
+      const bool is_step = !is_centre && MatchUnitKey(f, "step", dimension, &to_si);
+      if (!is_centre && !is_step)
+        throw UserError(Where(source, value) + ": unknown key '" + full + "' (expected centre and step, unit " +
+                        (suffixes.empty() ? "none" : suffixes) + ")");
+      if ((is_centre && have_centre) || (is_step && have_step))
+        throw UserError(Where(source, value) + ": " + full + " gives the " + (is_centre ? "centre" : "step") +
+                        " of " + prefix + name + " a second time; keep one");
+      const double v = Real(value, full, source) * to_si;
+      if (is_centre) levels[static_cast<std::size_t>(index)].centre = v, have_centre = true;
+      else levels[static_cast<std::size_t>(index)].step = v, have_step = true;
+      if (is_step && v == 0.0) throw UserError(Where(source, value) + ": " + full + " = 0 must be non-zero");
     }
+    const std::string si = std::string(base::UnitsOf(dimension).front().key);
+    const std::string suffix = si.empty() ? "" : "_" + si;
     if (!have_centre || !have_step)
       throw UserError(source + ": " + prefix + name + " needs both centre" + suffix + " and step" + suffix);
-    if (levels[static_cast<std::size_t>(index)].step == 0.0)
-      throw UserError(source + ": " + prefix + name + ".step" + suffix + " = 0 must be non-zero");
   }
   if (require_all)
-    for (int f = 0; f < kNumCalibrationFactors; ++f)
-      if (!seen.count(kFactorKeys[f]))
-        throw UserError(source + ": [factors." + std::string(kFactorKeys[f]) + "] is missing (centre" +
-                        kFactorSuffix[f] + ", step" + kFactorSuffix[f] + ")");
+    for (const auto& f : FactorTable())
+      if (!seen.count(std::string(f.key))) {
+        const std::string si = std::string(base::UnitsOf(f.dimension).front().key);
+        const std::string suffix = si.empty() ? "" : "_" + si;
+        throw UserError(source + ": [factors." + std::string(f.key) + "] is missing (centre" + suffix + ", step" +
+                        suffix + ")");
+      }
 }
 
 }  // namespace
 
-const std::vector<std::string>& CalibrationFactorNames() {
-  static const std::vector<std::string> names{"bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"};
-  return names;
-}
-
-core::CalibrationFactors ToCalibrationFactors(const double (&actual)[kNumCalibrationFactors]) {
-  core::CalibrationFactors f;
-  f.bond_stiffness_n_m3 = actual[0];
-  f.critical_stress_pa = actual[1];
-  f.bond_radius_scale = actual[2];
-  return f;
-}
-
-std::array<FactorLevels, kNumCalibrationFactors> CampaignConfig::LevelsFor(int moisture_pct) const {
-  const auto it = levels_by_moisture.find(moisture_pct);
-  return it == levels_by_moisture.end() ? default_levels : it->second;
+void SetLoading(CampaignConfig& config, core::Loading loading) {
+  config.plan.simulation.pellet.loading = loading;
+  config.simulation.simulation.pellet.loading = loading;
 }
 
 CampaignConfig LoadCampaignConfig(const std::string& path) {
@@ -114,7 +135,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
     throw UserError(path + ":" + std::to_string(e.source().begin.line) + ": " + what);
   }
   CampaignConfig c;
-  c.source = path;
+  calibration::CampaignPlan& plan = c.plan;
+  plan.source = path;
+  plan.design.num_factors = kNumFactors;
+  core::Loading loading = core::Loading::kAxial;
   static const std::set<std::string> kSections{"campaign", "simulation", "factors", "moisture", "responses"};
   for (const auto& [key, node] : root) {
     if (!kSections.count(std::string(key.str())))
@@ -129,39 +153,46 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       if (k == "loading") {
         const std::string v = String(node, full, path);
         if (v != "axial" && v != "radial") throw UserError(Where(path, node) + ": " + full + " = '" + v + "' must be axial or radial");
-        c.loading = v == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+        loading = v == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
       } else if (k == "replicates") {
         const auto v = Integer(node, full, path);
         if (v < 1 || v > 100) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 1..100");
-        c.replicates = static_cast<int>(v);
+        plan.replicates = static_cast<int>(v);
       } else if (k == "tolerance_percent") {
-        c.tolerance_percent = Real(node, full, path);
-        if (!(c.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(c.tolerance_percent) + " must be > 0");
+        plan.tolerance_percent = Real(node, full, path);
+        if (!(plan.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.tolerance_percent) + " must be > 0");
       } else if (k == "max_rounds") {
         const auto v = Integer(node, full, path);
         if (v < 1 || v > 20) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 1..20");
-        c.max_rounds = static_cast<int>(v);
+        plan.max_rounds = static_cast<int>(v);
       } else if (k == "shrink") {
-        c.shrink = Real(node, full, path);
-        if (!(c.shrink > 0 && c.shrink <= 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(c.shrink) + " must be in (0, 1]");
+        plan.shrink = Real(node, full, path);
+        if (!(plan.shrink > 0 && plan.shrink <= 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.shrink) + " must be in (0, 1]");
       } else if (k == "pool_earlier_runs") {
         const auto v = node.value_exact<bool>();
         if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
-        c.pool_earlier_runs = *v;
+        plan.pool_earlier_runs = *v;
       } else if (k == "seed") {
         const auto v = Integer(node, full, path);
         if (v < 0) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be >= 0");
-        c.seed = static_cast<std::uint64_t>(v);
+        plan.seed = static_cast<std::uint64_t>(v);
       } else if (k == "alpha") {
-        if (const auto s = node.value_exact<std::string>()) c.alpha = *s;
-        else c.alpha = FormatNumber(Real(node, full, path), 17);
+        if (const auto s = node.value_exact<std::string>()) {
+          if (*s == "rotatable") plan.design.alpha_rule = doe::AlphaRule::kRotatable;
+          else if (*s == "face") plan.design.alpha_rule = doe::AlphaRule::kFaceCentred;
+          else throw UserError(Where(path, node) + ": " + full + " = '" + *s + "' must be rotatable, face or a number");
+        } else {
+          plan.design.alpha_rule = doe::AlphaRule::kCustom;
+          plan.design.alpha = Real(node, full, path);
+        }
       } else if (k == "centre_points") {
         const auto v = Integer(node, full, path);
         if (v < -1 || v > 100) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be -1 (automatic) or 0..100");
-        c.centre_points = static_cast<int>(v);
+        plan.design.centre_points = static_cast<int>(v);
       } else if (k == "region") {
-        c.region = String(node, full, path);
-        if (c.region != "box" && c.region != "sphere") throw UserError(Where(path, node) + ": " + full + " = '" + c.region + "' must be box or sphere");
+        const std::string region = String(node, full, path);
+        if (region != "box" && region != "sphere") throw UserError(Where(path, node) + ": " + full + " = '" + region + "' must be box or sphere");
+        plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
                         "' (keys: loading, replicates, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
@@ -172,15 +203,13 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   // [simulation] is a complete `simulate` configuration; it is resolved by the same loader.
   toml::table simulation;
   if (auto* s = root["simulation"].as_table()) simulation = std::move(*s);  // keeps source lines
-  std::ostringstream text;
-  text << simulation;
-  c.simulation_toml = text.str();
   c.simulation = ResolveSimulateTable(simulation, path);
-  c.simulation.simulation.pellet.loading = c.loading;
+  plan.simulation = c.simulation.simulation;
+  SetLoading(c, loading);
 
   const toml::node_view<toml::node> factors = root["factors"];
-  if (!factors) throw UserError(path + ": [factors] is missing (bond_stiffness, critical_stress, bond_radius_scale)");
-  ReadFactorLevels(AsTable(*factors.node(), "factors", path), "factors.", path, c.default_levels, true);
+  if (!factors) throw UserError(path + ": [factors] is missing (" + FactorList() + ")");
+  ReadFactorLevels(AsTable(*factors.node(), "factors", path), "factors.", path, plan.default_levels, true);
   if (const auto* moisture = root["moisture"].as_table()) {
     for (const auto& [key, node] : *moisture) {
       const std::string m(key.str());
@@ -192,13 +221,13 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       } catch (const std::exception&) {
         throw UserError(Where(path, node) + ": [moisture." + m + "] must name a moisture content in percent, e.g. [moisture.10]");
       }
-      auto levels = c.default_levels;
+      DesignLevels levels = plan.default_levels;
       for (const auto& [sub, subnode] : AsTable(node, "moisture." + m, path)) {
         if (sub.str() != "factors")
           throw UserError(Where(path, subnode) + ": unknown key 'moisture." + m + "." + std::string(sub.str()) + "' (expected factors)");
         ReadFactorLevels(AsTable(subnode, "moisture." + m + ".factors", path), "moisture." + m + ".factors.", path, levels, false);
       }
-      c.levels_by_moisture[value] = levels;
+      plan.levels_by_moisture[value] = levels;
     }
   }
 
@@ -206,7 +235,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   if (!responses || responses->empty())
     throw UserError(path + ": [responses] is missing: map each measured column to a simulated metric, e.g. hardness_N = { metric = \"hardness\", weight = 1 }");
   for (const auto& [key, node] : *responses) {
-    ResponseMapping r;
+    calibration::ResponseMapping r;
     r.column = std::string(key.str());
     const std::string full = "responses." + r.column;
     std::string metric;
@@ -228,20 +257,29 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       for (const auto& m : core::TpaMetricTable()) names += (names.empty() ? "" : ", ") + std::string(m.name);
       throw UserError(Where(path, node) + ": " + full + ": unknown metric '" + metric + "' (metrics: " + names + ")");
     }
-    c.responses.push_back(r);
+    plan.responses.push_back(r);
   }
-  int matched = 0;
-  for (const auto& r : c.responses) matched += r.weight > 0;
-  if (matched == 0) throw UserError(path + ": no response has weight > 0, so nothing would be calibrated");
+  // Every measured column's unit must be its metric's report unit: the campaign compares
+  // numbers, so a column in another unit would be matched off by the unit's factor.
+  for (const auto& r : plan.responses) {
+    const auto underscore = r.column.rfind('_');
+    const std::string unit = underscore == std::string::npos ? "" : r.column.substr(underscore + 1);
+    if (r.metric->report_unit != "-" && unit != r.metric->report_unit)
+      throw UserError(path + ": responses." + r.column + " is matched to metric '" + std::string(r.metric->name) +
+                      "' reported in " + std::string(r.metric->report_unit) + "; name the measured column with that unit (e.g. " +
+                      r.column.substr(0, underscore) + "_" + std::string(r.metric->report_unit) + ")");
+  }
+  std::string error;
+  if (!plan.IsValid(&error)) throw UserError(path + ": " + error);
   return c;
 }
 
-std::vector<MeasuredRow> LoadMeasurements(const std::string& path, const CampaignConfig& config) {
+std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, const calibration::CampaignPlan& plan) {
   // First pass: the header, to learn which optional columns (loading, SDs) are present.
   const cli::Table header = ReadCsvTable(path, {"moisture_pct"});
   std::vector<std::string> numeric{"moisture_pct"};
   std::map<std::string, std::string> sd_column;
-  for (const auto& r : config.responses) {
+  for (const auto& r : plan.responses) {
     if (header.ColumnIndex(r.column) < 0) header.Column(r.column);  // throws naming the column
     numeric.push_back(r.column);
     const auto underscore = r.column.rfind('_');
@@ -255,8 +293,8 @@ std::vector<MeasuredRow> LoadMeasurements(const std::string& path, const Campaig
   }
   const cli::Table table = ReadCsvTable(path, numeric);
   const bool has_loading = table.ColumnIndex("loading") >= 0;
-  const std::string wanted = config.loading == core::Loading::kRadial ? "radial" : "axial";
-  std::vector<MeasuredRow> rows;
+  const std::string wanted = plan.simulation.pellet.loading == core::Loading::kRadial ? "radial" : "axial";
+  std::vector<calibration::MeasuredRow> rows;
   std::set<int> seen;
   const int moisture_col = table.ColumnIndex("moisture_pct");
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
@@ -270,11 +308,11 @@ std::vector<MeasuredRow> LoadMeasurements(const std::string& path, const Campaig
     const double m = table.rows[r][static_cast<std::size_t>(moisture_col)];
     if (!(m > 0 && m < 100) || std::abs(m - std::round(m)) > 1e-9)
       throw UserError(where + ": moisture_pct = " + FormatNumber(m) + " must be a whole percentage in 1..99");
-    MeasuredRow row;
+    calibration::MeasuredRow row;
     row.moisture_pct = static_cast<int>(std::lround(m));
     if (!seen.insert(row.moisture_pct).second)
       throw UserError(where + ": moisture_pct = " + std::to_string(row.moisture_pct) + " appears twice for " + wanted + " loading");
-    for (const auto& resp : config.responses) {
+    for (const auto& resp : plan.responses) {
       const double v = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(resp.column))];
       if (!(v > 0))
         throw UserError(where + ": column '" + resp.column + "' = " + FormatNumber(v) + " must be > 0 (a measured target)");

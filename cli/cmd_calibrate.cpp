@@ -14,6 +14,12 @@
 namespace pelletcal::cli {
 namespace {
 
+using calibration::CampaignPlan;
+using calibration::CampaignResult;
+using calibration::FactorTable;
+using calibration::ResponseStats;
+using calibration::RoundResult;
+
 struct CalibrateOptions {
   std::string config, measurements, archive, html, output, loading;
   std::vector<int> moistures;
@@ -26,13 +32,14 @@ struct CalibrateOptions {
 std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
 
 // Rows of the final table: one per moisture content.
-std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, const CampaignConfig& config,
+std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, const CampaignPlan& plan,
                                                   std::vector<std::string>* header, bool full_precision) {
   const auto Fmt = [full_precision](double v, int digits = 4) {
     return std::isfinite(v) ? FormatNumber(v, full_precision ? 17 : digits) : std::string("-");
   };
-  *header = {"moisture_pct", "status", "bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"};
-  for (const auto& r : config.responses) {
+  *header = {"moisture_pct", "status"};
+  for (const auto& f : FactorTable()) header->emplace_back(f.report_name);
+  for (const auto& r : plan.responses) {
     header->push_back(r.column + " measured");
     header->push_back(r.column + " predicted");
     header->push_back(r.column + " simulated mean");
@@ -43,10 +50,10 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
   for (const char* h : {"rounds", "runs"}) header->push_back(h);
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
-    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
-    std::vector<std::string> row{std::to_string(m.moisture_pct), m.status, Fmt(r.chosen_actual[0], 5),
-                                 Fmt(r.chosen_actual[1], 5), Fmt(r.chosen_actual[2], 5)};
-    for (std::size_t k = 0; k < config.responses.size(); ++k) {
+    const RoundResult& r = m.Chosen();
+    std::vector<std::string> row{std::to_string(m.moisture_pct), std::string(calibration::MoistureStatusName(m.status))};
+    for (double v : r.chosen_actual) row.push_back(Fmt(v, 5));
+    for (std::size_t k = 0; k < plan.responses.size(); ++k) {
       const ResponseStats& s = r.responses[k];
       row.push_back(Fmt(s.measured));
       row.push_back(Fmt(s.predicted));
@@ -63,19 +70,20 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
 
 // The terminal table: parameters, then per response "measured", "simulated mean +- sd" and
 // delta; responses that are not targets are marked with "(not matched)".
-std::string TerminalTable(const CampaignResult& result, const CampaignConfig& config) {
-  std::vector<std::string> header{"moisture %", "status", "k_n N/m^3", "sigma_c Pa", "lambda_B"};
-  for (const auto& r : config.responses) {
+std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan) {
+  std::vector<std::string> header{"moisture %", "status"};
+  for (const auto& f : FactorTable()) header.emplace_back(f.table_header);
+  for (const auto& r : plan.responses) {
     header.push_back(r.column + (r.weight > 0 ? "" : " (not matched)"));
     header.push_back("simulated");
     header.push_back("delta %");
   }
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
-    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
-    std::vector<std::string> row{std::to_string(m.moisture_pct), m.status, Fmt(r.chosen_actual[0], 4),
-                                 Fmt(r.chosen_actual[1], 4), Fmt(r.chosen_actual[2], 4)};
-    for (std::size_t k = 0; k < config.responses.size(); ++k) {
+    const RoundResult& r = m.Chosen();
+    std::vector<std::string> row{std::to_string(m.moisture_pct), std::string(calibration::MoistureStatusName(m.status))};
+    for (double v : r.chosen_actual) row.push_back(Fmt(v, 4));
+    for (std::size_t k = 0; k < plan.responses.size(); ++k) {
       const ResponseStats& st = r.responses[k];
       row.push_back(Fmt(st.measured));
       row.push_back(Fmt(st.mean) + " +- " + Fmt(st.sd, 2));
@@ -119,7 +127,7 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
   const double w = 520, h = 280, left = 55, bottom = 40, top = 25;
   double max_v = 0;
   for (const auto& m : result.results) {
-    const auto& s = m.rounds[static_cast<std::size_t>(m.chosen_round)].responses[k];
+    const auto& s = m.Chosen().responses[k];
     max_v = std::max({max_v, s.measured + (std::isfinite(s.measured_sd) ? s.measured_sd : 0),
                       s.mean + (std::isfinite(s.sd) ? s.sd : 0)});
   }
@@ -130,7 +138,7 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
   auto y = [&](double v) { return top + plot_h * (1 - v / max_v); };
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
-    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>" << HtmlEscape(name)
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>" << XmlEscape(name)
     << ": measured (grey) and simulated (blue), mean and SD</text>";
   for (int t = 0; t <= 4; ++t) {
     const double v = max_v * t / 4;
@@ -139,7 +147,7 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
   }
   for (std::size_t i = 0; i < result.results.size(); ++i) {
     const auto& m = result.results[i];
-    const auto& st = m.rounds[static_cast<std::size_t>(m.chosen_round)].responses[k];
+    const auto& st = m.Chosen().responses[k];
     const double x0 = left + group * static_cast<double>(i) + group * 0.15, bw = group * 0.33;
     const double values[2] = {st.measured, st.mean}, sds[2] = {st.measured_sd, st.sd};
     const char* colours[2] = {"#999", "#3b6fb6"};
@@ -196,35 +204,36 @@ std::string CurvesSvg(const RoundResult& r, int moisture) {
   return s.str();
 }
 
-std::string HtmlReport(const CampaignResult& result, const CampaignConfig& config, const std::vector<std::string>& header,
+std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, const std::vector<std::string>& header,
                        const std::vector<std::vector<std::string>>& rows, const std::string& inputs) {
   std::ostringstream b;
-  b << "<details><summary>Inputs</summary><pre>" << HtmlEscape(inputs) << "</pre></details>";
+  b << "<details><summary>Inputs</summary><pre>" << XmlEscape(inputs) << "</pre></details>";
   b << "<h2>Calibrated parameters</h2>" << HtmlTable(header, rows);
   b << "<h2>Decisions</h2><ul>";
   for (const auto& m : result.results) {
-    b << "<li>moisture " << m.moisture_pct << " %: " << HtmlEscape(m.message) << "<ol>";
+    b << "<li>moisture " << m.moisture_pct << " %: " << XmlEscape(MoistureMessage(m, plan)) << "<ol>";
     for (const auto& r : m.rounds)
       b << "<li>" << r.design_runs.size() << " design runs"
         << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
-        << ", " << r.verification_runs.size() << " verification pellets: " << HtmlEscape(r.decision) << "</li>";
+        << ", " << r.verification_runs.size() << " verification pellets: " << XmlEscape(DecisionText(r, plan)) << "</li>";
     b << "</ol></li>";
   }
   b << "</ul>";
   b << "<h2>Measured and simulated responses</h2><div class='plots'>";
-  for (std::size_t k = 0; k < config.responses.size(); ++k) b << BarsSvg(result, k, config.responses[k].column);
+  for (std::size_t k = 0; k < plan.responses.size(); ++k) b << BarsSvg(result, k, plan.responses[k].column);
   b << "</div><h2>Force-displacement curves of the verification runs</h2><div class='plots'>";
-  for (const auto& m : result.results) b << CurvesSvg(m.rounds[static_cast<std::size_t>(m.chosen_round)], m.moisture_pct);
+  for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct);
   b << "</div>";
   for (const auto& m : result.results) {
-    const RoundResult& r = m.rounds[static_cast<std::size_t>(m.chosen_round)];
-    b << "<h2>Moisture " << m.moisture_pct << " %: response surfaces of round " << r.round << " (" << HtmlEscape(m.status)
-      << ")</h2><p>" << HtmlEscape(r.search.selection_rule) << "</p>";
+    const RoundResult& r = m.Chosen();
+    b << "<h2>Moisture " << m.moisture_pct << " %: response surfaces of round " << r.round << " ("
+      << XmlEscape(std::string(calibration::MoistureStatusName(m.status)))
+      << ")</h2><p>" << XmlEscape(r.search.selection_rule) << "</p>";
     ActualCoding coding;
-    for (int f = 0; f < kNumCalibrationFactors; ++f) {
-      coding.centre.push_back(r.levels[static_cast<std::size_t>(f)].centre);
-      coding.step.push_back(r.levels[static_cast<std::size_t>(f)].step);
-      coding.names.push_back(CalibrationFactorNames()[static_cast<std::size_t>(f)]);
+    for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+      coding.centre.push_back(r.levels[f].centre);
+      coding.step.push_back(r.levels[f].step);
+      coding.names.emplace_back(FactorTable()[f].report_name);
     }
     const double alpha = r.coded.cwiseAbs().maxCoeff();
     for (const auto& model : r.models) b << FitReportHtmlSection(model, coding, alpha);
@@ -237,7 +246,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   if (!o.loading.empty()) {
     if (o.loading != "axial" && o.loading != "radial")
       throw UserError("--loading '" + o.loading + "' must be axial or radial");
-    config.loading = o.loading == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+    SetLoading(config, o.loading == "radial" ? core::Loading::kRadial : core::Loading::kAxial);
   }
   if (o.jobs < 1) throw UserError("--jobs = " + std::to_string(o.jobs) + " must be >= 1");
   for (double m : o.predict_moisture)
@@ -256,7 +265,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   std::vector<int> moistures;
   for (int m : o.moistures)
     if (std::find(moistures.begin(), moistures.end(), m) == moistures.end()) moistures.push_back(m);
-  const std::vector<MeasuredRow> measured = LoadMeasurements(o.measurements, config);
+  const std::vector<calibration::MeasuredRow> measured = LoadMeasurements(o.measurements, config.plan);
   for (int m : moistures) {
     bool found = false;
     for (const auto& r : measured) found |= r.moisture_pct == m;
@@ -270,26 +279,28 @@ int RunCalibrate(const CalibrateOptions& o) {
   options.measurements_path = o.measurements;
   options.show_progress = StderrIsTerminal();
 
-  const CampaignResult result = RunCampaign(config, measured, options);
-  const std::vector<ParameterTrend> trends = FitParameterTrends(result);
+  const CampaignRun run = RunCampaignFromCli(config, measured, options);
+  const CampaignResult& result = run.result;
+  const CampaignPlan& plan = config.plan;
+  const std::vector<calibration::ParameterTrend> trends = calibration::FitParameterTrends(result);
 
   std::vector<std::string> header;
-  const auto rows = SummaryRows(result, config, &header, o.format == Format::kCsv);
+  const auto rows = SummaryRows(result, plan, &header, o.format == Format::kCsv);
   std::string text;
   if (o.format == Format::kJson) {
     nlohmann::json j;
     j["results"] = nlohmann::json::array();
-    for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, config, false));
+    for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, plan, false));
     j["wall_s"] = result.wall_s;
-    j["runs_simulated"] = result.runs_simulated;
-    j["runs_resumed"] = result.runs_resumed;
+    j["runs_simulated"] = run.runs_simulated;
+    j["runs_resumed"] = run.runs_resumed;
     j["archive"] = options.archive_path;
     nlohmann::json tj = nlohmann::json::array();
     for (const auto& t : trends) {
-      nlohmann::json e = {{"parameter", t.parameter}, {"based_on_moisture_pct", t.based_on_moisture_pct}};
-      e["intercept"] = FiniteOrNull(t.intercept);
-      e["slope_per_pct"] = FiniteOrNull(t.slope_per_pct);
-      e["r2"] = FiniteOrNull(t.r2);
+      nlohmann::json e = {{"parameter", std::string(t.parameter)}, {"based_on_moisture_pct", t.based_on_moisture_pct}};
+      e["intercept"] = FiniteOrNull(t.line.intercept);
+      e["slope_per_pct"] = FiniteOrNull(t.line.slope);
+      e["r2"] = FiniteOrNull(t.line.r2);
       tj.push_back(e);
     }
     j["trends"] = tj;
@@ -298,7 +309,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       for (double m : o.predict_moisture) {
         nlohmann::json p = {{"moisture_pct", m}};
         for (const auto& t : trends)
-          p[t.parameter] = std::isfinite(t.slope_per_pct) ? nlohmann::json(t.At(m)) : nlohmann::json(nullptr);
+          p[std::string(t.parameter)] = t.line.ok() ? nlohmann::json(t.line.At(m)) : nlohmann::json(nullptr);
         j["predicted_parameters"].push_back(p);
       }
     }
@@ -309,33 +320,33 @@ int RunCalibrate(const CalibrateOptions& o) {
     text = Csv(header, rows);
   } else {
     std::ostringstream out;
-    out << (o.format == Format::kMarkdown ? MarkdownTable(header, rows, 2) : TerminalTable(result, config));
+    out << (o.format == Format::kMarkdown ? MarkdownTable(header, rows, 2) : TerminalTable(result, plan));
     out << "\nParameter trends against moisture content (least-squares line):\n";
     if (trends.empty() || trends[0].based_on_moisture_pct.size() < 2)
       out << "  (needs two or more verified moisture contents)\n";
     else for (const auto& t : trends)
-      out << "  " << t.parameter << " = " << Fmt(t.intercept, 6) << " + " << Fmt(t.slope_per_pct, 6)
-          << " * moisture_pct   (R^2 " << Fmt(t.r2, 3) << ")\n";
+      out << "  " << t.parameter << " = " << Fmt(t.line.intercept, 6) << " + " << Fmt(t.line.slope, 6)
+          << " * moisture_pct   (R^2 " << Fmt(t.line.r2, 3) << ")\n";
     for (double m : o.predict_moisture) {
       out << "Parameters predicted at " << FormatNumber(m) << " % moisture:";
-      for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.At(m), 5);
+      for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.line.At(m), 5);
       out << "\n";
     }
     for (const auto& m : result.results)
-      out << "moisture " << m.moisture_pct << " %: " << m.message << " (" << m.runs << " runs, "
+      out << "moisture " << m.moisture_pct << " %: " << MoistureMessage(m, plan) << " (" << m.runs << " runs, "
           << FormatNumber(m.wall_s, 3) << " s)\n";
-    out << "runs simulated " << result.runs_simulated << ", resumed " << result.runs_resumed << ", wall "
+    out << "runs simulated " << run.runs_simulated << ", resumed " << run.runs_resumed << ", wall "
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
     text = out.str();
   }
   if (!o.html.empty()) {
-    const auto html_rows = SummaryRows(result, config, &header, false);
-    WriteFileAtomic(o.html, HtmlReport(result, config, header, html_rows, o.command_line));
+    const auto html_rows = SummaryRows(result, plan, &header, false);
+    WriteFileAtomic(o.html, HtmlReport(result, plan, header, html_rows, o.command_line));
   }
   if (o.output.empty()) std::cout << text;
   else WriteFileAtomic(o.output, text);
   bool all_verified = true;
-  for (const auto& m : result.results) all_verified &= m.verified;
+  for (const auto& m : result.results) all_verified &= m.verified();
   // A calibration that the verification did not confirm is reported, but not as a success.
   if (!all_verified) throw CLI::RuntimeError(4);
   return 0;

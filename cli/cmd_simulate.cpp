@@ -205,9 +205,6 @@ int RunSimulate(const SimulateOptions& o) {
   if (result.status != core::RunStatus::kCompleted)
     throw std::runtime_error("simulation " + core::RunStatusName(result.status) + ": " + result.message);
 
-  // The curve is analysed here with the [analysis] options (the engine's own analysis uses
-  // the defaults), so the reported metrics always follow the configuration.
-  result.tpa = AnalyzeSimulatedCurve(inputs, result);
   if (!result.tpa.ok) std::cerr << "pelletcal: warning: TPA analysis of the simulated curve failed: " << result.tpa.message << "\n";
   else if (result.tpa.message != "ok") std::cerr << "pelletcal: warning: simulated curve: " << result.tpa.message << "\n";
 

@@ -3,7 +3,6 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -12,6 +11,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "pelletcal/base/units.h"
 #include "pelletcal/core/tpa_analysis.h"
 #include "plot_svg.h"
 #include "sim_config.h"
@@ -56,55 +56,30 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::string Trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos) return "";
-  return s.substr(first, s.find_last_not_of(" \t\r\n") - first + 1);
+base::Dimension DimensionOf(Quantity q) {
+  switch (q) {
+    case Quantity::kTime: return base::Dimension::kTime;
+    case Quantity::kDisplacement: return base::Dimension::kLength;
+    case Quantity::kForce: return base::Dimension::kForce;
+  }
+  return base::Dimension::kNone;
 }
 
-// Units accepted per quantity, lower case, with the factor to SI. Texture analysers commonly
-// report force in grams (meaning gram-force) or kilograms(-force).
+// Units accepted per quantity: those of the unit table, in any case. Texture analysers
+// commonly report force in grams (meaning gram-force) or kilograms(-force).
 bool UnitToSi(Quantity q, const std::string& unit_text, double* to_si) {
-  struct Unit {
-    const char* name;
-    double to_si;
-  };
-  static const Unit time[] = {{"s", 1.0}, {"sec", 1.0}, {"ms", 1e-3}, {"min", 60.0}};
-  static const Unit length[] = {{"m", 1.0}, {"mm", 1e-3}, {"um", 1e-6}, {"\xc2\xb5m", 1e-6}, {"cm", 1e-2}};
-  static const Unit force[] = {{"n", 1.0},          {"kn", 1e3},          {"mn", 1e-3},     {"g", 9.80665e-3},
-                               {"gf", 9.80665e-3}, {"kg", 9.80665},      {"kgf", 9.80665}};
-  const std::string unit = Lower(unit_text);
-  auto find = [&](const auto& table) {
-    for (const Unit& u : table) {
-      if (unit == u.name) {
-        *to_si = u.to_si;
-        return true;
-      }
-    }
-    return false;
-  };
-  switch (q) {
-    case Quantity::kTime: return find(time);
-    case Quantity::kDisplacement: return find(length);
-    case Quantity::kForce: return find(force);
-  }
-  return false;
+  const base::Unit* unit = base::FindUnit(DimensionOf(q), unit_text);
+  if (unit != nullptr) *to_si = unit->to_si;
+  return unit != nullptr;
 }
 
-const char* UnitList(Quantity q) {
-  switch (q) {
-    case Quantity::kTime: return "s, ms, min";
-    case Quantity::kDisplacement: return "m, mm, um, cm";
-    case Quantity::kForce: return "N, kN, mN, g (gram-force), kg (kilogram-force)";
-  }
-  return "";
-}
+std::string UnitList(Quantity q) { return base::UnitList(DimensionOf(q)); }
 
 bool KnownStem(Quantity q, const std::string& stem) {
   static const char* time[] = {"time", "t", "elapsed_time", "test_time"};
   static const char* length[] = {"displacement", "distance", "travel", "deformation", "probe_displacement"};
   // force_fixed is the stationary-plate force of `pelletcal simulate --curve-csv` (the
-  // measured force, reference I14); other force columns need --force-column.
+  // measured force, docs/model.md §0.3, I14); other force columns need --force-column.
   static const char* force[] = {"force", "load", "force_fixed"};
   auto in = [&](const auto& list) { return std::find(std::begin(list), std::end(list), stem) != std::end(list); };
   switch (q) {
@@ -198,48 +173,13 @@ ColumnChoice ChooseColumn(const std::string& path, const std::vector<std::string
   return found.front();
 }
 
-// The header row as the CSV reader sees it: the first line that is neither blank nor a '#'
-// comment, split at commas outside double quotes.
-std::vector<std::string> ReadHeader(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw UserError(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw UserError(path + ": is a directory, not a CSV file");
-  std::ifstream in(path);
-  if (!in) throw UserError(path + ": cannot open for reading");
-  std::string line;
-  while (std::getline(in, line)) {
-    const std::string trimmed = Trim(line);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::string field;
-    bool quoted = false;
-    for (std::size_t i = 0; i < trimmed.size(); ++i) {
-      const char c = trimmed[i];
-      if (quoted && c == '"' && i + 1 < trimmed.size() && trimmed[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = !quoted;
-      } else if (c == ',' && !quoted) {
-        fields.push_back(Trim(field));
-        field.clear();
-      } else {
-        field += c;
-      }
-    }
-    fields.push_back(Trim(field));
-    return fields;
-  }
-  throw UserError(path + ": empty file (expected a header row)");
-}
-
 struct LoadedCurve {
   core::TpaCurve curve;
   std::string time_column, displacement_column, force_column;
 };
 
 LoadedCurve LoadCurve(const TpaCommandOptions& o) {
-  const std::vector<std::string> headers = ReadHeader(o.curve);
+  const std::vector<std::string> headers = ReadCsvHeader(o.curve);
   const ColumnChoice t = ChooseColumn(o.curve, headers, Quantity::kTime, o.time_column, "--time-column");
   const ColumnChoice z =
       ChooseColumn(o.curve, headers, Quantity::kDisplacement, o.displacement_column, "--displacement-column");

@@ -17,8 +17,9 @@
 #include <iostream>
 #include <sstream>
 
+#include "pelletcal/base/format.h"
+
 namespace pelletcal::cli {
-namespace {
 
 std::string Trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r\n");
@@ -26,6 +27,8 @@ std::string Trim(std::string_view s) {
   const auto last = s.find_last_not_of(" \t\r\n");
   return std::string(s.substr(first, last - first + 1));
 }
+
+namespace {
 
 // Splits one CSV line; supports double-quoted fields with "" escapes.
 std::vector<std::string> SplitCsvLine(const std::string& line) {
@@ -54,6 +57,19 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   }
   fields.push_back(Trim(field));
   return fields;
+}
+
+// The header row: the first line of `in` that is neither blank nor a '#' comment, split into
+// fields; empty if there is none. *line_number counts the lines read.
+std::vector<std::string> ReadHeaderRow(std::istream& in, int* line_number) {
+  std::string line;
+  while (std::getline(in, line)) {
+    ++*line_number;
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    return SplitCsvLine(trimmed);
+  }
+  return {};
 }
 
 }  // namespace
@@ -177,16 +193,8 @@ Table ReadCsvTable(const std::string& path, const std::vector<std::string>& nume
   }
   Table table;
   table.path = path;
-  std::string line;
   int line_number = 0;
-  // Header: the first line that is neither empty nor a '#' comment.
-  while (std::getline(in, line)) {
-    ++line_number;
-    const std::string trimmed = Trim(line);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    table.columns = SplitCsvLine(trimmed);
-    break;
-  }
+  table.columns = ReadHeaderRow(in, &line_number);
   if (table.columns.empty()) throw UserError(path + ": empty file (expected a header row)");
   for (std::size_t c = 0; c < table.columns.size(); ++c) {
     if (table.columns[c].empty())
@@ -200,6 +208,7 @@ Table ReadCsvTable(const std::string& path, const std::vector<std::string>& nume
   std::vector<bool> numeric(table.columns.size(), numeric_columns.empty());
   for (const auto& name : numeric_columns) numeric[static_cast<std::size_t>(table.ColumnIndex(name))] = true;
 
+  std::string line;
   while (std::getline(in, line)) {
     ++line_number;
     const std::string trimmed = Trim(line);
@@ -231,6 +240,18 @@ Table ReadCsvTable(const std::string& path, const std::vector<std::string>& nume
   return table;
 }
 
+std::vector<std::string> ReadCsvHeader(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw UserError(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw UserError(path + ": is a directory, not a CSV file");
+  std::ifstream in(path);
+  if (!in) throw UserError(path + ": cannot open for reading");
+  int line_number = 0;
+  std::vector<std::string> header = ReadHeaderRow(in, &line_number);
+  if (header.empty()) throw UserError(path + ": empty file (expected a header row)");
+  return header;
+}
+
 std::vector<std::string> SplitList(const std::string& text, const std::string& what) {
   std::vector<std::string> items;
   std::stringstream stream(text);
@@ -247,9 +268,22 @@ std::vector<std::string> SplitList(const std::string& text, const std::string& w
 std::string FormatNumber(double value, int significant) {
   if (std::isnan(value)) return "NaN";
   if (std::isinf(value)) return value > 0 ? "Inf" : "-Inf";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", significant, value);
-  return buffer;
+  return base::SignificantNumber(value, significant);
+}
+
+
+std::string XmlEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
 }
 
 bool StderrIsTerminal() { return isatty(2) != 0; }

@@ -1,14 +1,18 @@
 // Shared pieces of the command-line front end: the error type every command throws for bad
-// input, atomic output files, the CSV table reader and output-format parsing.
+// input, atomic output files, the CSV reader, number text, XML escaping and output-format
+// parsing.
 #pragma once
 
 #include <csignal>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "pelletcal/base/format.h"
 
 namespace pelletcal::cli {
 
@@ -55,12 +59,28 @@ struct Table {
 // Reads `path`. Only the columns in `numeric_columns` must be numeric (all if empty); other
 // columns may hold text and are read as NaN.
 Table ReadCsvTable(const std::string& path, const std::vector<std::string>& numeric_columns = {});
+// The header row of `path` as ReadCsvTable sees it (the first line that is neither blank nor a
+// '#' comment, split at commas outside double quotes, fields trimmed), for callers that pick
+// columns by their header before reading the rows. A directory or a file without a header
+// row is a UserError.
+std::vector<std::string> ReadCsvHeader(const std::string& path);
+
+// `text` without leading and trailing blanks (space, tab, CR, LF).
+std::string Trim(std::string_view text);
 
 // Splits "a,b,c" (trims blanks, rejects empty items with a message naming `what`).
 std::vector<std::string> SplitList(const std::string& text, const std::string& what);
 
-// Shortest round-trip representation for JSON/CSV, "%.10g"-style for tables.
+// The two number formats (pelletcal/base/format.h), as the program prints them:
+// `significant` digits, printf "%g" style, non-finite values as NaN, Inf, -Inf (tables,
+// reports, messages) ...
 std::string FormatNumber(double value, int significant = 6);
+// ... and the shortest text that reads back to the same double (CSV, TOML); "nan"/"inf" never
+// occur in callers' data except as missing values, which they write as empty cells.
+using base::ShortestNumber;
+
+// `text` for XML, SVG or HTML character data and quoted attribute values: & < > " escaped.
+std::string XmlEscape(const std::string& text);
 
 // Ctrl-C / SIGTERM handling for long commands: while a guard lives, the signals only set a
 // flag that the engine polls (RunCallbacks::should_cancel), so outputs are never half written.

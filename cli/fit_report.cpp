@@ -114,20 +114,6 @@ std::string MarkdownTable(const std::vector<std::string>& header, const std::vec
   return out.str();
 }
 
-std::string HtmlEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 nlohmann::json FitReportToJson(const fit::FitReport& r, const ActualCoding& coding) {
   nlohmann::json j;
   j["response"] = r.response_name;
@@ -292,9 +278,9 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
         << "' text-anchor='end'>" << FormatNumber(value, 3) << "</text>";
   }
   svg << "<text x='" << kLeft + kSize / 2 << "' y='" << kTop + kSize + 30 << "' text-anchor='middle'>"
-      << HtmlEscape(model.factor_names[static_cast<std::size_t>(fi)]) << " (coded)</text>";
+      << XmlEscape(model.factor_names[static_cast<std::size_t>(fi)]) << " (coded)</text>";
   svg << "<text transform='translate(14," << kTop + kSize / 2 << ") rotate(-90)' text-anchor='middle'>"
-      << HtmlEscape(model.factor_names[static_cast<std::size_t>(fj)]) << " (coded)</text>";
+      << XmlEscape(model.factor_names[static_cast<std::size_t>(fj)]) << " (coded)</text>";
   // Colour bar: the same bands as the map.
   constexpr int kBands = kLevels + 1;
   for (int s = 0; s < kBands; ++s)
@@ -302,7 +288,7 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
         << FormatNumber(kSize / kBands + 0.3, 4) << "' fill='" << Colour((s + 0.5) / kBands) << "'/>";
   svg << "<text x='388' y='" << kTop + 8 << "'>" << FormatNumber(hi, 4) << "</text>";
   svg << "<text x='388' y='" << kTop + kSize << "'>" << FormatNumber(lo, 4) << "</text>";
-  svg << "<text x='370' y='" << kTop - 6 << "'>" << HtmlEscape(response_name) << "</text>";
+  svg << "<text x='370' y='" << kTop - 6 << "'>" << XmlEscape(response_name) << "</text>";
   svg << "</svg>";
   return svg.str();
 }
@@ -310,11 +296,11 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
 std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   std::ostringstream t;
   t << "<table><tr>";
-  for (const auto& h : header) t << "<th>" << HtmlEscape(h) << "</th>";
+  for (const auto& h : header) t << "<th>" << XmlEscape(h) << "</th>";
   t << "</tr>";
   for (const auto& row : rows) {
     t << "<tr>";
-    for (const auto& cell : row) t << "<td>" << HtmlEscape(cell) << "</td>";
+    for (const auto& cell : row) t << "<td>" << XmlEscape(cell) << "</td>";
     t << "</tr>";
   }
   t << "</table>";
@@ -326,28 +312,28 @@ namespace {
 
 std::string HtmlPage(const std::string& title, const std::string& body) {
   std::ostringstream h;
-  h << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" << HtmlEscape(title) << "</title><style>"
+  h << "<!DOCTYPE html><html><head><meta charset='utf-8'><title>" << XmlEscape(title) << "</title><style>"
     << "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
     << "table{border-collapse:collapse;margin:0.5em 0 1.2em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
     << "td:first-child,th:first-child{text-align:left}th{background:#f2f2f2}code{background:#f6f6f6;padding:2px 4px}"
     << ".plots{display:flex;flex-wrap:wrap;gap:8px}pre{background:#f6f6f6;padding:8px;overflow:auto}</style></head><body>"
-    << "<h1>" << HtmlEscape(title) << "</h1><p>pelletcal " << kProgramVersion << "</p>" << body << "</body></html>\n";
+    << "<h1>" << XmlEscape(title) << "</h1><p>pelletcal " << kProgramVersion << "</p>" << body << "</body></html>\n";
   return h.str();
 }
 
 std::string FitReportHtmlSection(const fit::FitReport& r, const ActualCoding& coding, double extent) {
   std::ostringstream h;
-  h << "<h2>" << HtmlEscape(r.response_name) << "</h2>";
+  h << "<h2>" << XmlEscape(r.response_name) << "</h2>";
   if (!r.ok()) {
-    h << "<p>Fit failed: " << HtmlEscape(r.message) << "</p>";
+    h << "<p>Fit failed: " << XmlEscape(r.message) << "</p>";
     return h.str();
   }
   h << "<h3>ANOVA (partial sums of squares)</h3>" << HtmlTable(kAnovaHeader, AnovaRows(r))
     << "<p>** p &lt; 0.01, * p &lt; 0.05</p>";
   h << "<h3>Fit statistics</h3>" << HtmlTable({"Statistic", "Value"}, StatRows(r));
   h << "<h3>Coefficients (coded factors)</h3>" << HtmlTable(kCoefHeader, CoefRows(r));
-  h << "<p>Coded: <code>" << HtmlEscape(r.model.Equation(r.response_name, 6)) << "</code></p>";
-  if (!coding.empty()) h << "<p>Actual: <code>" << HtmlEscape(ActualEq(r, coding)) << "</code></p>";
+  h << "<p>Coded: <code>" << XmlEscape(r.model.Equation(r.response_name, 6)) << "</code></p>";
+  if (!coding.empty()) h << "<p>Actual: <code>" << XmlEscape(ActualEq(r, coding)) << "</code></p>";
   h << "<h3>Response surface (other factors at the centre)</h3><div class='plots'>";
   const int k = static_cast<int>(r.model.factor_names.size());
   for (int i = 0; i < k; ++i)
@@ -359,7 +345,7 @@ std::string FitReportHtmlSection(const fit::FitReport& r, const ActualCoding& co
 std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const ActualCoding& coding,
                              double extent, const std::string& title, const std::string& inputs) {
   std::ostringstream body;
-  body << "<details><summary>Inputs</summary><pre>" << HtmlEscape(inputs) << "</pre></details>";
+  body << "<details><summary>Inputs</summary><pre>" << XmlEscape(inputs) << "</pre></details>";
   for (const auto& r : reports) body << FitReportHtmlSection(r, coding, extent);
   return HtmlPage(title, body.str());
 }

@@ -33,7 +33,6 @@ std::string ContourSvg(const fit::ResponseSurface& model, int i, int j, double e
 std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const ActualCoding& coding,
                              double extent, const std::string& title, const std::string& inputs);
 
-std::string HtmlEscape(const std::string& text);
 // A Markdown table: the first `left_columns` columns left-aligned, the others right-aligned.
 std::string MarkdownTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                           std::size_t left_columns = 1);

@@ -152,10 +152,11 @@ void WriteTpa(hid_t group, const SimulateInputs& inputs, const core::TpaAnalysis
   WriteAttribute(g.get(), "ok", tpa.ok ? 1 : 0);
   WriteAttribute(g.get(), "message", tpa.message);
   WriteAttribute(g.get(), "force_signal", "force_fixed_N");
-  WriteAttribute(g.get(), "trigger_force_N", inputs.analysis.trigger_force_n);
-  WriteAttribute(g.get(), "averaging_window_s", inputs.analysis.averaging_window_s);
-  WriteAttribute(g.get(), "fracturability_drop", inputs.analysis.fracturability_drop);
-  WriteAttribute(g.get(), "areas", AreaConventionName(inputs.analysis.areas));
+  const core::TpaAnalysisOptions analysis = core::AnalysisOptionsOf(inputs.simulation);
+  WriteAttribute(g.get(), "trigger_force_N", analysis.trigger_force_n);
+  WriteAttribute(g.get(), "averaging_window_s", analysis.averaging_window_s);
+  WriteAttribute(g.get(), "fracturability_drop", analysis.fracturability_drop);
+  WriteAttribute(g.get(), "areas", AreaConventionName(analysis.areas));
   for (const core::MetricInfo& info : core::TpaMetricTable())
     WriteAttribute(g.get(), MetricSiKey(info), tpa.metrics.*info.field);
 }

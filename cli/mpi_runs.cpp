@@ -88,7 +88,6 @@ int RunMpiWorker() {
       const SimulateInputs inputs = ParseSimulateConfig(message.substr(second + 1), key);
       core::SimulationResult result = core::RunTpaSimulation(inputs.simulation);
       if (result.status == core::RunStatus::kInvalidConfig) throw std::runtime_error(result.message);
-      if (result.status == core::RunStatus::kCompleted) result.tpa = AnalyzeSimulatedCurve(inputs, result);
       WriteSimulationFile(path, inputs, result);
     } catch (const std::exception& e) {
       error = e.what();

@@ -6,22 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#include "common.h"
+
 namespace pelletcal::cli {
 namespace {
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string TickLabel(double value, double step) {
   // Enough decimals to tell neighbouring ticks apart, no more.
@@ -97,7 +85,7 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!o.title.empty())
     svg << "<text x=\"" << Px(left + w / 2) << "\" y=\"25\" text-anchor=\"middle\" font-size=\"15\">"
-        << Escape(o.title) << "</text>\n";
+        << XmlEscape(o.title) << "</text>\n";
   svg << "<g stroke=\"#dddddd\" stroke-width=\"1\">\n";
   for (double t : x_ticks)
     svg << "<line x1=\"" << Px(sx(t)) << "\" y1=\"" << Px(top) << "\" x2=\"" << Px(sx(t)) << "\" y2=\""
@@ -118,12 +106,12 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
     svg << "<text x=\"" << Px(left - 6) << "\" y=\"" << Px(sy(t) + 4) << "\" text-anchor=\"end\">"
         << TickLabel(t, y_step) << "</text>\n";
   svg << "<text x=\"" << Px(left + w / 2) << "\" y=\"" << Px(o.height_px - 15) << "\" text-anchor=\"middle\">"
-      << Escape(o.x_label) << "</text>\n";
+      << XmlEscape(o.x_label) << "</text>\n";
   svg << "<text transform=\"translate(18," << Px(top + h / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
-      << Escape(o.y_label) << "</text>\n";
+      << XmlEscape(o.y_label) << "</text>\n";
 
   for (const PlotSeries& s : series) {
-    svg << "<polyline fill=\"none\" stroke=\"" << Escape(s.color) << "\" stroke-width=\"" << Px(s.stroke_width_px)
+    svg << "<polyline fill=\"none\" stroke=\"" << XmlEscape(s.color) << "\" stroke-width=\"" << Px(s.stroke_width_px)
         << "\" stroke-linejoin=\"round\" points=\"";
     // Very long records are thinned to about two points per horizontal pixel.
     const std::size_t n = std::min(s.x.size(), s.y.size());
@@ -141,7 +129,7 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
     svg << "<circle cx=\"" << Px(sx(m.x)) << "\" cy=\"" << Px(sy(m.y)) << "\" r=\"4\" fill=\"none\" stroke=\"#d62728\""
         << " stroke-width=\"1.5\"/>\n"
         << "<text x=\"" << Px(sx(m.x) + (left_of_point ? -8 : 8)) << "\" y=\"" << Px(sy(m.y) - 6) << "\" fill=\"#d62728\""
-        << (left_of_point ? " text-anchor=\"end\"" : "") << ">" << Escape(m.label) << "</text>\n";
+        << (left_of_point ? " text-anchor=\"end\"" : "") << ">" << XmlEscape(m.label) << "</text>\n";
   }
   // Legend in the upper left corner, where a compression curve starts low; its width is
   // estimated from the label lengths (about 7 px per character at 12 px).
@@ -159,8 +147,8 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
     for (const PlotSeries& s : series) {
       if (s.label.empty()) continue;
       svg << "<line x1=\"" << Px(box_x + 8) << "\" y1=\"" << Px(legend_y - 4) << "\" x2=\"" << Px(box_x + 33)
-          << "\" y2=\"" << Px(legend_y - 4) << "\" stroke=\"" << Escape(s.color) << "\" stroke-width=\"2\"/>\n"
-          << "<text x=\"" << Px(box_x + 38) << "\" y=\"" << Px(legend_y) << "\">" << Escape(s.label) << "</text>\n";
+          << "\" y2=\"" << Px(legend_y - 4) << "\" stroke=\"" << XmlEscape(s.color) << "\" stroke-width=\"2\"/>\n"
+          << "<text x=\"" << Px(box_x + 38) << "\" y=\"" << Px(legend_y) << "\">" << XmlEscape(s.label) << "</text>\n";
       legend_y += 16;
     }
   }

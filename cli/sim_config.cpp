@@ -1,7 +1,6 @@
 #include "sim_config.h"
 
 #include <algorithm>
-#include <charconv>
 #include <climits>
 #include <cmath>
 #include <filesystem>
@@ -11,41 +10,26 @@
 #include <toml++/toml.h>
 
 #include "common.h"
+#include "pelletcal/base/units.h"
 
 namespace pelletcal::cli {
 namespace {
 
-// Physical dimension of a key: its accepted unit suffixes, canonical (SI) first. A key is
-// written stem + suffix, e.g. diameter_m or diameter_mm; the loader converts to SI once.
-enum class Dim { kNone, kLength, kStress, kSpeed, kTime, kDensity, kStiffnessPerArea, kForce, kAcceleration };
+// Physical dimension of a key: its accepted units are those of the unit table
+// (pelletcal/base/units.h), SI first. A key is written stem + "_" + unit key, e.g. diameter_m
+// or diameter_mm (a dimensionless key is the bare stem); the loader converts to SI once.
+using Dim = base::Dimension;
 
 struct UnitVariant {
-  const char* suffix;
+  std::string suffix;  // "_mm"; "" for a dimensionless key
   double to_si;
 };
 
-const std::vector<UnitVariant>& Variants(Dim dim) {
-  static const std::vector<UnitVariant> none{{"", 1.0}};
-  static const std::vector<UnitVariant> length{{"_m", 1.0}, {"_mm", 1e-3}, {"_um", 1e-6}};
-  static const std::vector<UnitVariant> stress{{"_pa", 1.0}, {"_kpa", 1e3}, {"_mpa", 1e6}, {"_gpa", 1e9}};
-  static const std::vector<UnitVariant> speed{{"_m_s", 1.0}, {"_mm_s", 1e-3}};
-  static const std::vector<UnitVariant> time{{"_s", 1.0}, {"_ms", 1e-3}, {"_us", 1e-6}};
-  static const std::vector<UnitVariant> density{{"_kg_m3", 1.0}};
-  static const std::vector<UnitVariant> stiffness{{"_n_m3", 1.0}};
-  static const std::vector<UnitVariant> force{{"_n", 1.0}};
-  static const std::vector<UnitVariant> acceleration{{"_m_s2", 1.0}};
-  switch (dim) {
-    case Dim::kLength: return length;
-    case Dim::kStress: return stress;
-    case Dim::kSpeed: return speed;
-    case Dim::kTime: return time;
-    case Dim::kDensity: return density;
-    case Dim::kStiffnessPerArea: return stiffness;
-    case Dim::kForce: return force;
-    case Dim::kAcceleration: return acceleration;
-    case Dim::kNone: break;
-  }
-  return none;
+std::vector<UnitVariant> Variants(Dim dim) {
+  std::vector<UnitVariant> variants;
+  for (const base::Unit& unit : base::UnitsOf(dim))
+    variants.push_back({unit.key.empty() ? std::string() : "_" + std::string(unit.key), unit.to_si});
+  return variants;
 }
 
 enum class Kind { kReal, kInteger, kChoice };
@@ -211,13 +195,13 @@ const std::vector<KeyDef>& KeyTable() {
         [](SimulateInputs& s, std::int64_t v) { s.simulation.numerics.snapshot_every_steps = static_cast<int>(v); }));
 
     d.push_back(RealKey("analysis", "averaging_window", Dim::kTime,
-                        [](SimulateInputs& s) -> double& { return s.analysis.averaging_window_s; }));
+                        [](SimulateInputs& s) -> double& { return s.simulation.analysis.averaging_window_s; }));
     d.push_back(RealKey("analysis", "fracturability_drop", Dim::kNone,
-                        [](SimulateInputs& s) -> double& { return s.analysis.fracturability_drop; }));
+                        [](SimulateInputs& s) -> double& { return s.simulation.analysis.fracturability_drop; }));
     d.push_back(ChoiceKey(
         "analysis", "areas", {"down-up", "downstroke"},
-        [](const SimulateInputs& s) { return AreaConventionName(s.analysis.areas); },
-        [](SimulateInputs& s, const std::string& v) { s.analysis.areas = ParseAreaConvention(v, "analysis.areas"); }));
+        [](const SimulateInputs& s) { return AreaConventionName(s.simulation.analysis.areas); },
+        [](SimulateInputs& s, const std::string& v) { s.simulation.analysis.areas = ParseAreaConvention(v, "analysis.areas"); }));
     return d;
   }();
   return defs;
@@ -466,11 +450,9 @@ SimulateInputs Resolve(toml::table& root, const std::string& source) {
     in.calibration_given = true;
     in.simulation.bond = core::ToBondParameters(in.calibration, in.simulation.bond);
   }
-  in.analysis.trigger_force_n = in.simulation.tpa.trigger_force_n;
 
   std::string error;
   if (!in.simulation.IsValid(&error)) throw UserError(source + ": invalid configuration: " + error);
-  if (!in.analysis.IsValid(&error)) throw UserError(source + ": invalid configuration: analysis." + error);
   return in;
 }
 
@@ -594,19 +576,6 @@ std::vector<std::string> SimulateConfigKeys() {
   return keys;
 }
 
-core::TpaAnalysis AnalyzeSimulatedCurve(const SimulateInputs& inputs, const core::SimulationResult& result) {
-  core::TpaCurve curve;
-  curve.time_s.reserve(result.curve.size());
-  curve.displacement_m.reserve(result.curve.size());
-  curve.force_n.reserve(result.curve.size());
-  for (const core::CurveSample& s : result.curve) {
-    curve.time_s.push_back(s.time_s);
-    curve.displacement_m.push_back(s.displacement_m);
-    curve.force_n.push_back(s.force_fixed_n);  // the stationary plate: the measured force (reference I14)
-  }
-  return core::AnalyzeTpa(curve, inputs.analysis);
-}
-
 std::string MetricReportKey(const core::MetricInfo& info) {
   std::string key(info.name);
   if (info.report_unit != "-") key += "_" + std::string(info.report_unit);
@@ -631,12 +600,6 @@ nlohmann::json TpaAnalysisToJson(const core::TpaAnalysis& analysis) {
     else j[MetricReportKey(info)] = nullptr;
   }
   return j;
-}
-
-std::string ShortestNumber(double value) {
-  char buffer[64];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return ec == std::errc() ? std::string(buffer, end) : FormatNumber(value, 17);
 }
 
 std::string AreaConventionName(core::AreaConvention convention) {

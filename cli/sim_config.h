@@ -19,9 +19,7 @@ namespace pelletcal::cli {
 
 // Everything one simulation run reads from its configuration, in SI.
 struct SimulateInputs {
-  core::SimulationConfig simulation;
-  // Analysis of the simulated curve; trigger_force_n always equals simulation.tpa.trigger_force_n.
-  core::TpaAnalysisOptions analysis;
+  core::SimulationConfig simulation;  // [analysis] is simulation.analysis
   // [calibration]: when given, simulation.bond = core::ToBondParameters(calibration, [bond]).
   bool calibration_given = false;
   core::CalibrationFactors calibration;
@@ -57,20 +55,12 @@ std::vector<Setting> FlattenSimulateInputs(const SimulateInputs& inputs);
 // Every key the loader accepts, "section.key", unit variants included.
 std::vector<std::string> SimulateConfigKeys();
 
-// The TPA of a simulated run as `simulate` reports it: AnalyzeTpa of (displacement_m,
-// force_fixed_n) with inputs.analysis. The engine's own result.tpa uses default analysis
-// options, so callers that honour [analysis] replace result.tpa with this.
-core::TpaAnalysis AnalyzeSimulatedCurve(const SimulateInputs& inputs, const core::SimulationResult& result);
-
 // Report name of a metric: name + "_" + report unit ("hardness_N", "chewiness_mJ",
 // "cohesiveness"), or with the SI unit for archives ("chewiness_J", "springiness_m").
 std::string MetricReportKey(const core::MetricInfo& info);
 std::string MetricSiKey(const core::MetricInfo& info);
 // {"ok", "message", <report key>: value in report units (null when not defined)}.
 nlohmann::json TpaAnalysisToJson(const core::TpaAnalysis& analysis);
-// Shortest text that reads back to the same double (CSV output); "nan"/"inf" never occur in
-// callers' data except as missing values, which they write as empty cells.
-std::string ShortestNumber(double value);
 std::string AreaConventionName(core::AreaConvention convention);  // "down-up" | "downstroke"
 // Parses "down-up" / "downstroke"; throws UserError naming `what` otherwise.
 core::AreaConvention ParseAreaConvention(const std::string& text, const std::string& what);

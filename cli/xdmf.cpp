@@ -3,24 +3,9 @@
 #include <cstdio>
 #include <sstream>
 
+#include "common.h"
+
 namespace pelletcal::cli {
-namespace {
-
-std::string XmlEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-}  // namespace
 
 std::string SnapshotName(std::size_t index) {
   char buffer[32];

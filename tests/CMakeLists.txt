@@ -17,7 +17,7 @@ endfunction()
 
 # PELLETCAL_SKIP_TEST_DIRS (e.g. "core;tpa") leaves some suites out of a development build.
 set(PELLETCAL_SKIP_TEST_DIRS "" CACHE STRING "Test folders to leave out of the build")
-foreach(dir core tpa doe fit optimize cli)
+foreach(dir core tpa doe fit optimize calibration cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST PELLETCAL_SKIP_TEST_DIRS)
     add_subdirectory(${dir})
   endif()

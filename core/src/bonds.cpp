@@ -109,7 +109,7 @@ struct BondLoop {
   int broken = 0;
 };
 
-// Records a failed bond (no force is applied in the step it fails, reference 2.8).
+// Records a failed bond (no force is applied in the step it fails, docs/model.md §2.8).
 void RecordBreak(BondLoop& L, std::size_t k) {
   const ParticleArrays& p = *L.p;
   const BondArrays& b = *L.b;
@@ -152,7 +152,7 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   const Vec3T<T> n{dx * inv, dy * inv, dz * inv};
   const T ri = IO::Gather(L.radius, bi), rj = IO::Gather(L.radius, bj);
   const T half_gap = 0.5 * (distance - ri - rj);
-  const T arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (2.4)
+  const T arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (docs/model.md §2.4)
   const Vec3T<T> vi{IO::Gather(L.vx, bi), IO::Gather(L.vy, bi), IO::Gather(L.vz, bi)};
   const Vec3T<T> vj{IO::Gather(L.vx, bj), IO::Gather(L.vy, bj), IO::Gather(L.vz, bj)};
   const Vec3T<T> wi{IO::Gather(L.wx, bi), IO::Gather(L.wy, bi), IO::Gather(L.wz, bi)};
@@ -186,7 +186,7 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
     force += BondDamping(kin, dashpot, &couple);
   }
   // Torques: (c - x_j) x F = -arm_j n x F on j and (c - x_i) x (-F) = -arm_i n x F on i,
-  // plus the bond couple on j and its negative on i (reference 2.6).
+  // plus the bond couple on j and its negative on i (docs/model.md §2.6).
   const Vec3T<T> nxf = Cross(n, force);
   const Vec3T<T> torque_j = couple - arm_j * nxf;
   const Vec3T<T> torque_i = -arm_i * nxf - couple;

@@ -1,7 +1,7 @@
-// Bond state in its own flat arrays (reference section 2). Bonds are created once between
+// Bond state in its own flat arrays (docs/model.md §2). Bonds are created once between
 // pellet particles closer than creation_scale (R_i + R_j) and are never re-created; a
 // broken bond is removed and the pair falls back to Hertz-Mindlin contact (overlay: bonded
-// pairs that overlap also carry Hertz-Mindlin forces, as in EDEM, reference 2.7).
+// pairs that overlap also carry Hertz-Mindlin forces, as in EDEM, docs/model.md §2.7).
 #pragma once
 
 #include <cstdint>
@@ -36,7 +36,7 @@ struct BondScratch {
   std::vector<std::uint8_t> broken;
 };
 
-// Bonds every pair with |x_j - x_i| <= creation_scale (R_i + R_j) (reference 2.2), with
+// Bonds every pair with |x_j - x_i| <= creation_scale (R_i + R_j) (docs/model.md §2.2), with
 // zero initial force and moments.
 void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
                  BondArrays* bonds);

@@ -11,7 +11,7 @@ namespace pelletcal::core {
 
 BondParameters ToBondParameters(const CalibrationFactors& factors, BondParameters base) {
   // The paper varies one "stiffness", one "critical stress" and one "bonding radius"
-  // (reference 2.11-2.12): k_n = k_t (per unit area), sigma_c = tau_c, and lambda_B.
+  // (docs/model.md §2.11-2.12): k_n = k_t (per unit area), sigma_c = tau_c, and lambda_B.
   base.normal_stiffness_n_m3 = factors.bond_stiffness_n_m3;
   base.shear_stiffness_n_m3 = factors.bond_stiffness_n_m3;
   base.critical_normal_stress_pa = factors.critical_stress_pa;
@@ -151,7 +151,20 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Check(numerics.threads >= 1, "numerics.threads", numerics.threads, "must be >= 1");
   r.Check(numerics.snapshot_every_steps >= 0, "numerics.snapshot_every_steps",
           numerics.snapshot_every_steps, "must be >= 0");
+  if (r.ok()) {
+    std::string analysis_error;
+    if (!AnalysisOptionsOf(*this).IsValid(&analysis_error)) {
+      if (error) *error = "analysis." + analysis_error;
+      return false;
+    }
+  }
   return r.ok();
+}
+
+TpaAnalysisOptions AnalysisOptionsOf(const SimulationConfig& config) {
+  TpaAnalysisOptions options = config.analysis;
+  options.trigger_force_n = config.tpa.trigger_force_n;
+  return options;
 }
 
 }  // namespace pelletcal::core

@@ -1,10 +1,10 @@
 // Pure force-law kernels: Hertz-Mindlin (no slip) contact with Tsuji damping and a Coulomb
-// limit (reference section 1), optional rolling resistance (1.5), and the Potyondy-Cundall
-// parallel bond in its EDEM form (section 2). Every caller -- particle pairs, particle-plate
+// limit (docs/model.md §1), optional rolling resistance (§1.5), and the Potyondy-Cundall
+// parallel bond in its EDEM form (§2). Every caller -- particle pairs, particle-plate
 // contacts, bonds and the tests -- evaluates the same expressions from here; nothing in this
 // file touches the particle arrays.
 //
-// Conventions (reference 0.1): pair (i, j), unit normal n from i to j; every force and
+// Conventions (docs/model.md §0.1): pair (i, j), unit normal n from i to j; every force and
 // moment returned is the action on j (i receives the negative); scalar normal forces are
 // positive in compression; relative velocities are those of j with respect to i, so
 // v_n = v_rel . n > 0 while the pair separates. A plate is body i with infinite radius and
@@ -40,13 +40,13 @@ inline double TsujiDampingFactor(double restitution) {
   return -2.0 * std::sqrt(5.0 / 6.0) * beta;
 }
 
-// 1/E* = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b                      (reference 1.1)
+// 1/E* = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b                      (model.md §1.1)
 inline double EffectiveYoungsModulus(const Material& a, const Material& b) {
   return 1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus_pa +
                 (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus_pa);
 }
 
-// 1/G* = 2(2 - nu_a)(1 + nu_a)/E_a + 2(2 - nu_b)(1 + nu_b)/E_b     (reference 1.1)
+// 1/G* = 2(2 - nu_a)(1 + nu_a)/E_a + 2(2 - nu_b)(1 + nu_b)/E_b     (model.md §1.1)
 inline double EffectiveShearModulus(const Material& a, const Material& b) {
   return 1.0 / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus_pa +
                 2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus_pa);
@@ -90,7 +90,7 @@ PELLETCAL_KERNEL Vec3T<T> RelativeContactVelocity(Vec3T<T> v_i, Vec3T<T> v_j, Ve
 }
 
 // Carries a stored tangential vector (shear displacement, bond shear force, bond bending
-// moment) from the previous contact frame into the current one (reference 1.6):
+// moment) from the previous contact frame into the current one (docs/model.md §1.6):
 //  1. rigid spin of the pair about n by spin_angle = (dt/2)(w_i + w_j) . n: u += angle n x u;
 //  2. projection onto the current tangent plane. For u perpendicular to the old normal n_o
 //     and n = n_o + eps t, the projection u - (u.n) n equals the first-order tilt rotation
@@ -141,7 +141,7 @@ PELLETCAL_KERNEL HertzRootsT<T> MakeHertzRoots(T overlap, T r_eff, T m_eff) {
   return {root, Sqrt(root * m_eff)};
 }
 
-// Reference 1.2-1.3:
+// docs/model.md §1.2-1.3:
 //   S_n = 2 E* sqrt(R* d),  F_n = (2/3) S_n d - c_n v_n       (F_n^e = 4/3 E* sqrt(R*) d^1.5)
 //   d_t <- rotate(d_t) + v_t dt,  S_t = 8 G* sqrt(R* d),  F_t^e = -S_t d_t,  F_t^d = -c_t v_t
 //   Coulomb: if |F_t^e| > mu |F_n| then F_t = mu |F_n| F_t^e/|F_t^e| and d_t = -F_t/S_t
@@ -202,7 +202,7 @@ inline double HertzElasticForce(double overlap, double r_eff, double e_star_pa) 
   return (4.0 / 3.0) * e_star_pa * std::sqrt(r_eff) * overlap * std::sqrt(overlap);
 }
 
-// Rolling resistance (reference 1.5, the recommended relative form rather than EDEM's RVD):
+// Rolling resistance (docs/model.md §1.5, the relative form rather than EDEM's RVD):
 // driven by the tangential part of w_rel = w_j - w_i, magnitude mu_r |F_n| R*, equal and
 // opposite on i and j (conserves angular momentum) and capped so that it cannot reverse
 // w_rel within one step. Returns the torque on j.
@@ -225,10 +225,10 @@ struct BondLaw {
   double sigma_c = 0.0;       // critical tensile stress, Pa
   double tau_c = 0.0;         // critical shear stress, Pa
   double disc_scale = 1.0;    // lambda_B
-  double damping_ratio = 0.0; // zeta of the optional dashpot (reference 2.10)
+  double damping_ratio = 0.0; // zeta of the optional dashpot (docs/model.md §2.10)
 };
 
-// Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (reference 2.3).
+// Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (docs/model.md §2.3).
 template <class T>
 struct BondSectionT {
   T radius{};                 // R_B
@@ -281,7 +281,7 @@ struct BondLoadT {
 };
 using BondLoad = BondLoadT<double>;
 
-// One bond step (reference 2.5, 2.8), after the stored vectors are carried into the current
+// One bond step (docs/model.md §2.5, §2.8), after the stored vectors are carried into the current
 // frame:
 //   F_n = -k_n A (d - L_0)           total form, equivalent to sum of dF_n = -k_n A v_n dt
 //                                    with the half-step velocities, without drift
@@ -328,7 +328,7 @@ inline BondCheck ClassifyBond(const BondLoad& load, const BondState& state, cons
   return sigma / law.sigma_c >= tau / law.tau_c ? BondCheck::kTension : BondCheck::kShear;
 }
 
-// Optional bond dashpot (reference 2.10, LIGGGHTS-fibers' 2 zeta sqrt(m k) form):
+// Optional bond dashpot (docs/model.md §2.10, LIGGGHTS-fibers' 2 zeta sqrt(m k) form):
 //   F^d = -c_n v_n n - c_t v_t,  M^d = -c_twist w_n n - c_bend w_t   (on j)
 // with c_n = 2 zeta sqrt(m* k_n A), c_t = 2 zeta sqrt(m* k_t A), c_twist = 2 zeta sqrt(I* k_t J),
 // c_bend = 2 zeta sqrt(I* k_n I), 1/I* = 1/I_i + 1/I_j. The coefficients depend only on the

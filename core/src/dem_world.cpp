@@ -213,7 +213,7 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
   const ContactForceT<T> cf =
       HertzMindlin(g, HertzRootsT<T>{IO::Load(L.root + tu), IO::Load(L.q + tu)}, *L.law, L.dt, &h);
 
-  // (c - x_i) = arm_i n, (c - x_j) = -arm_j n (reference 1.4).
+  // (c - x_i) = arm_i n, (c - x_j) = -arm_j n (docs/model.md §1.4).
   const Vec3T<T> nxf = Cross(n, cf.force);
   Vec3T<T> torque_j = -arm_j * nxf;
   Vec3T<T> torque_i = -arm_i * nxf;
@@ -312,7 +312,7 @@ void DemWorld::ApplyPairForces(double dt) {
   double* __restrict hz = contacts_.hz.data();
 
   // Pass 1: which listed pairs touch. Branch-free compaction into touching_; open
-  // contacts lose their history (reference 1.3).
+  // contacts lose their history (docs/model.md §1.3).
   const int count = contacts_.size();
   touching_.resize(static_cast<std::size_t>(count));
   touching_i_.resize(static_cast<std::size_t>(count));
@@ -374,7 +374,7 @@ void DemWorld::ApplyPlateForces(double dt) {
   double max_overlap = max_overlap_m_;
 
   // One plate contact: the plate is body i (infinite radius and mass, R* = R_j, m* = m_j,
-  // reference 1.7), n points from the plate into the particle. Returns the force on the
+  // docs/model.md §1.7), n points from the plate into the particle. Returns the force on the
   // particle; the plate receives its negative.
   auto contact = [&](std::size_t j, double overlap, Vec3 normal, Vec3 plate_velocity, double* hx,
                      double* hy, double* hz) {

@@ -1,5 +1,5 @@
 // The time-stepping engine: particles, the Verlet contact list, bonds and two horizontal
-// kinematic plates, advanced by velocity Verlet (reference 3.1):
+// kinematic plates, advanced by velocity Verlet (docs/model.md §3.1):
 //
 //   v(n+1/2) = v(n) + dt/2m F(n),  w(n+1/2) = w(n) + dt/2I T(n)
 //   x(n+1)   = x(n) + dt v(n+1/2)          plates moved to their prescribed position
@@ -7,7 +7,7 @@
 //   v(n+1)   = v(n+1/2) + dt/2m F(n+1),  w(n+1) = ...
 //
 // Using the half-step velocities in the incremental laws makes v dt the actual displacement
-// of the step (reference 2.4). Each stage is one loop over a flat array; the law choices
+// of the step (docs/model.md §2.4). Each stage is one loop over a flat array; the law choices
 // (rolling resistance, bond dashpot) are made once per step. No allocation happens in a
 // step except when the neighbour list grows or a bond breaks.
 #pragma once
@@ -48,7 +48,7 @@ class DemWorld {
  public:
   DemWorld(ParticleArrays particles, const WorldParams& params);
 
-  // Bonds every pair closer than creation_scale (R_i + R_j) (reference 2.2).
+  // Bonds every pair closer than creation_scale (R_i + R_j) (docs/model.md §2.2).
   void CreateBonds(double creation_scale);
   // Computes the forces of the current state (call after setting up, before Step).
   void Initialize(const PlateState& plates);

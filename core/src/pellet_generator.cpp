@@ -11,13 +11,13 @@
 #include <utility>
 
 #include "neighbor_search.h"
-#include "rng.h"
+#include "pelletcal/base/random.h"
 
 namespace pelletcal::core::dem {
 namespace {
 
-constexpr double kRsaSolidFraction = 0.30;   // insertion fraction (reference 4.3, step 2)
-constexpr int kGrowthStages = 20;            // reference 4.3, step 3: >= 20 stages
+constexpr double kRsaSolidFraction = 0.30;   // insertion fraction (docs/model.md §4.3, step 2)
+constexpr int kGrowthStages = 20;            // docs/model.md §4.3, step 3: >= 20 stages
 constexpr double kStageTolerance = 1e-3;     // max overlap / R between stages
 constexpr double kFinalTolerance = 1e-6;     // max overlap / R of the final packing
 constexpr double kAcceptTolerance = 1e-5;    // larger residual overlap: packing rejected
@@ -74,7 +74,7 @@ class MouldGrid {
 
 // Random sequential addition at radius scale `scale`; false if some sphere found no place.
 bool RandomSequentialAddition(const std::vector<double>& radii, double scale, double mould_radius,
-                              double height, Xoshiro256* rng, Packing* packing) {
+                              double height, base::Xoshiro256StarStar* rng, Packing* packing) {
   const std::size_t n = radii.size();
   const double r_max = scale * *std::max_element(radii.begin(), radii.end());
   MouldGrid grid(mould_radius, height, 2.0 * r_max);
@@ -341,7 +341,7 @@ Packing GeneratePacking(const PelletOptions& o) {
   const double mean_radius = o.particle_radius_m;
   const double cylinder = std::numbers::pi * mould_radius * mould_radius * height;
 
-  Xoshiro256 rng(o.seed);
+  base::Xoshiro256StarStar rng(o.seed);
   std::vector<double> radii(static_cast<std::size_t>(n));
   double solid = 0.0;
   for (double& r : radii) {

@@ -1,4 +1,4 @@
-// Pellet (agglomerate) generation, reference 4.3: random sequential addition of the spheres
+// Pellet (agglomerate) generation, docs/model.md §4.3: random sequential addition of the spheres
 // at reduced radius inside a rigid frictionless cylindrical mould, then radius growth in
 // stages, each relaxed until the overlaps vanish. Bonds are created afterwards by the
 // engine. Everything random derives from PelletOptions::seed through the project's own

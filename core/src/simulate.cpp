@@ -1,4 +1,4 @@
-// The TPA double compression (reference 3 and 5): a generated, bonded pellet between two
+// The TPA double compression (docs/model.md §3 and §5): a generated, bonded pellet between two
 // plates; the top plate moves down by strain x h0 at constant speed, returns, waits,
 // compresses again and returns. The bottom plate is the stationary, measuring plate.
 #include <algorithm>
@@ -33,7 +33,7 @@ bool AllFinite(const dem::ParticleArrays& p) {
   return true;
 }
 
-// Quasi-static checks of reference 3.4 on the first compression: the loading branch up to
+// Quasi-static checks of docs/model.md §3.4 on the first compression: the loading branch up to
 // the peak (samples with F_fixed >= half the peak), and separately the rest of the
 // downstroke above half the peak. After the peak the kinetic energy is that of fragments
 // thrown out by the failure, which is set by the stored elastic energy rather than by the
@@ -89,7 +89,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   }
   const auto wall_start = std::chrono::steady_clock::now();
 
-  // Pellet, bonds, plates and time step (reference 3.2, 4.3).
+  // Pellet, bonds, plates and time step (docs/model.md §3.2, §4.3).
   dem::TpaSetup setup;
   if (!dem::BuildTpaSetup(config, &setup, &error)) {
     result.status = RunStatus::kInvalidConfig;
@@ -236,9 +236,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
     curve.displacement_m.push_back(s.displacement_m);
     curve.force_n.push_back(s.force_fixed_n);
   }
-  TpaAnalysisOptions tpa_options;
-  tpa_options.trigger_force_n = config.tpa.trigger_force_n;
-  result.tpa = AnalyzeTpa(curve, tpa_options);
+  result.tpa = AnalyzeTpa(curve, AnalysisOptionsOf(config));
   return result;
 }
 

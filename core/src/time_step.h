@@ -1,4 +1,4 @@
-// Automatic time step (reference 3.2): the smallest of the Rayleigh time, the Hertz contact
+// Automatic time step (docs/model.md §3.2): the smallest of the Rayleigh time, the Hertz contact
 // limits and the bond-spring limits, times a safety factor.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Texture profile analysis of a double-compression curve (reference section 5).
+// Texture profile analysis of a double-compression curve (docs/model.md §5).
 //
 // The analysis is a pure function of the sampled curve: segment the strokes from the
 // displacement signal, locate the trigger samples, then integrate force over displacement
@@ -8,9 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
 #include <string>
 #include <vector>
+
+#include "pelletcal/base/format.h"
 
 namespace pelletcal::core {
 namespace {
@@ -21,11 +22,7 @@ namespace {
 // real TPA reversal (the whole stroke) passes it easily.
 constexpr double kReversalFraction = 0.01;
 
-std::string Num(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  return buffer;
-}
+std::string Num(double value) { return base::SignificantNumber(value, 6); }
 
 // Sample indices of the strokes. Consecutive strokes share their turning sample:
 // down1 = [down1_begin, down1_end], up1 = [down1_end, down2_begin],

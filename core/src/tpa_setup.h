@@ -12,7 +12,7 @@
 
 namespace pelletcal::core::dem {
 
-// Piecewise-linear position of the moving plate (reference 5.1: down1, up1, wait, down2,
+// Piecewise-linear position of the moving plate (docs/model.md §5.1: down1, up1, wait, down2,
 // up2) and its velocity on the segment containing t.
 struct PlateProfile {
   double start_z_m = 0.0, stroke_m = 0.0, speed_m_s = 0.0, wait_s = 0.0;

@@ -1,11 +1,11 @@
 #include "pelletcal/doe/design.h"
 
-#include <charconv>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
 
-#include "random.h"
+#include "pelletcal/base/format.h"
+#include "pelletcal/base/random.h"
 
 namespace pelletcal::doe {
 namespace {
@@ -14,11 +14,7 @@ constexpr int kMinFactors = 2;
 constexpr int kMaxFactors = 6;
 
 // Shortest text that reads back to the same double, for messages.
-std::string Num(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
+std::string Num(double value) { return base::ShortestNumber(value); }
 
 int FactorialPoints(int num_factors, Fraction fraction) {
   const int exponent = fraction == Fraction::kHalf ? num_factors - 1 : num_factors;
@@ -242,7 +238,7 @@ void RandomizeRunOrder(Design& design, std::uint64_t seed) {
   design.run_order_seed = seed;
   if (seed == 0) return;
   // Fisher-Yates (Durstenfeld): position i takes a uniformly drawn element of [0, i].
-  internal::Xoshiro256StarStar rng(seed);
+  base::Xoshiro256StarStar rng(seed);
   for (int i = n - 1; i > 0; --i) {
     const auto j = static_cast<int>(rng.UniformBelow(static_cast<std::uint64_t>(i) + 1));
     std::swap(design.run_order[static_cast<std::size_t>(i)],

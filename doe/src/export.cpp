@@ -1,11 +1,11 @@
 // Text exports of a design: CSV, JSON and Markdown, rows in run order.
-#include <charconv>
 #include <cstddef>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "pelletcal/base/format.h"
 #include "pelletcal/doe/design.h"
 
 namespace pelletcal::doe {
@@ -13,12 +13,7 @@ namespace {
 
 // Shortest decimal text that reads back to the same double (std::to_chars is locale
 // independent, unlike printf). -0 is printed as 0: coded zeros are never meaningfully signed.
-std::string Num(double value) {
-  if (value == 0.0) return "0";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
+std::string Num(double value) { return value == 0.0 ? "0" : base::ShortestNumber(value); }
 
 std::string ActualHeader(const Factor& factor) {
   return factor.unit.empty() ? factor.name + "_actual" : factor.name + " [" + factor.unit + "]";

@@ -5,7 +5,6 @@ endif()
 foreach(src ${PELLETCAL_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  # The DEM benchmark drives the engine's private stepping API directly (core/src).
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  # Public headers only: the DEM benchmark steps the engine through core::TpaScene.
   target_link_libraries(${name} PRIVATE pelletcal_core pelletcal_warnings)
 endforeach()

@@ -17,15 +17,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "pelletcal/core/simulate.h"
-#include "tpa_setup.h"
+#include "pelletcal/core/tpa_scene.h"
 
 namespace {
 
 using pelletcal::core::SimulationConfig;
-namespace dem = pelletcal::core::dem;
+using pelletcal::core::TpaScene;
 
 double CpuSeconds() {
   timespec ts{};
@@ -37,18 +38,6 @@ double WallSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-int TouchingContacts(const dem::DemWorld& w) {
-  const dem::ParticleArrays& p = w.particles();
-  const dem::ContactList& c = w.contacts();
-  int touching = 0;
-  for (int k = 0; k < c.size(); ++k) {
-    const int i = c.i[static_cast<std::size_t>(k)], j = c.j[static_cast<std::size_t>(k)];
-    const double d = dem::Norm(p.Position(j) - p.Position(i));
-    if (d < p.radius[static_cast<std::size_t>(i)] + p.radius[static_cast<std::size_t>(j)]) ++touching;
-  }
-  return touching;
-}
-
 // Steps the first compression of `config` with every bond intact: a warm-up, then up to
 // `particle_steps` / N steps but never past the first bond break, repeated `repeats` times
 // from the same state; the fastest repeat is reported (the others are disturbed by
@@ -56,38 +45,33 @@ int TouchingContacts(const dem::DemWorld& w) {
 void MeasureCompression(const char* label, const SimulationConfig& config, double particle_steps,
                         int repeats) {
   const double gen_start = WallSeconds();
-  dem::TpaSetup setup;
   std::string error;
-  if (!dem::BuildTpaSetup(config, &setup, &error)) {
+  const std::unique_ptr<TpaScene> scene = TpaScene::Build(config, &error);
+  if (scene == nullptr) {
     std::printf("%s: set-up failed: %s\n", label, error.c_str());
     return;
   }
   const double gen_wall = WallSeconds() - gen_start;
-  const int n = setup.world->particles().size();
-  const int bonds0 = setup.world->bonds().size();
-  const double dt = setup.world->params().time_step_s;
-  auto advance = [&](dem::DemWorld& world, long count, bool stop_at_break) {
-    dem::PlateState plates = setup.plates;
+  const int n = scene->particles();
+  const int bonds0 = scene->intact_bonds();
+  const double dt = scene->time_step_s();
+  auto advance = [&](TpaScene& world, long count, bool stop_at_break) {
     long s = 0;
     for (; s < count; ++s) {
-      if (stop_at_break && world.bonds().size() < bonds0) break;
-      double z = 0.0, vz = 0.0;
-      setup.profile.At(world.time_s() + dt, &z, &vz);
-      plates.top_z_m = z;
-      plates.top_vz_m_s = vz;
-      world.Step(plates);
+      if (stop_at_break && world.intact_bonds() < bonds0) break;
+      world.Step();
     }
     return s;
   };
   const long budget = std::max(1000L, static_cast<long>(particle_steps / n));
-  advance(*setup.world, std::min(2000L, budget / 10), false);  // warm-up
-  const dem::DemWorld start = *setup.world;
+  advance(*scene, std::min(2000L, budget / 10), false);  // warm-up
+  const TpaScene start = *scene;
 
   double best_cpu = 1e300, best_wall = 1e300;
   long steps = budget;
   int builds = 0, intact = 0, contacts = 0, listed = 0;
   for (int r = 0; r < repeats; ++r) {
-    dem::DemWorld world = start;
+    TpaScene world = start;
     const int builds0 = world.neighbor_builds();
     const double cpu0 = CpuSeconds(), wall0 = WallSeconds();
     const long done = advance(world, steps, true);
@@ -96,9 +80,9 @@ void MeasureCompression(const char* label, const SimulationConfig& config, doubl
     best_cpu = std::min(best_cpu, cpu);
     best_wall = std::min(best_wall, wall);
     builds = world.neighbor_builds() - builds0;
-    intact = world.bonds().size();
-    contacts = TouchingContacts(world);
-    listed = world.contacts().size();
+    intact = world.intact_bonds();
+    contacts = world.touching_contacts();
+    listed = world.listed_contacts();
   }
   const double ps = static_cast<double>(n) * static_cast<double>(steps);
   std::printf(

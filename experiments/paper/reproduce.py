@@ -6,7 +6,7 @@ printed number, the paper's value beside the computed one (Markdown). Usage:
 
     python3 experiments/paper/reproduce.py [--pelletcal build/bin/pelletcal] [-o results.md]
 
-Coding (reference section 0.3, I8): Table 4 prints the axial level as +-2, but Equation (10)
+Coding (docs/model.md §0.3, I8): Table 4 prints the axial level as +-2, but Equation (10)
 and Table 5/6 hardness, elasticity and tackiness are reproduced only with the axial runs
 coded +-1.682; Equation (11) and Table 6 chewiness with +-2. Both are run here.
 """

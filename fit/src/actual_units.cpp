@@ -3,7 +3,7 @@
 // With X_i = (x_i - c_i) / d_i every monomial expands binomially,
 //   prod_i X_i^p_i = prod_i sum_{r_i=0}^{p_i} C(p_i, r_i) x_i^r_i (-c_i)^(p_i - r_i) / d_i^p_i,
 // and each piece is added to the coefficient of the term with powers r. For a quadratic this
-// is exactly reference section 7.8 (a_ii = b_ii/d_i^2, a_ij = b_ij/(d_i d_j), ...); it works for
+// is exactly docs/model.md §7.8 (a_ii = b_ii/d_i^2, a_ij = b_ij/(d_i d_j), ...); it works for
 // any degree as long as the term set holds every monomial that receives a non-zero piece,
 // which a hierarchical model (as left by backward elimination) always does.
 #include <cmath>

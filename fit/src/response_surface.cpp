@@ -11,13 +11,13 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "pelletcal/base/format.h"
 #include "pelletcal/fit/response_surface.h"
 
 namespace pelletcal::fit {
@@ -32,11 +32,7 @@ constexpr double kRankTolerance = 1e-10;
 // is undefined, and so are PRESS and predicted R^2.
 constexpr double kLeverageTolerance = 1e-10;
 
-std::string FormatDouble(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  return buffer;
-}
+std::string FormatDouble(double value) { return base::SignificantNumber(value, 6); }
 
 std::vector<std::string> DefaultNames(std::size_t k) {
   std::vector<std::string> names;

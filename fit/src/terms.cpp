@@ -1,9 +1,9 @@
 // Model terms and evaluation of a fitted polynomial (shared by the fitter and the optimizer).
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 #include <sstream>
 
+#include "pelletcal/base/format.h"
 #include "pelletcal/fit/response_surface.h"
 
 namespace pelletcal::fit {
@@ -90,14 +90,13 @@ Eigen::VectorXd ResponseSurface::Gradient(const Eigen::VectorXd& x_coded) const 
 std::string ResponseSurface::Equation(const std::string& response_name, int digits) const {
   std::ostringstream out;
   out << response_name << " =";
-  char buffer[64];
   for (std::size_t t = 0; t < terms.size(); ++t) {
     const double c = coefficients[static_cast<Eigen::Index>(t)];
-    std::snprintf(buffer, sizeof buffer, "%.*g", digits, std::abs(c));
+    const std::string magnitude = base::SignificantNumber(std::abs(c), digits);
     if (t == 0)
-      out << ' ' << (c < 0 ? "-" : "") << buffer;
+      out << ' ' << (c < 0 ? "-" : "") << magnitude;
     else
-      out << (c < 0 ? " - " : " + ") << buffer;
+      out << (c < 0 ? " - " : " + ") << magnitude;
     if (!terms[t].IsIntercept()) out << " * " << terms[t].Name(factor_names);
   }
   return out.str();

@@ -2,18 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <utility>
+
+#include "pelletcal/base/format.h"
 
 namespace pelletcal::optimize::internal {
 
 namespace {
-std::string Format(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  return buffer;
-}
+std::string Format(double value) { return base::SignificantNumber(value, 6); }
 }  // namespace
 
 bool ResolveLimits(const Target& target, double* lower, double* upper, std::string* error) {

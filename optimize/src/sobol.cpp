@@ -3,6 +3,8 @@
 #include <array>
 #include <cstddef>
 
+#include "pelletcal/base/random.h"
+
 namespace pelletcal::optimize::internal {
 namespace {
 
@@ -74,7 +76,7 @@ ScrambledSobol::ScrambledSobol(int dimension, std::uint64_t seed, bool scramble)
       directions_(static_cast<std::size_t>(sobol_dimension_) * kBits, 0),
       shift_(static_cast<std::size_t>(sobol_dimension_), 0),
       extra_seed_(0) {
-  SplitMix64 bits(seed);
+  base::SplitMix64 bits(seed);  // turns the user seed into scrambling bits
   for (int d = 0; d < sobol_dimension_; ++d) {
     const std::array<std::uint32_t, kBits> v = Directions(d);
     // Row r of the lower-triangular scrambling matrix (r = 0 is the most significant digit)
@@ -109,8 +111,8 @@ std::vector<double> ScrambledSobol::Point(std::uint32_t index) const {
     point[static_cast<std::size_t>(d)] = (static_cast<double>(digits) + 0.5) * kScale;
   }
   for (int d = sobol_dimension_; d < dimension_; ++d) {
-    SplitMix64 hash(extra_seed_ ^ (static_cast<std::uint64_t>(index) * 0xd1b54a32d192ed03ULL) ^
-                    (static_cast<std::uint64_t>(d) * 0xabc98388fb8fac03ULL));
+    base::SplitMix64 hash(extra_seed_ ^ (static_cast<std::uint64_t>(index) * 0xd1b54a32d192ed03ULL) ^
+                          (static_cast<std::uint64_t>(d) * 0xabc98388fb8fac03ULL));
     point[static_cast<std::size_t>(d)] =
         (static_cast<double>(hash.Next() >> 32) + 0.5) * kScale;
   }

@@ -18,21 +18,6 @@
 
 namespace pelletcal::optimize::internal {
 
-// SplitMix64 (Steele, Lea & Flood 2014): turns the user seed into scrambling bits.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t Next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-
- private:
-  std::uint64_t state_;
-};
-
 class ScrambledSobol {
  public:
   static constexpr int kMaxSobolDimension = 21;

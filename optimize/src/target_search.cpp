@@ -1,4 +1,4 @@
-// Multistart target search on response surfaces (reference sections 8.1-8.4).
+// Multistart target search on response surfaces (docs/model.md §8.1-8.4).
 //
 // Flow: validate -> resolve targets (limits, match intervals) -> local search from the
 // centre and from scrambled Sobol starts -> global DIRECT-L pass, polished locally -> keep
@@ -13,13 +13,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <utility>
 
 #include <nlopt.hpp>
 
 #include "nlopt_outcome.h"
+#include "pelletcal/base/format.h"
 #include "problem.h"
 #include "sobol.h"
 
@@ -34,11 +34,7 @@ using internal::RunOutcome;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Num(double value, int digits = 6) {
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
+std::string Num(double value, int digits = 6) { return base::SignificantNumber(value, digits); }
 
 std::string Percent(double fraction) { return Num(100.0 * fraction, 3) + " %"; }
 

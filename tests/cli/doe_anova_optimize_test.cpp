@@ -73,7 +73,7 @@ TEST(AnovaCommand, JsonContractOnPaperTable4) {
   const json j = json::parse(r.out);
   for (const char* key : {"Intercept", "X1", "X2", "X3", "X1*X2", "X1*X3", "X2*X3", "X1^2", "X2^2", "X3^2"})
     EXPECT_TRUE(j["coefficients"].contains(key)) << key;
-  // Equation (10) of the paper (reference 7.10).
+  // Equation (10) of the paper (docs/model.md §7.10).
   EXPECT_NEAR(j["coefficients"]["Intercept"].get<double>(), 13.697, 5e-4);
   EXPECT_NEAR(j["coefficients"]["X1"].get<double>(), 3.8344, 5e-4);
   EXPECT_NEAR(j["coefficients"]["X3^2"].get<double>(), -0.82878, 5e-4);
@@ -171,7 +171,7 @@ TEST(OptimizeCommand, UnreachableTargetIsReportedNotFaked) {
 }
 
 TEST(OptimizeCommand, ModelFilesOfThePaperEquationsGiveTheMinimumNormSolution) {
-  // Reference 8.2: on Equations (10)-(11) the exact solution nearest the centre is
+  // docs/model.md §8.2: on Equations (10)-(11) the exact solution nearest the centre is
   // X = (-0.350, 0.640, 0.109).
   const ProgramOutput r = RunPelletcal({"optimize", "--model-file", SourcePath("experiments/paper/eq10_hardness.json"),
                                         "--model-file", SourcePath("experiments/paper/eq11_chewiness.json"), "--alpha",

@@ -12,7 +12,7 @@
 #include "dem_test_support.h"
 #include "dem_world.h"
 #include "pellet_generator.h"
-#include "rng.h"
+#include "pelletcal/base/random.h"
 #include "time_step.h"
 
 namespace pelletcal::core::testing {
@@ -83,7 +83,7 @@ TEST(Bond, AxialStiffnessIsKnAAndTensionBreaksAtSigmaCA) {
 }
 
 TEST(Bond, CompressionDoesNotCountAsTension) {
-  // Sign-aware criterion (reference 2.8): pushing the pair together by more than the
+  // Sign-aware criterion (docs/model.md §2.8): pushing the pair together by more than the
   // tensile failure stretch does not break the bond.
   const dem::BondLaw law = Bond(1e9, 1e9, 10e3, 40e3, 1.1);  // fails at 10 um stretch
   BondedPair pair = MakePair(law, 1e-7);
@@ -235,7 +235,7 @@ TEST_P(BondedCluster, ConservesMomentum) {
   ASSERT_TRUE(pk.ok) << pk.message;
   dem::ParticleArrays p;
   p.Resize(static_cast<int>(pk.x.size()));
-  dem::Xoshiro256 rng(3);
+  base::Xoshiro256StarStar rng(3);
   for (int k = 0; k < p.size(); ++k) {
     const auto u = static_cast<std::size_t>(k);
     p.SetSphere(k, {pk.x[u], pk.y[u], pk.z[u]}, pk.r[u], 860.0);

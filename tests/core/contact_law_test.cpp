@@ -12,7 +12,7 @@
 #include "contact_laws.h"
 #include "dem_test_support.h"
 #include "dem_world.h"
-#include "rng.h"
+#include "pelletcal/base/random.h"
 #include "simd.h"
 
 namespace pelletcal::core::testing {
@@ -204,7 +204,7 @@ TEST(Integration, UndampedFrictionlessEnergyIsConserved) {
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k) centres.push_back({i * spacing, j * spacing, (k + 1) * spacing});
   dem::ParticleArrays p = Spheres(centres, kRadius);
-  dem::Xoshiro256 rng(7);
+  base::Xoshiro256StarStar rng(7);
   for (int k = 0; k < p.size(); ++k) {
     p.SetVelocity(k, {rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3)});
   }
@@ -241,7 +241,7 @@ TEST(Integration, ParticleRestingOnPlateCarriesItsWeight) {
 
 // The multi-lane instantiations compute exactly what the scalar ones compute (bitwise).
 TEST(Kernels, PackLanesMatchScalarBitForBit) {
-  dem::Xoshiro256 rng(11);
+  base::Xoshiro256StarStar rng(11);
   const dem::HertzMindlinParams hm =
       dem::MakeHertzMindlinParams(Feed(), Feed(), 0.5, 0.5, 0.0);
   const dem::BondLaw law = Bond(1.3e9, 0.9e9, 35e3, 45e3, 1.05);

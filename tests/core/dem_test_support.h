@@ -15,7 +15,7 @@ namespace pelletcal::core::testing {
 
 using dem::Vec3;
 
-// The paper's feed material (reference 0.2) with the given restitution and friction.
+// The paper's feed material (docs/model.md §0.2) with the given restitution and friction.
 inline Material Feed(double restitution = 1.0, double friction = 0.0) {
   Material m;
   m.density_kg_m3 = 860.0;

@@ -1,4 +1,4 @@
-// Plate-speed convergence on the reference pellet (reference 3.4): halving the default
+// Plate-speed convergence on the reference pellet (docs/model.md §3.4): halving the default
 // plate speed changes hardness and the work of the first compression on its loading branch
 // (up to the hardness peak) by less than 3 %, and the default run passes the quasi-static
 // checks.
@@ -75,7 +75,7 @@ TEST(RateConvergence, HalvingThePlateSpeedChangesHardnessAndLoadingWorkByLessTha
   // The loading branch is a substantial part of W1 (the rest is post-peak crumbling).
   EXPECT_GT(WorkUpTo(fast, PeakDisplacement(fast)), 0.2 * fast.tpa.metrics.work_first_compression_j);
 
-  // Quasi-static evidence of the default run on the loading branch (reference 3.4
+  // Quasi-static evidence of the default run on the loading branch (docs/model.md §3.4
   // thresholds: I < 1e-3, force imbalance < 2 %, kinetic energy < 1 % of the work).
   EXPECT_LT(fast.quasi_static.inertial_number, 1e-3);
   EXPECT_LT(fast.quasi_static.force_imbalance, 0.02);

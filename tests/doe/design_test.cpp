@@ -35,7 +35,7 @@ struct ClassicRow {
   int runs;        // N
 };
 
-// Reference section 6.2 table, plus k = 6 worked by hand from N = (sqrt(F) + 2)^2:
+// The table of docs/model.md §6.2, plus k = 6 worked by hand from N = (sqrt(F) + 2)^2:
 //   half, F = 32: (5.657 + 2)^2 = 58.63 -> m0 = round(58.63 - 32 - 12) = 15, N = 59;
 //   full, F = 64: (8 + 2)^2 = 100      -> m0 = 100 - 64 - 12 = 24,        N = 100.
 const ClassicRow kClassic[] = {
@@ -304,7 +304,7 @@ void ExpectRoundTrip(const std::vector<Factor>& factors, double max_relative, in
 }
 
 TEST(Factor, RoundTripCentreStepConvention) {
-  // The paper's Table 3 with the I1/I2 readings: x1 = 1.0 + 0.4 X1 (1e9 N/m^3),
+  // The paper's Table 3 with the model.md I1/I2 readings: x1 = 1.0 + 0.4 X1 (1e9 N/m^3),
   // x2 = 40 + 10 X2 (kPa), x3 = lambda_B = 1.1 + 0.05 X3; and the same in SI units.
   ExpectRoundTrip({FactorFromCentreStep("X1", "1e9 N/m^3", 1.0, 0.4),
                    FactorFromCentreStep("X2", "kPa", 40.0, 10.0),

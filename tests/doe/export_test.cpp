@@ -36,7 +36,7 @@ double Parse(const std::string& text) {
   return value;
 }
 
-// The paper's factors (reference 6.3), one without a unit, and a shuffled run order.
+// The paper's factors (docs/model.md §6.3), one without a unit, and a shuffled run order.
 Design PaperDesign() {
   Design design = MakeCentralComposite(
       CcdOptions{}, {FactorFromCentreStep("bond_stiffness", "N/m^3", 1.0e9, 0.4e9),

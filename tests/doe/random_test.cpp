@@ -1,5 +1,6 @@
-// Randomised run order: the generators against their published test vectors, and the
-// shuffle's permutation, reproducibility and uniformity.
+// Randomised run order: the project's generators (pelletcal/base/random.h, also used for
+// packings and Sobol scrambling) against their published test vectors, and the shuffle's
+// permutation, reproducibility and uniformity.
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -8,24 +9,35 @@
 
 #include <gtest/gtest.h>
 
+#include "pelletcal/base/random.h"
 #include "pelletcal/doe/design.h"
-#include "random.h"
 
 namespace pelletcal::doe {
 namespace {
 
 TEST(Generators, SplitMix64MatchesReferenceOutputs) {
   // First outputs of Vigna's splitmix64.c from state 0.
-  internal::SplitMix64 rng(0);
+  base::SplitMix64 rng(0);
   EXPECT_EQ(rng.Next(), 0xE220A8397B1DCDAFULL);
   EXPECT_EQ(rng.Next(), 0x6E789E6AA1B965F4ULL);
   EXPECT_EQ(rng.Next(), 0x06C45D188009454FULL);
   EXPECT_EQ(rng.Next(), 0xF88BB8A8724C81ECULL);
 }
 
+TEST(Generators, SplitMixHashIsOneSplitMix64Step) {
+  // The campaign's run-seed hash: SplitMixHash(x) is the first output from state x.
+  EXPECT_EQ(base::SplitMixHash(0), 0xE220A8397B1DCDAFULL);
+  for (std::uint64_t x : {1ULL, 42ULL, 0x9e3779b97f4a7c15ULL, ~0ULL}) {
+    base::SplitMix64 rng(x);
+    const std::uint64_t first = rng.Next();
+    EXPECT_EQ(base::SplitMixHash(x), first);
+    EXPECT_EQ(base::SplitMixHash(x + 0x9e3779b97f4a7c15ULL), rng.Next());  // the state advances by the increment
+  }
+}
+
 TEST(Generators, Xoshiro256StarStarMatchesReferenceOutputs) {
   // Outputs of the reference xoshiro256starstar.c from the state {1, 2, 3, 4}.
-  internal::Xoshiro256StarStar rng(std::array<std::uint64_t, 4>{1, 2, 3, 4});
+  base::Xoshiro256StarStar rng(std::array<std::uint64_t, 4>{1, 2, 3, 4});
   const std::uint64_t expected[] = {11520ULL,
                                     0ULL,
                                     1509978240ULL,
@@ -39,8 +51,28 @@ TEST(Generators, Xoshiro256StarStarMatchesReferenceOutputs) {
   for (std::uint64_t e : expected) EXPECT_EQ(rng.Next(), e);
 }
 
+TEST(Generators, UniformDoublesTakeTheTop53Bits) {
+  // The packing generator's draws: (Next() >> 11) * 2^-53 in [0, 1), and lo + (hi - lo) * u.
+  base::Xoshiro256StarStar a(2024), b(2024);
+  for (int i = 0; i < 1000; ++i) {
+    const double u = a.Uniform();
+    EXPECT_EQ(u, static_cast<double>(b.Next() >> 11) * 0x1.0p-53);
+    EXPECT_GE(u, 0.0);
+    EXPECT_LT(u, 1.0);
+  }
+  base::Xoshiro256StarStar c(7), d(7);
+  EXPECT_EQ(c.Uniform(-3.0, 3.0), -3.0 + 6.0 * d.Uniform());
+  // A seed fills the state from SplitMix64(seed), so the first output is fixed by both
+  // reference implementations.
+  base::SplitMix64 expand(7);
+  std::array<std::uint64_t, 4> state{};
+  for (auto& word : state) word = expand.Next();
+  base::Xoshiro256StarStar seeded(7), raw(state);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(seeded.Next(), raw.Next());
+}
+
 TEST(Generators, UniformBelowStaysInRange) {
-  internal::Xoshiro256StarStar rng(12345);
+  base::Xoshiro256StarStar rng(12345);
   for (std::uint64_t bound : {1ULL, 2ULL, 3ULL, 23ULL, (1ULL << 63) + 1}) {
     for (int i = 0; i < 1000; ++i) EXPECT_LT(rng.UniformBelow(bound), bound);
   }

@@ -129,7 +129,7 @@ TEST(Orthogonality, CustomAlphaMakesNineCentresExactlyOrthogonal) {
 }
 
 // VIF_j = [C^-1]_jj with C the correlation matrix of the non-intercept model columns
-// (reference 7.7; squares uncentred, the correlation centres them).
+// (docs/model.md §7.7; squares uncentred, the correlation centres them).
 Eigen::VectorXd VarianceInflation(const Eigen::MatrixXd& coded) {
   const Eigen::MatrixXd m = ModelMatrix(coded).rightCols(ModelMatrix(coded).cols() - 1);
   Eigen::MatrixXd centred = m.rowwise() - m.colwise().mean();
@@ -144,7 +144,7 @@ TEST(Orthogonality, VarianceInflationOfThePapersDesign) {
   const Design rotatable = MakeCentralComposite(CcdOptions{});
   const Eigen::VectorXd vif = VarianceInflation(rotatable.coded);
   for (int c = 0; c < first_square; ++c) EXPECT_NEAR(vif(c), 1.0, 1e-12);
-  // Reference 7.7: 1.0001 for the squares (Design-Expert, alpha = 1.682).
+  // docs/model.md §7.7: 1.0001 for the squares (Design-Expert, alpha = 1.682).
   for (int c = first_square; c < vif.size(); ++c) EXPECT_NEAR(vif(c), 1.0001, 5e-5);
   // Closed form for three equicorrelated columns with correlation r:
   // [C^-1]_jj = (1 + r) / ((1 - r)(1 + 2 r)).

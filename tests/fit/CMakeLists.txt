@@ -5,5 +5,7 @@ pelletcal_add_test(fit_test
     paper_golden_test.cpp
     response_surface_test.cpp
     actual_units_test.cpp
+    line_fit_test.cpp
+    mean_interval_test.cpp
   LIBS pelletcal_fit nlohmann_json::nlohmann_json
   LABELS unit)

@@ -1,5 +1,5 @@
 // Coded -> actual conversion: the converted polynomial must be the same function, and for a
-// quadratic its coefficients must equal reference section 7.8's closed forms.
+// quadratic its coefficients must equal the closed forms of docs/model.md §7.8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,7 +99,7 @@ TEST(ToActualCoefficients, WorksBeyondDegreeTwoForHierarchicalSets) {
 }
 
 TEST(ToActualCoefficients, MatchesReferenceClosedFormsOnEquation10) {
-  // Eq. (10), hardness in coded units, with the Table 3 coding x = c + d X (reference 6.3).
+  // Eq. (10), hardness in coded units, with the Table 3 coding x = c + d X (docs/model.md §6.3).
   const std::vector<Term> terms = ModelTerms(3, ModelOrder::kQuadratic);
   Eigen::VectorXd b(10);
   b << 13.697, 3.834, 2.855, 3.222, 1.578, 0.538, -0.040, 0.271, -0.394, -0.829;
@@ -107,7 +107,7 @@ TEST(ToActualCoefficients, MatchesReferenceClosedFormsOnEquation10) {
   const std::vector<double> c = {1.0, 40.0, 4.4}, d = {0.4, 10.0, 0.2};
   const Eigen::VectorXd a = ToActualCoefficients(coded, c, d);
 
-  // Reference 7.8. Coefficient index of each term in Design-Expert order.
+  // docs/model.md §7.8. Coefficient index of each term in Design-Expert order.
   auto lin = [](int i) { return 1 + i; };
   auto inter = [](int i, int j) { return i == 0 ? 3 + j : 6; };  // (0,1)->4, (0,2)->5, (1,2)->6
   auto sq = [](int i) { return 7 + i; };

@@ -58,7 +58,7 @@ inline Table ReadCsv(const std::string& path) {
   return table;
 }
 
-// Paper design with the printed +-2 axial levels replaced by +-alpha (reference 7.10).
+// Paper design with the printed +-2 axial levels replaced by +-alpha (docs/model.md §7.10).
 inline Eigen::MatrixXd PaperDesign(const Table& table, double alpha) {
   const std::vector<std::string> names = {"X1", "X2", "X3"};
   Eigen::MatrixXd x(static_cast<Eigen::Index>(table.rows.size()), 3);
@@ -91,7 +91,7 @@ inline ::testing::AssertionResult Near(double actual, double expected, double re
          << " |diff| " << err << " > tol " << tol << " (rel diff " << err / std::abs(expected) << ")";
 }
 
-// Agreement "to the digits shown": `printed` is the number as printed in the reference
+// Agreement "to the digits shown": `printed` is the number as printed in docs/model.md §7.10
 // ("0.8383", "7.1e-4", "-0.2327"); passes when actual rounds to it (half a unit in the last
 // printed digit).
 inline ::testing::AssertionResult MatchesPrinted(double actual, const std::string& printed) {

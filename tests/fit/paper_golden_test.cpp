@@ -1,5 +1,5 @@
-// The paper's Design-Expert tables (eqs. 10-11, Tables 5-6), as recomputed in reference
-// section 7.10 from Table 4, checked to the digits printed there.
+// The paper's Design-Expert tables (eqs. 10-11, Tables 5-6), as recomputed in docs/model.md
+// §7.10 from Table 4, checked to the digits printed there.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -56,7 +56,7 @@ TEST(PaperTable4, HardnessWithAxial1682MatchesTable6AndEquation10) {
   EXPECT_TRUE(MatchesPrinted(residual.ss, "94.63"));
   EXPECT_EQ(residual.df, 13);
   EXPECT_TRUE(MatchesPrinted(residual.ms, "7.279"));
-  // F of a term uses the residual mean square: 200.81 / 7.279 = 27.59 (reference 7.5).
+  // F of a term uses the residual mean square: 200.81 / 7.279 = 27.59 (model.md §7.5).
   EXPECT_TRUE(MatchesPrinted(RowOf(r, "X1").f, "27.59"));
   const AnovaRow& lof = RowOf(r, "Lack of Fit");
   EXPECT_TRUE(MatchesPrinted(lof.ss, "92.39"));
@@ -138,7 +138,7 @@ TEST(PaperTable4, ChewinessWithAxial2MatchesTable6AndEquation11) {
   EXPECT_TRUE(MatchesPrinted(s.std_dev, "2.527"));
   EXPECT_TRUE(MatchesPrinted(s.cv_percent, "19.24"));
   for (std::size_t j = 7; j <= 9; ++j) EXPECT_TRUE(MatchesPrinted(r.coefficients[j].vif, "1.0271"));
-  // Table 6 misprints the X3^2 p-value as 0.0022 (I9): its F = 0.0003 needs p = 0.987.
+  // Table 6 misprints the X3^2 p-value as 0.0022 (model.md I9): its F = 0.0003 needs p = 0.987.
   EXPECT_TRUE(MatchesPrinted(RowOf(r, "X3^2").p, "0.987"));
 }
 

@@ -1,5 +1,5 @@
 // Target search on response surfaces: analytic optima, reachability, the paper's two-target
-// calibration (reference section 8.2), desirability (section 8.3) and option validation.
+// calibration (docs/model.md §8.2), desirability (§8.3) and option validation.
 #include "pelletcal/optimize/target_search.h"
 
 #include <cmath>
@@ -31,7 +31,7 @@ ResponseSurface FromMatrixForm(double b0, const Eigen::Vector3d& b, const Eigen:
 }
 
 // The paper's equations (10) (hardness, N) and (11) (chewiness, mJ) in coded units, as
-// printed; the table of reference section 8.2 was computed from these.
+// printed; the table of docs/model.md §8.2 was computed from these.
 const std::vector<double> kEq10 = {13.70, 3.83, 2.85, 3.22, 1.58, 0.54, -0.04, 0.27, -0.39, -0.83};
 const std::vector<double> kEq11 = {12.23, 2.98, 2.92, 2.89, 1.29, 1.56, 0.89, 0.69, 0.59, 8.06e-3};
 
@@ -58,7 +58,7 @@ std::vector<Target> PaperTargets() {
   return {MakeTarget("hardness", 14.02), MakeTarget("chewiness", 13.41)};
 }
 
-// Minimum-norm exact solution of eqs. (10)-(11) at the targets (reference section 8.2).
+// Minimum-norm exact solution of eqs. (10)-(11) at the targets (docs/model.md §8.2).
 const Eigen::Vector3d kMinimumNorm(-0.350, 0.640, 0.109);
 
 // ---------------------------------------------------------------------------------------
@@ -158,7 +158,7 @@ TEST(TargetSearch, PaperTargetsAreMatchedButNotUnique) {
     // the nearest-centre point is an exact solution.
     EXPECT_LE(std::abs(Eval3(kEq10, r.best.x) - 14.02) / 14.02, 1e-9);
     EXPECT_LE(std::abs(Eval3(kEq11, r.best.x) - 13.41) / 13.41, 1e-9);
-    // The minimum-norm exact solution of section 8.2 (given there to 3 decimals).
+    // The minimum-norm exact solution of model.md §8.2 (given there to 3 decimals).
     EXPECT_LT((r.best.x - kMinimumNorm).cwiseAbs().maxCoeff(), 1e-3) << r.best.x.transpose();
     EXPECT_NEAR(r.best.norm, 0.737, 1e-3);
     EXPECT_GE(r.alternatives.size(), 2u);
@@ -228,7 +228,7 @@ TEST(TargetSearch, AlternativesLieOnTheSolutionCurve) {
     ++matching;
     EXPECT_LE(std::abs(Eval3(kEq10, c.x) - 14.02) / 14.02, 1e-3 + 1e-12) << c.x.transpose();
     EXPECT_LE(std::abs(Eval3(kEq11, c.x) - 13.41) / 13.41, 1e-3 + 1e-12) << c.x.transpose();
-    // Section 8.2: the two branches meet at X1 = -0.588; no exact solution lies below it.
+    // model.md §8.2: the two branches meet at X1 = -0.588; no exact solution lies below it.
     EXPECT_GE(c.x[0], -0.6) << c.x.transpose();
     min_x1 = std::min(min_x1, c.x[0]);
     max_x1 = std::max(max_x1, c.x[0]);
@@ -248,7 +248,7 @@ TEST(TargetSearch, AlternativesLieOnTheSolutionCurve) {
 }
 
 TEST(TargetSearch, PaperOptimumPredictionsMatchTheReference) {
-  // Section 8.2: the paper's X = (1.65, -0.89, -0.35) predicts (14.04, 13.37); checks the
+  // model.md §8.2: the paper's X = (1.65, -0.89, -0.35) predicts (14.04, 13.37); checks the
   // transcription of eqs. (10)-(11) used by the tests above.
   Eigen::VectorXd x(3);
   x << 1.65, -0.89, -0.35;
@@ -258,7 +258,7 @@ TEST(TargetSearch, PaperOptimumPredictionsMatchTheReference) {
 }
 
 // Eqs. (10)-(11) with X1 fixed: two equations in (X2, X3), whose isolated solutions are the
-// rows of the branch table of section 8.2.
+// rows of the branch table of docs/model.md §8.2.
 std::vector<NamedResponse> PaperAtFixedX1(double x1) {
   std::vector<NamedResponse> out;
   for (const auto* c : {&kEq10, &kEq11}) {
@@ -454,7 +454,7 @@ TEST(Desirability, MaximisingDReachesTheTargetsOfThePaper) {
   EXPECT_TRUE(r.solutions_not_unique);
   EXPECT_LE(std::abs(Eval3(kEq10, r.best.x) - 14.02) / 14.02, 5e-3);
   EXPECT_LE(std::abs(Eval3(kEq11, r.best.x) - 13.41) / 13.41, 5e-3);
-  // Same rule, same exact solution set: the nearest-centre point of section 8.2 again.
+  // Same rule, same exact solution set: the nearest-centre point of model.md §8.2 again.
   EXPECT_LT((r.best.x - kMinimumNorm).cwiseAbs().maxCoeff(), 1e-3) << r.best.x.transpose();
 }
 

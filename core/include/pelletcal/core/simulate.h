@@ -2,7 +2,7 @@
 // TPA double compression. Value types in, value types out; particles, contacts, bonds and
 // the neighbour grid stay private to core/src. All quantities are SI.
 //
-// Physics (reference sections 1-3): Hertz-Mindlin (no slip) contacts with Tsuji damping and
+// Physics (docs/model.md §1-3): Hertz-Mindlin (no slip) contacts with Tsuji damping and
 // a Coulomb limit; Potyondy-Cundall parallel bonds in EDEM form (incremental normal/shear
 // force, twisting and bending moments, tensile/shear stress breakage); velocity Verlet for
 // translation and rotation; plates move kinematically.
@@ -40,7 +40,7 @@ struct BondParameters {
 };
 
 // The three factors the calibration varies, in the units of the paper's Table 3 as
-// reinterpreted in reference 2.11-2.12. This struct and ToBondParameters are the one place
+// reinterpreted in docs/model.md §2.11-2.12. This struct and ToBondParameters are the one place
 // where the mapping is written.
 struct CalibrationFactors {
   double bond_stiffness_n_m3 = 1e9;      // k_n = k_t
@@ -106,6 +106,10 @@ struct SimulationConfig {
   PelletOptions pellet;
   TpaProtocol tpa;
   NumericsOptions numerics;
+  // Analysis of the simulated curve (averaging window, fracturability drop, area
+  // convention). Its trigger_force_n is not used: the protocol's tpa.trigger_force_n is the
+  // one trigger of both the test and its analysis, as on the instrument.
+  TpaAnalysisOptions analysis;
   bool IsValid(std::string* error) const;  // message names the field, its value and the rule
 };
 
@@ -135,7 +139,7 @@ struct Snapshot {                // positions and radii at one instant (optional
   std::vector<float> radius_m;   // 1 per particle; may be left empty for a monodisperse pellet
 };
 
-// Reference 3.4 checks, evaluated on the loading branch of the first compression: the
+// docs/model.md §3.4 checks, evaluated on the loading branch of the first compression: the
 // first-downstroke samples with F_fixed >= F_max / 2 up to the peak.
 struct QuasiStaticEvidence {
   double kinetic_to_work_ratio = kNoValue;   // max KE / external work around the peak
@@ -167,7 +171,9 @@ struct SimulationResult {
   std::vector<BreakEvent> breaks;
   std::vector<Snapshot> snapshots;
   QuasiStaticEvidence quasi_static;
-  TpaAnalysis tpa;                       // AnalyzeTpa of (displacement, force_fixed)
+  // AnalyzeTpa of (displacement, force_fixed) with config.analysis and tpa.trigger_force_n:
+  // the run's final metrics, the same numbers every front end reports.
+  TpaAnalysis tpa;
 };
 
 struct RunCallbacks {
@@ -176,6 +182,10 @@ struct RunCallbacks {
 };
 
 SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallbacks& callbacks = {});
+
+// The options RunTpaSimulation analyses its curve with: config.analysis with the protocol's
+// trigger force.
+TpaAnalysisOptions AnalysisOptionsOf(const SimulationConfig& config);
 
 std::string RunStatusName(RunStatus status);
 

@@ -1,5 +1,5 @@
 // Texture profile analysis (TPA) of a double-compression force-displacement-time curve,
-// simulated or measured (reference section 5). Everything is SI: m, N, s, J (1 mJ = 1 N mm).
+// simulated or measured (docs/model.md §5). Everything is SI: m, N, s, J (1 mJ = 1 N mm).
 //
 // Segmentation: the downstrokes and upstrokes are found from the displacement signal
 // (down = displacement increasing). z = 0 is the first sample of the first downstroke with
@@ -71,7 +71,7 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
 // area1 [mJ], area2 [mJ], adhesiveness [mJ], cohesiveness [-], d1 [mm], springiness [mm],
 // springiness_ratio [-], gumminess [N], chewiness [mJ], chewiness_ratio [N], resilience [-],
 // work_first_compression [mJ]; paper aliases: elasticity = springiness,
-// tackiness = gumminess, paper_chewiness = area1 (reference 5.4).
+// tackiness = gumminess, paper_chewiness = area1 (docs/model.md §5.4).
 struct MetricInfo {
   std::string_view name;
   std::string_view report_unit;    // "N", "mm", "mJ", "-"

@@ -126,7 +126,7 @@ FitReport FitResponseSurface(const Eigen::MatrixXd& x_coded, const Eigen::Vector
                              const std::string& response_name, const FitOptions& options);
 
 // The same polynomial in actual units x = centre + step * X: returns coefficients for the
-// same terms, as functions of x (reference section 7.8, generalised to any term set).
+// same terms, as functions of x (docs/model.md §7.8, generalised to any term set).
 Eigen::VectorXd ToActualCoefficients(const ResponseSurface& model,
                                      const std::vector<double>& centre,
                                      const std::vector<double>& step);

@@ -1,8 +1,8 @@
 // Target search on fitted response surfaces: find coded factor settings inside the design
 // region whose predicted responses match measured targets.
 //
-// Objective (reference section 8.1): J(X) = sum_k w_k ((Yhat_k(X) - T_k) / T_k)^2, or the
-// Derringer-Suich desirability D(X) (section 8.3), maximised. Region: the box |X_i| <= alpha,
+// Objective (docs/model.md §8.1): J(X) = sum_k w_k ((Yhat_k(X) - T_k) / T_k)^2, or the
+// Derringer-Suich desirability D(X) (§8.3), maximised. Region: the box |X_i| <= alpha,
 // optionally intersected with the sphere ||X|| <= alpha.
 //
 // Search: a seeded multistart (low-discrepancy Sobol starts inside the region plus the

@@ -1,0 +1,195 @@
+// The calibration campaign per moisture content: design -> DEM runs -> second-order response
+// surfaces with ANOVA -> target search -> verification with replicate pellets -> the round
+// decision (verified, or a new round re-centred on the chosen point).
+//
+// The campaign is independent of where the simulations run: it hands batches of planned
+// runs to a RunExecutor (threads, MPI ranks, a journal that resumes finished runs: all in the
+// executor) and gets records back. Every random choice is a packing seed derived from the
+// plan's seed and the run's place in the campaign, so the same plan gives the same numbers
+// whatever the executor.
+#pragma once
+
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pelletcal/calibration/factors.h"
+#include "pelletcal/calibration/plan.h"
+#include "pelletcal/fit/line_fit.h"
+#include "pelletcal/fit/response_surface.h"
+#include "pelletcal/optimize/target_search.h"
+
+namespace pelletcal::calibration {
+
+// What the campaign needs back from one simulation.
+struct RunRecord {
+  std::string key;                           // e.g. "m10-r1-design-07"
+  std::string file;                          // where the executor stored it ("" or "(memory)": nowhere)
+  bool ok = false;
+  std::string message;
+  std::map<std::string, double> metrics_si;  // by canonical metric name
+  std::vector<double> displacement_m, force_n;
+  double wall_s = 0.0;
+  bool resumed = false;                      // read back instead of simulated
+};
+
+// A simulation the campaign asks for.
+struct PlannedRun {
+  std::string key;                 // unique in the campaign and stable across reruns
+  FactorValues factors;            // the actual factor values it was built from
+  core::SimulationConfig config;   // complete: factors and packing seed applied
+};
+
+struct MoistureResult;
+
+class RunExecutor {
+ public:
+  virtual ~RunExecutor() = default;
+  // Records of every run, in the order of `runs`. Throws to stop the campaign (interrupt,
+  // a run that cannot be done); a simulation that failed comes back with ok == false.
+  virtual std::vector<RunRecord> Run(const std::vector<PlannedRun>& runs) = 0;
+  // Progress hooks.
+  virtual void ExpectRuns(int /*count*/) {}                      // more runs are planned
+  virtual void MoistureUpdated(const MoistureResult& /*partial*/) {}  // after every round
+};
+
+// Metric of a run in the response's report units; NaN when the run does not define it.
+double MetricValue(const RunRecord& run, const ResponseMapping& response);
+
+struct ResponseStats {
+  double measured = fit::kNaN, measured_sd = fit::kNaN;
+  double predicted = fit::kNaN;              // surrogate at the chosen point
+  double mean = fit::kNaN, sd = fit::kNaN;   // over the verification replicates
+  double delta_percent = fit::kNaN;          // |mean - measured| / measured * 100
+};
+
+// ---- The round decision -------------------------------------------------------------------
+
+enum class RoundOutcome {
+  kVerified,     // the search matched and every matched |delta| is within the tolerance
+  kRefine,       // verification missed: re-centre on the chosen point, step x shrink
+  kRecentre,     // the targets lay outside the design's reach: re-centre, same step
+  kUnreachable,  // outside the reach and no rounds left
+  kStop,         // verification missed and no rounds left
+};
+std::string_view RoundOutcomeName(RoundOutcome outcome);  // "verified", "refine", ...
+
+struct RoundState {
+  int round = 1;                              // 1-based
+  int max_rounds = 1;
+  double tolerance_percent = 5.0;
+  double shrink = 0.5;
+  double alpha = 1.0;                         // axial distance of this round's design
+  DesignLevels levels{};                      // this round's centre and step
+  optimize::SearchStatus search_status = optimize::SearchStatus::kMatched;
+  FactorValues chosen{};                      // the verified point, actual units
+  std::vector<double> matched_delta_percent;  // |delta| of every matched response (NaN: undefined)
+};
+
+struct RoundDecision {
+  RoundOutcome outcome = RoundOutcome::kStop;
+  // Largest matched |delta| (+inf when one is undefined): the score rounds are ranked by.
+  double largest_delta_percent = 0.0;
+  // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept
+  // below 0.9 centre / alpha so the next design stays positive.
+  DesignLevels next_levels{};
+  bool continues() const { return outcome == RoundOutcome::kRefine || outcome == RoundOutcome::kRecentre; }
+};
+
+// Pure: what to do after a round.
+RoundDecision NextRound(const RoundState& state);
+
+// ---- Results --------------------------------------------------------------------------------
+
+struct RoundResult {
+  int round = 1;
+  DesignLevels levels{};                   // design centre and step
+  Eigen::MatrixXd coded;                   // design, N x k
+  std::vector<RunRecord> design_runs;
+  // Earlier runs of this moisture content (design and verification) inside this round's
+  // design sphere ||X|| <= alpha; they enter its fits (CampaignPlan::pool_earlier_runs).
+  std::vector<RunRecord> pooled_runs;
+  Eigen::MatrixXd pooled_coded;            // their coded points, M x k
+  std::vector<fit::FitReport> models;      // one per response, in plan order
+  optimize::SearchResult search;
+  FactorValues chosen_actual{};
+  std::vector<RunRecord> verification_runs;
+  std::vector<ResponseStats> responses;    // one per response, in plan order
+  RoundDecision decision;
+  bool verified() const { return decision.outcome == RoundOutcome::kVerified; }
+};
+
+enum class MoistureStatus { kVerified, kNotVerified, kUnreachable };
+std::string_view MoistureStatusName(MoistureStatus status);  // "verified", "not verified", "unreachable"
+
+struct MoistureResult {
+  int moisture_pct = 0;
+  std::vector<RoundResult> rounds;
+  // The reported round: the verified one, else the one with the smallest largest |delta|.
+  int chosen_round = -1;
+  MoistureStatus status = MoistureStatus::kNotVerified;
+  int runs = 0;                  // design and verification runs of every round
+  double wall_s = 0.0;           // wall time of this moisture content (resumed runs cost ~0)
+  bool verified() const { return status == MoistureStatus::kVerified; }
+  const RoundResult& Chosen() const { return rounds.at(static_cast<std::size_t>(chosen_round)); }
+};
+
+struct CampaignResult {
+  std::vector<MoistureResult> results;
+  double wall_s = 0.0;
+};
+
+// Checks before anything runs: measurements exist for every moisture content, and every
+// round-1 design point is physical (factors > 0). Throws PlanError.
+void ValidateCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& measured,
+                      const std::vector<int>& moistures);
+
+// Runs the campaign for `moistures` (empty: every measured one) in that order.
+CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& measured,
+                           const std::vector<int>& moistures, RunExecutor& executor);
+
+// ---- Pieces of a round, exposed for tests and reports ----------------------------------------
+
+// The design of one round (plan.design over DesignFactors(levels)).
+doe::Design MakeRoundDesign(const CampaignPlan& plan, const DesignLevels& levels);
+
+// Packing seed of one run: a hash of the campaign seed and the run's place in the campaign
+// (kind 0 = design run, 1 = verification pellet), so every run has its own pellet and a
+// rerun reproduces it. Fits in a signed 64-bit integer.
+std::uint64_t RunSeed(std::uint64_t campaign_seed, int moisture, int round, int kind, int index);
+
+struct EarlierRun {
+  FactorValues actual;
+  RunRecord run;
+};
+struct PooledRuns {
+  std::vector<RunRecord> runs;
+  Eigen::MatrixXd coded;  // M x k in the design's coding
+};
+// Earlier runs inside the design sphere ||X|| <= alpha whose matched responses are all
+// defined, in the order given.
+PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::Design& design,
+                           const std::vector<ResponseMapping>& responses);
+
+// Measured vs verification statistics of every response at the chosen point.
+std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& runs,
+                                                 const std::vector<ResponseMapping>& responses,
+                                                 const MeasuredRow& measured,
+                                                 const std::vector<fit::FitReport>& models,
+                                                 const Eigen::VectorXd& chosen_coded);
+
+// ---- Trends against moisture ----------------------------------------------------------------
+
+// Least-squares line of one calibrated factor against moisture content, over the verified
+// moisture contents only.
+struct ParameterTrend {
+  std::string_view parameter;            // FactorTable()[f].report_name
+  fit::LineFit line;                     // x = moisture in %, y = factor value (SI)
+  std::vector<int> based_on_moisture_pct;
+};
+std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result);
+
+}  // namespace pelletcal::calibration

@@ -1,0 +1,64 @@
+// A calibration campaign as typed values: what to simulate, which measured responses to
+// match, the design and the rules of the refinement rounds. The command-line loader turns
+// the campaign file into a CampaignPlan once; the campaign logic never reads a string
+// setting.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pelletcal/calibration/factors.h"
+#include "pelletcal/core/simulate.h"
+#include "pelletcal/core/tpa_analysis.h"
+#include "pelletcal/doe/design.h"
+#include "pelletcal/optimize/target_search.h"
+
+namespace pelletcal::calibration {
+
+// Bad campaign input the library finds (a design point outside the physical range, a
+// moisture content without measurements): one line naming the file, the value and the rule.
+class PlanError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// One measured column of the texture analyser and the simulated TPA metric standing for it.
+struct ResponseMapping {
+  std::string column;                        // e.g. "chewiness_mJ" (report unit in the name)
+  const core::MetricInfo* metric = nullptr;  // from core::TpaMetricTable()
+  double weight = 0.0;                       // > 0: matched by the search; 0: fitted and reported only
+  bool matched() const { return weight > 0.0; }
+};
+
+struct CampaignPlan {
+  std::string source;                        // the campaign file, for messages
+  core::SimulationConfig simulation;         // base run; factors and packing seed vary per run
+  std::vector<ResponseMapping> responses;    // at least one matched
+  DesignLevels default_levels;
+  std::map<int, DesignLevels> levels_by_moisture;  // overrides per moisture content (%)
+  // The design of every round: k = kNumFactors; alpha rule, alpha and centre points from the file.
+  doe::CcdOptions design;
+  optimize::Region region = optimize::Region::kBox;
+  int replicates = 3;                        // verification pellets per round, >= 1
+  double tolerance_percent = 5.0;            // on every matched |delta|, > 0
+  int max_rounds = 3;                        // design rounds per moisture content, >= 1
+  double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
+  bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
+  std::uint64_t seed = 1;                    // root of every packing seed
+
+  DesignLevels LevelsFor(int moisture_pct) const;
+  // False (with a one-line message naming the field) when a rule above is broken.
+  bool IsValid(std::string* error) const;
+};
+
+// Measured TPA means (and SDs when present) of one moisture content, in report units.
+struct MeasuredRow {
+  int moisture_pct = 0;
+  std::map<std::string, double> mean;  // by column name
+  std::map<std::string, double> sd;    // by column name
+};
+
+}  // namespace pelletcal::calibration

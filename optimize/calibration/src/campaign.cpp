@@ -1,0 +1,327 @@
+#include "pelletcal/calibration/campaign.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "pelletcal/base/format.h"
+#include "pelletcal/base/random.h"
+
+namespace pelletcal::calibration {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const MeasuredRow& Measured(const std::vector<MeasuredRow>& rows, int moisture) {
+  for (const auto& r : rows)
+    if (r.moisture_pct == moisture) return r;
+  throw PlanError("no measurements for moisture " + std::to_string(moisture) + " %");
+}
+
+void CheckPositive(const doe::Design& design, int moisture, const std::string& source) {
+  const Eigen::MatrixXd actual = design.Actual();
+  for (Eigen::Index r = 0; r < actual.rows(); ++r)
+    for (Eigen::Index f = 0; f < actual.cols(); ++f)
+      if (!(actual(r, f) > 0.0))
+        throw PlanError(source + ": moisture " + std::to_string(moisture) + " %: factor " +
+                        std::string(FactorTable()[static_cast<std::size_t>(f)].report_name) + " = " +
+                        base::SignificantNumber(actual(r, f)) + " at design point " + std::to_string(r + 1) + " (" +
+                        std::string(FactorTable()[static_cast<std::size_t>(f)].coded_name) + " = " +
+                        base::SignificantNumber(design.coded(r, f), 4) + ") must be > 0; reduce the step or raise the centre");
+}
+
+PlannedRun MakeRun(const CampaignPlan& plan, std::string key, const FactorValues& actual, std::uint64_t seed) {
+  PlannedRun run{std::move(key), actual, WithFactors(plan.simulation, actual)};
+  run.config.pellet.seed = seed;
+  return run;
+}
+
+// Run keys name the run's place: "m10-r1-design-07", "m10-r1-verify-3".
+std::string DesignRunKey(int moisture, int round, int index) {
+  char key[64];
+  std::snprintf(key, sizeof key, "m%02d-r%d-design-%02d", moisture, round, index);
+  return key;
+}
+std::string VerificationRunKey(int moisture, int round, int index) {
+  char key[64];
+  std::snprintf(key, sizeof key, "m%02d-r%d-verify-%d", moisture, round, index);
+  return key;
+}
+
+void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
+  for (const auto& run : runs)
+    if (!run.ok)
+      throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
+}
+
+// Second-order models of every response over the round's design runs, then the pooled runs
+// for which the response is defined. Fills the surfaces and targets of the matched ones.
+std::vector<fit::FitReport> FitRoundModels(const RoundResult& rr, const CampaignPlan& plan, const MeasuredRow& target,
+                                           int moisture, std::vector<optimize::NamedResponse>* surfaces,
+                                           std::vector<optimize::Target>* targets) {
+  std::vector<std::string> coded_names;
+  for (const auto& f : FactorTable()) coded_names.emplace_back(f.coded_name);
+  std::vector<fit::FitReport> models;
+  for (const auto& resp : plan.responses) {
+    std::vector<Eigen::Index> pooled_rows;
+    for (std::size_t r = 0; r < rr.pooled_runs.size(); ++r)
+      if (std::isfinite(MetricValue(rr.pooled_runs[r], resp))) pooled_rows.push_back(static_cast<Eigen::Index>(r));
+    const Eigen::Index n_design = rr.coded.rows();
+    const Eigen::Index n_fit = n_design + static_cast<Eigen::Index>(pooled_rows.size());
+    Eigen::MatrixXd fit_coded(n_fit, kNumFactors);
+    Eigen::VectorXd y(n_fit);
+    fit_coded.topRows(n_design) = rr.coded;
+    for (Eigen::Index r = 0; r < n_design; ++r) y[r] = MetricValue(rr.design_runs[static_cast<std::size_t>(r)], resp);
+    for (std::size_t i = 0; i < pooled_rows.size(); ++i) {
+      const Eigen::Index row = n_design + static_cast<Eigen::Index>(i);
+      fit_coded.row(row) = rr.pooled_coded.row(pooled_rows[i]);
+      y[row] = MetricValue(rr.pooled_runs[static_cast<std::size_t>(pooled_rows[i])], resp);
+    }
+    fit::FitReport report = fit::FitResponseSurface(fit_coded, y, coded_names, resp.column, fit::FitOptions{});
+    if (!report.ok() && !resp.matched()) {
+      // A reported-only response (e.g. fracturability when nothing fractures) may be
+      // undefined on some runs: it is reported as not fitted, the campaign goes on.
+      models.push_back(std::move(report));
+      continue;
+    }
+    if (!report.ok())
+      throw std::runtime_error("moisture " + std::to_string(moisture) + " %: cannot fit " + resp.column + ": " + report.message);
+    if (resp.matched()) {
+      surfaces->push_back({resp.column, report.model});
+      optimize::Target t;
+      t.response = resp.column;
+      t.value = target.mean.at(resp.column);
+      t.weight = resp.weight;
+      targets->push_back(t);
+    }
+    models.push_back(std::move(report));
+  }
+  return models;
+}
+
+MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& target, RunExecutor& executor,
+                                 int runs_per_round) {
+  const int moisture = target.moisture_pct;
+  const auto start = Clock::now();
+  MoistureResult mr;
+  mr.moisture_pct = moisture;
+  DesignLevels levels = plan.LevelsFor(moisture);
+  double best_score = std::numeric_limits<double>::infinity();
+  std::vector<EarlierRun> earlier;  // every finished run of this moisture content
+  for (int round = 1; round <= plan.max_rounds; ++round) {
+    if (round > 1) executor.ExpectRuns(runs_per_round);
+    RoundResult rr;
+    rr.round = round;
+    rr.levels = levels;
+    const doe::Design design = MakeRoundDesign(plan, levels);
+    CheckPositive(design, moisture, plan.source);
+    rr.coded = design.coded;
+
+    // 1-2. The design runs, each with its own packing seed.
+    std::vector<PlannedRun> batch;
+    std::vector<FactorValues> design_actual;
+    for (Eigen::Index r = 0; r < design.coded.rows(); ++r) {
+      design_actual.push_back(ToActual(design.factors, design.coded.row(r).transpose()));
+      batch.push_back(MakeRun(plan, DesignRunKey(moisture, round, static_cast<int>(r + 1)),
+                              design_actual.back(), RunSeed(plan.seed, moisture, round, 0, static_cast<int>(r))));
+    }
+    rr.design_runs = executor.Run(batch);
+    RequireOk(rr.design_runs, moisture);
+
+    // Earlier runs inside this round's design sphere are more observations of the same
+    // response there: the previous verification pellets sit exactly at the new centre, so
+    // pooling them pins the surface down where the search will look (the packing scatter of
+    // a coarse pellet makes single runs noisy).
+    if (plan.pool_earlier_runs) {
+      PooledRuns pooled = PoolEarlierRuns(earlier, design, plan.responses);
+      rr.pooled_runs = std::move(pooled.runs);
+      rr.pooled_coded = std::move(pooled.coded);
+    } else {
+      rr.pooled_coded.resize(0, kNumFactors);
+    }
+    for (std::size_t r = 0; r < design_actual.size(); ++r) earlier.push_back({design_actual[r], rr.design_runs[r]});
+
+    // 3. Response surfaces; 4. target search inside the design region.
+    std::vector<optimize::NamedResponse> surfaces;
+    std::vector<optimize::Target> targets;
+    rr.models = FitRoundModels(rr, plan, target, moisture, &surfaces, &targets);
+    optimize::SearchOptions search;
+    search.alpha = design.alpha;
+    search.region = plan.region;
+    search.seed = plan.seed;
+    rr.search = optimize::FindTargetSettings(surfaces, targets, search);
+    if (rr.search.status == optimize::SearchStatus::kInvalidInput || rr.search.status == optimize::SearchStatus::kFailure)
+      throw std::runtime_error("moisture " + std::to_string(moisture) + " %: target search failed: " + rr.search.message);
+    rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
+
+    // 5. Verification with replicate pellets.
+    batch.clear();
+    for (int rep = 0; rep < plan.replicates; ++rep)
+      batch.push_back(MakeRun(plan, VerificationRunKey(moisture, round, rep + 1), rr.chosen_actual,
+                              RunSeed(plan.seed, moisture, round, 1, rep)));
+    rr.verification_runs = executor.Run(batch);
+    RequireOk(rr.verification_runs, moisture);
+    for (const auto& run : rr.verification_runs) earlier.push_back({rr.chosen_actual, run});
+    rr.responses = SummarizeVerification(rr.verification_runs, plan.responses, target, rr.models, rr.search.best.x);
+
+    // 6. Decide.
+    RoundState state;
+    state.round = round;
+    state.max_rounds = plan.max_rounds;
+    state.tolerance_percent = plan.tolerance_percent;
+    state.shrink = plan.shrink;
+    state.alpha = design.alpha;
+    state.levels = levels;
+    state.search_status = rr.search.status;
+    state.chosen = rr.chosen_actual;
+    for (std::size_t k = 0; k < plan.responses.size(); ++k)
+      if (plan.responses[k].matched()) state.matched_delta_percent.push_back(rr.responses[k].delta_percent);
+    rr.decision = NextRound(state);
+    if (rr.decision.largest_delta_percent < best_score) {
+      best_score = rr.decision.largest_delta_percent;
+      mr.chosen_round = static_cast<int>(mr.rounds.size());
+    }
+    if (rr.verified()) mr.chosen_round = static_cast<int>(mr.rounds.size());
+    if (rr.decision.continues()) levels = rr.decision.next_levels;
+    mr.runs += static_cast<int>(rr.design_runs.size() + rr.verification_runs.size());
+    mr.rounds.push_back(std::move(rr));
+    if (mr.chosen_round < 0) mr.chosen_round = static_cast<int>(mr.rounds.size()) - 1;  // every delta undefined
+    const RoundResult& chosen = mr.Chosen();
+    mr.status = chosen.verified() ? MoistureStatus::kVerified
+                : chosen.search.status == optimize::SearchStatus::kUnreachable ? MoistureStatus::kUnreachable
+                                                                               : MoistureStatus::kNotVerified;
+    mr.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+    if (!mr.rounds.back().decision.continues()) break;
+    executor.MoistureUpdated(mr);
+  }
+  return mr;
+}
+
+}  // namespace
+
+double MetricValue(const RunRecord& run, const ResponseMapping& response) {
+  const auto it = run.metrics_si.find(std::string(response.metric->name));
+  return it == run.metrics_si.end() ? fit::kNaN : it->second * response.metric->report_scale;
+}
+
+std::uint64_t RunSeed(std::uint64_t campaign_seed, int moisture, int round, int kind, int index) {
+  std::uint64_t h = base::SplitMixHash(campaign_seed);
+  h = base::SplitMixHash(h ^ static_cast<std::uint64_t>(moisture));
+  h = base::SplitMixHash(h ^ static_cast<std::uint64_t>(round));
+  h = base::SplitMixHash(h ^ static_cast<std::uint64_t>(kind));
+  h = base::SplitMixHash(h ^ static_cast<std::uint64_t>(index));
+  return h & 0x7fffffffffffffffULL;  // configurations store seeds as signed 64-bit
+}
+
+doe::Design MakeRoundDesign(const CampaignPlan& plan, const DesignLevels& levels) {
+  doe::CcdOptions ccd = plan.design;
+  ccd.num_factors = kNumFactors;
+  std::string error;
+  if (!ccd.IsValid(&error)) throw PlanError(plan.source + ": " + error);
+  return doe::MakeCentralComposite(ccd, DesignFactors(levels));
+}
+
+PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::Design& design,
+                           const std::vector<ResponseMapping>& responses) {
+  std::vector<Eigen::VectorXd> points;
+  PooledRuns pooled;
+  for (const auto& e : earlier) {
+    // A run with an undefined matched response would make the search's fits fail; it
+    // stays out of the pool. (Undefined reported-only responses are skipped per fit.)
+    bool finite = true;
+    for (const auto& resp : responses)
+      if (resp.matched()) finite = finite && std::isfinite(MetricValue(e.run, resp));
+    if (!finite) continue;
+    Eigen::VectorXd x(kNumFactors);
+    double norm2 = 0.0;
+    for (std::size_t f = 0; f < e.actual.size(); ++f) {
+      x[static_cast<Eigen::Index>(f)] = design.factors[f].ToCoded(e.actual[f]);
+      norm2 += x[static_cast<Eigen::Index>(f)] * x[static_cast<Eigen::Index>(f)];
+    }
+    if (std::sqrt(norm2) <= design.alpha * (1.0 + 1e-9)) {
+      points.push_back(x);
+      pooled.runs.push_back(e.run);
+    }
+  }
+  pooled.coded.resize(static_cast<Eigen::Index>(points.size()), kNumFactors);
+  for (std::size_t i = 0; i < points.size(); ++i) pooled.coded.row(static_cast<Eigen::Index>(i)) = points[i].transpose();
+  return pooled;
+}
+
+std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& runs,
+                                                 const std::vector<ResponseMapping>& responses,
+                                                 const MeasuredRow& measured,
+                                                 const std::vector<fit::FitReport>& models,
+                                                 const Eigen::VectorXd& chosen_coded) {
+  std::vector<ResponseStats> stats;
+  for (std::size_t k = 0; k < responses.size(); ++k) {
+    const auto& resp = responses[k];
+    ResponseStats s;
+    s.measured = measured.mean.at(resp.column);
+    if (measured.sd.count(resp.column)) s.measured_sd = measured.sd.at(resp.column);
+    s.predicted = k < models.size() && models[k].ok() ? models[k].model.Predict(chosen_coded) : fit::kNaN;
+    const double n = static_cast<double>(runs.size());
+    double sum = 0.0;
+    for (const auto& run : runs) sum += MetricValue(run, resp);
+    s.mean = sum / n;
+    double squares = 0.0;  // two passes: no cancellation
+    for (const auto& run : runs) squares += std::pow(MetricValue(run, resp) - s.mean, 2);
+    s.sd = n > 1 ? std::sqrt(squares / (n - 1)) : fit::kNaN;
+    s.delta_percent = 100.0 * std::abs(s.mean - s.measured) / s.measured;
+    stats.push_back(s);
+  }
+  return stats;
+}
+
+void ValidateCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& measured,
+                      const std::vector<int>& moistures) {
+  std::string error;
+  if (!plan.IsValid(&error)) throw PlanError(plan.source + ": " + error);
+  for (int m : moistures) {
+    Measured(measured, m);
+    CheckPositive(MakeRoundDesign(plan, plan.LevelsFor(m)), m, plan.source);
+  }
+}
+
+CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& measured,
+                           const std::vector<int>& moistures_given, RunExecutor& executor) {
+  const auto start = Clock::now();
+  std::vector<int> moistures = moistures_given;
+  if (moistures.empty())
+    for (const auto& r : measured) moistures.push_back(r.moisture_pct);
+  ValidateCampaign(plan, measured, moistures);
+  const int runs_per_round = MakeRoundDesign(plan, plan.default_levels).NumRuns() + plan.replicates;
+  executor.ExpectRuns(static_cast<int>(moistures.size()) * runs_per_round);
+  CampaignResult result;
+  for (int moisture : moistures) {
+    result.results.push_back(CalibrateMoisture(plan, Measured(measured, moisture), executor, runs_per_round));
+    executor.MoistureUpdated(result.results.back());
+  }
+  result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result) {
+  std::vector<double> moisture;
+  std::vector<FactorValues> values;
+  for (const auto& r : result.results) {
+    if (r.chosen_round < 0 || !r.verified()) continue;  // only confirmed calibrations make a trend
+    moisture.push_back(r.moisture_pct);
+    values.push_back(r.Chosen().chosen_actual);
+  }
+  std::vector<ParameterTrend> trends;
+  for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+    ParameterTrend t;
+    t.parameter = FactorTable()[f].report_name;
+    std::vector<double> y;
+    for (const auto& v : values) y.push_back(v[f]);
+    for (double m : moisture) t.based_on_moisture_pct.push_back(static_cast<int>(m));
+    t.line = fit::FitLine(moisture, y);
+    trends.push_back(t);
+  }
+  return trends;
+}
+
+}  // namespace pelletcal::calibration

@@ -1,0 +1,64 @@
+#include "pelletcal/calibration/plan.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace pelletcal::calibration {
+
+DesignLevels CampaignPlan::LevelsFor(int moisture_pct) const {
+  const auto it = levels_by_moisture.find(moisture_pct);
+  return it == levels_by_moisture.end() ? default_levels : it->second;
+}
+
+bool CampaignPlan::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& field, double value, const std::string& rule) {
+    if (error) {
+      std::ostringstream s;
+      s.precision(10);
+      s << field << " = " << value << " " << rule;
+      *error = s.str();
+    }
+    return false;
+  };
+  std::string message;
+  if (!simulation.IsValid(&message)) {
+    if (error) *error = "simulation." + message;
+    return false;
+  }
+  if (design.num_factors != kNumFactors) return fail("design.num_factors", design.num_factors, "must be " + std::to_string(kNumFactors));
+  if (!design.IsValid(&message)) {
+    if (error) *error = message;
+    return false;
+  }
+  int matched = 0;
+  for (const ResponseMapping& r : responses) {
+    if (r.metric == nullptr) {
+      if (error) *error = "responses." + r.column + " has no metric";
+      return false;
+    }
+    if (!(r.weight >= 0.0) || !std::isfinite(r.weight)) return fail("responses." + r.column + ".weight", r.weight, "must be >= 0");
+    matched += r.matched();
+  }
+  if (matched == 0) {
+    if (error) *error = "no response has weight > 0, so nothing would be calibrated";
+    return false;
+  }
+  if (replicates < 1) return fail("replicates", replicates, "must be >= 1");
+  if (!(tolerance_percent > 0.0) || !std::isfinite(tolerance_percent)) return fail("tolerance_percent", tolerance_percent, "must be > 0");
+  if (max_rounds < 1) return fail("max_rounds", max_rounds, "must be >= 1");
+  if (!(shrink > 0.0 && shrink <= 1.0)) return fail("shrink", shrink, "must be in (0, 1]");
+  auto check_levels = [&](const DesignLevels& levels, const std::string& where) {
+    for (std::size_t f = 0; f < levels.size(); ++f) {
+      const std::string name = where + std::string(FactorTable()[f].key);
+      if (!std::isfinite(levels[f].centre)) return fail(name + ".centre", levels[f].centre, "must be finite");
+      if (!std::isfinite(levels[f].step) || levels[f].step == 0.0) return fail(name + ".step", levels[f].step, "must be finite and non-zero");
+    }
+    return true;
+  };
+  if (!check_levels(default_levels, "factors.")) return false;
+  for (const auto& [moisture, levels] : levels_by_moisture)
+    if (!check_levels(levels, "moisture." + std::to_string(moisture) + ".factors.")) return false;
+  return true;
+}
+
+}  // namespace pelletcal::calibration

@@ -1,0 +1,61 @@
+#include <cmath>
+#include <limits>
+
+#include "pelletcal/calibration/campaign.h"
+
+namespace pelletcal::calibration {
+
+std::string_view RoundOutcomeName(RoundOutcome outcome) {
+  switch (outcome) {
+    case RoundOutcome::kVerified: return "verified";
+    case RoundOutcome::kRefine: return "refine";
+    case RoundOutcome::kRecentre: return "re-centre";
+    case RoundOutcome::kUnreachable: return "unreachable";
+    case RoundOutcome::kStop: return "stop";
+  }
+  return "unknown";
+}
+
+std::string_view MoistureStatusName(MoistureStatus status) {
+  switch (status) {
+    case MoistureStatus::kVerified: return "verified";
+    case MoistureStatus::kNotVerified: return "not verified";
+    case MoistureStatus::kUnreachable: return "unreachable";
+  }
+  return "unknown";
+}
+
+RoundDecision NextRound(const RoundState& state) {
+  RoundDecision d;
+  bool within = true;
+  for (double delta : state.matched_delta_percent) {
+    d.largest_delta_percent = std::isfinite(delta) ? std::max(d.largest_delta_percent, delta)
+                                                   : std::numeric_limits<double>::infinity();
+    within = within && delta <= state.tolerance_percent;  // NaN: not within
+  }
+  const bool unreachable = state.search_status == optimize::SearchStatus::kUnreachable;
+  if (state.search_status == optimize::SearchStatus::kMatched && within) {
+    d.outcome = RoundOutcome::kVerified;
+    return d;
+  }
+  if (state.round >= state.max_rounds) {
+    d.outcome = unreachable ? RoundOutcome::kUnreachable : RoundOutcome::kStop;
+    return d;
+  }
+  // A missed verification means the surfaces are too coarse near the answer: zoom in on the
+  // chosen point. An unreachable target means the region is in the wrong place: move it
+  // there at the same size, so the next design reaches further in that direction.
+  d.outcome = unreachable ? RoundOutcome::kRecentre : RoundOutcome::kRefine;
+  d.next_levels = state.levels;
+  for (std::size_t f = 0; f < d.next_levels.size(); ++f) {
+    FactorLevels& l = d.next_levels[f];
+    l.centre = state.chosen[f];
+    if (!unreachable) l.step *= state.shrink;
+    // Keep every design point positive: alpha * |step| < centre.
+    const double limit = 0.9 * l.centre / state.alpha;
+    if (std::abs(l.step) > limit) l.step = std::copysign(limit, l.step);
+  }
+  return d;
+}
+
+}  // namespace pelletcal::calibration

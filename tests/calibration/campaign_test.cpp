@@ -1,0 +1,267 @@
+// Whole campaigns on a fake executor whose "simulation" is an analytic function of the bond
+// parameters it receives: the campaign logic (design, fits, search, verification, rounds,
+// pooling, seeds) is checked without a DEM run or the program.
+#include "pelletcal/calibration/campaign.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <set>
+
+namespace pelletcal::calibration {
+namespace {
+
+// Responses in SI of the factors as they arrive in the simulation configuration.
+struct Responses {
+  double hardness_n, area1_j;
+};
+using Model = std::function<Responses(double k_n_m3, double sigma_pa, double lambda)>;
+
+// Quadratic in the factors, so the second-order surfaces are exact.
+Responses Quadratic(double k, double sigma, double lambda) {
+  const double u1 = k / 1e9, u2 = sigma / 1e6, u3 = lambda;
+  return {2 + 10 * u2 + 4 * u3 + 0.5 * u1 + 1.0 * u2 * u3,
+          (3 + 12 * u2 + 2 * u1 * u2 - 0.5 * u1 + 5 * u3 * u3) * 1e-3};
+}
+
+// A cubic term the quadratic surfaces cannot follow: a first round's prediction misses.
+Responses Cubic(double k, double sigma, double lambda) {
+  Responses r = Quadratic(k, sigma, lambda);
+  r.hardness_n += 400.0 * std::pow(sigma / 1e6 - 0.6, 3);
+  return r;
+}
+
+class FakeExecutor : public RunExecutor {
+ public:
+  explicit FakeExecutor(Model model) : model_(std::move(model)) {}
+  std::vector<RunRecord> Run(const std::vector<PlannedRun>& runs) override {
+    std::vector<RunRecord> records;
+    for (const PlannedRun& run : runs) {
+      const auto& bond = run.config.bond;
+      EXPECT_EQ(bond.normal_stiffness_n_m3, run.factors[0]);
+      EXPECT_EQ(bond.critical_normal_stress_pa, run.factors[1]);
+      EXPECT_EQ(bond.disc_scale, run.factors[2]);
+      EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
+      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second) << "seed used twice: " << run.key;
+      const Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
+      RunRecord rec;
+      rec.key = run.key;
+      rec.ok = true;
+      rec.metrics_si["hardness"] = r.hardness_n;
+      rec.metrics_si["area1"] = r.area1_j;  // springiness left undefined: reported-only
+      records.push_back(rec);
+    }
+    return records;
+  }
+  void ExpectRuns(int count) override { expected += count; }
+  void MoistureUpdated(const MoistureResult&) override { ++updates; }
+
+  std::set<std::string> keys;
+  std::set<std::uint64_t> seeds;
+  int expected = 0, updates = 0;
+
+ private:
+  Model model_;
+};
+
+CampaignPlan Plan() {
+  CampaignPlan plan;
+  plan.source = "test.toml";
+  plan.design.num_factors = kNumFactors;
+  plan.default_levels = {{{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}}};
+  plan.responses = {{"hardness_N", core::FindMetric("hardness"), 1.0},
+                    {"chewiness_mJ", core::FindMetric("paper_chewiness"), 1.0},
+                    {"springiness_mm", core::FindMetric("springiness"), 0.0}};
+  plan.replicates = 3;
+  plan.tolerance_percent = 1.0;
+  plan.max_rounds = 3;
+  plan.seed = 7;
+  return plan;
+}
+
+MeasuredRow Target(int moisture, const Responses& r) {
+  MeasuredRow row;
+  row.moisture_pct = moisture;
+  row.mean = {{"hardness_N", r.hardness_n}, {"chewiness_mJ", r.area1_j * 1e3}, {"springiness_mm", 0.1}};
+  row.sd = {{"hardness_N", 1.0}};
+  return row;
+}
+
+TEST(Campaign, ReachableTargetIsVerifiedInRoundOne) {
+  const CampaignPlan plan = Plan();
+  FakeExecutor executor(Quadratic);
+  const Responses truth = Quadratic(2.2e9, 0.8e6, 1.12);
+  const CampaignResult result = RunCampaign(plan, {Target(10, truth)}, {}, executor);
+  ASSERT_EQ(result.results.size(), 1u);
+  const MoistureResult& m = result.results[0];
+  EXPECT_EQ(m.status, MoistureStatus::kVerified);
+  ASSERT_EQ(m.rounds.size(), 1u);
+  const RoundResult& r = m.Chosen();
+  EXPECT_EQ(r.design_runs.size(), 23u);  // the orthogonal rotatable CCD for 3 factors
+  EXPECT_EQ(r.verification_runs.size(), 3u);
+  EXPECT_EQ(m.runs, 26);
+  EXPECT_EQ(r.search.status, optimize::SearchStatus::kMatched);
+  // Exact surfaces: prediction and verification both hit the targets.
+  EXPECT_NEAR(r.responses[0].mean, truth.hardness_n, 1e-6 * truth.hardness_n);
+  EXPECT_NEAR(r.responses[1].mean, truth.area1_j * 1e3, 1e-6 * truth.area1_j * 1e3);
+  EXPECT_NEAR(r.responses[0].predicted, truth.hardness_n, 1e-6 * truth.hardness_n);
+  EXPECT_EQ(r.responses[0].sd, 0.0);        // identical replicates
+  EXPECT_EQ(r.responses[0].measured_sd, 1.0);
+  EXPECT_TRUE(std::isnan(r.responses[2].mean));  // undefined reported-only response
+  EXPECT_LT(r.decision.largest_delta_percent, 1e-4);
+  EXPECT_EQ(executor.expected, 26);
+  EXPECT_EQ(executor.updates, 1);
+}
+
+TEST(Campaign, UnreachableTargetIsReportedUnreachable) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 2;
+  FakeExecutor executor(Quadratic);
+  Responses far = Quadratic(2e9, 0.75e6, 1.1);
+  far.hardness_n *= 20.0;  // no design point comes near
+  const CampaignResult result = RunCampaign(plan, {Target(12, far)}, {}, executor);
+  const MoistureResult& m = result.results[0];
+  EXPECT_EQ(m.status, MoistureStatus::kUnreachable);
+  EXPECT_FALSE(m.verified());
+  ASSERT_EQ(m.rounds.size(), 2u);
+  EXPECT_EQ(m.rounds[0].decision.outcome, RoundOutcome::kRecentre);
+  EXPECT_EQ(m.rounds[1].decision.outcome, RoundOutcome::kUnreachable);
+  // Re-centred on the closest point, same step.
+  for (std::size_t f = 0; f < 3; ++f) {
+    EXPECT_EQ(m.rounds[1].levels[f].centre, m.rounds[0].chosen_actual[f]);
+    EXPECT_EQ(m.rounds[1].levels[f].step, m.rounds[0].levels[f].step);
+  }
+  EXPECT_EQ(executor.expected, 52);
+}
+
+TEST(Campaign, MissedVerificationHalvesTheStepAndPoolsEarlierRuns) {
+  CampaignPlan plan = Plan();
+  plan.tolerance_percent = 0.01;
+  plan.max_rounds = 2;
+  FakeExecutor executor(Cubic);
+  const CampaignResult result = RunCampaign(plan, {Target(8, Cubic(2.2e9, 0.85e6, 1.12))}, {}, executor);
+  const MoistureResult& m = result.results[0];
+  ASSERT_EQ(m.rounds.size(), 2u);
+  const RoundResult& first = m.rounds[0];
+  const RoundResult& second = m.rounds[1];
+  EXPECT_EQ(first.decision.outcome, RoundOutcome::kRefine);
+  EXPECT_GT(first.decision.largest_delta_percent, plan.tolerance_percent);
+  for (std::size_t f = 0; f < 3; ++f) {
+    EXPECT_EQ(second.levels[f].centre, first.chosen_actual[f]);
+    EXPECT_EQ(second.levels[f].step, 0.5 * first.levels[f].step);
+  }
+  // The first round's verification pellets sit at the new centre: pooled, at X = 0.
+  ASSERT_GE(second.pooled_runs.size(), first.verification_runs.size());
+  ASSERT_EQ(second.pooled_coded.rows(), static_cast<Eigen::Index>(second.pooled_runs.size()));
+  int at_centre = 0;
+  for (Eigen::Index i = 0; i < second.pooled_coded.rows(); ++i) {
+    EXPECT_LE(second.pooled_coded.row(i).norm(), 1.682 * (1 + 1e-9));
+    at_centre += second.pooled_coded.row(i).norm() < 1e-9;
+  }
+  EXPECT_EQ(at_centre, 3);
+  // The fits used the pooled runs: 23 design runs + the pooled ones.
+  EXPECT_EQ(second.models[0].num_runs, 23 + static_cast<int>(second.pooled_runs.size()));
+  // The zoomed second round gets closer.
+  EXPECT_LT(second.decision.largest_delta_percent, first.decision.largest_delta_percent);
+}
+
+TEST(Campaign, PoolingCanBeSwitchedOff) {
+  CampaignPlan plan = Plan();
+  plan.tolerance_percent = 0.01;
+  plan.max_rounds = 2;
+  plan.pool_earlier_runs = false;
+  FakeExecutor executor(Cubic);
+  const CampaignResult result = RunCampaign(plan, {Target(8, Cubic(2.2e9, 0.85e6, 1.12))}, {}, executor);
+  ASSERT_EQ(result.results[0].rounds.size(), 2u);
+  EXPECT_TRUE(result.results[0].rounds[1].pooled_runs.empty());
+  EXPECT_EQ(result.results[0].rounds[1].models[0].num_runs, 23);
+}
+
+TEST(PoolEarlierRuns, KeepsRunsInsideTheDesignSphereWithDefinedMatchedResponses) {
+  const CampaignPlan plan = Plan();
+  const doe::Design design = MakeRoundDesign(plan, plan.default_levels);
+  auto run = [](double hardness) {
+    RunRecord r;
+    r.ok = true;
+    r.metrics_si["hardness"] = hardness;
+    r.metrics_si["area1"] = 0.01;
+    return r;
+  };
+  const std::vector<EarlierRun> earlier{
+      {{2e9, 0.75e6, 1.1}, run(5.0)},                         // centre: in
+      {{2e9 + 1.6 * 0.5e9, 0.75e6, 1.1}, run(6.0)},           // ||X|| = 1.6 < alpha: in
+      {{2e9 + 1.3 * 0.5e9, 0.75e6 + 1.3 * 0.15e6, 1.1}, run(7.0)},  // ||X|| = 1.84 > alpha: out
+      {{2e9, 0.75e6, 1.1}, run(std::nan(""))},                // undefined matched response: out
+  };
+  const PooledRuns pooled = PoolEarlierRuns(earlier, design, plan.responses);
+  ASSERT_EQ(pooled.runs.size(), 2u);
+  EXPECT_EQ(pooled.runs[0].metrics_si.at("hardness"), 5.0);
+  EXPECT_EQ(pooled.runs[1].metrics_si.at("hardness"), 6.0);
+  EXPECT_NEAR(pooled.coded(1, 0), 1.6, 1e-12);
+  EXPECT_NEAR(pooled.coded(0, 0), 0.0, 1e-12);
+}
+
+TEST(Campaign, SameInputsGiveTheSameNumbers) {
+  const CampaignPlan plan = Plan();
+  FakeExecutor a(Quadratic), b(Quadratic);
+  const MeasuredRow target = Target(10, Quadratic(2.1e9, 0.7e6, 1.13));
+  const CampaignResult ra = RunCampaign(plan, {target}, {}, a);
+  const CampaignResult rb = RunCampaign(plan, {target}, {}, b);
+  EXPECT_EQ(ra.results[0].Chosen().chosen_actual, rb.results[0].Chosen().chosen_actual);
+  EXPECT_EQ(a.seeds, b.seeds);
+}
+
+TEST(Campaign, BadDesignPointsStopBeforeAnyRun) {
+  CampaignPlan plan = Plan();
+  plan.default_levels[1] = {0.1e6, 0.15e6};  // centre - alpha * step < 0
+  FakeExecutor executor(Quadratic);
+  try {
+    RunCampaign(plan, {Target(10, Quadratic(2e9, 0.1e6, 1.1))}, {}, executor);
+    FAIL() << "expected PlanError";
+  } catch (const PlanError& e) {
+    EXPECT_NE(std::string(e.what()).find("critical_stress_Pa"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("test.toml"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(executor.keys.empty());
+  EXPECT_THROW(RunCampaign(plan, {Target(10, Quadratic(2e9, 0.1e6, 1.1))}, {12}, executor), PlanError);  // no row for 12 %
+}
+
+TEST(RunSeed, IsStableAndDistinct) {
+  // The packings of every earlier campaign depend on these values: they must not change.
+  EXPECT_EQ(RunSeed(2021, 10, 1, 0, 0), 7311472938431769405ULL);
+  EXPECT_EQ(RunSeed(2021, 8, 2, 1, 29), 5914268498124901536ULL);
+  std::set<std::uint64_t> seen;
+  for (int kind = 0; kind < 2; ++kind)
+    for (int i = 0; i < 50; ++i) EXPECT_TRUE(seen.insert(RunSeed(1, 10, 1, kind, i)).second);
+  for (std::uint64_t s : seen) EXPECT_LT(s, 1ULL << 63);
+}
+
+TEST(ParameterTrends, FitOnlyVerifiedMoistureContents) {
+  CampaignResult result;
+  auto add = [&](int moisture, bool verified, FactorValues values) {
+    MoistureResult m;
+    m.moisture_pct = moisture;
+    m.status = verified ? MoistureStatus::kVerified : MoistureStatus::kNotVerified;
+    RoundResult r;
+    r.chosen_actual = values;
+    m.rounds.push_back(r);
+    m.chosen_round = 0;
+    result.results.push_back(m);
+  };
+  add(8, true, {3e9, 1.0e6, 1.1});
+  add(10, false, {9e9, 9e6, 9.0});  // not verified: must not pull the line
+  add(12, true, {2e9, 0.6e6, 1.1});
+  add(16, true, {1e9, 0.2e6, 1.1});
+  const std::vector<ParameterTrend> trends = FitParameterTrends(result);
+  ASSERT_EQ(trends.size(), 3u);
+  EXPECT_EQ(trends[0].parameter, "bond_stiffness_N_m3");
+  EXPECT_EQ(trends[0].based_on_moisture_pct, (std::vector<int>{8, 12, 16}));
+  EXPECT_NEAR(trends[0].line.slope, -0.25e9, 1e-3);
+  EXPECT_NEAR(trends[0].line.r2, 1.0, 1e-12);
+  EXPECT_NEAR(trends[1].line.At(10), 0.8e6, 1e-6);
+  EXPECT_EQ(trends[2].line.slope, 0.0);
+}
+
+}  // namespace
+}  // namespace pelletcal::calibration

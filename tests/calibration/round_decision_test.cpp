@@ -1,0 +1,98 @@
+// NextRound is a pure function of the round's outcome: every branch, without a simulation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "pelletcal/calibration/campaign.h"
+
+namespace pelletcal::calibration {
+namespace {
+
+RoundState Missed() {
+  RoundState s;
+  s.round = 1;
+  s.max_rounds = 3;
+  s.tolerance_percent = 5.0;
+  s.shrink = 0.5;
+  s.alpha = 1.682;
+  s.levels = {{{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}}};
+  s.search_status = optimize::SearchStatus::kMatched;
+  s.chosen = {2.3e9, 0.7e6, 1.12};
+  s.matched_delta_percent = {1.0, 7.5};
+  return s;
+}
+
+TEST(NextRound, EveryMatchedDeltaWithinToleranceIsVerified) {
+  RoundState s = Missed();
+  s.matched_delta_percent = {4.9, 5.0};
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.outcome, RoundOutcome::kVerified);
+  EXPECT_FALSE(d.continues());
+  EXPECT_EQ(d.largest_delta_percent, 5.0);
+}
+
+TEST(NextRound, MissedVerificationRecentresAndHalvesTheStep) {
+  const RoundState s = Missed();
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.outcome, RoundOutcome::kRefine);
+  EXPECT_TRUE(d.continues());
+  EXPECT_EQ(d.largest_delta_percent, 7.5);
+  for (std::size_t f = 0; f < 3; ++f) {
+    EXPECT_EQ(d.next_levels[f].centre, s.chosen[f]);
+    EXPECT_EQ(d.next_levels[f].step, 0.5 * s.levels[f].step);
+  }
+}
+
+TEST(NextRound, UnreachableTargetMovesTheRegionAtTheSameSize) {
+  RoundState s = Missed();
+  s.search_status = optimize::SearchStatus::kUnreachable;
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.outcome, RoundOutcome::kRecentre);
+  for (std::size_t f = 0; f < 3; ++f) {
+    EXPECT_EQ(d.next_levels[f].centre, s.chosen[f]);
+    EXPECT_EQ(d.next_levels[f].step, s.levels[f].step);
+  }
+  // Even deltas inside the tolerance do not verify a point the search did not match.
+  s.matched_delta_percent = {0.1, 0.2};
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kRecentre);
+}
+
+TEST(NextRound, LastRoundStopsOrReportsUnreachable) {
+  RoundState s = Missed();
+  s.round = s.max_rounds;
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kStop);
+  s.search_status = optimize::SearchStatus::kUnreachable;
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kUnreachable);
+  EXPECT_FALSE(NextRound(s).continues());
+}
+
+TEST(NextRound, StepIsCappedSoTheNextDesignStaysPositive) {
+  RoundState s = Missed();
+  s.chosen[1] = 0.1e6;  // the stress step 0.075 MPa x alpha would reach below zero
+  const RoundDecision d = NextRound(s);
+  EXPECT_DOUBLE_EQ(d.next_levels[1].step, 0.9 * 0.1e6 / s.alpha);
+  EXPECT_GT(d.next_levels[1].centre - s.alpha * d.next_levels[1].step, 0.0);
+  // A negative step (a flipped axis) keeps its sign.
+  s.levels[1].step = -0.15e6;
+  EXPECT_LT(NextRound(s).next_levels[1].step, 0.0);
+}
+
+TEST(NextRound, UndefinedDeltaIsNeverWithinTolerance) {
+  RoundState s = Missed();
+  s.matched_delta_percent = {1.0, std::numeric_limits<double>::quiet_NaN()};
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.outcome, RoundOutcome::kRefine);
+  EXPECT_TRUE(std::isinf(d.largest_delta_percent));
+}
+
+TEST(NextRound, OutcomeNamesAreDistinct) {
+  EXPECT_EQ(RoundOutcomeName(RoundOutcome::kVerified), "verified");
+  EXPECT_EQ(RoundOutcomeName(RoundOutcome::kRefine), "refine");
+  EXPECT_EQ(RoundOutcomeName(RoundOutcome::kRecentre), "re-centre");
+  EXPECT_EQ(RoundOutcomeName(RoundOutcome::kUnreachable), "unreachable");
+  EXPECT_EQ(RoundOutcomeName(RoundOutcome::kStop), "stop");
+}
+
+}  // namespace
+}  // namespace pelletcal::calibration
