@@ -290,17 +290,22 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
   const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %)";
   switch (round.decision.outcome) {
     case RoundOutcome::kVerified:
-      return "verified: every matched response within " + FormatNumber(plan.tolerance_percent) + " %";
+      return "verified: every matched response's " + FormatNumber(100 * plan.confidence) + " % interval within +-" +
+             FormatNumber(plan.tolerance_percent) + " %" +
+             (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets");
     case RoundOutcome::kRefine:
-      return "verification missed the tolerance" + delta + ": next round re-centred on the chosen point, step x " +
-             FormatNumber(plan.shrink);
+      return std::string(round.decision.undecided ? "verification undecided (an interval straddles the tolerance)"
+                         : !round.confirmation_runs.empty() ? "confirmation on fresh pellets missed the tolerance"
+                                                            : "verification missed the tolerance") +
+             delta + ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink);
     case RoundOutcome::kRecentre:
       return "target outside what the design reached" + delta +
              ": next round re-centred on the chosen point with the same step";
     case RoundOutcome::kUnreachable:
       return "target outside what the design reached" + delta + " and no rounds are left";
     case RoundOutcome::kStop:
-      return "verification missed the tolerance and no rounds are left";
+      return std::string(round.decision.undecided ? "verification undecided" : "verification missed the tolerance") +
+             delta + " and no rounds are left";
   }
   return "";
 }
@@ -311,6 +316,9 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
       return "verified in round " + std::to_string(m.Chosen().round);
     case calibration::MoistureStatus::kUnreachable:
       return "the targets lie outside what the designs reached; the closest point is reported, not confirmed";
+    case calibration::MoistureStatus::kUndecided:
+      return "undecided: the best round's intervals straddle the " + FormatNumber(plan.tolerance_percent) +
+             " % tolerance (more pellets needed: raise max_replicates); reported, not confirmed";
     case calibration::MoistureStatus::kNotVerified:
       break;
   }
@@ -345,7 +353,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
   j["message"] = MoistureMessage(m, plan);
   if (m.chosen_round >= 0) {
     const RoundResult& r = m.Chosen();
-    nlohmann::json params, coded, predicted, verified, delta, measured;
+    nlohmann::json params, coded, predicted, verified, delta, delta_interval, measured;
     for (std::size_t f = 0; f < FactorTable().size(); ++f) {
       params[std::string(FactorTable()[f].report_name)] = r.chosen_actual[f];
       coded[std::string(FactorTable()[f].coded_name)] = r.search.best.x[static_cast<Eigen::Index>(f)];
@@ -354,8 +362,13 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
       const auto& name = plan.responses[k].column;
       const calibration::ResponseStats& s = r.responses[k];
       predicted[name] = FiniteOrNull(s.predicted);
-      verified[name] = {{"mean", FiniteOrNull(s.mean)}, {"sd", FiniteOrNull(s.sd)}};
+      verified[name] = {{"mean", FiniteOrNull(s.mean)}, {"sd", FiniteOrNull(s.sd)}, {"n", s.n}};
       delta[name] = FiniteOrNull(s.delta_percent);
+      delta_interval[name] = {{"signed", FiniteOrNull(s.delta_signed_percent)},
+                              {"low", FiniteOrNull(s.delta_low_percent)},
+                              {"high", FiniteOrNull(s.delta_high_percent)},
+                              {"verdict", std::string(calibration::VerdictName(s.verdict))},
+                              {"matched", plan.responses[k].matched()}};
       measured[name] = {{"mean", FiniteOrNull(s.measured)}, {"sd", FiniteOrNull(s.measured_sd)}};
     }
     j["round"] = r.round;
@@ -365,6 +378,12 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
     j["verified"] = verified;
     j["measured"] = measured;
     j["delta_percent"] = delta;
+    // The interval at `confidence` of the signed delta from the pellets the verdict rests on
+    // (the confirmation pellets when the round was confirmed).
+    j["delta_interval_percent"] = delta_interval;
+    j["confidence"] = plan.confidence;
+    j["tolerance_percent"] = plan.tolerance_percent;
+    j["confirmed_on_fresh_seeds"] = !r.confirmation_runs.empty();
     j["solutions_not_unique"] = r.search.solutions_not_unique;
     j["selection_rule"] = r.search.selection_rule;
     j["search_status"] = optimize::SearchStatusName(r.search.status);
@@ -378,6 +397,8 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                          {"outcome", std::string(calibration::RoundOutcomeName(r.decision.outcome))},
                          {"search_status", optimize::SearchStatusName(r.search.status)},
                          {"design_run_count", r.design_runs.size()}, {"pooled_run_count", r.pooled_runs.size()},
+                         {"verification_run_count", r.verification_runs.size()},
+                         {"confirmation_run_count", r.confirmation_runs.size()},
                          {"decision", DecisionText(r, plan)}});
   j["round_decisions"] = decisions;
   if (full) {
@@ -401,6 +422,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                       {"x", std::vector<double>(r.search.best.x.data(), r.search.best.x.data() + r.search.best.x.size())},
                       {"alternatives", r.search.alternatives.size()}};
       rj["verification_runs"] = RunsToJson(r.verification_runs, nullptr, plan);
+      rj["confirmation_runs"] = RunsToJson(r.confirmation_runs, nullptr, plan);
       rj["verified"] = r.verified();
       rj["outcome"] = std::string(calibration::RoundOutcomeName(r.decision.outcome));
       rj["decision"] = DecisionText(r, plan);

@@ -158,6 +158,17 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         const auto v = Integer(node, full, path);
         if (v < 1 || v > 100) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 1..100");
         plan.replicates = static_cast<int>(v);
+      } else if (k == "max_replicates") {
+        const auto v = Integer(node, full, path);
+        if (v < 0 || v > 1000) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 0..1000 (0: replicates only)");
+        plan.max_replicates = static_cast<int>(v);
+      } else if (k == "confidence") {
+        plan.confidence = Real(node, full, path);
+        if (!(plan.confidence > 0 && plan.confidence < 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.confidence) + " must be in (0, 1)");
+      } else if (k == "confirm_on_fresh_seeds") {
+        const auto v = node.value_exact<bool>();
+        if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
+        plan.confirm_on_fresh_seeds = *v;
       } else if (k == "tolerance_percent") {
         plan.tolerance_percent = Real(node, full, path);
         if (!(plan.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.tolerance_percent) + " must be > 0");
@@ -195,7 +206,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
       }
     }
   }

@@ -9,6 +9,8 @@
 #include <functional>
 #include <set>
 
+#include "pelletcal/base/random.h"
+
 namespace pelletcal::calibration {
 namespace {
 
@@ -34,7 +36,9 @@ Responses Cubic(double k, double sigma, double lambda) {
 
 class FakeExecutor : public RunExecutor {
  public:
-  explicit FakeExecutor(Model model) : model_(std::move(model)) {}
+  // `scatter`: relative SD of a uniform per-pellet factor drawn from the packing seed, as the
+  // packings of a coarse pellet scatter its responses.
+  explicit FakeExecutor(Model model, double scatter = 0.0) : model_(std::move(model)), scatter_(scatter) {}
   std::vector<RunRecord> Run(const std::vector<PlannedRun>& runs) override {
     std::vector<RunRecord> records;
     for (const PlannedRun& run : runs) {
@@ -44,7 +48,10 @@ class FakeExecutor : public RunExecutor {
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
       EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
       EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second) << "seed used twice: " << run.key;
-      const Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
+      Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
+      base::Xoshiro256StarStar rng(run.config.pellet.seed);
+      r.hardness_n *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
+      r.area1_j *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
       RunRecord rec;
       rec.key = run.key;
       rec.ok = true;
@@ -63,6 +70,7 @@ class FakeExecutor : public RunExecutor {
 
  private:
   Model model_;
+  double scatter_;
 };
 
 CampaignPlan Plan() {
@@ -100,7 +108,8 @@ TEST(Campaign, ReachableTargetIsVerifiedInRoundOne) {
   const RoundResult& r = m.Chosen();
   EXPECT_EQ(r.design_runs.size(), 23u);  // the orthogonal rotatable CCD for 3 factors
   EXPECT_EQ(r.verification_runs.size(), 3u);
-  EXPECT_EQ(m.runs, 26);
+  EXPECT_EQ(r.confirmation_runs.size(), 3u);  // fresh pellets confirm the pass
+  EXPECT_EQ(m.runs, 29);
   EXPECT_EQ(r.search.status, optimize::SearchStatus::kMatched);
   // Exact surfaces: prediction and verification both hit the targets.
   EXPECT_NEAR(r.responses[0].mean, truth.hardness_n, 1e-6 * truth.hardness_n);
@@ -110,8 +119,52 @@ TEST(Campaign, ReachableTargetIsVerifiedInRoundOne) {
   EXPECT_EQ(r.responses[0].measured_sd, 1.0);
   EXPECT_TRUE(std::isnan(r.responses[2].mean));  // undefined reported-only response
   EXPECT_LT(r.decision.largest_delta_percent, 1e-4);
-  EXPECT_EQ(executor.expected, 26);
+  EXPECT_EQ(r.responses[0].verdict, Verdict::kInside);
+  EXPECT_EQ(r.responses[0].n, 3);
+  EXPECT_EQ(executor.expected, 29);
   EXPECT_EQ(executor.updates, 1);
+}
+
+TEST(Campaign, NoisyPelletsAreAddedUntilTheIntervalDecides) {
+  CampaignPlan plan = Plan();
+  plan.tolerance_percent = 5.0;
+  plan.max_rounds = 1;
+  plan.replicates = 4;
+  plan.max_replicates = 60;
+  FakeExecutor executor(Quadratic, 0.06);  // 6 % per-pellet scatter
+  const Responses truth = Quadratic(2.2e9, 0.8e6, 1.12);
+  const MoistureResult m = RunCampaign(plan, {Target(10, truth)}, {}, executor).results[0];
+  const RoundResult& r = m.Chosen();
+  // Four pellets at 6 % scatter give a +-10 % interval: more are needed before it decides.
+  EXPECT_GT(r.verification_runs.size(), 4u);
+  EXPECT_LE(r.verification_runs.size(), 60u);
+  EXPECT_EQ(r.verification_runs.size() % 4, 0u);
+  for (const ResponseStats& st : r.verification) {
+    if (std::isnan(st.mean)) continue;  // the reported-only response
+    EXPECT_EQ(st.n, static_cast<int>(r.verification_runs.size()));
+    EXPECT_NEAR(st.delta_high_percent - st.delta_signed_percent, st.delta_signed_percent - st.delta_low_percent, 1e-9);
+  }
+  if (m.verified()) {
+    ASSERT_FALSE(r.confirmation_runs.empty());
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(r.responses[k].verdict, Verdict::kInside);
+      EXPECT_GE(r.responses[k].delta_low_percent, -5.0);
+      EXPECT_LE(r.responses[k].delta_high_percent, 5.0);
+    }
+  }
+}
+
+TEST(Campaign, AnIntervalThatCannotDecideIsNeverVerified) {
+  CampaignPlan plan = Plan();
+  plan.tolerance_percent = 1.0;  // far below what 3 pellets at 10 % scatter can resolve
+  plan.max_rounds = 1;
+  plan.max_replicates = 6;
+  FakeExecutor executor(Quadratic, 0.10);
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  EXPECT_EQ(m.status, MoistureStatus::kUndecided);
+  EXPECT_FALSE(m.verified());
+  EXPECT_EQ(m.Chosen().verification_runs.size(), 6u);  // stopped at the cap
+  EXPECT_TRUE(m.Chosen().confirmation_runs.empty());
 }
 
 TEST(Campaign, UnreachableTargetIsReportedUnreachable) {

@@ -9,6 +9,16 @@
 namespace pelletcal::calibration {
 namespace {
 
+// A matched response's statistics: signed delta and the half width of its interval (%).
+ResponseStats Delta(double signed_percent, double half_width = 0.0) {
+  ResponseStats r;
+  r.delta_signed_percent = signed_percent;
+  r.delta_percent = std::abs(signed_percent);
+  r.delta_low_percent = signed_percent - half_width;
+  r.delta_high_percent = signed_percent + half_width;
+  return r;
+}
+
 RoundState Missed() {
   RoundState s;
   s.round = 1;
@@ -19,17 +29,42 @@ RoundState Missed() {
   s.levels = {{{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}}};
   s.search_status = optimize::SearchStatus::kMatched;
   s.chosen = {2.3e9, 0.7e6, 1.12};
-  s.matched_delta_percent = {1.0, 7.5};
+  s.matched = {Delta(1.0, 0.5), Delta(-7.5, 1.0)};
   return s;
 }
 
 TEST(NextRound, EveryMatchedDeltaWithinToleranceIsVerified) {
   RoundState s = Missed();
-  s.matched_delta_percent = {4.9, 5.0};
+  s.matched = {Delta(4.9), Delta(-3.0, 2.0)};
   const RoundDecision d = NextRound(s);
   EXPECT_EQ(d.outcome, RoundOutcome::kVerified);
   EXPECT_FALSE(d.continues());
-  EXPECT_EQ(d.largest_delta_percent, 5.0);
+  EXPECT_EQ(d.largest_delta_percent, 4.9);
+  EXPECT_FALSE(d.undecided);
+}
+
+TEST(NextRound, APointInsideWithAnIntervalAcrossTheEdgeIsUndecided) {
+  RoundState s = Missed();
+  s.matched = {Delta(1.0, 0.5), Delta(-4.0, 2.0)};  // -6 .. -2: straddles -5
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.outcome, RoundOutcome::kRefine);
+  EXPECT_TRUE(d.undecided);
+  s.matched = {Delta(1.0, 0.5), Delta(-8.0, 2.0)};  // wholly outside: missed, decided
+  EXPECT_FALSE(NextRound(s).undecided);
+  s.round = s.max_rounds;
+  s.matched = {Delta(1.0, 0.5), Delta(-4.0, 2.0)};
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kStop);
+  EXPECT_TRUE(NextRound(s).undecided);
+}
+
+TEST(JudgeInterval, AgainstTheToleranceBand) {
+  EXPECT_EQ(JudgeInterval(-4.9, 4.9, 5.0), Verdict::kInside);
+  EXPECT_EQ(JudgeInterval(-5.0, 5.0, 5.0), Verdict::kInside);
+  EXPECT_EQ(JudgeInterval(5.1, 9.0, 5.0), Verdict::kOutside);
+  EXPECT_EQ(JudgeInterval(-9.0, -5.1, 5.0), Verdict::kOutside);
+  EXPECT_EQ(JudgeInterval(4.0, 6.0, 5.0), Verdict::kUndecided);
+  EXPECT_EQ(JudgeInterval(-6.0, 6.0, 5.0), Verdict::kUndecided);
+  EXPECT_EQ(JudgeInterval(std::nan(""), 1.0, 5.0), Verdict::kUndecided);
 }
 
 TEST(NextRound, MissedVerificationRecentresAndHalvesTheStep) {
@@ -54,7 +89,7 @@ TEST(NextRound, UnreachableTargetMovesTheRegionAtTheSameSize) {
     EXPECT_EQ(d.next_levels[f].step, s.levels[f].step);
   }
   // Even deltas inside the tolerance do not verify a point the search did not match.
-  s.matched_delta_percent = {0.1, 0.2};
+  s.matched = {Delta(0.1), Delta(0.2)};
   EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kRecentre);
 }
 
@@ -80,7 +115,7 @@ TEST(NextRound, StepIsCappedSoTheNextDesignStaysPositive) {
 
 TEST(NextRound, UndefinedDeltaIsNeverWithinTolerance) {
   RoundState s = Missed();
-  s.matched_delta_percent = {1.0, std::numeric_limits<double>::quiet_NaN()};
+  s.matched = {Delta(1.0), Delta(std::numeric_limits<double>::quiet_NaN())};
   const RoundDecision d = NextRound(s);
   EXPECT_EQ(d.outcome, RoundOutcome::kRefine);
   EXPECT_TRUE(std::isinf(d.largest_delta_percent));

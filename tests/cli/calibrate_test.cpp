@@ -84,9 +84,28 @@ TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
     EXPECT_EQ(r.exit_code, 4);
   EXPECT_TRUE(j.contains("wall_s"));
   EXPECT_TRUE(fs::exists(dir.File("campaign.h5")));
-  const int runs_per_round = 23 + 3;
-  EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), runs_per_round * m["rounds_run"].get<int>());
-  EXPECT_EQ(m["runs"], runs_per_round * m["rounds_run"].get<int>());
+  // Every round: 23 design runs and 3 verification pellets, plus 3 fresh confirmation pellets
+  // when its verification passed; every run has its journal file.
+  int runs = 0;
+  for (const json& d : m["round_decisions"]) {
+    EXPECT_EQ(d["design_run_count"], 23);
+    EXPECT_EQ(d["verification_run_count"], 3);
+    EXPECT_EQ(d["confirmation_run_count"].get<int>(), d["outcome"] == "verified" || d["decision"].get<std::string>().find("confirmation") != std::string::npos ? 3 : 0);
+    runs += d["design_run_count"].get<int>() + d["verification_run_count"].get<int>() + d["confirmation_run_count"].get<int>();
+  }
+  EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), runs);
+  EXPECT_EQ(m["runs"], runs);
+  // The verdict carries its interval: verified only with the whole interval inside +-5 %.
+  for (const char* resp : {"hardness_N", "chewiness_mJ"}) {
+    const json& ci = m["delta_interval_percent"][resp];
+    EXPECT_LE(ci["low"].get<double>(), ci["signed"].get<double>());
+    EXPECT_GE(ci["high"].get<double>(), ci["signed"].get<double>());
+    if (m["status"] == "verified") {
+      EXPECT_GE(ci["low"].get<double>(), -5.0);
+      EXPECT_LE(ci["high"].get<double>(), 5.0);
+      EXPECT_EQ(ci["verdict"], "inside");
+    }
+  }
   // The self-contained report: the parameter table as HTML, the decisions, the plots.
   const std::string html = ReadFile(dir.File("report.html"));
   EXPECT_NE(html.find("<h2>Calibrated parameters</h2><table>"), std::string::npos);

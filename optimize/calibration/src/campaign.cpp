@@ -44,9 +44,10 @@ std::string DesignRunKey(int moisture, int round, int index) {
   std::snprintf(key, sizeof key, "m%02d-r%d-design-%02d", moisture, round, index);
   return key;
 }
-std::string VerificationRunKey(int moisture, int round, int index) {
+// kind 1: verification pellets ("verify"), kind 2: confirmation pellets ("confirm").
+std::string VerificationRunKey(int moisture, int round, int kind, int index) {
   char key[64];
-  std::snprintf(key, sizeof key, "m%02d-r%d-verify-%d", moisture, round, index);
+  std::snprintf(key, sizeof key, "m%02d-r%d-%s-%d", moisture, round, kind == 1 ? "verify" : "confirm", index);
   return key;
 }
 
@@ -99,6 +100,38 @@ std::vector<fit::FitReport> FitRoundModels(const RoundResult& rr, const Campaign
     models.push_back(std::move(report));
   }
   return models;
+}
+
+std::vector<ResponseStats> Matched(const std::vector<ResponseStats>& stats, const CampaignPlan& plan) {
+  std::vector<ResponseStats> matched;
+  for (std::size_t k = 0; k < plan.responses.size(); ++k)
+    if (plan.responses[k].matched()) matched.push_back(stats[k]);
+  return matched;
+}
+
+// Pellets at the chosen point, `replicates` at a time (seeds of `kind`, never used before),
+// until every matched interval is decided or the cap is reached.
+void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, const RoundResult& rr, int kind,
+                        RunExecutor& executor, std::vector<RunRecord>* runs, std::vector<ResponseStats>* stats) {
+  const int moisture = target.moisture_pct;
+  const int cap = std::max(plan.replicates, plan.max_replicates);
+  for (;;) {
+    std::vector<PlannedRun> batch;
+    const int first = static_cast<int>(runs->size());
+    for (int rep = first; rep < std::min(cap, first + plan.replicates); ++rep)
+      batch.push_back(MakeRun(plan, VerificationRunKey(moisture, rr.round, kind, rep + 1), rr.chosen_actual,
+                              RunSeed(plan.seed, moisture, rr.round, kind, rep)));
+    if (batch.empty()) return;
+    if (kind != 1 || !runs->empty()) executor.ExpectRuns(static_cast<int>(batch.size()));
+    std::vector<RunRecord> done = executor.Run(batch);
+    RequireOk(done, moisture);
+    runs->insert(runs->end(), done.begin(), done.end());
+    *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, plan.confidence,
+                                   plan.tolerance_percent);
+    bool decided = true;
+    for (const ResponseStats& r : Matched(*stats, plan)) decided = decided && r.verdict != Verdict::kUndecided;
+    if (decided || static_cast<int>(runs->size()) >= cap) return;
+  }
 }
 
 MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& target, RunExecutor& executor,
@@ -156,15 +189,10 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       throw std::runtime_error("moisture " + std::to_string(moisture) + " %: target search failed: " + rr.search.message);
     rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
 
-    // 5. Verification with replicate pellets.
-    batch.clear();
-    for (int rep = 0; rep < plan.replicates; ++rep)
-      batch.push_back(MakeRun(plan, VerificationRunKey(moisture, round, rep + 1), rr.chosen_actual,
-                              RunSeed(plan.seed, moisture, round, 1, rep)));
-    rr.verification_runs = executor.Run(batch);
-    RequireOk(rr.verification_runs, moisture);
+    // 5. Verification with replicate pellets, added until the intervals decide.
+    VerifySequentially(plan, target, rr, 1, executor, &rr.verification_runs, &rr.verification);
     for (const auto& run : rr.verification_runs) earlier.push_back({rr.chosen_actual, run});
-    rr.responses = SummarizeVerification(rr.verification_runs, plan.responses, target, rr.models, rr.search.best.x);
+    rr.responses = rr.verification;
 
     // 6. Decide.
     RoundState state;
@@ -176,21 +204,30 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     state.levels = levels;
     state.search_status = rr.search.status;
     state.chosen = rr.chosen_actual;
-    for (std::size_t k = 0; k < plan.responses.size(); ++k)
-      if (plan.responses[k].matched()) state.matched_delta_percent.push_back(rr.responses[k].delta_percent);
+    state.matched = Matched(rr.responses, plan);
     rr.decision = NextRound(state);
+    // 7. A pass is confirmed on fresh pellets, which decide alone: the verification pellets
+    // helped choose this round among several tries, so their interval is optimistic.
+    if (rr.verified() && plan.confirm_on_fresh_seeds) {
+      VerifySequentially(plan, target, rr, 2, executor, &rr.confirmation_runs, &rr.confirmation);
+      for (const auto& run : rr.confirmation_runs) earlier.push_back({rr.chosen_actual, run});
+      rr.responses = rr.confirmation;
+      state.matched = Matched(rr.responses, plan);
+      rr.decision = NextRound(state);
+    }
     if (rr.decision.largest_delta_percent < best_score) {
       best_score = rr.decision.largest_delta_percent;
       mr.chosen_round = static_cast<int>(mr.rounds.size());
     }
     if (rr.verified()) mr.chosen_round = static_cast<int>(mr.rounds.size());
     if (rr.decision.continues()) levels = rr.decision.next_levels;
-    mr.runs += static_cast<int>(rr.design_runs.size() + rr.verification_runs.size());
+    mr.runs += static_cast<int>(rr.design_runs.size() + rr.verification_runs.size() + rr.confirmation_runs.size());
     mr.rounds.push_back(std::move(rr));
     if (mr.chosen_round < 0) mr.chosen_round = static_cast<int>(mr.rounds.size()) - 1;  // every delta undefined
     const RoundResult& chosen = mr.Chosen();
     mr.status = chosen.verified() ? MoistureStatus::kVerified
                 : chosen.search.status == optimize::SearchStatus::kUnreachable ? MoistureStatus::kUnreachable
+                : chosen.decision.undecided                                    ? MoistureStatus::kUndecided
                                                                                : MoistureStatus::kNotVerified;
     mr.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
     if (!mr.rounds.back().decision.continues()) break;
@@ -254,7 +291,8 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
                                                  const std::vector<ResponseMapping>& responses,
                                                  const MeasuredRow& measured,
                                                  const std::vector<fit::FitReport>& models,
-                                                 const Eigen::VectorXd& chosen_coded) {
+                                                 const Eigen::VectorXd& chosen_coded, double confidence,
+                                                 double tolerance_percent) {
   std::vector<ResponseStats> stats;
   for (std::size_t k = 0; k < responses.size(); ++k) {
     const auto& resp = responses[k];
@@ -262,14 +300,18 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
     s.measured = measured.mean.at(resp.column);
     if (measured.sd.count(resp.column)) s.measured_sd = measured.sd.at(resp.column);
     s.predicted = k < models.size() && models[k].ok() ? models[k].model.Predict(chosen_coded) : fit::kNaN;
-    const double n = static_cast<double>(runs.size());
-    double sum = 0.0;
-    for (const auto& run : runs) sum += MetricValue(run, resp);
-    s.mean = sum / n;
-    double squares = 0.0;  // two passes: no cancellation
-    for (const auto& run : runs) squares += std::pow(MetricValue(run, resp) - s.mean, 2);
-    s.sd = n > 1 ? std::sqrt(squares / (n - 1)) : fit::kNaN;
-    s.delta_percent = 100.0 * std::abs(s.mean - s.measured) / s.measured;
+    std::vector<double> values;
+    for (const auto& run : runs) values.push_back(MetricValue(run, resp));
+    const fit::MeanInterval interval = fit::ComputeMeanInterval(values, confidence);
+    s.n = interval.n;
+    s.mean = interval.mean;
+    s.sd = interval.sd;
+    s.delta_signed_percent = 100.0 * (s.mean - s.measured) / s.measured;
+    s.delta_percent = std::abs(s.delta_signed_percent);
+    // Identical pellets (sd = 0) give a zero-width interval: decided by the mean alone.
+    s.delta_low_percent = 100.0 * (interval.low() - s.measured) / s.measured;
+    s.delta_high_percent = 100.0 * (interval.high() - s.measured) / s.measured;
+    s.verdict = JudgeInterval(s.delta_low_percent, s.delta_high_percent, tolerance_percent);
     stats.push_back(s);
   }
   return stats;
@@ -292,6 +334,7 @@ CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredR
   if (moistures.empty())
     for (const auto& r : measured) moistures.push_back(r.moisture_pct);
   ValidateCampaign(plan, measured, moistures);
+  // The planned count grows as rounds, extra pellets and confirmations are added.
   const int runs_per_round = MakeRoundDesign(plan, plan.default_levels).NumRuns() + plan.replicates;
   executor.ExpectRuns(static_cast<int>(moistures.size()) * runs_per_round);
   CampaignResult result;

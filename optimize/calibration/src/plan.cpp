@@ -44,6 +44,8 @@ bool CampaignPlan::IsValid(std::string* error) const {
     return false;
   }
   if (replicates < 1) return fail("replicates", replicates, "must be >= 1");
+  if (max_replicates < 0) return fail("max_replicates", max_replicates, "must be >= 0");
+  if (!(confidence > 0.0 && confidence < 1.0)) return fail("confidence", confidence, "must be in (0, 1)");
   if (!(tolerance_percent > 0.0) || !std::isfinite(tolerance_percent)) return fail("tolerance_percent", tolerance_percent, "must be > 0");
   if (max_rounds < 1) return fail("max_rounds", max_rounds, "must be >= 1");
   if (!(shrink > 0.0 && shrink <= 1.0)) return fail("shrink", shrink, "must be in (0, 1]");

@@ -16,10 +16,27 @@ std::string_view RoundOutcomeName(RoundOutcome outcome) {
   return "unknown";
 }
 
+std::string_view VerdictName(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kInside: return "inside";
+    case Verdict::kOutside: return "outside";
+    case Verdict::kUndecided: return "undecided";
+  }
+  return "unknown";
+}
+
+Verdict JudgeInterval(double low_percent, double high_percent, double tolerance_percent) {
+  if (!(low_percent <= high_percent)) return Verdict::kUndecided;  // NaN or empty
+  if (low_percent >= -tolerance_percent && high_percent <= tolerance_percent) return Verdict::kInside;
+  if (low_percent > tolerance_percent || high_percent < -tolerance_percent) return Verdict::kOutside;
+  return Verdict::kUndecided;
+}
+
 std::string_view MoistureStatusName(MoistureStatus status) {
   switch (status) {
     case MoistureStatus::kVerified: return "verified";
     case MoistureStatus::kNotVerified: return "not verified";
+    case MoistureStatus::kUndecided: return "undecided";
     case MoistureStatus::kUnreachable: return "unreachable";
   }
   return "unknown";
@@ -27,12 +44,16 @@ std::string_view MoistureStatusName(MoistureStatus status) {
 
 RoundDecision NextRound(const RoundState& state) {
   RoundDecision d;
-  bool within = true;
-  for (double delta : state.matched_delta_percent) {
+  bool within = true, outside = false;
+  for (const ResponseStats& r : state.matched) {
+    const double delta = r.delta_percent;
     d.largest_delta_percent = std::isfinite(delta) ? std::max(d.largest_delta_percent, delta)
                                                    : std::numeric_limits<double>::infinity();
-    within = within && delta <= state.tolerance_percent;  // NaN: not within
+    const Verdict v = JudgeInterval(r.delta_low_percent, r.delta_high_percent, state.tolerance_percent);
+    within = within && v == Verdict::kInside;
+    outside = outside || v == Verdict::kOutside;
   }
+  d.undecided = !within && !outside;
   const bool unreachable = state.search_status == optimize::SearchStatus::kUnreachable;
   if (state.search_status == optimize::SearchStatus::kMatched && within) {
     d.outcome = RoundOutcome::kVerified;

@@ -19,6 +19,7 @@
 #include "pelletcal/calibration/factors.h"
 #include "pelletcal/calibration/plan.h"
 #include "pelletcal/fit/line_fit.h"
+#include "pelletcal/fit/mean_interval.h"
 #include "pelletcal/fit/response_surface.h"
 #include "pelletcal/optimize/target_search.h"
 
@@ -59,12 +60,28 @@ class RunExecutor {
 // Metric of a run in the response's report units; NaN when the run does not define it.
 double MetricValue(const RunRecord& run, const ResponseMapping& response);
 
+// Where a delta's confidence interval lies against the tolerance band [-tol, +tol].
+enum class Verdict {
+  kInside,     // the whole interval inside: matched, with the stated confidence
+  kOutside,    // the whole interval outside: missed
+  kUndecided,  // the interval straddles a band edge (or is undefined): more pellets needed
+};
+std::string_view VerdictName(Verdict verdict);  // "inside", "outside", "undecided"
+
 struct ResponseStats {
   double measured = fit::kNaN, measured_sd = fit::kNaN;
   double predicted = fit::kNaN;              // surrogate at the chosen point
-  double mean = fit::kNaN, sd = fit::kNaN;   // over the verification replicates
+  int n = 0;                                 // verification pellets
+  double mean = fit::kNaN, sd = fit::kNaN;   // over the verification pellets
   double delta_percent = fit::kNaN;          // |mean - measured| / measured * 100
+  // Signed delta (mean - measured) / measured * 100 and its confidence interval from the
+  // pellets' Student-t interval of the mean (the measured mean is taken as the target).
+  double delta_signed_percent = fit::kNaN;
+  double delta_low_percent = fit::kNaN, delta_high_percent = fit::kNaN;
+  Verdict verdict = Verdict::kUndecided;     // of the interval against the plan's tolerance
 };
+// Verdict of [low, high] against [-tolerance, +tolerance]; NaN bounds are undecided.
+Verdict JudgeInterval(double low_percent, double high_percent, double tolerance_percent);
 
 // ---- The round decision -------------------------------------------------------------------
 
@@ -86,20 +103,26 @@ struct RoundState {
   DesignLevels levels{};                      // this round's centre and step
   optimize::SearchStatus search_status = optimize::SearchStatus::kMatched;
   FactorValues chosen{};                      // the verified point, actual units
-  std::vector<double> matched_delta_percent;  // |delta| of every matched response (NaN: undefined)
+  // Every matched response's statistics at the chosen point (delta and its interval).
+  std::vector<ResponseStats> matched;
 };
 
 struct RoundDecision {
   RoundOutcome outcome = RoundOutcome::kStop;
   // Largest matched |delta| (+inf when one is undefined): the score rounds are ranked by.
   double largest_delta_percent = 0.0;
+  // No matched interval lies wholly outside the band, but one straddles it: the round was
+  // neither verified nor shown to miss (the verification pellets ran out first).
+  bool undecided = false;
   // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept
   // below 0.9 centre / alpha so the next design stays positive.
   DesignLevels next_levels{};
   bool continues() const { return outcome == RoundOutcome::kRefine || outcome == RoundOutcome::kRecentre; }
 };
 
-// Pure: what to do after a round.
+// Pure: what to do after a round. Verified means the search matched and every matched
+// response's interval is inside the band; anything else starts the next round (or ends the
+// moisture content when none is left).
 RoundDecision NextRound(const RoundState& state);
 
 // ---- Results --------------------------------------------------------------------------------
@@ -117,13 +140,19 @@ struct RoundResult {
   optimize::SearchResult search;
   FactorValues chosen_actual{};
   std::vector<RunRecord> verification_runs;
-  std::vector<ResponseStats> responses;    // one per response, in plan order
+  std::vector<ResponseStats> verification; // one per response, from verification_runs
+  // Fresh pellets at the same point after a passing verification (plan.confirm_on_fresh_seeds).
+  std::vector<RunRecord> confirmation_runs;
+  std::vector<ResponseStats> confirmation;
+  // The statistics the decision rests on: the confirmation when there is one.
+  std::vector<ResponseStats> responses;
   RoundDecision decision;
   bool verified() const { return decision.outcome == RoundOutcome::kVerified; }
 };
 
-enum class MoistureStatus { kVerified, kNotVerified, kUnreachable };
-std::string_view MoistureStatusName(MoistureStatus status);  // "verified", "not verified", "unreachable"
+enum class MoistureStatus { kVerified, kNotVerified, kUndecided, kUnreachable };
+// "verified", "not verified", "undecided", "unreachable"
+std::string_view MoistureStatusName(MoistureStatus status);
 
 struct MoistureResult {
   int moisture_pct = 0;
@@ -131,7 +160,7 @@ struct MoistureResult {
   // The reported round: the verified one, else the one with the smallest largest |delta|.
   int chosen_round = -1;
   MoistureStatus status = MoistureStatus::kNotVerified;
-  int runs = 0;                  // design and verification runs of every round
+  int runs = 0;                  // design, verification and confirmation runs of every round
   double wall_s = 0.0;           // wall time of this moisture content (resumed runs cost ~0)
   bool verified() const { return status == MoistureStatus::kVerified; }
   const RoundResult& Chosen() const { return rounds.at(static_cast<std::size_t>(chosen_round)); }
@@ -174,12 +203,14 @@ struct PooledRuns {
 PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::Design& design,
                            const std::vector<ResponseMapping>& responses);
 
-// Measured vs verification statistics of every response at the chosen point.
+// Measured vs verification statistics of every response at the chosen point, intervals at
+// `confidence` and verdicts against `tolerance_percent`.
 std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& runs,
                                                  const std::vector<ResponseMapping>& responses,
                                                  const MeasuredRow& measured,
                                                  const std::vector<fit::FitReport>& models,
-                                                 const Eigen::VectorXd& chosen_coded);
+                                                 const Eigen::VectorXd& chosen_coded, double confidence,
+                                                 double tolerance_percent);
 
 // ---- Trends against moisture ----------------------------------------------------------------
 

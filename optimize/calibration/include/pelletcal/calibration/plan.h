@@ -42,8 +42,16 @@ struct CampaignPlan {
   // The design of every round: k = kNumFactors; alpha rule, alpha and centre points from the file.
   doe::CcdOptions design;
   optimize::Region region = optimize::Region::kBox;
-  int replicates = 3;                        // verification pellets per round, >= 1
-  double tolerance_percent = 5.0;            // on every matched |delta|, > 0
+  // Verification pellets are added `replicates` at a time until every matched delta's
+  // interval is decided (inside or outside +-tolerance) or `max_replicates` is reached.
+  int replicates = 3;                        // first batch and batch size, >= 1
+  int max_replicates = 0;                    // cap; 0 or < replicates: one batch only
+  double confidence = 0.95;                  // of the delta intervals, in (0, 1)
+  double tolerance_percent = 5.0;            // verified: every matched delta's interval inside +-tolerance, > 0
+  // A round that passes is confirmed on pellets never used before (fresh seeds, the same
+  // sequential rule), and the verdict is theirs: the pellets that picked the round among
+  // several tries do not also certify it.
+  bool confirm_on_fresh_seeds = true;
   int max_rounds = 3;                        // design rounds per moisture content, >= 1
   double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
   bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
