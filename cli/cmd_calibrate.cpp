@@ -44,7 +44,11 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
     header->push_back(r.column + " predicted");
     header->push_back(r.column + " simulated mean");
     header->push_back(r.column + " simulated sd");
+    header->push_back(r.column + " pellets");
     header->push_back(r.column + " delta_percent");
+    header->push_back(r.column + " delta_low_percent");
+    header->push_back(r.column + " delta_high_percent");
+    header->push_back(r.column + " verdict");
   }
   // Wall time is not a column: a resumed campaign must print the same table.
   for (const char* h : {"rounds", "runs"}) header->push_back(h);
@@ -59,7 +63,11 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
       row.push_back(Fmt(s.predicted));
       row.push_back(Fmt(s.mean));
       row.push_back(Fmt(s.sd, 2));
+      row.push_back(std::to_string(s.n));
       row.push_back(Fmt(s.delta_percent, 3));
+      row.push_back(Fmt(s.delta_low_percent, 3));
+      row.push_back(Fmt(s.delta_high_percent, 3));
+      row.push_back(std::string(calibration::VerdictName(s.verdict)));
     }
     row.push_back(std::to_string(m.rounds.size()));
     row.push_back(std::to_string(m.runs));
@@ -76,7 +84,7 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
   for (const auto& r : plan.responses) {
     header.push_back(r.column + (r.weight > 0 ? "" : " (not matched)"));
     header.push_back("simulated");
-    header.push_back("delta %");
+    header.push_back("delta % [" + FormatNumber(100 * plan.confidence) + " % CI]");
   }
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
@@ -86,8 +94,9 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
     for (std::size_t k = 0; k < plan.responses.size(); ++k) {
       const ResponseStats& st = r.responses[k];
       row.push_back(Fmt(st.measured));
-      row.push_back(Fmt(st.mean) + " +- " + Fmt(st.sd, 2));
-      row.push_back(Fmt(st.delta_percent, 3));
+      row.push_back(Fmt(st.mean) + " +- " + Fmt(st.sd, 2) + " (n " + std::to_string(st.n) + ")");
+      row.push_back(Fmt(st.delta_signed_percent, 3) + " [" + Fmt(st.delta_low_percent, 3) + ", " +
+                    Fmt(st.delta_high_percent, 3) + "]");
     }
     rows.push_back(row);
   }

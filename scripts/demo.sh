@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fresh-machine demo: installs the dependencies, builds, then runs the main job on the
 # built-in example -- a coarse calibration of the bond parameters at 10 % moisture against the
-# measured axial pellet (23-run design + 30 verification pellets per round, ~10 s on 2 cores) --
+# measured axial pellet (23-run design + 30 verification pellets per round, a few minutes on 2 cores) --
 # and the ANOVA report of the paper's own 10 % design.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +22,7 @@ echo "Reports: out/demo_calibration.html, out/anova_hardness.html; campaign arch
 # Exit 4 means the calibration ran but its verification missed the tolerance: the demo has
 # done its job and says so; any other failure is passed on.
 if [ "$status" -eq 4 ]; then
-  echo "Note: the coarse demo pellet was not verified within 5 % (status 'not verified' above)."
+  echo "Note: the coarse demo pellet was not verified within 5 % (its status above says why)."
   exit 0
 fi
 exit "$status"
