@@ -294,7 +294,9 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
              FormatNumber(plan.tolerance_percent) + " %" +
              (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets");
     case RoundOutcome::kRefine:
-      return std::string(round.decision.undecided ? "verification undecided (an interval straddles the tolerance)"
+      return std::string(round.decision.quasi_static_failed
+                             ? "pellets of the verdict failed the quasi-static check"
+                         : round.decision.undecided ? "verification undecided (an interval straddles the tolerance)"
                          : !round.confirmation_runs.empty() ? "confirmation on fresh pellets missed the tolerance"
                                                             : "verification missed the tolerance") +
              delta + ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink);
@@ -304,7 +306,9 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
     case RoundOutcome::kUnreachable:
       return "target outside what the design reached" + delta + " and no rounds are left";
     case RoundOutcome::kStop:
-      return std::string(round.decision.undecided ? "verification undecided" : "verification missed the tolerance") +
+      return std::string(round.decision.quasi_static_failed ? "pellets of the verdict failed the quasi-static check"
+                         : round.decision.undecided     ? "verification undecided"
+                                                        : "verification missed the tolerance") +
              delta + " and no rounds are left";
   }
   return "";
@@ -320,6 +324,9 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
       return "undecided: the best round's intervals straddle the " + FormatNumber(plan.tolerance_percent) +
              " % tolerance (more pellets needed: raise max_replicates); reported, not confirmed";
     case calibration::MoistureStatus::kNotVerified:
+      if (m.Chosen().decision.quasi_static_failed)
+        return "the best round's pellets failed the quasi-static check (docs/dem.md): slow the plate or lower "
+               "the mass scaling; reported, not confirmed";
       break;
   }
   return "no round met the " + FormatNumber(plan.tolerance_percent) +
@@ -399,6 +406,9 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                          {"design_run_count", r.design_runs.size()}, {"pooled_run_count", r.pooled_runs.size()},
                          {"verification_run_count", r.verification_runs.size()},
                          {"confirmation_run_count", r.confirmation_runs.size()},
+                         {"quasi_static_failures", {{"design", calibration::CountQuasiStaticFailures(r.design_runs)},
+                                                    {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
+                                                    {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
                          {"decision", DecisionText(r, plan)}});
   j["round_decisions"] = decisions;
   if (full) {

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "common.h"
@@ -77,6 +78,45 @@ void WriteStringAttribute(hid_t object, const std::string& name, const std::stri
     throw std::runtime_error("cannot write HDF5 attribute '" + name + "'");
 }
 
+// The quasi-static evidence as campaign metrics (RunRecord::metrics_si, docs/simulate.md):
+// "qs_pass" (0/1, default criteria), the whole-test maxima "qs_<name>" (qs_inertial_number_max,
+// qs_force_imbalance_max, qs_kinetic_to_work_max) and per segment "qs_<segment>_<name>"
+// (qs_after_peak_kinetic_to_work_max, qs_second_compression_samples, ...), the names of the
+// run file's /quasi_static group. The same function fills a fresh and a resumed record.
+void AddQuasiStaticMetrics(const core::QuasiStaticEvidence& q, std::map<std::string, double>* metrics) {
+  (*metrics)["qs_pass"] = core::CheckQuasiStatic(q).pass ? 1.0 : 0.0;
+  for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) (*metrics)[std::string("qs_") + v.name] = q.*v.field;
+  for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
+    const core::QuasiStaticSegment& s = q.*info.field;
+    const std::string prefix = "qs_" + std::string(info.name) + "_";
+    (*metrics)[prefix + "samples"] = s.samples;
+    for (const QuasiStaticSegmentValueInfo& v : QuasiStaticSegmentValueTable()) (*metrics)[prefix + v.name] = s.*v.field;
+  }
+}
+
+// The evidence written by WriteSimulationGroup into /quasi_static. A file without the group (or
+// a value) reads back as a run without evidence (NaN, 0 samples), which fails the check.
+core::QuasiStaticEvidence ReadQuasiStatic(hid_t file) {
+  core::QuasiStaticEvidence q;
+  if (H5Lexists(file, "quasi_static", H5P_DEFAULT) <= 0) return q;
+  Handle g(H5Gopen2(file, "quasi_static", H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) return q;
+  for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) ReadDoubleAttribute(g.get(), v.name, &(q.*v.field));
+  for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
+    const std::string name(info.name);
+    if (H5Lexists(g.get(), name.c_str(), H5P_DEFAULT) <= 0) continue;
+    Handle sg(H5Gopen2(g.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!sg.valid()) continue;
+    core::QuasiStaticSegment& s = q.*info.field;
+    double samples = 0.0;  // an integer attribute; reading it as double converts
+    ReadDoubleAttribute(sg.get(), "samples", &samples);
+    s.samples = static_cast<int>(samples);
+    for (const QuasiStaticSegmentValueInfo& v : QuasiStaticSegmentValueTable())
+      ReadDoubleAttribute(sg.get(), v.name, &(s.*v.field));
+  }
+  return q;
+}
+
 }  // namespace
 
 std::mutex& HdfMutex() {
@@ -121,6 +161,7 @@ RunRecord RecordFromResult(const std::string& key, const std::string& file, cons
   record.message = result.status != core::RunStatus::kCompleted ? result.message : result.tpa.message;
   for (const core::MetricInfo& info : core::TpaMetricTable())
     record.metrics_si[std::string(info.name)] = result.tpa.metrics.*info.field;
+  AddQuasiStaticMetrics(result.quasi_static, &record.metrics_si);
   for (const auto& s : result.curve) {
     record.displacement_m.push_back(s.displacement_m);
     record.force_n.push_back(s.force_fixed_n);
@@ -167,6 +208,7 @@ bool LoadRun(const std::string& path, const std::string& key, RunRecord* record)
         ReadDoubleAttribute(tpa.get(), MetricSiKey(info).c_str(), &v);
         r.metrics_si[std::string(info.name)] = v;
       }
+      AddQuasiStaticMetrics(ReadQuasiStatic(file.get()), &r.metrics_si);
       r.displacement_m = ReadVector(file.get(), "curve/displacement_m");
       r.force_n = ReadVector(file.get(), "curve/force_fixed_N");
       r.ok = status == core::RunStatusName(core::RunStatus::kCompleted) && tpa_ok != 0.0;

@@ -165,6 +165,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       } else if (k == "confidence") {
         plan.confidence = Real(node, full, path);
         if (!(plan.confidence > 0 && plan.confidence < 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.confidence) + " must be in (0, 1)");
+      } else if (k == "require_quasi_static") {
+        const auto v = node.value_exact<bool>();
+        if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
+        plan.require_quasi_static = *v;
       } else if (k == "confirm_on_fresh_seeds") {
         const auto v = node.value_exact<bool>();
         if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
@@ -206,7 +210,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
       }
     }
   }

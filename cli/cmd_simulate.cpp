@@ -114,6 +114,27 @@ std::pair<int, int> BreakCounts(const core::SimulationResult& r) {
   return {tension, shear};
 }
 
+// The quasi-static evidence with the names of the run file's /quasi_static group.
+nlohmann::json QuasiStaticJson(const core::QuasiStaticEvidence& q) {
+  const core::QuasiStaticCriteria criteria;
+  const core::QuasiStaticVerdict verdict = core::CheckQuasiStatic(q, criteria);
+  nlohmann::json j = nlohmann::json::object();
+  j["pass"] = verdict.pass;
+  j["reason"] = verdict.reason;
+  j["criteria"] = {{"max_inertial_number", criteria.max_inertial_number},
+                   {"max_force_imbalance", criteria.max_force_imbalance},
+                   {"max_kinetic_to_work", criteria.max_kinetic_to_work},
+                   {"include_kinetic_after_peak", criteria.include_kinetic_after_peak}};
+  for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) j[v.name] = FiniteOrNull(q.*v.field);
+  for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
+    const core::QuasiStaticSegment& s = q.*info.field;
+    nlohmann::json seg = {{"samples", s.samples}};
+    for (const QuasiStaticSegmentValueInfo& v : QuasiStaticSegmentValueTable()) seg[v.name] = FiniteOrNull(s.*v.field);
+    j[std::string(info.name)] = seg;
+  }
+  return j;
+}
+
 nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, const core::SimulationResult& r) {
   const auto [tension, shear] = BreakCounts(r);
   nlohmann::json j = nlohmann::json::object();
@@ -136,10 +157,7 @@ nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, co
   j["curve_samples"] = r.curve.size();
   j["snapshots"] = r.snapshots.size();
   j["tpa"] = TpaAnalysisToJson(r.tpa);
-  j["quasi_static"] = {{"kinetic_to_work_ratio", FiniteOrNull(r.quasi_static.kinetic_to_work_ratio)},
-                       {"force_imbalance", FiniteOrNull(r.quasi_static.force_imbalance)},
-                       {"inertial_number", FiniteOrNull(r.quasi_static.inertial_number)},
-                       {"kinetic_to_work_after_peak", FiniteOrNull(r.quasi_static.kinetic_to_work_after_peak)}};
+  j["quasi_static"] = QuasiStaticJson(r.quasi_static);
   j["config"] = SimulateInputsToJson(in);
   auto path_or_null = [](const std::string& p) { return p.empty() ? nlohmann::json(nullptr) : nlohmann::json(p); };
   j["outputs"] = {{"hdf5", path_or_null(o.output_h5)},
@@ -165,9 +183,18 @@ std::string ResultTable(const SimulateOptions& o, const core::SimulationResult& 
   out << Row("steps", std::to_string(r.steps) + " x " + FormatNumber(r.time_step_s, 4) + " s");
   out << Row("wall time", FormatNumber(r.wall_s, 3) + " s (" + FormatNumber(r.particle_steps_per_s, 3) +
                               " particle steps/s)");
-  out << Row("quasi-static", "KE/work " + FormatNumber(r.quasi_static.kinetic_to_work_ratio, 3) +
-                                 ", force imbalance " + FormatNumber(r.quasi_static.force_imbalance, 3) +
-                                 ", inertial number " + FormatNumber(r.quasi_static.inertial_number, 3));
+  const core::QuasiStaticVerdict verdict = core::CheckQuasiStatic(r.quasi_static);
+  out << Row("quasi-static", std::string(verdict.pass ? "pass: " : "FAIL: ") + verdict.reason);
+  for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
+    const core::QuasiStaticSegment& s = r.quasi_static.*info.field;
+    std::string label = "  " + std::string(info.name);  // "  before peak", ...
+    for (char& c : label) c = c == '_' ? ' ' : c;
+    out << Row(label,
+               s.samples == 0 ? std::string("no samples")
+                              : "KE/work " + FormatNumber(s.kinetic_to_work_max, 3) + ", force imbalance " +
+                                    FormatNumber(s.force_imbalance_max, 3) + ", inertial number " +
+                                    FormatNumber(s.inertial_number, 3));
+  }
   out << "\n";
   if (!r.tpa.ok) out << "TPA analysis failed: " << r.tpa.message << "\n";
   for (const core::MetricInfo& info : core::TpaMetricTable()) {

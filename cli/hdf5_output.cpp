@@ -121,10 +121,29 @@ void WriteSummary(hid_t group, const core::SimulationResult& r) {
   WriteAttribute(g.get(), "time_step_s", r.time_step_s);
   WriteAttribute(g.get(), "wall_s", r.wall_s);
   WriteAttribute(g.get(), "particle_steps_per_s", r.particle_steps_per_s);
-  WriteAttribute(g.get(), "kinetic_to_work_ratio", r.quasi_static.kinetic_to_work_ratio);
-  WriteAttribute(g.get(), "force_imbalance", r.quasi_static.force_imbalance);
-  WriteAttribute(g.get(), "inertial_number", r.quasi_static.inertial_number);
-  WriteAttribute(g.get(), "kinetic_to_work_after_peak", r.quasi_static.kinetic_to_work_after_peak);
+}
+
+// /quasi_static: the verdict under the default criteria, the criteria, the whole-test maxima,
+// and one subgroup per segment (docs/simulate.md).
+void WriteQuasiStatic(hid_t group, const core::QuasiStaticEvidence& q) {
+  Id g = CreateGroup(group, "quasi_static");
+  const core::QuasiStaticCriteria criteria;
+  const core::QuasiStaticVerdict verdict = core::CheckQuasiStatic(q, criteria);
+  WriteAttribute(g.get(), "pass", verdict.pass ? 1 : 0);
+  WriteAttribute(g.get(), "reason", verdict.reason);
+  WriteAttribute(g.get(), "max_inertial_number", criteria.max_inertial_number);
+  WriteAttribute(g.get(), "max_force_imbalance", criteria.max_force_imbalance);
+  WriteAttribute(g.get(), "max_kinetic_to_work", criteria.max_kinetic_to_work);
+  WriteAttribute(g.get(), "include_kinetic_after_peak", criteria.include_kinetic_after_peak ? 1 : 0);
+  for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) WriteAttribute(g.get(), v.name, q.*v.field);
+  for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
+    const core::QuasiStaticSegment& s = q.*info.field;
+    Id sg = CreateGroup(g.get(), std::string(info.name));
+    WriteAttribute(sg.get(), "description", std::string(info.description));
+    WriteAttribute(sg.get(), "samples", s.samples);
+    for (const QuasiStaticSegmentValueInfo& v : QuasiStaticSegmentValueTable())
+      WriteAttribute(sg.get(), v.name, s.*v.field);
+  }
 }
 
 void WriteCurve(hid_t group, const core::SimulationResult& r) {
@@ -254,6 +273,7 @@ void WriteSimulationGroup(hid_t group, const SimulateInputs& inputs, const core:
   for (const Setting& s : FlattenSimulateInputs(inputs))
     std::visit([&](const auto& v) { WriteAttribute(group, s.key, v); }, s.value);
   WriteSummary(group, result);
+  WriteQuasiStatic(group, result.quasi_static);
   WriteCurve(group, result);
   WriteTpa(group, inputs, result.tpa);
   WriteBonds(group, result);
@@ -302,6 +322,27 @@ bool WriteSimulationFile(const std::string& path, const SimulateInputs& inputs, 
     throw;
   }
   return true;
+}
+
+const std::vector<QuasiStaticSegmentValueInfo>& QuasiStaticSegmentValueTable() {
+  static const std::vector<QuasiStaticSegmentValueInfo> table = {
+      {"peak_force_N", &core::QuasiStaticSegment::peak_force_n},
+      {"reference_force_N", &core::QuasiStaticSegment::reference_force_n},
+      {"kinetic_to_work_max", &core::QuasiStaticSegment::kinetic_to_work_max},
+      {"kinetic_to_work_mean", &core::QuasiStaticSegment::kinetic_to_work_mean},
+      {"force_imbalance_max", &core::QuasiStaticSegment::force_imbalance_max},
+      {"inertial_number", &core::QuasiStaticSegment::inertial_number},
+  };
+  return table;
+}
+
+const std::vector<QuasiStaticValueInfo>& QuasiStaticTotalsTable() {
+  static const std::vector<QuasiStaticValueInfo> table = {
+      {"kinetic_to_work_max", &core::QuasiStaticEvidence::kinetic_to_work_max},
+      {"force_imbalance_max", &core::QuasiStaticEvidence::force_imbalance_max},
+      {"inertial_number_max", &core::QuasiStaticEvidence::inertial_number_max},
+  };
+  return table;
 }
 
 }  // namespace pelletcal::cli

@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <string>
+#include <vector>
 
 #include "pelletcal/core/simulate.h"
 #include "sim_config.h"
@@ -15,8 +16,11 @@ namespace pelletcal::cli {
 // Writes into `group` (an open file or group; must not already hold these names):
 //   attributes  program_version, config_toml, config_json, and one per resolved setting
 //               ("pellet.diameter_m", ...)
-//   summary/    attributes: status, message, particles, bonds, steps, time step, timing,
-//               quasi-static evidence
+//   summary/    attributes: status, message, particles, bonds, steps, time step, timing
+//   quasi_static/  attributes pass (0/1), reason, the criteria (max_inertial_number, ...),
+//               the whole-test maxima (QuasiStaticTotalsTable); one subgroup per segment
+//               (before_peak, after_peak, second_compression) with attributes description,
+//               samples and QuasiStaticSegmentValueTable
 //   curve/      time_s, gap_m, displacement_m, force_moving_N, force_fixed_N, intact_bonds,
 //               kinetic_energy_J, external_work_J (one value per sample)
 //   tpa/        attributes: ok, message, analysis options, metrics in SI (hardness_N, area1_J, ...)
@@ -34,6 +38,19 @@ void WriteSimulationGroup(hid_t group, const SimulateInputs& inputs, const core:
 // returns true nothing is left behind and the function returns false.
 bool WriteSimulationFile(const std::string& path, const SimulateInputs& inputs, const core::SimulationResult& result,
                          bool (*interrupted)() = nullptr);
+
+// Names of the quasi-static evidence values in the run file (attributes of /quasi_static and its
+// segment subgroups); the JSON report and the campaign's metrics use the same names.
+struct QuasiStaticSegmentValueInfo {
+  const char* name;                                  // "peak_force_N", "inertial_number", ...
+  double core::QuasiStaticSegment::*field;
+};
+const std::vector<QuasiStaticSegmentValueInfo>& QuasiStaticSegmentValueTable();
+struct QuasiStaticValueInfo {
+  const char* name;                                  // "inertial_number_max", ...
+  double core::QuasiStaticEvidence::*field;
+};
+const std::vector<QuasiStaticValueInfo>& QuasiStaticTotalsTable();
 
 // Path of the XDMF companion of an HDF5 file: run.h5 -> run.xmf.
 std::string XdmfPathFor(const std::string& h5_path);

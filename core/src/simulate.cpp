@@ -6,8 +6,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
-#include <numbers>
 #include <sstream>
 #include <utility>
 
@@ -31,50 +29,6 @@ bool AllFinite(const dem::ParticleArrays& p) {
     }
   }
   return true;
-}
-
-// Quasi-static checks of docs/model.md §3.4 on the first compression: the loading branch up to
-// the peak (samples with F_fixed >= half the peak), and separately the rest of the
-// downstroke above half the peak. After the peak the kinetic energy is that of fragments
-// thrown out by the failure, which is set by the stored elastic energy rather than by the
-// loading rate, so it is reported but not used as evidence of quasi-static loading.
-QuasiStaticEvidence EvaluateQuasiStatic(const std::vector<CurveSample>& curve,
-                                        const SimulationConfig& config, double stroke_time_s,
-                                        double h0, double mean_radius) {
-  QuasiStaticEvidence q;
-  double peak = 0.0;
-  std::size_t peak_index = 0;
-  for (std::size_t k = 0; k < curve.size(); ++k) {
-    if (curve[k].time_s <= stroke_time_s && curve[k].force_fixed_n > peak) {
-      peak = curve[k].force_fixed_n;
-      peak_index = k;
-    }
-  }
-  if (!(peak > 0.0)) return q;
-  double ke_ratio = 0.0, ke_after = 0.0, imbalance = 0.0;
-  for (std::size_t k = 0; k < curve.size(); ++k) {
-    const CurveSample& s = curve[k];
-    if (s.time_s > stroke_time_s || s.force_fixed_n < 0.5 * peak) continue;
-    const double ratio = s.external_work_j > 0.0 ? s.kinetic_energy_j / s.external_work_j : 0.0;
-    if (k <= peak_index) {
-      ke_ratio = std::max(ke_ratio, ratio);
-      imbalance = std::max(imbalance, std::abs(s.force_moving_n - s.force_fixed_n) / peak);
-    } else {
-      ke_after = std::max(ke_after, ratio);
-    }
-  }
-  q.kinetic_to_work_ratio = ke_ratio;
-  q.force_imbalance = imbalance;
-  q.kinetic_to_work_after_peak = ke_after;
-  // I = gamma_dot d sqrt(rho / P), gamma_dot = v / h0, d = mean diameter, rho the simulated
-  // (mass-scaled) particle density, P = peak force over the loaded cross-section.
-  const PelletOptions& o = config.pellet;
-  const double area = o.loading == Loading::kAxial ? 0.25 * std::numbers::pi * o.diameter_m * o.diameter_m
-                                                   : o.diameter_m * o.height_m;
-  const double pressure = peak / area;
-  const double density = config.particle.density_kg_m3 * config.numerics.mass_scaling;
-  q.inertial_number = config.tpa.plate_speed_m_s / h0 * 2.0 * mean_radius * std::sqrt(density / pressure);
-  return q;
 }
 
 }  // namespace
@@ -227,8 +181,8 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   }
 
   finish(RunStatus::kCompleted, "completed");
-  result.quasi_static =
-      EvaluateQuasiStatic(result.curve, config, profile.stroke_time_s(), h0, mean_radius);
+  // docs/model.md §3.4 over the whole test (quasi_static.cpp).
+  result.quasi_static = EvaluateQuasiStatic(result.curve, QuasiStaticInputsOf(config, h0, mean_radius));
 
   TpaCurve curve;
   for (const CurveSample& s : result.curve) {

@@ -57,6 +57,7 @@ class FakeExecutor : public RunExecutor {
       rec.ok = true;
       rec.metrics_si["hardness"] = r.hardness_n;
       rec.metrics_si["area1"] = r.area1_j;  // springiness left undefined: reported-only
+      rec.metrics_si["qs_pass"] = quasi_static ? 1.0 : 0.0;
       records.push_back(rec);
     }
     return records;
@@ -67,6 +68,7 @@ class FakeExecutor : public RunExecutor {
   std::set<std::string> keys;
   std::set<std::uint64_t> seeds;
   int expected = 0, updates = 0;
+  bool quasi_static = true;
 
  private:
   Model model_;
@@ -165,6 +167,22 @@ TEST(Campaign, AnIntervalThatCannotDecideIsNeverVerified) {
   EXPECT_FALSE(m.verified());
   EXPECT_EQ(m.Chosen().verification_runs.size(), 6u);  // stopped at the cap
   EXPECT_TRUE(m.Chosen().confirmation_runs.empty());
+}
+
+TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  FakeExecutor executor(Quadratic);
+  executor.quasi_static = false;
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  EXPECT_FALSE(m.verified());
+  EXPECT_TRUE(m.Chosen().decision.quasi_static_failed);
+  EXPECT_EQ(m.Chosen().responses[0].verdict, Verdict::kInside);  // the numbers alone would pass
+  EXPECT_EQ(CountQuasiStaticFailures(m.Chosen().verification_runs), 3);
+  plan.require_quasi_static = false;
+  FakeExecutor lenient(Quadratic);
+  lenient.quasi_static = false;
+  EXPECT_TRUE(RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, lenient).results[0].verified());
 }
 
 TEST(Campaign, UnreachableTargetIsReportedUnreachable) {

@@ -57,6 +57,16 @@ TEST(NextRound, APointInsideWithAnIntervalAcrossTheEdgeIsUndecided) {
   EXPECT_TRUE(NextRound(s).undecided);
 }
 
+TEST(NextRound, QuasiStaticFailuresBlockVerification) {
+  RoundState s = Missed();
+  s.matched = {Delta(0.5), Delta(-1.0)};
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kVerified);
+  s.quasi_static_failures = 1;
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.outcome, RoundOutcome::kRefine);
+  EXPECT_TRUE(d.quasi_static_failed);
+}
+
 TEST(JudgeInterval, AgainstTheToleranceBand) {
   EXPECT_EQ(JudgeInterval(-4.9, 4.9, 5.0), Verdict::kInside);
   EXPECT_EQ(JudgeInterval(-5.0, 5.0, 5.0), Verdict::kInside);

@@ -120,6 +120,20 @@ TEST(SimulateCommand, JsonReportHasTheDocumentedKeys) {
   EXPECT_DOUBLE_EQ(j["config"]["pellet"]["height_m"].get<double>(), 2.4e-3);
   EXPECT_DOUBLE_EQ(j["config"]["tpa"]["plate_speed_m_s"].get<double>(), 0.2);
   EXPECT_DOUBLE_EQ(j["config"]["particle"]["density_kg_m3"].get<double>(), 860.0) << "defaults are recorded too";
+  // Quasi-static evidence over the whole test, with its verdict (docs/simulate.md).
+  const json& q = j["quasi_static"];
+  for (const char* key : {"pass", "reason", "criteria", "kinetic_to_work_max", "force_imbalance_max",
+                          "inertial_number_max", "before_peak", "after_peak", "second_compression"})
+    EXPECT_TRUE(q.contains(key)) << key;
+  for (const char* segment : {"before_peak", "after_peak", "second_compression"})
+    for (const char* key : {"samples", "peak_force_N", "reference_force_N", "kinetic_to_work_max",
+                            "kinetic_to_work_mean", "force_imbalance_max", "inertial_number"})
+      EXPECT_TRUE(q[segment].contains(key)) << segment << "." << key;
+  EXPECT_GT(q["before_peak"]["samples"].get<int>(), 0);
+  EXPECT_DOUBLE_EQ(q["criteria"]["max_inertial_number"].get<double>(), 1e-3);
+  // 0.2 m/s on 0.4 mm grains of a 2.4 mm specimen is far from quasi-static.
+  EXPECT_FALSE(q["pass"].get<bool>());
+  EXPECT_NE(q["reason"].get<std::string>().find(" in the "), std::string::npos) << q["reason"];
 }
 
 TEST(SimulateCommand, Hdf5ArchiveHoldsTheRunAndNoTemporaryFile) {
@@ -169,6 +183,17 @@ TEST(SimulateCommand, Hdf5ArchiveHoldsTheRunAndNoTemporaryFile) {
     EXPECT_EQ(h5.Dims("/breaks/position_m"), (std::vector<hsize_t>{breaks, 3}));
   }
   EXPECT_EQ(h5.Dims("/bonds/history"), (std::vector<hsize_t>{dims[0], 2}));
+  // /quasi_static holds the JSON report's values under the same names.
+  EXPECT_EQ(h5.DoubleAttribute("/quasi_static", "pass"), j["quasi_static"]["pass"].get<bool>() ? 1.0 : 0.0);
+  EXPECT_EQ(h5.StringAttribute("/quasi_static", "reason"), j["quasi_static"]["reason"].get<std::string>());
+  EXPECT_DOUBLE_EQ(h5.DoubleAttribute("/quasi_static", "max_force_imbalance"), 0.02);
+  EXPECT_DOUBLE_EQ(h5.DoubleAttribute("/quasi_static", "inertial_number_max"),
+                   j["quasi_static"]["inertial_number_max"].get<double>());
+  EXPECT_DOUBLE_EQ(h5.DoubleAttribute("/quasi_static/before_peak", "kinetic_to_work_max"),
+                   j["quasi_static"]["before_peak"]["kinetic_to_work_max"].get<double>());
+  EXPECT_EQ(h5.DoubleAttribute("/quasi_static/before_peak", "samples"),
+            j["quasi_static"]["before_peak"]["samples"].get<double>());
+  EXPECT_EQ(h5.StringAttribute("/quasi_static/after_peak", "description"), "first compression after the peak");
 
   ASSERT_GT(j["snapshots"].get<int>(), 0);
   const hsize_t n = j["particles"].get<hsize_t>();

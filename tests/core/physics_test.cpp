@@ -194,5 +194,77 @@ TEST(TpaSimulation, ExcessiveTimeStepIsReportedUnstable) {
   EXPECT_NE(r.message.find("unstable"), std::string::npos);
 }
 
+// Quasi-static evidence of real runs (docs/model.md §3.4). A 1 % stroke stays below the
+// failure strain (~1.6 %), so there is no brittle fragment release: at the default 0.025 m/s the
+// run passes in every segment (the peak is the end of the stroke, so after_peak may be empty),
+// at 1 m/s it fails, and the reason names the quantity.
+SimulationConfig ElasticTpa(double plate_speed_m_s) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.tpa.strain = 0.01;
+  config.tpa.plate_speed_m_s = plate_speed_m_s;
+  return config;
+}
+
+TEST(QuasiStaticRun, SlowPlateIsQuasiStaticInEverySegment) {
+  const SimulationResult r = RunTpaSimulation(ElasticTpa(0.025));
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+  const QuasiStaticEvidence& q = r.quasi_static;
+  EXPECT_GT(q.before_peak.samples, 50);
+  EXPECT_GT(q.second_compression.samples, 50) << "the second stroke is evaluated";
+  // The peak of the downstroke (a 1 % stroke may carry its largest force into the upstroke).
+  EXPECT_NEAR(q.before_peak.peak_force_n, r.tpa.metrics.hardness_raw_n, 0.01 * r.tpa.metrics.hardness_raw_n);
+  const QuasiStaticVerdict v = CheckQuasiStatic(q);
+  EXPECT_TRUE(v.pass) << v.reason;
+}
+
+TEST(QuasiStaticRun, FastPlateFailsAndTheReasonSaysWhy) {
+  const SimulationResult r = RunTpaSimulation(ElasticTpa(1.0));
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+  const QuasiStaticVerdict v = CheckQuasiStatic(r.quasi_static);
+  EXPECT_FALSE(v.pass);
+  // 40x the slow plate: the inertial number of the loading branch alone is over the limit.
+  EXPECT_GT(r.quasi_static.before_peak.inertial_number, 1e-3);
+  EXPECT_EQ(v.reason.rfind("inertial number ", 0), 0u) << v.reason;
+  EXPECT_NE(v.reason.find("> 0.001 in the first compression before the peak"), std::string::npos) << v.reason;
+}
+
+// Through failure: the evidence of a run is EvaluateQuasiStatic of its curve, the post-peak
+// segment and the second stroke carry load, and the whole-test maxima cover every segment.
+// A pellet at the paper campaign's calibration strength (peak ~15 N) keeps
+// enough of itself to meet the plate again; 0.5 m/s keeps the run short.
+TEST(QuasiStaticRun, EvidenceCoversFailureAndTheSecondCompression) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.bond = ToBondParameters({1.9e9, 0.72e6, 1.09}, config.bond);
+  config.tpa.strain = 0.15;
+  config.tpa.plate_speed_m_s = 0.5;
+  const SimulationResult r = RunTpaSimulation(config);
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+  const QuasiStaticEvidence& q = r.quasi_static;
+  const QuasiStaticEvidence again =
+      EvaluateQuasiStatic(r.curve, QuasiStaticInputsOf(config, r.specimen_height_m, r.mean_particle_radius_m));
+  for (const QuasiStaticSegmentInfo& info : QuasiStaticSegmentTable()) {
+    EXPECT_EQ((q.*info.field).samples, (again.*info.field).samples) << info.name;
+    EXPECT_EQ((q.*info.field).kinetic_to_work_max, (again.*info.field).kinetic_to_work_max) << info.name;
+  }
+  ASSERT_GT(q.before_peak.samples, 0);
+  ASSERT_GT(q.after_peak.samples, 0) << "the pellet fails within the stroke";
+  ASSERT_GT(q.second_compression.samples, 0);
+  EXPECT_GT(r.tpa.metrics.area2_j, 0.0) << "the same second contact as the TPA analysis";
+  EXPECT_EQ(q.after_peak.reference_force_n, q.before_peak.peak_force_n);
+  EXPECT_LE(q.after_peak.peak_force_n, q.before_peak.peak_force_n);
+  EXPECT_LT(q.second_compression.peak_force_n, q.before_peak.peak_force_n) << "the crushed pellet is weaker";
+  EXPECT_GE(q.after_peak.inertial_number, q.before_peak.inertial_number);
+  for (const QuasiStaticSegmentInfo& info : QuasiStaticSegmentTable()) {
+    const QuasiStaticSegment& s = q.*info.field;
+    EXPECT_LE(s.kinetic_to_work_max, q.kinetic_to_work_max) << info.name;
+    EXPECT_LE(s.force_imbalance_max, q.force_imbalance_max) << info.name;
+    EXPECT_LE(s.inertial_number, q.inertial_number_max) << info.name;
+    EXPECT_LE(s.kinetic_to_work_mean, s.kinetic_to_work_max) << info.name;
+  }
+  RecordProperty("quasi_static_verdict", CheckQuasiStatic(q).reason);
+}
+
 }  // namespace
 }  // namespace pelletcal::core::testing

@@ -75,11 +75,17 @@ TEST(RateConvergence, HalvingThePlateSpeedChangesHardnessAndLoadingWorkByLessTha
   // The loading branch is a substantial part of W1 (the rest is post-peak crumbling).
   EXPECT_GT(WorkUpTo(fast, PeakDisplacement(fast)), 0.2 * fast.tpa.metrics.work_first_compression_j);
 
-  // Quasi-static evidence of the default run on the loading branch (docs/model.md §3.4
-  // thresholds: I < 1e-3, force imbalance < 2 %, kinetic energy < 1 % of the work).
-  EXPECT_LT(fast.quasi_static.inertial_number, 1e-3);
-  EXPECT_LT(fast.quasi_static.force_imbalance, 0.02);
-  EXPECT_LT(fast.quasi_static.kinetic_to_work_ratio, 0.01);
+  // Quasi-static evidence of the default run on the loading branch up to the peak
+  // (docs/model.md §3.4 thresholds: I < 1e-3, force imbalance < 2 %, kinetic energy < 1 % of
+  // the work). Only this segment: the post-peak kinetic energy of brittle fragments does not
+  // fall with the speed (docs/dem.md, "Post-peak kinetic energy"), so the whole-test verdict of
+  // CheckQuasiStatic is reported, not asserted, here.
+  const QuasiStaticSegment& loading = fast.quasi_static.before_peak;
+  ASSERT_GT(loading.samples, 0);
+  EXPECT_LT(loading.inertial_number, 1e-3);
+  EXPECT_LT(loading.force_imbalance_max, 0.02);
+  EXPECT_LT(loading.kinetic_to_work_max, 0.01);
+  RecordProperty("quasi_static_verdict", CheckQuasiStatic(fast.quasi_static).reason);
 }
 
 // Hardness convergence does not depend on the packing: two more seeds.

@@ -205,6 +205,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     state.search_status = rr.search.status;
     state.chosen = rr.chosen_actual;
     state.matched = Matched(rr.responses, plan);
+    state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.verification_runs) : 0;
     rr.decision = NextRound(state);
     // 7. A pass is confirmed on fresh pellets, which decide alone: the verification pellets
     // helped choose this round among several tries, so their interval is optimistic.
@@ -213,6 +214,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       for (const auto& run : rr.confirmation_runs) earlier.push_back({rr.chosen_actual, run});
       rr.responses = rr.confirmation;
       state.matched = Matched(rr.responses, plan);
+      state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.confirmation_runs) : 0;
       rr.decision = NextRound(state);
     }
     if (rr.decision.largest_delta_percent < best_score) {
@@ -237,6 +239,15 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
 }
 
 }  // namespace
+
+int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
+  int failures = 0;
+  for (const RunRecord& run : runs) {
+    const auto it = run.metrics_si.find("qs_pass");
+    failures += it == run.metrics_si.end() || it->second != 1.0;
+  }
+  return failures;
+}
 
 double MetricValue(const RunRecord& run, const ResponseMapping& response) {
   const auto it = run.metrics_si.find(std::string(response.metric->name));

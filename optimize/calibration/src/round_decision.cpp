@@ -54,6 +54,8 @@ RoundDecision NextRound(const RoundState& state) {
     outside = outside || v == Verdict::kOutside;
   }
   d.undecided = !within && !outside;
+  d.quasi_static_failed = state.quasi_static_failures > 0;
+  within = within && !d.quasi_static_failed;
   const bool unreachable = state.search_status == optimize::SearchStatus::kUnreachable;
   if (state.search_status == optimize::SearchStatus::kMatched && within) {
     d.outcome = RoundOutcome::kVerified;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pelletcal/core/tpa_analysis.h"
@@ -139,16 +140,121 @@ struct Snapshot {                // positions and radii at one instant (optional
   std::vector<float> radius_m;   // 1 per particle; may be left empty for a monodisperse pellet
 };
 
-// docs/model.md §3.4 checks, evaluated on the loading branch of the first compression: the
-// first-downstroke samples with F_fixed >= F_max / 2 up to the peak.
-struct QuasiStaticEvidence {
-  double kinetic_to_work_ratio = kNoValue;   // max KE / external work around the peak
-  double force_imbalance = kNoValue;         // |F_moving - F_fixed| / F_max around the peak
+// ---- Quasi-static evidence (docs/model.md §3.4, docs/dem.md "Quasi-static evidence") ------
+//
+// A run is judged over the whole test, in three segments of the curve:
+//   before_peak         first downstroke, from the trigger to the hardness peak (the sample
+//                       with the largest F_fixed of the first downstroke, included);
+//   after_peak          the rest of the first downstroke (brittle failure and crumbling,
+//                       20-80 % of the first-cycle work A1);
+//   second_compression  the second downstroke.
+// The upstrokes and the wait carry no TPA metric of their own and are not evaluated.
+//
+// Which samples count, per segment:
+//   * the samples AnalyzeTpa measures the stroke on: from the stroke's trigger sample (first
+//     F_fixed >= tpa.trigger_force_n of the downstroke) to the end of the downstroke, and of
+//     those the "contact samples", max(F_moving, F_fixed) > 0 (some particle touched a plate
+//     during the sampling interval). Not F_fixed >= a fraction of the peak: the post-peak
+//     crumbling runs at 10-50 % of the peak and carries most of the post-peak work, and a
+//     sample where only the moving plate pushes (F_fixed ~ 0) is exactly the inertial case the
+//     imbalance must see. The imbalance is normalised by the stroke's peak force, so low-force
+//     samples cannot inflate it. A sample without any plate contact carries no force into the
+//     metrics; its kinetic energy is that of free debris.
+//   * the kinetic-energy ratio uses those samples from the first one at which F_fixed reaches
+//     half the stroke's peak onwards. In the toe of a stroke the work W -> 0 while the kinetic
+//     energy of moving the pellet at plate speed does not, so KE/W is meaningless there
+//     whatever the speed (the old loading-branch rule, kept). After the peak of the first
+//     stroke every contact sample counts. KE > 0 with W <= 0 gives +inf.
+//   * W in KE/W is the external work done since the stroke began: for the first stroke the
+//     total work; for the second stroke W(t) - W(start of the second downstroke). The total
+//     work would include the whole first cycle (larger than the second for a pellet crushed
+//     in the first stroke) and hide a dynamic second stroke, whose own work (A2, and through
+//     it cohesiveness, gumminess and chewiness) is what the test measures.
+struct QuasiStaticSegment {
+  int samples = 0;                          // contact samples evaluated (count); 0: not loaded, all values NaN
+  double peak_force_n = kNoValue;           // largest F_fixed in the segment (N)
+  // Force the imbalance is normalised by (N): the stroke's peak F_fixed (the hardness peak for
+  // before_peak and after_peak, the second-stroke peak for second_compression).
+  double reference_force_n = kNoValue;
+  double kinetic_to_work_max = kNoValue;    // max KE / W over the segment (-), W since the stroke began
+  double kinetic_to_work_mean = kNoValue;   // mean of the same ratio over the same samples (-); reported only
+  double force_imbalance_max = kNoValue;    // max |F_moving - F_fixed| / reference_force_n (-)
+  // I = (v / h0) d sqrt(rho_scaled / P) (-): v plate speed (m/s), h0 specimen height (m), d mean
+  // grain diameter (m), rho_scaled particle density x mass scaling (kg/m^3), P = peak_force_n /
+  // A (Pa), A = pi D^2 / 4 (axial) or D H (radial) (m^2).
   double inertial_number = kNoValue;
-  // Max KE / external work after the peak (rest of the first downstroke with
-  // F_fixed >= F_max / 2): the energy released by brittle failure into fragment motion.
-  double kinetic_to_work_after_peak = kNoValue;
 };
+
+struct QuasiStaticEvidence {
+  QuasiStaticSegment before_peak;           // first downstroke up to the hardness peak
+  QuasiStaticSegment after_peak;            // first downstroke after the peak
+  QuasiStaticSegment second_compression;    // second downstroke
+  // Largest value over the segments that carry load (-); NaN when none does.
+  double kinetic_to_work_max = kNoValue;
+  double force_imbalance_max = kNoValue;
+  double inertial_number_max = kNoValue;
+};
+
+// The segments in time order: name (file keys: "before_peak", ...), description for messages
+// ("first compression before the peak", ...), member. The one list the writers use.
+struct QuasiStaticSegmentInfo {
+  std::string_view name;
+  std::string_view description;
+  QuasiStaticSegment QuasiStaticEvidence::*field;
+};
+const std::vector<QuasiStaticSegmentInfo>& QuasiStaticSegmentTable();
+
+// What EvaluateQuasiStatic needs besides the curve; QuasiStaticInputsOf fills it from a run.
+struct QuasiStaticInputs {
+  double plate_speed_m_s = 0.0;             // v (m/s)
+  double specimen_height_m = 0.0;           // h0 (m)
+  double stroke_time_s = 0.0;               // duration of one downstroke (s)
+  double wait_s = 0.0;                      // pause between the strokes (s)
+  double trigger_force_n = 0.0;             // a stroke is measured from its first F_fixed >= this (N)
+  double grain_diameter_m = 0.0;            // d, mean grain diameter (m)
+  double density_kg_m3 = 0.0;               // rho_scaled, particle density x mass scaling (kg/m^3)
+  double loaded_area_m2 = 0.0;              // A (m^2)
+};
+QuasiStaticInputs QuasiStaticInputsOf(const SimulationConfig& config, double specimen_height_m,
+                                      double mean_particle_radius_m);
+
+// The evidence of a curve sampled as RunTpaSimulation samples it (first downstroke
+// t in [0, T], second downstroke t in (2T + wait, 3T + wait], T = stroke_time_s). Pure.
+QuasiStaticEvidence EvaluateQuasiStatic(const std::vector<CurveSample>& curve, const QuasiStaticInputs& inputs);
+
+// Thresholds of the quasi-static check (docs/model.md §3.4): each applies to every segment.
+//
+// Post-peak kinetic energy counts by default (include_kinetic_after_peak): the whole first
+// compression must be quasi-static, since its post-peak part carries 20-80 % of A1 and so of
+// every TPA metric built on A1. This is strict: the kinetic energy of fragments thrown out by
+// brittle failure comes from stored elastic energy, not from the loading rate (2-4 % of the
+// work at every speed of the rate study in docs/dem.md), so a brittle pellet can fail on
+// after_peak KE/W however slowly it is loaded; the default reference run does (2.9 %, with
+// imbalance 0.8 % and I 3.5e-4 after the peak). docs/dem.md discusses the alternative forms
+// (mean over the segment, excluding free fragments, a speed-halving test); with
+// include_kinetic_after_peak = false the after_peak segment is judged on imbalance and
+// inertial number only.
+struct QuasiStaticCriteria {
+  double max_inertial_number = 1e-3;        // GDR MiDi (2004) quasi-static regime
+  double max_force_imbalance = 0.02;        // |F_moving - F_fixed| / F_ref
+  double max_kinetic_to_work = 0.01;        // KE / W
+  bool include_kinetic_after_peak = true;   // false: after_peak KE/W is reported, not judged
+};
+
+struct QuasiStaticVerdict {
+  bool pass = false;
+  // One line. On failure: the first failing quantity in time order (segments before_peak,
+  // after_peak, second_compression; in each: inertial number, force imbalance, kinetic
+  // energy / work), its segment, value and limit, e.g. "kinetic energy / work 0.031 > 0.01 in
+  // the first compression after the peak". On success: the largest values against the limits.
+  std::string reason;
+};
+
+// Pure. A segment without samples is skipped (nothing is measured there: an empty after_peak
+// means the peak is the last sample of the stroke, an empty second_compression that the force
+// never reached the trigger again), except before_peak: a run without it has no evidence and
+// fails. A value above its limit fails, and so does a NaN or +inf value of a loaded segment.
+QuasiStaticVerdict CheckQuasiStatic(const QuasiStaticEvidence& evidence, const QuasiStaticCriteria& criteria = {});
 
 enum class RunStatus { kNotRun, kCompleted, kInvalidConfig, kUnstable, kCancelled };
 

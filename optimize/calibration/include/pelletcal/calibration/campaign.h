@@ -59,6 +59,8 @@ class RunExecutor {
 
 // Metric of a run in the response's report units; NaN when the run does not define it.
 double MetricValue(const RunRecord& run, const ResponseMapping& response);
+// Runs that failed the quasi-static check, or carry no verdict of it ("qs_pass" missing).
+int CountQuasiStaticFailures(const std::vector<RunRecord>& runs);
 
 // Where a delta's confidence interval lies against the tolerance band [-tol, +tol].
 enum class Verdict {
@@ -105,6 +107,8 @@ struct RoundState {
   FactorValues chosen{};                      // the verified point, actual units
   // Every matched response's statistics at the chosen point (delta and its interval).
   std::vector<ResponseStats> matched;
+  // Pellets of that verdict that failed (or lack) the quasi-static check, when required.
+  int quasi_static_failures = 0;
 };
 
 struct RoundDecision {
@@ -114,6 +118,8 @@ struct RoundDecision {
   // No matched interval lies wholly outside the band, but one straddles it: the round was
   // neither verified nor shown to miss (the verification pellets ran out first).
   bool undecided = false;
+  // The intervals may pass, but a pellet they rest on was not quasi-static.
+  bool quasi_static_failed = false;
   // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept
   // below 0.9 centre / alpha so the next design stays positive.
   DesignLevels next_levels{};

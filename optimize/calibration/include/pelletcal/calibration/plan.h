@@ -52,6 +52,10 @@ struct CampaignPlan {
   // sequential rule), and the verdict is theirs: the pellets that picked the round among
   // several tries do not also certify it.
   bool confirm_on_fresh_seeds = true;
+  // A round is verified only when every pellet its verdict rests on passed the quasi-static
+  // criteria (core::CheckQuasiStatic, run metric "qs_pass"); failures are counted per round
+  // either way.
+  bool require_quasi_static = true;
   int max_rounds = 3;                        // design rounds per moisture content, >= 1
   double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
   bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
