@@ -30,6 +30,12 @@ std::string SuffixList(base::Dimension dimension) {
   return list;
 }
 
+// "_pa", "_n_m3" or "" (dimensionless): the SI suffix of the dimension's keys.
+std::string SiSuffix(base::Dimension dimension) {
+  const std::string_view key = base::UnitsOf(dimension).front().key;
+  return key.empty() ? "" : "_" + std::string(key);
+}
+
 // Matches "centre_kpa" against `stem` ("centre") and the dimension's suffixes.
 bool MatchUnitKey(const std::string& key, const std::string& stem, base::Dimension dimension, double* to_si) {
   for (const base::Unit& u : base::UnitsOf(dimension)) {
@@ -58,6 +64,11 @@ double Real(const toml::node& node, const std::string& key, const std::string& s
 std::int64_t Integer(const toml::node& node, const std::string& key, const std::string& source) {
   if (const auto v = node.value_exact<std::int64_t>()) return *v;
   throw UserError(Where(source, node) + ": " + key + " must be an integer");
+}
+
+bool Bool(const toml::node& node, const std::string& key, const std::string& source) {
+  if (const auto v = node.value_exact<bool>()) return *v;
+  throw UserError(Where(source, node) + ": " + key + " must be true or false");
 }
 
 std::string String(const toml::node& node, const std::string& key, const std::string& source) {
@@ -103,16 +114,14 @@ void ReadFactorLevels(const toml::table& table, const std::string& prefix, const
       else levels[static_cast<std::size_t>(index)].step = v, have_step = true;
       if (is_step && v == 0.0) throw UserError(Where(source, value) + ": " + full + " = 0 must be non-zero");
     }
-    const std::string si = std::string(base::UnitsOf(dimension).front().key);
-    const std::string suffix = si.empty() ? "" : "_" + si;
+    const std::string suffix = SiSuffix(dimension);
     if (!have_centre || !have_step)
       throw UserError(source + ": " + prefix + name + " needs both centre" + suffix + " and step" + suffix);
   }
   if (require_all)
     for (const auto& f : FactorTable())
       if (!seen.count(std::string(f.key))) {
-        const std::string si = std::string(base::UnitsOf(f.dimension).front().key);
-        const std::string suffix = si.empty() ? "" : "_" + si;
+        const std::string suffix = SiSuffix(f.dimension);
         throw UserError(source + ": [factors." + std::string(f.key) + "] is missing (centre" + suffix + ", step" +
                         suffix + ")");
       }
@@ -166,13 +175,9 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.confidence = Real(node, full, path);
         if (!(plan.confidence > 0 && plan.confidence < 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.confidence) + " must be in (0, 1)");
       } else if (k == "require_quasi_static") {
-        const auto v = node.value_exact<bool>();
-        if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
-        plan.require_quasi_static = *v;
+        plan.require_quasi_static = Bool(node, full, path);
       } else if (k == "confirm_on_fresh_seeds") {
-        const auto v = node.value_exact<bool>();
-        if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
-        plan.confirm_on_fresh_seeds = *v;
+        plan.confirm_on_fresh_seeds = Bool(node, full, path);
       } else if (k == "tolerance_percent") {
         plan.tolerance_percent = Real(node, full, path);
         if (!(plan.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.tolerance_percent) + " must be > 0");
@@ -184,9 +189,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.shrink = Real(node, full, path);
         if (!(plan.shrink > 0 && plan.shrink <= 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.shrink) + " must be in (0, 1]");
       } else if (k == "pool_earlier_runs") {
-        const auto v = node.value_exact<bool>();
-        if (!v) throw UserError(Where(path, node) + ": " + full + " must be true or false");
-        plan.pool_earlier_runs = *v;
+        plan.pool_earlier_runs = Bool(node, full, path);
       } else if (k == "seed") {
         const auto v = Integer(node, full, path);
         if (v < 0) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be >= 0");
