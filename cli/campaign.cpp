@@ -122,7 +122,7 @@ class JournalExecutor : public calibration::RunExecutor {
     std::vector<std::size_t> remote_index;
     for (std::size_t i = 0; i < plan.size(); ++i) {
       const std::string path = JournalPath(plan[i]);
-      if (std::filesystem::exists(path) && LoadRun(path, plan[i].key, &records[i])) {
+      if (std::filesystem::exists(path) && LoadRun(path, plan[i].key, plan[i].config.quasi_static, &records[i])) {
         Finished(records[i]);
         continue;
       }
@@ -134,7 +134,7 @@ class JournalExecutor : public calibration::RunExecutor {
         remote,
         [&](std::size_t k, const std::string& error) {
           const std::size_t i = remote_index[k];
-          if (!error.empty() || !LoadRun(remote[k].journal_path, plan[i].key, &records[i])) {
+          if (!error.empty() || !LoadRun(remote[k].journal_path, plan[i].key, plan[i].config.quasi_static, &records[i])) {
             if (failure.empty()) failure = plan[i].key + ": " + (error.empty() ? "run file unreadable" : error);
             RequestInterrupt();
             return;
@@ -208,7 +208,7 @@ class JournalExecutor : public calibration::RunExecutor {
     if (!options_.archive_path.empty()) {
       path = JournalPath(run);
       RunRecord resumed;
-      if (std::filesystem::exists(path) && LoadRun(path, run.key, &resumed)) return resumed;
+      if (std::filesystem::exists(path) && LoadRun(path, run.key, run.config.quasi_static, &resumed)) return resumed;
     }
     core::RunCallbacks callbacks;
     callbacks.should_cancel = [] { return InterruptRequested(); };
@@ -286,7 +286,8 @@ CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<c
   return run;
 }
 
-std::string DecisionText(const RoundResult& round, const calibration::CampaignPlan& plan) {
+namespace {
+std::string OutcomeText(const RoundResult& round, const calibration::CampaignPlan& plan) {
   const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %)";
   switch (round.decision.outcome) {
     case RoundOutcome::kVerified:
@@ -312,6 +313,15 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
              delta + " and no rounds are left";
   }
   return "";
+}
+}  // namespace
+
+std::string DecisionText(const RoundResult& round, const calibration::CampaignPlan& plan) {
+  std::string text = OutcomeText(round, plan);
+  if (round.quasi_static_reruns > 0)
+    text += "; " + std::to_string(round.quasi_static_reruns) +
+            " runs failed the quasi-static check and were repeated on the same packing at a lower plate speed";
+  return text;
 }
 
 std::string MoistureMessage(const MoistureResult& m, const calibration::CampaignPlan& plan) {
@@ -409,6 +419,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                          {"quasi_static_failures", {{"design", calibration::CountQuasiStaticFailures(r.design_runs)},
                                                     {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
                                                     {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
+                         {"quasi_static_reruns", r.quasi_static_reruns},
                          {"decision", DecisionText(r, plan)}});
   j["round_decisions"] = decisions;
   if (full) {

@@ -79,12 +79,12 @@ void WriteStringAttribute(hid_t object, const std::string& name, const std::stri
 }
 
 // The quasi-static evidence as campaign metrics (RunRecord::metrics_si, docs/simulate.md):
-// "qs_pass" (0/1, default criteria), the whole-test maxima "qs_<name>" (qs_inertial_number_max,
+// "qs_pass" (0/1, the run configuration's quasi_static criteria), the whole-test maxima "qs_<name>" (qs_inertial_number_max,
 // qs_force_imbalance_max, qs_kinetic_to_work_max) and per segment "qs_<segment>_<name>"
 // (qs_after_peak_kinetic_to_work_max, qs_second_compression_samples, ...), the names of the
 // run file's /quasi_static group. The same function fills a fresh and a resumed record.
-void AddQuasiStaticMetrics(const core::QuasiStaticEvidence& q, std::map<std::string, double>* metrics) {
-  (*metrics)["qs_pass"] = core::CheckQuasiStatic(q).pass ? 1.0 : 0.0;
+void AddQuasiStaticMetrics(const core::QuasiStaticEvidence& q, bool pass, std::map<std::string, double>* metrics) {
+  (*metrics)["qs_pass"] = pass ? 1.0 : 0.0;
   for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) (*metrics)[std::string("qs_") + v.name] = q.*v.field;
   for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
     const core::QuasiStaticSegment& s = q.*info.field;
@@ -161,7 +161,7 @@ RunRecord RecordFromResult(const std::string& key, const std::string& file, cons
   record.message = result.status != core::RunStatus::kCompleted ? result.message : result.tpa.message;
   for (const core::MetricInfo& info : core::TpaMetricTable())
     record.metrics_si[std::string(info.name)] = result.tpa.metrics.*info.field;
-  AddQuasiStaticMetrics(result.quasi_static, &record.metrics_si);
+  AddQuasiStaticMetrics(result.quasi_static, result.quasi_static_verdict.pass, &record.metrics_si);
   for (const auto& s : result.curve) {
     record.displacement_m.push_back(s.displacement_m);
     record.force_n.push_back(s.force_fixed_n);
@@ -179,7 +179,8 @@ RunRecord StoreRun(const std::string& path, const std::string& key, const Simula
   return RecordFromResult(key, path, result);
 }
 
-bool LoadRun(const std::string& path, const std::string& key, RunRecord* record) {
+bool LoadRun(const std::string& path, const std::string& key, const core::QuasiStaticCriteria& criteria,
+             RunRecord* record) {
   std::lock_guard<std::mutex> lock(HdfMutex());
   QuietHdf5 quiet;  // an unreadable file is reported by the return value
   bool ok = false;
@@ -208,7 +209,8 @@ bool LoadRun(const std::string& path, const std::string& key, RunRecord* record)
         ReadDoubleAttribute(tpa.get(), MetricSiKey(info).c_str(), &v);
         r.metrics_si[std::string(info.name)] = v;
       }
-      AddQuasiStaticMetrics(ReadQuasiStatic(file.get()), &r.metrics_si);
+      const core::QuasiStaticEvidence evidence = ReadQuasiStatic(file.get());
+      AddQuasiStaticMetrics(evidence, core::CheckQuasiStatic(evidence, criteria).pass, &r.metrics_si);
       r.displacement_m = ReadVector(file.get(), "curve/displacement_m");
       r.force_n = ReadVector(file.get(), "curve/force_fixed_N");
       r.ok = status == core::RunStatusName(core::RunStatus::kCompleted) && tpa_ok != 0.0;

@@ -40,7 +40,8 @@ RunRecord RecordFromResult(const std::string& key, const std::string& file, cons
 RunRecord StoreRun(const std::string& path, const std::string& key, const SimulateInputs& inputs,
                    const core::SimulationResult& result);
 // Reads a finished run file; false if it is unreadable (then it is treated as missing).
-bool LoadRun(const std::string& path, const std::string& key, RunRecord* record);
+bool LoadRun(const std::string& path, const std::string& key, const core::QuasiStaticCriteria& criteria,
+             RunRecord* record);
 
 struct ArchiveContents {
   std::string campaign_toml, measurements_csv, command_line;

@@ -176,6 +176,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         if (!(plan.confidence > 0 && plan.confidence < 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.confidence) + " must be in (0, 1)");
       } else if (k == "require_quasi_static") {
         plan.require_quasi_static = Bool(node, full, path);
+      } else if (k == "quasi_static_reruns") {
+        const auto v = Integer(node, full, path);
+        if (v < 0 || v > 4) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 0..4");
+        plan.quasi_static_reruns = static_cast<int>(v);
       } else if (k == "confirm_on_fresh_seeds") {
         plan.confirm_on_fresh_seeds = Bool(node, full, path);
       } else if (k == "tolerance_percent") {
@@ -213,7 +217,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
       }
     }
   }
@@ -221,6 +225,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   // [simulation] is a complete `simulate` configuration; it is resolved by the same loader.
   toml::table simulation;
   if (auto* s = root["simulation"].as_table()) simulation = std::move(*s);  // keeps source lines
+  const bool judge_second_given = static_cast<bool>(simulation["quasi_static"]["judge_second_compression"]);
   c.simulation = ResolveSimulateTable(simulation, path);
   plan.simulation = c.simulation.simulation;
   SetLoading(c, loading);
@@ -286,6 +291,15 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       throw UserError(path + ": responses." + r.column + " is matched to metric '" + std::string(r.metric->name) +
                       "' reported in " + std::string(r.metric->report_unit) + "; name the measured column with that unit (e.g. " +
                       r.column.substr(0, underscore) + "_" + std::string(r.metric->report_unit) + ")");
+  }
+  // A run must be quasi-static where its matched responses are measured: the second
+  // compression is judged when a target is built on it (springiness, gumminess, ...), unless
+  // [simulation.quasi_static] says otherwise.
+  if (!judge_second_given) {
+    bool needed = false;
+    for (const auto& r : plan.responses) needed = needed || (r.matched() && r.metric->second_compression);
+    c.simulation.simulation.quasi_static.judge_second_compression = needed;
+    plan.simulation.quasi_static.judge_second_compression = needed;
   }
   std::string error;
   if (!plan.IsValid(&error)) throw UserError(path + ": " + error);

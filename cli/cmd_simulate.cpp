@@ -115,16 +115,16 @@ std::pair<int, int> BreakCounts(const core::SimulationResult& r) {
 }
 
 // The quasi-static evidence with the names of the run file's /quasi_static group.
-nlohmann::json QuasiStaticJson(const core::QuasiStaticEvidence& q) {
-  const core::QuasiStaticCriteria criteria;
-  const core::QuasiStaticVerdict verdict = core::CheckQuasiStatic(q, criteria);
+nlohmann::json QuasiStaticJson(const core::QuasiStaticEvidence& q, const core::QuasiStaticCriteria& criteria,
+                               const core::QuasiStaticVerdict& verdict) {
   nlohmann::json j = nlohmann::json::object();
   j["pass"] = verdict.pass;
   j["reason"] = verdict.reason;
   j["criteria"] = {{"max_inertial_number", criteria.max_inertial_number},
                    {"max_force_imbalance", criteria.max_force_imbalance},
                    {"max_kinetic_to_work", criteria.max_kinetic_to_work},
-                   {"include_kinetic_after_peak", criteria.include_kinetic_after_peak}};
+                   {"kinetic_statistic", core::KineticStatisticName(criteria.kinetic_statistic)},
+                   {"judge_second_compression", criteria.judge_second_compression}};
   for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) j[v.name] = FiniteOrNull(q.*v.field);
   for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
     const core::QuasiStaticSegment& s = q.*info.field;
@@ -157,7 +157,7 @@ nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, co
   j["curve_samples"] = r.curve.size();
   j["snapshots"] = r.snapshots.size();
   j["tpa"] = TpaAnalysisToJson(r.tpa);
-  j["quasi_static"] = QuasiStaticJson(r.quasi_static);
+  j["quasi_static"] = QuasiStaticJson(r.quasi_static, in.simulation.quasi_static, r.quasi_static_verdict);
   j["config"] = SimulateInputsToJson(in);
   auto path_or_null = [](const std::string& p) { return p.empty() ? nlohmann::json(nullptr) : nlohmann::json(p); };
   j["outputs"] = {{"hdf5", path_or_null(o.output_h5)},
@@ -183,7 +183,7 @@ std::string ResultTable(const SimulateOptions& o, const core::SimulationResult& 
   out << Row("steps", std::to_string(r.steps) + " x " + FormatNumber(r.time_step_s, 4) + " s");
   out << Row("wall time", FormatNumber(r.wall_s, 3) + " s (" + FormatNumber(r.particle_steps_per_s, 3) +
                               " particle steps/s)");
-  const core::QuasiStaticVerdict verdict = core::CheckQuasiStatic(r.quasi_static);
+  const core::QuasiStaticVerdict& verdict = r.quasi_static_verdict;
   out << Row("quasi-static", std::string(verdict.pass ? "pass: " : "FAIL: ") + verdict.reason);
   for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
     const core::QuasiStaticSegment& s = r.quasi_static.*info.field;

@@ -123,18 +123,18 @@ void WriteSummary(hid_t group, const core::SimulationResult& r) {
   WriteAttribute(g.get(), "particle_steps_per_s", r.particle_steps_per_s);
 }
 
-// /quasi_static: the verdict under the default criteria, the criteria, the whole-test maxima,
+// /quasi_static: the verdict under the run's criteria, the criteria, the whole-test maxima,
 // and one subgroup per segment (docs/simulate.md).
-void WriteQuasiStatic(hid_t group, const core::QuasiStaticEvidence& q) {
+void WriteQuasiStatic(hid_t group, const core::QuasiStaticCriteria& criteria, const core::QuasiStaticEvidence& q,
+                      const core::QuasiStaticVerdict& verdict) {
   Id g = CreateGroup(group, "quasi_static");
-  const core::QuasiStaticCriteria criteria;
-  const core::QuasiStaticVerdict verdict = core::CheckQuasiStatic(q, criteria);
   WriteAttribute(g.get(), "pass", verdict.pass ? 1 : 0);
   WriteAttribute(g.get(), "reason", verdict.reason);
   WriteAttribute(g.get(), "max_inertial_number", criteria.max_inertial_number);
   WriteAttribute(g.get(), "max_force_imbalance", criteria.max_force_imbalance);
   WriteAttribute(g.get(), "max_kinetic_to_work", criteria.max_kinetic_to_work);
-  WriteAttribute(g.get(), "include_kinetic_after_peak", criteria.include_kinetic_after_peak ? 1 : 0);
+  WriteAttribute(g.get(), "kinetic_statistic", std::string(core::KineticStatisticName(criteria.kinetic_statistic)));
+  WriteAttribute(g.get(), "judge_second_compression", criteria.judge_second_compression ? 1 : 0);
   for (const QuasiStaticValueInfo& v : QuasiStaticTotalsTable()) WriteAttribute(g.get(), v.name, q.*v.field);
   for (const core::QuasiStaticSegmentInfo& info : core::QuasiStaticSegmentTable()) {
     const core::QuasiStaticSegment& s = q.*info.field;
@@ -273,7 +273,7 @@ void WriteSimulationGroup(hid_t group, const SimulateInputs& inputs, const core:
   for (const Setting& s : FlattenSimulateInputs(inputs))
     std::visit([&](const auto& v) { WriteAttribute(group, s.key, v); }, s.value);
   WriteSummary(group, result);
-  WriteQuasiStatic(group, result.quasi_static);
+  WriteQuasiStatic(group, inputs.simulation.quasi_static, result.quasi_static, result.quasi_static_verdict);
   WriteCurve(group, result);
   WriteTpa(group, inputs, result.tpa);
   WriteBonds(group, result);

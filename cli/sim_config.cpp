@@ -32,7 +32,7 @@ std::vector<UnitVariant> Variants(Dim dim) {
   return variants;
 }
 
-enum class Kind { kReal, kInteger, kChoice };
+enum class Kind { kReal, kInteger, kChoice, kBool };
 
 struct KeyDef {
   std::string section;
@@ -46,6 +46,7 @@ struct KeyDef {
   std::vector<std::string> choices;
   std::string (*get_choice)(const SimulateInputs&) = nullptr;
   void (*set_choice)(SimulateInputs&, const std::string&) = nullptr;
+  bool& (*flag)(SimulateInputs&) = nullptr;
 
   std::string Canonical() const { return stem + Variants(dim).front().suffix; }
   double Real(const SimulateInputs& in) const { return real(const_cast<SimulateInputs&>(in)); }
@@ -83,6 +84,15 @@ KeyDef ChoiceKey(const char* section, const char* stem, std::vector<std::string>
   d.choices = std::move(choices);
   d.get_choice = get;
   d.set_choice = set;
+  return d;
+}
+
+KeyDef BoolKey(const char* section, const char* stem, bool& (*ref)(SimulateInputs&)) {
+  KeyDef d;
+  d.section = section;
+  d.stem = stem;
+  d.kind = Kind::kBool;
+  d.flag = ref;
   return d;
 }
 
@@ -202,6 +212,21 @@ const std::vector<KeyDef>& KeyTable() {
         "analysis", "areas", {"down-up", "downstroke"},
         [](const SimulateInputs& s) { return AreaConventionName(s.simulation.analysis.areas); },
         [](SimulateInputs& s, const std::string& v) { s.simulation.analysis.areas = ParseAreaConvention(v, "analysis.areas"); }));
+
+    d.push_back(RealKey("quasi_static", "max_inertial_number", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.quasi_static.max_inertial_number; }));
+    d.push_back(RealKey("quasi_static", "max_force_imbalance", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.quasi_static.max_force_imbalance; }));
+    d.push_back(RealKey("quasi_static", "max_kinetic_to_work", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.quasi_static.max_kinetic_to_work; }));
+    d.push_back(ChoiceKey(
+        "quasi_static", "kinetic_statistic", {"mean", "max"},
+        [](const SimulateInputs& s) { return std::string(core::KineticStatisticName(s.simulation.quasi_static.kinetic_statistic)); },
+        [](SimulateInputs& s, const std::string& v) {
+          s.simulation.quasi_static.kinetic_statistic = v == "max" ? core::KineticStatistic::kMax : core::KineticStatistic::kMean;
+        }));
+    d.push_back(BoolKey("quasi_static", "judge_second_compression",
+                        [](SimulateInputs& s) -> bool& { return s.simulation.quasi_static.judge_second_compression; }));
     return d;
   }();
   return defs;
@@ -325,6 +350,11 @@ void ApplyValue(const KeyDef& def, double to_si, const std::string& key, const t
         throw UserError(what + " must be one of " + list);
       }
       def.set_choice(*in, v);
+      return;
+    }
+    case Kind::kBool: {
+      if (!node.is_boolean()) throw UserError(what + " must be true or false, not " + TypeName(node));
+      def.flag(*in) = node.as_boolean()->get();
       return;
     }
   }
@@ -513,6 +543,7 @@ std::vector<Setting> FlattenSimulateInputs(const SimulateInputs& in) {
       case Kind::kReal: out.push_back({key, d.Real(in)}); break;
       case Kind::kInteger: out.push_back({key, d.get_int(in)}); break;
       case Kind::kChoice: out.push_back({key, d.get_choice(in)}); break;
+      case Kind::kBool: out.push_back({key, d.flag(const_cast<SimulateInputs&>(in))}); break;
     }
   }
   return out;
@@ -563,6 +594,7 @@ std::string SimulateInputsToToml(const SimulateInputs& in) {
       case Kind::kReal: s << real(d.Real(in)); break;
       case Kind::kInteger: s << d.get_int(in); break;
       case Kind::kChoice: s << quoted(d.get_choice(in)); break;
+      case Kind::kBool: s << (d.flag(const_cast<SimulateInputs&>(in)) ? "true" : "false"); break;
     }
     s << "\n";
   }

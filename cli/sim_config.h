@@ -46,7 +46,7 @@ nlohmann::json SimulateInputsToJson(const SimulateInputs& inputs);
 // The resolved configuration as TOML that LoadSimulateConfig reads back to the same inputs.
 std::string SimulateInputsToToml(const SimulateInputs& inputs);
 // One entry per resolved setting, key "section.key" (canonical SI name).
-using SettingValue = std::variant<double, std::int64_t, std::string>;
+using SettingValue = std::variant<double, std::int64_t, std::string, bool>;
 struct Setting {
   std::string key;
   SettingValue value;

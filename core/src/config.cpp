@@ -157,6 +157,7 @@ bool SimulationConfig::IsValid(std::string* error) const {
       if (error) *error = "analysis." + analysis_error;
       return false;
     }
+    if (!quasi_static.IsValid(error)) return false;
   }
   return r.ok();
 }

@@ -7,6 +7,8 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pelletcal/base/format.h"
@@ -157,6 +159,23 @@ QuasiStaticEvidence EvaluateQuasiStatic(const std::vector<CurveSample>& curve, c
   return e;
 }
 
+std::string_view KineticStatisticName(KineticStatistic statistic) {
+  return statistic == KineticStatistic::kMean ? "mean" : "max";
+}
+
+bool QuasiStaticCriteria::IsValid(std::string* error) const {
+  const std::pair<const char*, double> limits[] = {{"quasi_static.max_inertial_number", max_inertial_number},
+                                                   {"quasi_static.max_force_imbalance", max_force_imbalance},
+                                                   {"quasi_static.max_kinetic_to_work", max_kinetic_to_work}};
+  for (const auto& [key, value] : limits) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      if (error) *error = std::string(key) + " = " + Number(value) + ": must be a finite number > 0";
+      return false;
+    }
+  }
+  return true;
+}
+
 QuasiStaticVerdict CheckQuasiStatic(const QuasiStaticEvidence& evidence, const QuasiStaticCriteria& criteria) {
   QuasiStaticVerdict verdict;
   if (evidence.before_peak.samples == 0) {
@@ -164,26 +183,27 @@ QuasiStaticVerdict CheckQuasiStatic(const QuasiStaticEvidence& evidence, const Q
     return verdict;
   }
   struct Quantity {
-    const char* name;
+    std::string name;
     double QuasiStaticSegment::*field;
     double limit;
     double largest;
   };
+  const bool mean_kinetic = criteria.kinetic_statistic == KineticStatistic::kMean;
   Quantity quantities[] = {
       {"inertial number", &QuasiStaticSegment::inertial_number, criteria.max_inertial_number, 0.0},
       {"force imbalance", &QuasiStaticSegment::force_imbalance_max, criteria.max_force_imbalance, 0.0},
-      {"kinetic energy / work", &QuasiStaticSegment::kinetic_to_work_max, criteria.max_kinetic_to_work, 0.0},
+      {mean_kinetic ? "mean kinetic energy / work" : "kinetic energy / work",
+       mean_kinetic ? &QuasiStaticSegment::kinetic_to_work_mean : &QuasiStaticSegment::kinetic_to_work_max,
+       criteria.max_kinetic_to_work, 0.0},
   };
   for (const QuasiStaticSegmentInfo& info : QuasiStaticSegmentTable()) {
     const QuasiStaticSegment& s = evidence.*info.field;
     if (s.samples == 0) continue;
+    if (info.field == &QuasiStaticEvidence::second_compression && !criteria.judge_second_compression) continue;
     for (Quantity& q : quantities) {
-      if (q.field == &QuasiStaticSegment::kinetic_to_work_max && info.field == &QuasiStaticEvidence::after_peak &&
-          !criteria.include_kinetic_after_peak)
-        continue;
       const double v = s.*q.field;
       if (!(v <= q.limit)) {  // NaN fails
-        verdict.reason = std::string(q.name) + " " + Number(v) + (std::isnan(v) ? " (not finite)" : " > ") +
+        verdict.reason = q.name + " " + Number(v) + (std::isnan(v) ? " (not finite)" : " > ") +
                          (std::isnan(v) ? std::string() : Number(q.limit)) + " in the " +
                          std::string(info.description);
         return verdict;
@@ -192,12 +212,13 @@ QuasiStaticVerdict CheckQuasiStatic(const QuasiStaticEvidence& evidence, const Q
     }
   }
   verdict.pass = true;
-  verdict.reason = "quasi-static in every loaded segment: largest";
+  verdict.reason = "quasi-static in every judged segment: largest";
   for (std::size_t k = 0; k < std::size(quantities); ++k) {
     const Quantity& q = quantities[k];
     verdict.reason += std::string(k ? ", " : " ") + q.name + " " + Number(q.largest) + " <= " + Number(q.limit);
   }
-  if (!criteria.include_kinetic_after_peak) verdict.reason += " (post-peak kinetic energy not counted)";
+  if (!criteria.judge_second_compression && evidence.second_compression.samples > 0)
+    verdict.reason += " (second compression not judged)";
   return verdict;
 }
 

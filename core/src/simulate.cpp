@@ -183,6 +183,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   finish(RunStatus::kCompleted, "completed");
   // docs/model.md §3.4 over the whole test (quasi_static.cpp).
   result.quasi_static = EvaluateQuasiStatic(result.curve, QuasiStaticInputsOf(config, h0, mean_radius));
+  result.quasi_static_verdict = CheckQuasiStatic(result.quasi_static, config.quasi_static);
 
   TpaCurve curve;
   for (const CurveSample& s : result.curve) {

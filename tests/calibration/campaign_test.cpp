@@ -47,7 +47,11 @@ class FakeExecutor : public RunExecutor {
       EXPECT_EQ(bond.critical_normal_stress_pa, run.factors[1]);
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
       EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
-      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second) << "seed used twice: " << run.key;
+      // A quasi-static rerun repeats its run's packing on purpose; nothing else may.
+      const bool rerun = run.key.find("-slow") != std::string::npos;
+      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun) << "seed used twice: " << run.key;
+      if (rerun) rerun_speeds.push_back(run.config.tpa.plate_speed_m_s);
+      if (rerun) rerun_windows.push_back(run.config.analysis.averaging_window_s);
       Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
       base::Xoshiro256StarStar rng(run.config.pellet.seed);
       r.hardness_n *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
@@ -57,7 +61,7 @@ class FakeExecutor : public RunExecutor {
       rec.ok = true;
       rec.metrics_si["hardness"] = r.hardness_n;
       rec.metrics_si["area1"] = r.area1_j;  // springiness left undefined: reported-only
-      rec.metrics_si["qs_pass"] = quasi_static ? 1.0 : 0.0;
+      rec.metrics_si["qs_pass"] = quasi_static && run.config.tpa.plate_speed_m_s <= quasi_static_speed ? 1.0 : 0.0;
       records.push_back(rec);
     }
     return records;
@@ -68,7 +72,9 @@ class FakeExecutor : public RunExecutor {
   std::set<std::string> keys;
   std::set<std::uint64_t> seeds;
   int expected = 0, updates = 0;
-  bool quasi_static = true;
+  bool quasi_static = true;                 // false: no run is quasi-static
+  double quasi_static_speed = 1e9;          // runs faster than this (m/s) are not
+  std::vector<double> rerun_speeds, rerun_windows;
 
  private:
   Model model_;
@@ -183,6 +189,42 @@ TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {
   FakeExecutor lenient(Quadratic);
   lenient.quasi_static = false;
   EXPECT_TRUE(RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, lenient).results[0].verified());
+}
+
+TEST(Campaign, RunsThatAreNotQuasiStaticAreRepeatedAtHalfTheSpeedOnTheSamePacking) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.simulation.tpa.plate_speed_m_s = 0.0125;
+  plan.simulation.analysis.averaging_window_s = 3.2e-3;
+  FakeExecutor executor(Quadratic);
+  executor.quasi_static_speed = 0.007;  // every run fails at 12.5 mm/s and passes at 6.25 mm/s
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  EXPECT_TRUE(m.verified());
+  const RoundResult& r = m.Chosen();
+  EXPECT_EQ(r.quasi_static_reruns, 23 + 3 + 3);
+  EXPECT_EQ(CountQuasiStaticFailures(r.design_runs), 0);
+  EXPECT_EQ(r.design_runs[6].key, "m10-r1-design-07-slow1");  // the slower record replaces the first
+  ASSERT_EQ(executor.rerun_speeds.size(), 29u);
+  for (double v : executor.rerun_speeds) EXPECT_DOUBLE_EQ(v, 0.00625);
+  for (double w : executor.rerun_windows) EXPECT_DOUBLE_EQ(w, 6.4e-3);  // the same displacement window
+
+  // Without reruns the failures stand and the round cannot verify.
+  plan.quasi_static_reruns = 0;
+  FakeExecutor strict(Quadratic);
+  strict.quasi_static_speed = 0.007;
+  const MoistureResult s = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, strict).results[0];
+  EXPECT_FALSE(s.verified());
+  EXPECT_EQ(s.Chosen().quasi_static_reruns, 0);
+  EXPECT_TRUE(s.Chosen().decision.quasi_static_failed);
+
+  // Two reruns: a run still failing at half speed is tried at a quarter.
+  plan.quasi_static_reruns = 2;
+  FakeExecutor slow(Quadratic);
+  slow.quasi_static_speed = 0.004;
+  const MoistureResult q = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, slow).results[0];
+  EXPECT_TRUE(q.verified());
+  EXPECT_EQ(q.Chosen().design_runs[0].key, "m10-r1-design-01-slow2");
+  EXPECT_EQ(q.Chosen().quasi_static_reruns, 2 * (23 + 3 + 3));
 }
 
 TEST(Campaign, UnreachableTargetIsReportedUnreachable) {

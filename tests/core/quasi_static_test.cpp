@@ -198,15 +198,29 @@ TEST(CheckQuasiStatic, DefaultsAreTheIssueThresholds) {
   EXPECT_EQ(c.max_inertial_number, 1e-3);
   EXPECT_EQ(c.max_force_imbalance, 0.02);
   EXPECT_EQ(c.max_kinetic_to_work, 0.01);
-  EXPECT_TRUE(c.include_kinetic_after_peak);
+  EXPECT_EQ(c.kinetic_statistic, KineticStatistic::kMean);
+  EXPECT_TRUE(c.judge_second_compression);
+  EXPECT_TRUE(c.IsValid(nullptr));
+}
+
+TEST(CheckQuasiStatic, NonPositiveLimitsAreInvalidAndNamed) {
+  QuasiStaticCriteria c;
+  c.max_force_imbalance = 0.0;
+  std::string error;
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_EQ(error, "quasi_static.max_force_imbalance = 0: must be a finite number > 0");
+  c = QuasiStaticCriteria{};
+  c.max_inertial_number = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(c.IsValid(&error));
+  EXPECT_NE(error.find("quasi_static.max_inertial_number"), std::string::npos);
 }
 
 TEST(CheckQuasiStatic, PassingEvidencePassesWithTheLargestValues) {
   const QuasiStaticVerdict v = CheckQuasiStatic(Passing());
   EXPECT_TRUE(v.pass);
   EXPECT_EQ(v.reason,
-            "quasi-static in every loaded segment: largest inertial number 0.0005 <= 0.001, "
-            "force imbalance 0.01 <= 0.02, kinetic energy / work 0.005 <= 0.01");
+            "quasi-static in every judged segment: largest inertial number 0.0005 <= 0.001, "
+            "force imbalance 0.01 <= 0.02, mean kinetic energy / work 0.002 <= 0.01");
   EXPECT_EQ(v.reason.find('\n'), std::string::npos);
 }
 
@@ -219,7 +233,7 @@ TEST(CheckQuasiStatic, EachThresholdFailsInEachSegmentAndTheReasonNamesIt) {
   const std::vector<Case> cases = {
       {&QuasiStaticSegment::inertial_number, 1.5e-3, "inertial number 0.0015 > 0.001"},
       {&QuasiStaticSegment::force_imbalance_max, 0.031, "force imbalance 0.031 > 0.02"},
-      {&QuasiStaticSegment::kinetic_to_work_max, 0.025, "kinetic energy / work 0.025 > 0.01"},
+      {&QuasiStaticSegment::kinetic_to_work_mean, 0.025, "mean kinetic energy / work 0.025 > 0.01"},
   };
   for (const QuasiStaticSegmentInfo& info : QuasiStaticSegmentTable()) {
     for (const Case& c : cases) {
@@ -239,7 +253,7 @@ TEST(CheckQuasiStatic, EachThresholdFailsInEachSegmentAndTheReasonNamesIt) {
 TEST(CheckQuasiStatic, TheFirstFailureInTimeOrderIsNamed) {
   QuasiStaticEvidence e = Passing();
   e.second_compression.inertial_number = 2e-3;
-  e.after_peak.kinetic_to_work_max = 0.03;
+  e.after_peak.kinetic_to_work_mean = 0.03;
   e.after_peak.force_imbalance_max = 0.05;
   EXPECT_EQ(CheckQuasiStatic(e).reason, "force imbalance 0.05 > 0.02 in the first compression after the peak");
   // A value at the limit passes.
@@ -250,10 +264,10 @@ TEST(CheckQuasiStatic, TheFirstFailureInTimeOrderIsNamed) {
 
 TEST(CheckQuasiStatic, NonFiniteValueOfALoadedSegmentFails) {
   QuasiStaticEvidence e = Passing();
-  e.second_compression.kinetic_to_work_max = kNoValue;
+  e.second_compression.kinetic_to_work_mean = kNoValue;
   const QuasiStaticVerdict v = CheckQuasiStatic(e);
   EXPECT_FALSE(v.pass);
-  EXPECT_EQ(v.reason, "kinetic energy / work nan (not finite) in the second compression");
+  EXPECT_EQ(v.reason, "mean kinetic energy / work nan (not finite) in the second compression");
 }
 
 TEST(CheckQuasiStatic, SegmentsWithoutLoadAreSkipped) {
@@ -265,22 +279,37 @@ TEST(CheckQuasiStatic, SegmentsWithoutLoadAreSkipped) {
   EXPECT_FALSE(CheckQuasiStatic(e).pass);
 }
 
-TEST(CheckQuasiStatic, PostPeakFragmentEnergyCountsUnlessExcluded) {
+TEST(CheckQuasiStatic, FragmentBurstsAreJudgedOnTheSegmentMeanUnlessMaxIsAsked) {
   QuasiStaticEvidence e = Passing();
-  e.after_peak.kinetic_to_work_max = 0.03;  // brittle fragment release
-  EXPECT_FALSE(CheckQuasiStatic(e).pass);
-  QuasiStaticCriteria lenient;
-  lenient.include_kinetic_after_peak = false;
-  const QuasiStaticVerdict v = CheckQuasiStatic(e, lenient);
+  e.after_peak.kinetic_to_work_max = 0.03;  // a brittle fragment release, one sample
+  const QuasiStaticVerdict v = CheckQuasiStatic(e);
   EXPECT_TRUE(v.pass) << v.reason;
-  EXPECT_NE(v.reason.find("post-peak kinetic energy not counted"), std::string::npos);
-  // The other post-peak quantities still count.
-  e.after_peak.force_imbalance_max = 0.05;
-  EXPECT_FALSE(CheckQuasiStatic(e, lenient).pass);
+  QuasiStaticCriteria strict;
+  strict.kinetic_statistic = KineticStatistic::kMax;
+  EXPECT_EQ(CheckQuasiStatic(e, strict).reason, "kinetic energy / work 0.03 > 0.01 in the first compression after the peak");
+  // A mean above the limit fails under the default.
+  e.after_peak.kinetic_to_work_mean = 0.012;
+  EXPECT_EQ(CheckQuasiStatic(e).reason, "mean kinetic energy / work 0.012 > 0.01 in the first compression after the peak");
   // Custom thresholds apply.
   QuasiStaticCriteria loose;
   loose.max_kinetic_to_work = 0.05;
-  EXPECT_EQ(CheckQuasiStatic(Passing(), loose).pass, true);
+  EXPECT_TRUE(CheckQuasiStatic(e, loose).pass);
+  EXPECT_EQ(KineticStatisticName(KineticStatistic::kMean), "mean");
+  EXPECT_EQ(KineticStatisticName(KineticStatistic::kMax), "max");
+}
+
+TEST(CheckQuasiStatic, SecondCompressionIsSkippedWhenNotJudgedAndTheReasonSaysSo) {
+  QuasiStaticEvidence e = Passing();
+  e.second_compression.inertial_number = 3e-3;  // a barely loaded second stroke
+  EXPECT_FALSE(CheckQuasiStatic(e).pass);
+  QuasiStaticCriteria first_only;
+  first_only.judge_second_compression = false;
+  const QuasiStaticVerdict v = CheckQuasiStatic(e, first_only);
+  EXPECT_TRUE(v.pass);
+  EXPECT_NE(v.reason.find("(second compression not judged)"), std::string::npos) << v.reason;
+  // The first compression is judged either way.
+  e.before_peak.force_imbalance_max = 0.03;
+  EXPECT_FALSE(CheckQuasiStatic(e, first_only).pass);
 }
 
 }  // namespace

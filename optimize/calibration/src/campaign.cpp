@@ -51,6 +51,41 @@ std::string VerificationRunKey(int moisture, int round, int kind, int index) {
   return key;
 }
 
+bool PassedQuasiStatic(const RunRecord& run) {
+  const auto it = run.metrics_si.find("qs_pass");
+  return it != run.metrics_si.end() && it->second == 1.0;
+}
+
+// Runs `batch`. With require_quasi_static, a run that failed the check is run again on the
+// same packing at half the plate speed, up to plan.quasi_static_reruns times, and the slower
+// record replaces it ("<key>-slow1", "-slow2", ...). A failed simulation is not repeated.
+std::vector<RunRecord> RunQuasiStatic(const CampaignPlan& plan, RunExecutor& executor, std::vector<PlannedRun> batch,
+                                      int* reruns) {
+  std::vector<RunRecord> records = executor.Run(batch);
+  if (!plan.require_quasi_static) return records;
+  std::vector<std::string> base_keys;
+  for (const PlannedRun& run : batch) base_keys.push_back(run.key);
+  for (int pass = 1; pass <= plan.quasi_static_reruns; ++pass) {
+    std::vector<PlannedRun> slower;
+    std::vector<std::size_t> where;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (!records[i].ok || PassedQuasiStatic(records[i])) continue;
+      PlannedRun& run = batch[i];
+      run.key = base_keys[i] + "-slow" + std::to_string(pass);
+      run.config.tpa.plate_speed_m_s *= 0.5;
+      run.config.analysis.averaging_window_s *= 2.0;
+      slower.push_back(run);
+      where.push_back(i);
+    }
+    if (slower.empty()) break;
+    executor.ExpectRuns(static_cast<int>(slower.size()));
+    std::vector<RunRecord> again = executor.Run(slower);
+    for (std::size_t k = 0; k < where.size(); ++k) records[where[k]] = std::move(again[k]);
+    *reruns += static_cast<int>(slower.size());
+  }
+  return records;
+}
+
 void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
   for (const auto& run : runs)
     if (!run.ok)
@@ -111,7 +146,7 @@ std::vector<ResponseStats> Matched(const std::vector<ResponseStats>& stats, cons
 
 // Pellets at the chosen point, `replicates` at a time (seeds of `kind`, never used before),
 // until every matched interval is decided or the cap is reached.
-void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, const RoundResult& rr, int kind,
+void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, RoundResult& rr, int kind,
                         RunExecutor& executor, std::vector<RunRecord>* runs, std::vector<ResponseStats>* stats) {
   const int moisture = target.moisture_pct;
   const int cap = std::max(plan.replicates, plan.max_replicates);
@@ -123,7 +158,7 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, con
                               RunSeed(plan.seed, moisture, rr.round, kind, rep)));
     if (batch.empty()) return;
     if (kind != 1 || !runs->empty()) executor.ExpectRuns(static_cast<int>(batch.size()));
-    std::vector<RunRecord> done = executor.Run(batch);
+    std::vector<RunRecord> done = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
     RequireOk(done, moisture);
     runs->insert(runs->end(), done.begin(), done.end());
     *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, plan.confidence,
@@ -160,7 +195,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       batch.push_back(MakeRun(plan, DesignRunKey(moisture, round, static_cast<int>(r + 1)),
                               design_actual.back(), RunSeed(plan.seed, moisture, round, 0, static_cast<int>(r))));
     }
-    rr.design_runs = executor.Run(batch);
+    rr.design_runs = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
     RequireOk(rr.design_runs, moisture);
 
     // Earlier runs inside this round's design sphere are more observations of the same
@@ -242,10 +277,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
 
 int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
   int failures = 0;
-  for (const RunRecord& run : runs) {
-    const auto it = run.metrics_si.find("qs_pass");
-    failures += it == run.metrics_si.end() || it->second != 1.0;
-  }
+  for (const RunRecord& run : runs) failures += !PassedQuasiStatic(run);
   return failures;
 }
 

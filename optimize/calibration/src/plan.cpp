@@ -48,6 +48,8 @@ bool CampaignPlan::IsValid(std::string* error) const {
   if (!(confidence > 0.0 && confidence < 1.0)) return fail("confidence", confidence, "must be in (0, 1)");
   if (!(tolerance_percent > 0.0) || !std::isfinite(tolerance_percent)) return fail("tolerance_percent", tolerance_percent, "must be > 0");
   if (max_rounds < 1) return fail("max_rounds", max_rounds, "must be >= 1");
+  if (quasi_static_reruns < 0 || quasi_static_reruns > 4)
+    return fail("quasi_static_reruns", quasi_static_reruns, "must be in 0..4");
   if (!(shrink > 0.0 && shrink <= 1.0)) return fail("shrink", shrink, "must be in (0, 1]");
   auto check_levels = [&](const DesignLevels& levels, const std::string& where) {
     for (std::size_t f = 0; f < levels.size(); ++f) {

@@ -97,6 +97,35 @@ struct NumericsOptions {
   // (docs/dem.md, "Threads").
   int threads = 1;
   int snapshot_every_steps = 0;          // 0: no particle snapshots
+  // Cost guards (docs/simulate.md "Limits"): a run whose step count or particle count x
+  // step count exceeds these is refused before stepping, with the estimate in the message.
+  std::int64_t max_steps = 100'000'000;            // >= 1
+  double max_particle_steps = 1e12;                // > 0 (about a day at 90 ns each)
+};
+
+// Thresholds of the quasi-static check (docs/model.md §3.4, docs/dem.md "Quasi-static
+// evidence"), applied to every loaded segment that is judged.
+//
+// Kinetic energy is judged on its mean over the segment by default. Brittle bond failure
+// throws fragments out with stored elastic energy, whatever the loading rate: the largest
+// KE / W of the rate study in docs/dem.md stays at 1.3-3 % when the plate speed is halved
+// twice, while the segment mean falls with the speed (0.78 -> 0.60 -> 0.38 % after the
+// peak). A burst lasts a fixed physical time, so its weight in the mean is proportional to
+// the loading rate: the mean tests the rate, the maximum tests the material.
+//
+// The second compression carries the springiness, gumminess, cohesiveness and standard
+// chewiness; hardness and first-cycle work are measured before it. A calibration that matches
+// none of those does not judge it (judge_second_compression = false; the evidence is still
+// recorded and reported).
+enum class KineticStatistic { kMean, kMax };
+std::string_view KineticStatisticName(KineticStatistic statistic);  // "mean", "max"
+struct QuasiStaticCriteria {
+  double max_inertial_number = 1e-3;        // GDR MiDi (2004) quasi-static regime
+  double max_force_imbalance = 0.02;        // |F_moving - F_fixed| / F_ref
+  double max_kinetic_to_work = 0.01;        // KE / W, the statistic below over the segment
+  KineticStatistic kinetic_statistic = KineticStatistic::kMean;
+  bool judge_second_compression = true;
+  bool IsValid(std::string* error) const;   // limits > 0 (names the key "quasi_static.*")
 };
 
 struct SimulationConfig {
@@ -111,6 +140,8 @@ struct SimulationConfig {
   // convention). Its trigger_force_n is not used: the protocol's tpa.trigger_force_n is the
   // one trigger of both the test and its analysis, as on the instrument.
   TpaAnalysisOptions analysis;
+  // The criteria the run's quasi-static evidence is judged by (SimulationResult::quasi_static_verdict).
+  QuasiStaticCriteria quasi_static;
   bool IsValid(std::string* error) const;  // message names the field, its value and the rule
 };
 
@@ -222,25 +253,6 @@ QuasiStaticInputs QuasiStaticInputsOf(const SimulationConfig& config, double spe
 // t in [0, T], second downstroke t in (2T + wait, 3T + wait], T = stroke_time_s). Pure.
 QuasiStaticEvidence EvaluateQuasiStatic(const std::vector<CurveSample>& curve, const QuasiStaticInputs& inputs);
 
-// Thresholds of the quasi-static check (docs/model.md §3.4): each applies to every segment.
-//
-// Post-peak kinetic energy counts by default (include_kinetic_after_peak): the whole first
-// compression must be quasi-static, since its post-peak part carries 20-80 % of A1 and so of
-// every TPA metric built on A1. This is strict: the kinetic energy of fragments thrown out by
-// brittle failure comes from stored elastic energy, not from the loading rate (2-4 % of the
-// work at every speed of the rate study in docs/dem.md), so a brittle pellet can fail on
-// after_peak KE/W however slowly it is loaded; the default reference run does (2.9 %, with
-// imbalance 0.8 % and I 3.5e-4 after the peak). docs/dem.md discusses the alternative forms
-// (mean over the segment, excluding free fragments, a speed-halving test); with
-// include_kinetic_after_peak = false the after_peak segment is judged on imbalance and
-// inertial number only.
-struct QuasiStaticCriteria {
-  double max_inertial_number = 1e-3;        // GDR MiDi (2004) quasi-static regime
-  double max_force_imbalance = 0.02;        // |F_moving - F_fixed| / F_ref
-  double max_kinetic_to_work = 0.01;        // KE / W
-  bool include_kinetic_after_peak = true;   // false: after_peak KE/W is reported, not judged
-};
-
 struct QuasiStaticVerdict {
   bool pass = false;
   // One line. On failure: the first failing quantity in time order (segments before_peak,
@@ -277,6 +289,7 @@ struct SimulationResult {
   std::vector<BreakEvent> breaks;
   std::vector<Snapshot> snapshots;
   QuasiStaticEvidence quasi_static;
+  QuasiStaticVerdict quasi_static_verdict;  // CheckQuasiStatic(quasi_static, config.quasi_static)
   // AnalyzeTpa of (displacement, force_fixed) with config.analysis and tpa.trigger_force_n:
   // the run's final metrics, the same numbers every front end reports.
   TpaAnalysis tpa;

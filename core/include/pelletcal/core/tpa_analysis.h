@@ -77,6 +77,9 @@ struct MetricInfo {
   std::string_view report_unit;    // "N", "mm", "mJ", "-"
   double report_scale;             // SI value * scale = report value
   double TpaMetrics::*field;
+  // Measured on the second compression (A2, D2 and what is built on them): such a metric is
+  // only as quasi-static as that stroke (QuasiStaticCriteria::judge_second_compression).
+  bool second_compression = false;
 };
 const std::vector<MetricInfo>& TpaMetricTable();            // canonical names only
 const MetricInfo* FindMetric(std::string_view name);          // canonical or alias; nullptr if unknown

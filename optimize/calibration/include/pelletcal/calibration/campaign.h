@@ -152,6 +152,9 @@ struct RoundResult {
   std::vector<ResponseStats> confirmation;
   // The statistics the decision rests on: the confirmation when there is one.
   std::vector<ResponseStats> responses;
+  // Runs of this round repeated at a lower plate speed because they failed the quasi-static
+  // check (CampaignPlan::quasi_static_reruns); their records replace the faster ones.
+  int quasi_static_reruns = 0;
   RoundDecision decision;
   bool verified() const { return decision.outcome == RoundOutcome::kVerified; }
 };

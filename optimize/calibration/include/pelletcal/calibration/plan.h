@@ -56,6 +56,10 @@ struct CampaignPlan {
   // criteria (core::CheckQuasiStatic, run metric "qs_pass"); failures are counted per round
   // either way.
   bool require_quasi_static = true;
+  // With require_quasi_static, a run that fails the check is run again on the same packing at
+  // half the plate speed (the analysis window, a displacement window on the instrument,
+  // doubled in time), up to this many times; the slower run replaces it. 0..4.
+  int quasi_static_reruns = 1;
   int max_rounds = 3;                        // design rounds per moisture content, >= 1
   double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
   bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
