@@ -17,6 +17,13 @@ option(PELLETCAL_BUILD_BENCHMARKS "Build the benchmarks in experiments/bench" ON
 
 include(cmake/warnings.cmake)
 
+# libFuzzer builds of the fuzz targets (fuzz/README.md): clang, every target instrumented.
+set(PELLETCAL_FUZZ "" CACHE STRING "libfuzzer: build fuzz/ for libFuzzer (needs clang)")
+if(PELLETCAL_FUZZ STREQUAL "libfuzzer")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(GSL REQUIRED)
@@ -46,3 +53,4 @@ endif()
 if(PELLETCAL_BUILD_BENCHMARKS)
   add_subdirectory(experiments/bench)
 endif()
+add_subdirectory(fuzz)  # corpus replay under ctest, or libFuzzer binaries

@@ -5,22 +5,28 @@ foreach(dep pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize pellet
     return()
   endif()
 endforeach()
-add_executable(pelletcal ${PELLETCAL_CLI_SOURCES})
-target_compile_definitions(pelletcal PRIVATE PELLETCAL_VERSION="${PROJECT_VERSION}")
-target_link_libraries(pelletcal PRIVATE pelletcal_calibration pelletcal_base pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize
-  nlohmann_json::nlohmann_json HDF5::HDF5 Threads::Threads pelletcal_warnings)
+# Everything but main() is an object library, so the fuzz targets (fuzz/) link the same
+# readers the program uses.
+list(FILTER PELLETCAL_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+add_library(pelletcal_cli OBJECT ${PELLETCAL_CLI_SOURCES})
+target_compile_definitions(pelletcal_cli PUBLIC PELLETCAL_VERSION="${PROJECT_VERSION}")
+target_link_libraries(pelletcal_cli PUBLIC pelletcal_calibration pelletcal_base pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize
+  nlohmann_json::nlohmann_json HDF5::HDF5 Threads::Threads)
+target_link_libraries(pelletcal_cli PRIVATE pelletcal_warnings)
 if(TARGET tomlplusplus::tomlplusplus)
-  target_link_libraries(pelletcal PRIVATE tomlplusplus::tomlplusplus)
+  target_link_libraries(pelletcal_cli PUBLIC tomlplusplus::tomlplusplus)
 endif()
 if(TARGET CLI11::CLI11)
-  target_link_libraries(pelletcal PRIVATE CLI11::CLI11)
+  target_link_libraries(pelletcal_cli PUBLIC CLI11::CLI11)
 endif()
+add_executable(pelletcal main.cpp)
+target_link_libraries(pelletcal PRIVATE pelletcal_cli pelletcal_warnings)
 
 # Optional: distribute campaign runs over the ranks of an MPI job (OpenMPI from Debian).
 find_package(MPI COMPONENTS C QUIET)
 if(MPI_C_FOUND)
-  target_link_libraries(pelletcal PRIVATE MPI::MPI_C)
-  target_compile_definitions(pelletcal PRIVATE PELLETCAL_HAVE_MPI)
+  target_link_libraries(pelletcal_cli PUBLIC MPI::MPI_C)
+  target_compile_definitions(pelletcal_cli PUBLIC PELLETCAL_HAVE_MPI)
   message(STATUS "pelletcal: MPI support on")
 endif()
 

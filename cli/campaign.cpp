@@ -181,7 +181,7 @@ class JournalExecutor : public calibration::RunExecutor {
     }
     if (InterruptRequested()) {
       SaveArchive(true);
-      throw UserError("interrupted: " + std::to_string(done_) +
+      throw Interrupted("interrupted: " + std::to_string(done_) +
                       " finished runs are kept in the journal; run the same command again to resume");
     }
   }

@@ -16,6 +16,7 @@ struct AnovaOptions {
   std::vector<std::string> responses;
   Format format = Format::kTable;
   std::string output, html;
+  bool force = false;
 };
 
 std::string DescribeInputs(const AnovaOptions& o) {
@@ -31,6 +32,10 @@ std::string DescribeInputs(const AnovaOptions& o) {
 
 int RunAnova(const AnovaOptions& o) {
   if (o.design.data_path.empty()) throw UserError("DATA is required: the CSV file of the design and its responses");
+  CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)}, {"--html", o.html, OutputKind::kHtml}},
+                   {o.design.data_path}, o.force);
+  if (IsStdStream(o.html) && (o.output.empty() || IsStdStream(o.output)))
+    throw UserError("--html - and the report both on standard output: give -o FILE for the report");
   const fit::FitOptions fit_options = o.design.FitOptions();
   const DesignData data = LoadDesignData(o.design.data_path, o.design.FactorNames(), o.responses, o.design.Coding());
   const std::vector<fit::FitReport> reports = FitAll(data, fit_options);
@@ -62,15 +67,16 @@ int RunAnova(const AnovaOptions& o) {
       }
     }
     text = out.str();
+    if (o.format == Format::kCsv && !o.output.empty() && !IsStdStream(o.output))
+      text = CsvVersionLine("anova " + o.design.data_path) + text;
   }
   if (!o.html.empty()) {
     double extent = data.coded.cwiseAbs().maxCoeff();
     if (!(extent > 0)) extent = 1.0;
-    WriteFileAtomic(o.html, FitReportsToHtml(reports, actual, extent, "Response surface analysis: " + data.path,
+    WriteOutput(o.html, FitReportsToHtml(reports, actual, extent, "Response surface analysis: " + data.path,
                                              DescribeInputs(o)));
   }
-  if (o.output.empty()) std::cout << text;
-  else WriteFileAtomic(o.output, text);
+  WriteOutput(o.output, text);
   return 0;
 }
 
@@ -86,6 +92,7 @@ void AddAnovaCommand(CLI::App& app) {
   AddFormatOption(cmd, &o->format);
   cmd->add_option("-o,--output", o->output, "Write the report to this file (atomically) instead of standard output");
   cmd->add_option("--html", o->html, "Also write a self-contained HTML report with contour plots to this file");
+  cmd->add_flag("--force", o->force, "Replace existing output files even when they are not of the output's kind");
   cmd->callback([o] { RunAnova(*o); });
 }
 

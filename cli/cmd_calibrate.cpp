@@ -27,6 +27,7 @@ struct CalibrateOptions {
   int jobs = 1;
   Format format = Format::kTable;
   std::string command_line;
+  bool force = false;
 };
 
 std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
@@ -260,17 +261,13 @@ int RunCalibrate(const CalibrateOptions& o) {
   if (o.jobs < 1) throw UserError("--jobs = " + std::to_string(o.jobs) + " must be >= 1");
   for (double m : o.predict_moisture)
     if (!(m > 0 && m < 100)) throw UserError("--predict-moisture = " + FormatNumber(m) + " must be in (0, 100)");
-  // Outputs are checked before hours of simulation, not after.
-  auto check_output = [](const std::string& path, const std::string& flag) {
-    if (path.empty()) return;
-    if (std::filesystem::is_directory(path)) throw UserError(flag + " '" + path + "' is a directory");
-    const auto parent = std::filesystem::path(path).parent_path();
-    if (!parent.empty() && !std::filesystem::is_directory(parent))
-      throw UserError(flag + " '" + path + "': directory '" + parent.string() + "' does not exist");
-  };
-  check_output(o.output, "-o");
-  check_output(o.html, "--html");
-  check_output(o.archive, "--archive");
+  // Outputs are checked before hours of simulation, not after; none may be an input.
+  const std::string archive_path =
+      o.archive.empty() ? std::filesystem::path(o.config).stem().string() + ".h5" : o.archive;
+  CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)},
+                    {"--html", o.html, OutputKind::kHtml},
+                    {"--archive", archive_path, OutputKind::kHdf5}},
+                   {o.config, o.measurements}, o.force);
   std::vector<int> moistures;
   for (int m : o.moistures)
     if (std::find(moistures.begin(), moistures.end(), m) == moistures.end()) moistures.push_back(m);
@@ -283,7 +280,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   CampaignOptions options;
   options.moistures = moistures;
   options.jobs = o.jobs;
-  options.archive_path = o.archive.empty() ? std::filesystem::path(o.config).stem().string() + ".h5" : o.archive;
+  options.archive_path = archive_path;
   options.command_line = o.command_line;
   options.measurements_path = o.measurements;
   options.show_progress = StderrIsTerminal();
@@ -352,8 +349,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     const auto html_rows = SummaryRows(result, plan, &header, false);
     WriteFileAtomic(o.html, HtmlReport(result, plan, header, html_rows, o.command_line));
   }
-  if (o.output.empty()) std::cout << text;
-  else WriteFileAtomic(o.output, text);
+  if (o.format == Format::kCsv && !o.output.empty() && !IsStdStream(o.output)) text = CsvVersionLine(o.command_line) + text;
+  WriteOutput(o.output, text);
   bool all_verified = true;
   for (const auto& m : result.results) all_verified &= m.verified();
   // A calibration that the verification did not confirm is reported, but not as a success.
@@ -377,7 +374,8 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--predict-moisture", o->predict_moisture, "Also print the parameters the trend lines give at this moisture content");
   cmd->add_option("--html", o->html, "Write a self-contained HTML report");
   AddFormatOption(cmd, &o->format);
-  cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically)");
+  cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically; - for standard output)");
+  cmd->add_flag("--force", o->force, "Replace existing output files (or a foreign --archive) even when they are not of their kind");
   cmd->callback([o, cmd] {
     o->command_line = "pelletcal calibrate";
     for (const auto& opt : cmd->get_options())

@@ -21,6 +21,8 @@ struct DoeOptions {
   std::uint64_t randomize_seed = 0;
   Format format = Format::kTable;
   std::string output;
+  bool force = false;
+  std::string command_line;
 };
 
 std::vector<double> ParseNumbers(const std::string& text, const std::string& what) {
@@ -126,6 +128,7 @@ std::string TableText(const doe::Design& d) {
 }
 
 int RunDoe(const DoeOptions& o) {
+  CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)}}, {}, o.force);
   const doe::Design design = BuildDesign(o);
   std::string text;
   switch (o.format) {
@@ -135,8 +138,10 @@ int RunDoe(const DoeOptions& o) {
     case Format::kTable: text = TableText(design); break;
   }
   if (!text.empty() && text.back() != '\n') text += '\n';
-  if (o.output.empty()) std::cout << text;
-  else WriteFileAtomic(o.output, text);
+  // A CSV file records the program and the command that made it (a '#' line, skipped by the
+  // program's own CSV reader); standard output stays plain for pipes.
+  if (o.format == Format::kCsv && !o.output.empty() && !IsStdStream(o.output)) text = CsvVersionLine(o.command_line) + text;
+  WriteOutput(o.output, text);
   return 0;
 }
 
@@ -156,10 +161,15 @@ void AddDoeCommand(CLI::App& app) {
   cmd->add_option("--low", options->lows, "Actual low value of each factor (with --high and --bounds-at)");
   cmd->add_option("--high", options->highs, "Actual high value of each factor");
   cmd->add_option("--bounds-at", options->bounds_at, "Coded value that --low/--high correspond to: 1 (factorial points) or alpha (axial points)");
-  cmd->add_option("--randomize", options->randomize_seed, "Randomise the run order with this seed (0 = standard order)");
+  cmd->add_option("--randomize", options->randomize_seed, "Randomise the run order with this seed (0 = standard order)")
+      ->check(NotNegative());
   AddFormatOption(cmd, &options->format);
-  cmd->add_option("-o,--output", options->output, "Write to this file (atomically) instead of standard output");
-  cmd->callback([options] {
+  cmd->add_option("-o,--output", options->output, "Write to this file (atomically; - for standard output) instead of standard output");
+  cmd->add_flag("--force", options->force, "Replace an existing -o file even when it is not of the output's kind");
+  cmd->callback([options, cmd] {
+    options->command_line = "doe";
+    for (const auto& opt : cmd->get_options())
+      for (const auto& v : opt->results()) options->command_line += " " + opt->get_name() + " " + v;
     const int code = RunDoe(*options);
     if (code != 0) throw CLI::RuntimeError(code);
   });

@@ -27,6 +27,7 @@ struct OptimizeOptions {
   double tolerance = 1e-3;
   Format format = Format::kTable;
   std::string output;
+  bool force = false;
   std::vector<std::string> model_files;  // fitted models (anova JSON) instead of DATA
 };
 
@@ -34,15 +35,15 @@ struct OptimizeOptions {
 // "response", "coefficients" {term: value} and optionally "input": {"factors": [...]}).
 // Term names are Intercept, A, A*B, A^2 over the factor names.
 optimize::NamedResponse LoadModelFile(const std::string& path, const std::vector<std::string>& factors) {
-  std::ifstream in(path);
-  if (!in) throw UserError(path + ": no such file");
+  const std::string text = ReadInputFile(path, "--model-file");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw UserError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
-  if (!j.is_object() || !j.contains("response") || !j.contains("coefficients") || !j["coefficients"].is_object())
+  if (!j.is_object() || !j.contains("response") || !j["response"].is_string() || !j.contains("coefficients") ||
+      !j["coefficients"].is_object())
     throw UserError(path + ": expected an object with \"response\" and \"coefficients\" (the output of anova --format json)");
   optimize::NamedResponse r;
   r.name = j["response"].get<std::string>();
@@ -122,6 +123,11 @@ nlohmann::json CandidateJson(const optimize::Candidate& c, const std::vector<std
 }
 
 int RunOptimize(const OptimizeOptions& o) {
+  {
+    std::vector<std::string> inputs = o.model_files;
+    inputs.push_back(o.design.data_path);
+    CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)}}, inputs, o.force);
+  }
   if (o.targets.empty()) throw UserError("no --target given: use --target NAME=VALUE (one per response)");
   std::vector<optimize::Target> targets;
   std::vector<std::string> response_names;
@@ -156,6 +162,8 @@ int RunOptimize(const OptimizeOptions& o) {
   if (o.selection == "nearest-centre") search.selection = optimize::Selection::kNearestCentre;
   else if (o.selection == "lowest-objective") search.selection = optimize::Selection::kLowestObjective;
   else throw UserError("--select '" + o.selection + "' must be nearest-centre or lowest-objective");
+  if (o.starts < 1 || o.starts > 100000)
+    throw UserError("--starts = " + std::to_string(o.starts) + " must be in [1, 100000]");
   search.num_starts = o.starts;
   search.seed = o.seed;
   search.match_tolerance = o.tolerance;
@@ -242,8 +250,7 @@ int RunOptimize(const OptimizeOptions& o) {
     }
     text = out.str();
   }
-  if (o.output.empty()) std::cout << text;
-  else WriteFileAtomic(o.output, text);
+  WriteOutput(o.output, text);
   // An unreachable target is a result, not an error, but scripts need to tell: exit 3.
   if (result.status == optimize::SearchStatus::kUnreachable) throw CLI::RuntimeError(3);
   return 0;
@@ -265,10 +272,11 @@ void AddOptimizeCommand(CLI::App& app) {
   cmd->add_option("--alpha", o->alpha, "Half-width of the search region in coded units (default: the design's axial distance)");
   cmd->add_option("--select", o->selection, "Rule among several exact matches: nearest-centre (default) or lowest-objective");
   cmd->add_option("--starts", o->starts, "Multistart points (default 64)");
-  cmd->add_option("--seed", o->seed, "Seed of the start points (default 1)");
+  cmd->add_option("--seed", o->seed, "Seed of the start points (default 1)")->check(NotNegative());
   cmd->add_option("--tolerance", o->tolerance, "Relative error under which a target counts as matched (default 1e-3)");
   AddFormatOption(cmd, &o->format, false, true);
-  cmd->add_option("-o,--output", o->output, "Write the result to this file (atomically)");
+  cmd->add_option("-o,--output", o->output, "Write the result to this file (atomically; - for standard output)");
+  cmd->add_flag("--force", o->force, "Replace an existing -o file even when it is not of the output's kind");
   cmd->callback([o] { RunOptimize(*o); });
 }
 

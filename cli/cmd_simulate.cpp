@@ -1,4 +1,5 @@
 // pelletcal simulate: one DEM double-compression TPA run from a TOML configuration.
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -26,7 +27,63 @@ struct SimulateOptions {
   Format format = Format::kTable;
   std::string output_h5, curve_csv, plot;
   bool print_config = false;
+  bool force = false;
+  std::string max_memory = "4G";
 };
+
+// "4G", "512M", "2e9" -> bytes (K, M, G, T are powers of 1024; a bare number is bytes).
+double ParseMemorySize(const std::string& text) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  double scale = 1.0;
+  std::string suffix = used == 0 ? text : text.substr(used);
+  if (suffix.size() == 2 && (suffix[1] == 'B' || suffix[1] == 'b')) suffix.pop_back();
+  if (suffix.size() == 1) {
+    switch (std::toupper(static_cast<unsigned char>(suffix[0]))) {
+      case 'K': scale = 1024.0; break;
+      case 'M': scale = 1024.0 * 1024.0; break;
+      case 'G': scale = 1024.0 * 1024.0 * 1024.0; break;
+      case 'T': scale = 1024.0 * 1024.0 * 1024.0 * 1024.0; break;
+      default: scale = 0.0;
+    }
+  } else if (!suffix.empty()) {
+    scale = 0.0;
+  }
+  if (used == 0 || scale == 0.0 || !std::isfinite(value) || !(value > 0.0))
+    throw UserError("--max-memory '" + text + "' must be a positive size such as 4G, 512M or 2e9 (bytes)");
+  return value * scale;
+}
+
+std::string Bytes(double bytes) {
+  if (bytes >= 1024.0 * 1024.0 * 1024.0) return FormatNumber(bytes / (1024.0 * 1024.0 * 1024.0), 3) + " GiB";
+  return FormatNumber(bytes / (1024.0 * 1024.0), 3) + " MiB";
+}
+
+nlohmann::json EstimateJson(const core::RunCostEstimate& e, double max_memory) {
+  return {{"particles", e.particles},         {"time_step_s", e.time_step_s},
+          {"steps", e.steps},                 {"particle_steps", e.particle_steps},
+          {"curve_samples", e.curve_samples}, {"snapshots", e.snapshots},
+          {"memory_bytes", e.memory_bytes},   {"max_memory_bytes", max_memory},
+          {"wall_s", e.wall_s}};
+}
+
+std::string EstimateToml(const core::RunCostEstimate& e, double max_memory) {
+  std::ostringstream s;
+  s << "\n# Estimated cost (before the pellet is built; limits: numerics.max_steps, numerics.max_particle_steps, "
+       "--max-memory)\n"
+    << "# spheres        " << FormatNumber(e.particles, 6) << "\n"
+    << "# time step      " << FormatNumber(e.time_step_s, 4) << " s\n"
+    << "# steps          " << FormatNumber(e.steps, 4) << "\n"
+    << "# particle-steps " << FormatNumber(e.particle_steps, 4) << " (about " << FormatNumber(e.wall_s, 3)
+    << " s on one core)\n"
+    << "# memory         " << Bytes(e.memory_bytes) << " of " << Bytes(max_memory) << " allowed\n";
+  return s.str();
+}
 
 // Percent and remaining time on one stderr line, redrawn in place; only on a terminal.
 class Progress {
@@ -60,17 +117,9 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
-void CheckOutputDirectory(const std::string& path, const char* flag) {
-  if (path.empty()) return;
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
-    throw UserError(std::string(flag) + " " + path + ": no directory '" + parent.string() + "'");
-  if (std::filesystem::is_directory(path, ec)) throw UserError(std::string(flag) + " " + path + ": is a directory");
-}
-
-std::string CurveCsv(const core::SimulationResult& r) {
+std::string CurveCsv(const SimulateOptions& o, const core::SimulationResult& r) {
   std::ostringstream out;
+  out << CsvVersionLine("simulate --config " + o.config);
   out << "time_s,gap_m,displacement_m,force_moving_N,force_fixed_N,intact_bonds,kinetic_energy_J,external_work_J\n";
   for (const core::CurveSample& s : r.curve) {
     out << ShortestNumber(s.time_s) << "," << ShortestNumber(s.gap_m) << "," << ShortestNumber(s.displacement_m)
@@ -205,15 +254,35 @@ std::string ResultTable(const SimulateOptions& o, const core::SimulationResult& 
 }
 
 int RunSimulate(const SimulateOptions& o) {
+  const double max_memory = ParseMemorySize(o.max_memory);
+  if (IsStdStream(o.output_h5)) throw UserError("-o -: the HDF5 run file needs a file name, not standard output");
+  if (IsStdStream(o.curve_csv) && IsStdStream(o.plot))
+    throw UserError("--curve-csv - and --plot -: only one output can go to standard output");
+  std::vector<OutputPath> outputs{{"-o", o.output_h5, OutputKind::kHdf5},
+                                  {"--curve-csv", o.curve_csv, OutputKind::kCsv},
+                                  {"--plot", o.plot, OutputKind::kSvg}};
+  if (!o.output_h5.empty()) outputs.push_back({"-o (its .xmf)", XdmfPathFor(o.output_h5), OutputKind::kText});
+  // Outputs are checked before the configuration is even read, so a typo cannot cost a run.
+  CheckOutputPaths(outputs, {o.config}, o.force);
+
   const SimulateInputs inputs = LoadSimulateConfig(o.config, o.sets);
+  const core::RunCostEstimate estimate = core::EstimateRunCost(inputs.simulation);
   if (o.print_config) {
-    std::cout << (o.format == Format::kJson ? SimulateInputsToJson(inputs).dump(2) + "\n"
-                                            : SimulateInputsToToml(inputs));
+    if (o.format == Format::kJson) {
+      nlohmann::json j = SimulateInputsToJson(inputs);
+      j["estimate"] = EstimateJson(estimate, max_memory);
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << SimulateInputsToToml(inputs) << EstimateToml(estimate, max_memory);
+    }
     return 0;
   }
-  CheckOutputDirectory(o.output_h5, "-o");
-  CheckOutputDirectory(o.curve_csv, "--curve-csv");
-  CheckOutputDirectory(o.plot, "--plot");
+  if (!(estimate.memory_bytes <= max_memory))
+    throw UserError("--max-memory " + o.max_memory + " is exceeded: the run needs about " + Bytes(estimate.memory_bytes) +
+                    " (" + FormatNumber(estimate.particles, 4) + " spheres, " + FormatNumber(estimate.curve_samples, 4) +
+                    " curve samples, " + FormatNumber(estimate.snapshots, 4) + " snapshots); raise --max-memory to run it");
+  const std::string cost_error = core::CheckRunCost(inputs.simulation, estimate);
+  if (!cost_error.empty()) throw UserError(o.config + ": " + cost_error);
 
   InterruptGuard interrupt_guard;
   Progress progress(StderrIsTerminal());
@@ -239,11 +308,13 @@ int RunSimulate(const SimulateOptions& o) {
     std::cerr << "pelletcal: interrupted; no output written\n";
     return 130;
   }
-  if (!o.curve_csv.empty()) WriteFileAtomic(o.curve_csv, CurveCsv(result));
-  if (!o.plot.empty()) WriteFileAtomic(o.plot, CurvePlotSvg(inputs, result));
+  if (!o.curve_csv.empty()) WriteOutput(o.curve_csv, CurveCsv(o, result));
+  if (!o.plot.empty()) WriteOutput(o.plot, SvgWithVersion(CurvePlotSvg(inputs, result), "simulate --config " + o.config));
 
-  if (o.format == Format::kJson) std::cout << ResultJson(o, inputs, result).dump(2) << "\n";
-  else std::cout << ResultTable(o, result);
+  // With the curve or the plot on standard output, the summary goes to standard error.
+  std::ostream& summary = IsStdStream(o.curve_csv) || IsStdStream(o.plot) ? std::cerr : std::cout;
+  if (o.format == Format::kJson) summary << ResultJson(o, inputs, result).dump(2) << "\n";
+  else summary << ResultTable(o, result);
   return 0;
 }
 
@@ -253,12 +324,16 @@ void AddSimulateCommand(CLI::App& app) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "simulate", "Run one DEM double-compression TPA of a bonded-particle pellet from a TOML configuration");
-  cmd->add_option("--config", options->config, "Configuration file (TOML; keys in docs/simulate.md)")->required();
+  cmd->add_option("--config", options->config, "Configuration file (TOML; keys in docs/simulate.md; - reads standard input)")->required();
   cmd->add_option("--set", options->sets, "Override one key: section.key=value (repeatable), e.g. --set tpa.strain=0.3");
   AddFormatOption(cmd, &options->format, /*allow_csv=*/false, /*allow_md=*/false);
   cmd->add_option("-o,--output", options->output_h5, "Write the run to this HDF5 file (plus an .xmf beside it for snapshots)");
-  cmd->add_option("--curve-csv", options->curve_csv, "Write the force-displacement-time curve as CSV");
-  cmd->add_option("--plot", options->plot, "Write a force-displacement plot (SVG)");
+  cmd->add_option("--curve-csv", options->curve_csv, "Write the force-displacement-time curve as CSV (- for standard output)");
+  cmd->add_option("--plot", options->plot, "Write a force-displacement plot (SVG; - for standard output)");
+  cmd->add_flag("--force", options->force,
+                "Replace existing output files even when they are not of the output's kind (never an input)");
+  cmd->add_option("--max-memory", options->max_memory,
+                  "Refuse a run whose estimated memory exceeds this size, e.g. 8G (default 4G)");
   cmd->add_flag("--print-config", options->print_config,
                 "Print the resolved configuration (TOML, or JSON with --format json) and exit without simulating");
   cmd->callback([options] {

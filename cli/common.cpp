@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <map>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -65,6 +66,8 @@ std::vector<std::string> ReadHeaderRow(std::istream& in, int* line_number) {
   std::string line;
   while (std::getline(in, line)) {
     ++*line_number;
+    // A UTF-8 byte-order mark (spreadsheets' "CSV UTF-8") is not part of the first name.
+    if (*line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     return SplitCsvLine(trimmed);
@@ -96,6 +99,11 @@ int RunApp(CLI::App& app, int argc, char** argv) {
     std::replace(what.begin(), what.end(), '\n', ' ');
     std::cerr << "pelletcal: error: " << what << "\n";
     return 2;
+  } catch (const Interrupted& e) {
+    std::string what = e.what();
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    std::cerr << "pelletcal: " << what << "\n";
+    return kExitInterrupted;
   } catch (const std::exception& e) {
     std::string what = e.what();
     std::replace(what.begin(), what.end(), '\n', ' ');
@@ -105,13 +113,28 @@ int RunApp(CLI::App& app, int argc, char** argv) {
 }
 
 void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv, bool allow_md) {
-  std::map<std::string, Format> map{{"table", Format::kTable}, {"json", Format::kJson}};
-  if (allow_csv) map.emplace("csv", Format::kCsv);
-  if (allow_md) map.emplace("md", Format::kMarkdown);
+  std::vector<std::pair<std::string, Format>> formats{{"table", Format::kTable}, {"json", Format::kJson}};
+  if (allow_csv) formats.emplace_back("csv", Format::kCsv);
+  if (allow_md) formats.emplace_back("md", Format::kMarkdown);
   std::string names;
-  for (const auto& [name, value] : map) names += (names.empty() ? "" : "|") + name;
-  cmd->add_option("--format", *out, "Output format: " + names + " (default table)")
-      ->transform(CLI::CheckedTransformer(map, CLI::ignore_case));
+  for (const auto& [name, value] : formats) names += (names.empty() ? "" : "|") + name;
+  // The names only: the enum's numbers are not a user-facing spelling (--format 1 is refused).
+  cmd->add_option_function<std::string>(
+         "--format",
+         [out, formats, names](const std::string& text) {
+           std::string lower = text;
+           std::transform(lower.begin(), lower.end(), lower.begin(),
+                          [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+           for (const auto& [name, value] : formats) {
+             if (name == lower) {
+               *out = value;
+               return;
+             }
+           }
+           throw CLI::ValidationError("--format", "'" + text + "' must be one of " + names);
+         },
+         "Output format: " + names + " (default table)")
+      ->type_name(names);
 }
 
 nlohmann::json FiniteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -158,6 +181,156 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   }
 }
 
+void WriteOutput(const std::string& path, const std::string& contents) {
+  if (path.empty() || IsStdStream(path)) {
+    std::cout << contents;
+    std::cout.flush();
+    return;
+  }
+  WriteFileAtomic(path, contents);
+}
+
+namespace {
+
+// The first `limit` bytes of `path` (fewer if the file is shorter).
+std::string FileHead(const std::string& path, std::size_t limit) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(limit, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(limit));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+  return head;
+}
+
+bool IsHdf5Head(const std::string& head) { return head.rfind("\x89HDF\r\n\x1a\n", 0) == 0; }
+bool IsTextHead(const std::string& head) { return head.find('\0') == std::string::npos; }
+
+std::string LowerAscii(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+const char* KindName(OutputKind kind) {
+  switch (kind) {
+    case OutputKind::kHdf5: return "an HDF5 file (a pelletcal run file or archive)";
+    case OutputKind::kCsv: return "a CSV file written by pelletcal";
+    case OutputKind::kJson: return "a JSON file written by pelletcal";
+    case OutputKind::kHtml: return "an HTML file";
+    case OutputKind::kSvg: return "an SVG file";
+    case OutputKind::kText: return "a text file";
+  }
+  return "a file";
+}
+
+// True when the existing, non-empty file `head` starts with may be replaced by output of `kind`.
+bool IsOfKind(const std::string& head, OutputKind kind) {
+  const std::string lower = LowerAscii(head);
+  switch (kind) {
+    case OutputKind::kHdf5: return IsHdf5Head(head);
+    case OutputKind::kCsv: return IsTextHead(head) && lower.find("pelletcal") != std::string::npos;
+    case OutputKind::kJson: return IsTextHead(head) && lower.find("\"program_version\"") != std::string::npos;
+    case OutputKind::kHtml: {
+      const std::string t = Trim(lower);
+      return IsTextHead(head) && (t.rfind("<!doctype html", 0) == 0 || t.rfind("<html", 0) == 0);
+    }
+    case OutputKind::kSvg: return IsTextHead(head) && lower.find("<svg") != std::string::npos;
+    case OutputKind::kText: return IsTextHead(head) && !IsHdf5Head(head);
+  }
+  return false;
+}
+
+}  // namespace
+
+OutputKind OutputKindOf(Format format) {
+  switch (format) {
+    case Format::kJson: return OutputKind::kJson;
+    case Format::kCsv: return OutputKind::kCsv;
+    case Format::kTable:
+    case Format::kMarkdown: return OutputKind::kText;
+  }
+  return OutputKind::kText;
+}
+
+void CheckOutputPaths(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs, bool force) {
+  namespace fs = std::filesystem;
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const OutputPath& o = outputs[i];
+    if (o.path.empty() || IsStdStream(o.path)) continue;
+    const std::string what = o.flag + " '" + o.path + "'";
+    std::error_code ec;
+    const fs::path parent = fs::path(o.path).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+      throw UserError(what + ": no directory '" + parent.string() + "'");
+    if (fs::is_directory(o.path, ec)) throw UserError(what + " is a directory");
+    const bool exists = fs::exists(o.path, ec);
+    for (const std::string& input : inputs) {
+      if (input.empty() || IsStdStream(input)) continue;
+      std::error_code eq_ec;
+      if (exists && fs::exists(input, eq_ec) && fs::equivalent(o.path, input, eq_ec))
+        throw UserError(what + " is the input file '" + input + "'; an output never replaces an input");
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      const OutputPath& p = outputs[j];
+      if (p.path.empty() || IsStdStream(p.path)) continue;
+      std::error_code eq_ec, a_ec, b_ec;
+      const fs::path a = fs::weakly_canonical(o.path, a_ec), b = fs::weakly_canonical(p.path, b_ec);
+      const bool same = p.path == o.path ||
+                        (exists && fs::exists(p.path, eq_ec) && fs::equivalent(o.path, p.path, eq_ec)) ||
+                        (!a_ec && !b_ec && !a.empty() && a == b);
+      if (same) throw UserError(what + " and " + p.flag + " '" + p.path + "' name the same file");
+    }
+    if (!exists || force) continue;
+    if (!fs::is_regular_file(o.path, ec))
+      throw UserError(what + " exists and is not a regular file; use --force to replace it");
+    // JSON keys are sorted, so "program_version" may come late: look at the first MiB.
+    const std::string head = FileHead(o.path, o.kind == OutputKind::kHdf5 ? 8 : 1u << 20);
+    if (head.empty()) continue;  // an empty file holds nothing to lose
+    if (!IsOfKind(head, o.kind))
+      throw UserError(what + " exists and is not " + KindName(o.kind) + "; use --force to replace it");
+  }
+}
+
+std::string CsvVersionLine(const std::string& what) {
+  return std::string("# pelletcal ") + kProgramVersion + (what.empty() ? "" : " " + what) + "\n";
+}
+
+std::string SvgWithVersion(const std::string& svg, const std::string& what) {
+  const auto open = svg.find("<svg");
+  const auto end = open == std::string::npos ? std::string::npos : svg.find('>', open);
+  if (end == std::string::npos) return svg;
+  std::string comment = std::string("<!-- pelletcal ") + kProgramVersion + (what.empty() ? "" : " " + what);
+  // "--" may not occur inside an XML comment.
+  for (std::size_t p = comment.find("--", 4); p != std::string::npos; p = comment.find("--", p)) comment.replace(p, 2, "- -");
+  return svg.substr(0, end + 1) + "\n" + comment + " -->" + svg.substr(end + 1);
+}
+
+namespace {
+// Standard input, read once: several readers of one "-" argument (header, then rows) see the
+// same text.
+const std::string& StdinText() {
+  static const std::string text = [] {
+    std::ostringstream s;
+    s << std::cin.rdbuf();
+    return s.str();
+  }();
+  return text;
+}
+}  // namespace
+
+std::string ReadInputFile(const std::string& path, const std::string& what) {
+  if (IsStdStream(path)) return StdinText();
+  const std::string prefix = what.empty() ? path : what + " " + path;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw UserError(prefix + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw UserError(prefix + ": is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UserError(prefix + ": cannot open for reading (" + std::strerror(errno) + ")");
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) throw UserError(prefix + ": read error");
+  return s.str();
+}
+
 int Table::ColumnIndex(const std::string& name) const {
   for (std::size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name) return static_cast<int>(i);
@@ -186,11 +359,10 @@ std::vector<std::string> Table::TextColumn(const std::string& name) const {
 }
 
 Table ReadCsvTable(const std::string& path, const std::vector<std::string>& numeric_columns) {
-  std::ifstream in(path);
-  if (!in) {
-    if (!std::filesystem::exists(path)) throw UserError(path + ": no such file");
-    throw UserError(path + ": cannot open for reading");
-  }
+  std::error_code ec;
+  if (!IsStdStream(path) && std::filesystem::is_directory(path, ec))
+    throw UserError(path + ": is a directory, not a CSV file");
+  std::istringstream in(ReadInputFile(path, ""));
   Table table;
   table.path = path;
   int line_number = 0;
@@ -242,10 +414,9 @@ Table ReadCsvTable(const std::string& path, const std::vector<std::string>& nume
 
 std::vector<std::string> ReadCsvHeader(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw UserError(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw UserError(path + ": is a directory, not a CSV file");
-  std::ifstream in(path);
-  if (!in) throw UserError(path + ": cannot open for reading");
+  if (!IsStdStream(path) && std::filesystem::is_directory(path, ec))
+    throw UserError(path + ": is a directory, not a CSV file");
+  std::istringstream in(ReadInputFile(path, ""));
   int line_number = 0;
   std::vector<std::string> header = ReadHeaderRow(in, &line_number);
   if (header.empty()) throw UserError(path + ": empty file (expected a header row)");
@@ -308,6 +479,19 @@ InterruptGuard::~InterruptGuard() {
   sigaction(SIGTERM, &old_term_, nullptr);
 }
 bool InterruptRequested() { return g_interrupted != 0; }
+void ThrowIfInterrupted(const std::string& message) {
+  if (InterruptRequested()) throw Interrupted(message);
+}
+
+CLI::Validator NotNegative() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string t = Trim(text);
+        if (!t.empty() && t[0] == '-') return "must be >= 0, not " + t;
+        return "";
+      },
+      "", "NotNegative");
+}
 void RequestInterrupt() { g_interrupted = 1; }
 
 }  // namespace pelletcal::cli

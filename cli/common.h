@@ -4,6 +4,7 @@
 #pragma once
 
 #include <csignal>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -24,12 +25,24 @@ class UserError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Ctrl-C or SIGTERM stopped a command: printed as one line "pelletcal: <message>", exit
+// code 130 (the shell's code for SIGINT), distinct from bad input.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Exit codes (README "Commands"): 0 success, 1 run failure, 2 bad input or usage,
+// 3 unreachable optimize target, 4 calibration not verified, 130 interrupted.
+inline constexpr int kExitInterrupted = 130;
+
 // Parses, runs the chosen subcommand and maps every failure to a one-line message and a
-// non-zero exit code (2 bad input or usage, 1 run failure).
+// non-zero exit code (2 bad input or usage, 1 run failure, 130 interrupted).
 int RunApp(CLI::App& app, int argc, char** argv);
 
 enum class Format { kTable, kJson, kCsv, kMarkdown };
-// Adds --format with the given allowed values to `cmd`, storing into `out`.
+// Adds --format with the given allowed values to `cmd`, storing into `out`. Only the names
+// are accepted (case-insensitive), not the enum's numbers.
 void AddFormatOption(CLI::App* cmd, Format* out, bool allow_csv = true, bool allow_md = true);
 // A JSON number, or null when `v` is NaN or infinite (JSON has no such numbers).
 nlohmann::json FiniteOrNull(double v);
@@ -42,6 +55,47 @@ std::string FormatName(Format format);
 void WriteFileAtomic(const std::string& path, const std::string& contents);
 // Temporary name used for an atomic write of `path` (unique per process).
 std::string TemporaryPathFor(const std::string& path);
+
+// "-" as a file argument: standard input for an input, standard output for an output.
+inline bool IsStdStream(const std::string& path) { return path == "-"; }
+
+// Writes a command's result: to standard output when `path` is empty or "-", else atomically
+// to the file.
+void WriteOutput(const std::string& path, const std::string& contents);
+
+// What an output file holds; an existing file at an output path is replaced only when it is
+// of the same kind (or empty, or --force is given), so a typo cannot destroy a measurement
+// file or a foreign archive.
+enum class OutputKind {
+  kHdf5,  // starts with the HDF5 signature
+  kCsv,   // text recording "pelletcal" (the version line the program writes)
+  kJson,  // text with a "program_version" key
+  kHtml,  // text starting with an HTML document
+  kSvg,   // text with an <svg element
+  kText,  // any text file (no NUL byte): tables and Markdown
+};  // (text kinds are judged on the file's first MiB)
+
+// One output of a command: the flag that names it, the path, its kind.
+struct OutputPath {
+  std::string flag;
+  std::string path;
+  OutputKind kind;
+};
+// Checks every output before anything is computed: not a directory, its directory exists,
+// not the same file as any of `inputs` (compared by device and inode, so links and "./a"
+// versus "a" are caught) nor as another output, and an existing file is of its kind unless
+// `force`. "-" and empty paths are skipped. Throws UserError naming the flag and the path.
+void CheckOutputPaths(const std::vector<OutputPath>& outputs, const std::vector<std::string>& inputs, bool force);
+// The format's output kind (table and md: kText).
+OutputKind OutputKindOf(Format format);
+// The first line of a CSV file the program writes: "# pelletcal <version> <what>".
+std::string CsvVersionLine(const std::string& what);
+// `svg` with a comment recording the program version after its opening <svg ...> tag.
+std::string SvgWithVersion(const std::string& svg, const std::string& what);
+
+// Reads a whole input file ("-": standard input); UserError naming `what` and the path for a
+// missing file, a directory or an unreadable file.
+std::string ReadInputFile(const std::string& path, const std::string& what);
 
 // A numeric table read from CSV: a header row then rows of numbers. Empty cells, text,
 // NaN and Inf are rejected with the file, line and column in the message.
@@ -56,13 +110,14 @@ struct Table {
   std::vector<double> Column(const std::string& name) const;
   std::vector<std::string> TextColumn(const std::string& name) const;
 };
-// Reads `path`. Only the columns in `numeric_columns` must be numeric (all if empty); other
+// Reads `path` ("-": standard input; a UTF-8 byte-order mark is skipped). Only the columns in `numeric_columns` must be numeric (all if empty); other
 // columns may hold text and are read as NaN.
 Table ReadCsvTable(const std::string& path, const std::vector<std::string>& numeric_columns = {});
 // The header row of `path` as ReadCsvTable sees it (the first line that is neither blank nor a
 // '#' comment, split at commas outside double quotes, fields trimmed), for callers that pick
 // columns by their header before reading the rows. A directory or a file without a header
-// row is a UserError.
+// row is a UserError. "-" (standard input) is read once and kept for the ReadCsvTable call
+// that follows.
 std::vector<std::string> ReadCsvHeader(const std::string& path);
 
 // `text` without leading and trailing blanks (space, tab, CR, LF).
@@ -95,7 +150,13 @@ class InterruptGuard {
   struct sigaction old_int_ {}, old_term_ {};
 };
 bool InterruptRequested();
+// Throws Interrupted with `message` when Ctrl-C or SIGTERM arrived.
+void ThrowIfInterrupted(const std::string& message);
 void RequestInterrupt();  // e.g. a worker thread that failed stops the others
+
+// A check for unsigned options (seeds, counts): refuses "-1" with "must be >= 0, not -1"
+// (CLI11 alone would wrap -1 to 2^64 - 1).
+CLI::Validator NotNegative();
 
 // True when stdout/stderr is a terminal (progress bars are shown only then).
 bool StderrIsTerminal();

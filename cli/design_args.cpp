@@ -1,5 +1,6 @@
 #include "design_args.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common.h"
@@ -57,6 +58,11 @@ fit::FitOptions DesignArgs::FitOptions() const {
   else if (model == "2fi") o.order = fit::ModelOrder::kTwoFactorInteraction;
   else if (model == "quadratic") o.order = fit::ModelOrder::kQuadratic;
   else throw UserError("--model '" + model + "' must be linear, 2fi or quadratic");
+  // The flags' own names in the messages (the fitter's would name its option fields).
+  if (backward_p != 0.0 && !(backward_p > 0.0 && backward_p < 1.0))
+    throw UserError("--backward = " + FormatNumber(backward_p) + " must be a p-value in (0, 1), e.g. 0.1");
+  if (!(replicate_tolerance >= 0.0 && std::isfinite(replicate_tolerance)))
+    throw UserError("--replicate-tolerance = " + FormatNumber(replicate_tolerance) + " must be a finite number >= 0");
   if (backward_p != 0.0) {
     o.backward_elimination = true;
     o.elimination_p = backward_p;
@@ -78,7 +84,7 @@ ActualCoding DesignArgs::Actual() const {
 }
 
 void AddDesignArgs(CLI::App* cmd, DesignArgs* args) {
-  cmd->add_option("DATA", args->data_path, "CSV file: a header row, one row per run, factor and response columns");
+  cmd->add_option("DATA", args->data_path, "CSV file: a header row, one row per run, factor and response columns (- reads standard input)");
   cmd->add_option("--factors", args->factors, "Factor columns, comma separated (default X1,X2,X3)");
   cmd->add_option("--centre", args->centre,
                   "Factor columns hold actual values; coded X = (x - centre)/step. One centre per factor");
@@ -95,6 +101,15 @@ void AddDesignArgs(CLI::App* cmd, DesignArgs* args) {
 std::vector<fit::FitReport> FitAll(const DesignData& data, const fit::FitOptions& options) {
   std::vector<fit::FitReport> reports;
   for (std::size_t r = 0; r < data.responses.size(); ++r) {
+    // A constant response has nothing to explain: its F and p would be computed on round-off.
+    const Eigen::VectorXd& y = data.responses[r];
+    if (y.size() > 0) {
+      const double spread = y.maxCoeff() - y.minCoeff();
+      const double scale = std::max(1e-300, y.cwiseAbs().maxCoeff());
+      if (!(spread > 1e-12 * scale))
+        throw UserError(data.path + ": response '" + data.response_names[r] + "' is constant (every run " +
+                        FormatNumber(y(0)) + "): it has no variance to analyse");
+    }
     fit::FitReport report =
         fit::FitResponseSurface(data.coded, data.responses[r], data.factor_names, data.response_names[r], options);
     if (!report.ok())

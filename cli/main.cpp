@@ -21,6 +21,23 @@ int main(int argc, char** argv) {
   pelletcal::cli::AddSimulateCommand(app);
   pelletcal::cli::AddTpaCommand(app);
   pelletcal::cli::AddCalibrateCommand(app);
+  app.add_subcommand("version", "Print the program version (same as --version)")->callback([] {
+    std::cout << "pelletcal " << pelletcal::cli::kProgramVersion << "\n";
+  });
+  // A mistyped command is named (CLI11 alone says only that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "pelletcal: error: unknown command '" << argv[1] << "' (commands: " << names << "; see --help)\n";
+      pelletcal::cli::StopMpi(mpi);
+      return 2;
+    }
+  }
   const int code = pelletcal::cli::RunApp(app, argc, argv);
   pelletcal::cli::StopMpi(mpi);
   return code;

@@ -203,6 +203,12 @@ const std::vector<KeyDef>& KeyTable() {
         "numerics", "snapshot_every_steps", INT_MIN, INT_MAX,
         [](const SimulateInputs& s) -> std::int64_t { return s.simulation.numerics.snapshot_every_steps; },
         [](SimulateInputs& s, std::int64_t v) { s.simulation.numerics.snapshot_every_steps = static_cast<int>(v); }));
+    d.push_back(IntKey(
+        "numerics", "max_steps", 1, INT64_MAX,
+        [](const SimulateInputs& s) -> std::int64_t { return s.simulation.numerics.max_steps; },
+        [](SimulateInputs& s, std::int64_t v) { s.simulation.numerics.max_steps = v; }));
+    d.push_back(RealKey("numerics", "max_particle_steps", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.numerics.max_particle_steps; }));
 
     d.push_back(RealKey("analysis", "averaging_window", Dim::kTime,
                         [](SimulateInputs& s) -> double& { return s.simulation.analysis.averaging_window_s; }));
@@ -327,7 +333,10 @@ void ApplyValue(const KeyDef& def, double to_si, const std::string& key, const t
   switch (def.kind) {
     case Kind::kReal: {
       if (!node.is_number()) throw UserError(what + " must be a number, not " + TypeName(node));
-      const double v = node.value<double>().value();
+      // An integer beyond 2^53 has no exact double, so toml++'s value<double>() is empty;
+      // the nearest double is what a real-valued key means.
+      const double v = node.is_integer() ? static_cast<double>(node.as_integer()->get())
+                                         : node.as_floating_point()->get();
       if (!std::isfinite(v)) throw UserError(what + " is not a finite number");
       def.real(*in) = v * to_si;
       return;
@@ -514,11 +523,15 @@ SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& sourc
 
 SimulateInputs LoadSimulateConfig(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw UserError(path + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw UserError(path + ": is a directory, not a configuration file");
+  if (!IsStdStream(path) && !std::filesystem::exists(path, ec)) throw UserError(path + ": no such file");
+  if (!IsStdStream(path) && std::filesystem::is_directory(path, ec))
+    throw UserError(path + ": is a directory, not a configuration file");
+  // Read first, so an unreadable file is reported as such, not as a syntax error at 0:0.
+  std::string text = ReadInputFile(path, "");
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // toml++ also skips it; kept explicit
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, std::string_view(path));
   } catch (const toml::parse_error& e) {
     throw UserError(ParseErrorMessage(e, path));
   }

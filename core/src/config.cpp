@@ -1,11 +1,16 @@
 // Presets, the calibration-factor mapping and configuration validation.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <string>
 
+#include "bonds.h"
+#include "contact_laws.h"
+#include "particles.h"
 #include "pellet_generator.h"
 #include "pelletcal/core/simulate.h"
+#include "time_step.h"
 
 namespace pelletcal::core {
 
@@ -76,6 +81,10 @@ class Rules {
   void Open(const char* field, double v, double lo, double hi, const char* rule) {
     Check(v > lo && v < hi, field, v, rule);
   }
+  // lo <= v <= hi: the physically meaningful range of a quantity (docs/simulate.md).
+  void Range(const char* field, double v, double lo, double hi, const char* rule) {
+    Check(v >= lo && v <= hi, field, v, rule);
+  }
 
  private:
   std::string* error_;
@@ -84,16 +93,33 @@ class Rules {
 
 void CheckMaterial(Rules& r, const Material& m, bool plate) {
   r.Positive(plate ? "plate.density_kg_m3" : "particle.density_kg_m3", m.density_kg_m3);
+  r.Range(plate ? "plate.density_kg_m3" : "particle.density_kg_m3", m.density_kg_m3, 1.0, 1e5,
+          "is outside the physical range [1, 1e5] kg/m^3");
   r.Positive(plate ? "plate.youngs_modulus_pa" : "particle.youngs_modulus_pa", m.youngs_modulus_pa);
+  r.Range(plate ? "plate.youngs_modulus_pa" : "particle.youngs_modulus_pa", m.youngs_modulus_pa, 1e3, 1e13,
+          "is outside the physical range [1e3, 1e13] Pa");
   r.Open(plate ? "plate.poisson_ratio" : "particle.poisson_ratio", m.poisson_ratio, -1.0, 0.5,
          "must be in (-1, 0.5)");
   r.Check(m.restitution > 0.0 && m.restitution <= 1.0,
           plate ? "plate.restitution" : "particle.restitution", m.restitution, "must be in (0, 1]");
   r.NonNegative(plate ? "plate.friction_sliding" : "particle.friction_sliding", m.friction_sliding);
   r.NonNegative(plate ? "plate.friction_rolling" : "particle.friction_rolling", m.friction_rolling);
+  r.Range(plate ? "plate.friction_sliding" : "particle.friction_sliding", m.friction_sliding, 0.0, 10.0,
+          "is outside the range [0, 10]");
+  r.Range(plate ? "plate.friction_rolling" : "particle.friction_rolling", m.friction_rolling, 0.0, 10.0,
+          "is outside the range [0, 10]");
 }
 
 }  // namespace
+
+// The sphere count PelletParticleCount gives, in double (no int overflow for any input).
+static double PelletParticleEstimate(const PelletOptions& o) {
+  if (o.particle_count > 0) return o.particle_count;
+  const double cylinder = std::numbers::pi * 0.25 * o.diameter_m * o.diameter_m * o.height_m;
+  const double sphere = (4.0 / 3.0) * std::numbers::pi * o.particle_radius_m * o.particle_radius_m *
+                        o.particle_radius_m * (1.0 + o.radius_spread * o.radius_spread);
+  return std::max(1.0, std::round(o.solid_fraction * cylinder / sphere));
+}
 
 bool SimulationConfig::IsValid(std::string* error) const {
   Rules r(error);
@@ -108,10 +134,22 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Check(std::isfinite(bond.creation_scale) && bond.creation_scale >= 1.0, "bond.creation_scale",
           bond.creation_scale, "must be >= 1");
   r.NonNegative("bond.damping_ratio", bond.damping_ratio);
+  r.Range("bond.normal_stiffness_n_m3", bond.normal_stiffness_n_m3, 0.0, 1e18, "is outside the range (0, 1e18] N/m^3");
+  r.Range("bond.shear_stiffness_n_m3", bond.shear_stiffness_n_m3, 0.0, 1e18, "is outside the range (0, 1e18] N/m^3");
+  r.Range("bond.critical_normal_stress_pa", bond.critical_normal_stress_pa, 0.0, 1e12,
+          "is outside the range (0, 1e12] Pa");
+  r.Range("bond.critical_shear_stress_pa", bond.critical_shear_stress_pa, 0.0, 1e12,
+          "is outside the range (0, 1e12] Pa");
+  r.Range("bond.disc_scale", bond.disc_scale, 0.0, 10.0, "is outside the range (0, 10]");
+  r.Range("bond.creation_scale", bond.creation_scale, 1.0, 3.0, "is outside the range [1, 3]");
+  r.Range("bond.damping_ratio", bond.damping_ratio, 0.0, 10.0, "is outside the range [0, 10]");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);
   r.Positive("pellet.height_m", pellet.height_m);
   r.Positive("pellet.particle_radius_m", pellet.particle_radius_m);
+  r.Range("pellet.diameter_m", pellet.diameter_m, 0.0, 1.0, "is outside the range (0, 1] m");
+  r.Range("pellet.height_m", pellet.height_m, 0.0, 1.0, "is outside the range (0, 1] m");
+  r.Range("pellet.particle_radius_m", pellet.particle_radius_m, 1e-6, 0.1, "is outside the range [1e-6, 0.1] m");
   r.Check(pellet.radius_spread >= 0.0 && pellet.radius_spread < 0.5, "pellet.radius_spread",
           pellet.radius_spread, "must be in [0, 0.5)");
   r.Check(pellet.particle_count >= 0, "pellet.particle_count", pellet.particle_count, "must be >= 0");
@@ -126,8 +164,9 @@ bool SimulationConfig::IsValid(std::string* error) const {
             "must be >= the largest particle diameter 2 particle_radius_m (1 + radius_spread)");
   }
   if (r.ok() && pellet.particle_count == 0) {
-    const int n = dem::PelletParticleCount(pellet);
-    r.Check(n <= 20000000, "pellet.solid_fraction", pellet.solid_fraction,
+    // In double: the int count of PelletParticleCount would overflow first.
+    const double n = PelletParticleEstimate(pellet);
+    r.Check(n <= 20000000.0, "pellet.solid_fraction", pellet.solid_fraction,
             "gives more than 2e7 spheres for this geometry and particle_radius_m");
   }
   r.Check(pellet.particle_count <= 20000000, "pellet.particle_count", pellet.particle_count,
@@ -138,6 +177,10 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.NonNegative("tpa.wait_s", tpa.wait_s);
   r.NonNegative("tpa.sampling_interval_s", tpa.sampling_interval_s);
   r.NonNegative("tpa.trigger_force_n", tpa.trigger_force_n);
+  r.Range("tpa.plate_speed_m_s", tpa.plate_speed_m_s, 0.0, 10.0, "is outside the range (0, 10] m/s");
+  r.Range("tpa.wait_s", tpa.wait_s, 0.0, 3600.0, "is outside the range [0, 3600] s");
+  r.Range("tpa.sampling_interval_s", tpa.sampling_interval_s, 0.0, 10.0, "is outside the range [0, 10] s");
+  r.Range("tpa.trigger_force_n", tpa.trigger_force_n, 0.0, 1e4, "is outside the range [0, 1e4] N");
 
   r.NonNegative("numerics.time_step_s", numerics.time_step_s);
   r.Check(numerics.safety_factor > 0.0 && numerics.safety_factor <= 1.0, "numerics.safety_factor",
@@ -151,6 +194,12 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Check(numerics.threads >= 1, "numerics.threads", numerics.threads, "must be >= 1");
   r.Check(numerics.snapshot_every_steps >= 0, "numerics.snapshot_every_steps",
           numerics.snapshot_every_steps, "must be >= 0");
+  r.Range("numerics.time_step_s", numerics.time_step_s, 0.0, 1e-2, "is outside the range [0, 1e-2] s");
+  r.Range("numerics.mass_scaling", numerics.mass_scaling, 1.0, 1e12, "is outside the range [1, 1e12]");
+  r.Range("numerics.gravity_m_s2", numerics.gravity_m_s2, 0.0, 1e4, "is outside the range [0, 1e4] m/s^2");
+  r.Range("numerics.skin_fraction", numerics.skin_fraction, 0.0, 10.0, "is outside the range (0, 10]");
+  r.Check(numerics.max_steps >= 1, "numerics.max_steps", static_cast<double>(numerics.max_steps), "must be >= 1");
+  r.Positive("numerics.max_particle_steps", numerics.max_particle_steps);
   if (r.ok()) {
     std::string analysis_error;
     if (!AnalysisOptionsOf(*this).IsValid(&analysis_error)) {
@@ -160,6 +209,82 @@ bool SimulationConfig::IsValid(std::string* error) const {
     if (!quasi_static.IsValid(error)) return false;
   }
   return r.ok();
+}
+
+namespace {
+
+// Bonds per sphere assumed by the estimate (the reference pellet has 5.6).
+constexpr double kEstimateBondsPerParticle = 6.0;
+// Peak bytes per sphere (particle arrays, contacts, bonds, neighbour lists, grid), measured
+// with the maximum resident set size of runs of 1e3 to 1e5 spheres (docs/simulate.md), plus
+// the fixed cost of the program.
+constexpr double kBytesPerParticle = 4000.0;
+constexpr double kFixedBytes = 64e6;
+constexpr double kSecondsPerParticleStep = 1e-7;
+
+// The automatic time step for two bonded spheres of the smallest nominal radius: the same
+// limits as the run computes from its packing, with the bond limit scaled to six bonds.
+double EstimatedAutomaticTimeStep(const SimulationConfig& config) {
+  using namespace dem;
+  const double r = config.pellet.particle_radius_m * (1.0 - config.pellet.radius_spread);
+  ParticleArrays particles;
+  particles.Resize(2);
+  particles.SetSphere(0, Vec3{0.0, 0.0, 0.0}, r, config.particle.density_kg_m3, config.numerics.mass_scaling);
+  particles.SetSphere(1, Vec3{2.0 * r, 0.0, 0.0}, r, config.particle.density_kg_m3, config.numerics.mass_scaling);
+  const Material& mp = config.particle;
+  const Material& mw = config.plate;
+  const HertzMindlinParams pair = MakeHertzMindlinParams(mp, mp, mp.restitution, mp.friction_sliding, mp.friction_rolling);
+  const HertzMindlinParams plate = MakeHertzMindlinParams(mp, mw, mw.restitution, mw.friction_sliding, mw.friction_rolling);
+  BondLaw law;
+  law.kn = config.bond.normal_stiffness_n_m3;
+  law.kt = config.bond.shear_stiffness_n_m3;
+  law.sigma_c = config.bond.critical_normal_stress_pa;
+  law.tau_c = config.bond.critical_shear_stress_pa;
+  law.disc_scale = config.bond.disc_scale;
+  BondArrays bonds;
+  bonds.Add(0, 1, 2.0 * r);
+  TimeStepLimits limits = EstimateTimeStepLimits(particles, config.particle, pair, plate, bonds, law);
+  limits.bond_s /= std::sqrt(kEstimateBondsPerParticle);
+  return config.numerics.safety_factor * limits.Smallest();
+}
+
+}  // namespace
+
+RunCostEstimate EstimateRunCost(const SimulationConfig& config) {
+  RunCostEstimate e;
+  e.particles = PelletParticleEstimate(config.pellet);
+  e.time_step_s = config.numerics.time_step_s > 0.0 ? config.numerics.time_step_s : EstimatedAutomaticTimeStep(config);
+  const double h0 = config.pellet.loading == Loading::kAxial ? config.pellet.height_m : config.pellet.diameter_m;
+  const double stroke_time = config.tpa.strain * h0 / config.tpa.plate_speed_m_s;
+  const double total_time = 4.0 * stroke_time + config.tpa.wait_s;
+  e.steps = std::ceil(total_time / e.time_step_s);
+  e.particle_steps = e.particles * e.steps;
+  const double sample = config.tpa.sampling_interval_s > 0.0 ? config.tpa.sampling_interval_s : stroke_time / 200.0;
+  e.curve_samples = std::ceil(total_time / sample) + 1.0;
+  e.snapshots = config.numerics.snapshot_every_steps > 0 ? std::floor(e.steps / config.numerics.snapshot_every_steps) : 0.0;
+  // A curve sample holds 7 doubles and an int; a snapshot 10 floats (position, velocity, force,
+  // radius) and ~6 bond ints per sphere.
+  e.memory_bytes = kFixedBytes + kBytesPerParticle * e.particles + 64.0 * e.curve_samples +
+                   e.snapshots * e.particles * (40.0 + 4.0 * kEstimateBondsPerParticle);
+  e.wall_s = e.particle_steps * kSecondsPerParticleStep;
+  return e;
+}
+
+std::string CheckRunCost(const SimulationConfig& config, const RunCostEstimate& e) {
+  std::ostringstream msg;
+  msg.precision(3);
+  if (!(e.steps <= static_cast<double>(config.numerics.max_steps))) {
+    msg << "numerics.max_steps = " << config.numerics.max_steps << " is exceeded: the run needs about " << e.steps
+        << " steps (time step " << e.time_step_s << " s over the protocol); raise numerics.max_steps to run it";
+    return msg.str();
+  }
+  if (!(e.particle_steps <= config.numerics.max_particle_steps)) {
+    msg << "numerics.max_particle_steps = " << config.numerics.max_particle_steps << " is exceeded: the run needs about "
+        << e.particle_steps << " particle-steps (" << e.particles << " spheres x " << e.steps << " steps, about "
+        << e.wall_s / 3600.0 << " h on one core); raise numerics.max_particle_steps to run it";
+    return msg.str();
+  }
+  return "";
 }
 
 TpaAnalysisOptions AnalysisOptionsOf(const SimulationConfig& config) {

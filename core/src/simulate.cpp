@@ -41,6 +41,14 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
     result.message = error;
     return result;
   }
+  // Cost guard before the pellet is built (a huge pellet would take long to generate), then
+  // again below with the exact time step.
+  error = CheckRunCost(config, EstimateRunCost(config));
+  if (!error.empty()) {
+    result.status = RunStatus::kInvalidConfig;
+    result.message = error;
+    return result;
+  }
   const auto wall_start = std::chrono::steady_clock::now();
 
   // Pellet, bonds, plates and time step (docs/model.md §3.2, §4.3).
@@ -69,6 +77,27 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   result.time_step_s = dt;
 
   const double total_time = profile.total_time_s();
+  // The step count in double first: converting a count beyond int64 (a time step of 1e-151 s)
+  // would be undefined behaviour; such a run is refused by the limits instead.
+  {
+    RunCostEstimate exact = EstimateRunCost(config);
+    exact.particles = n;
+    exact.time_step_s = dt;
+    exact.steps = std::ceil(total_time / dt - 1e-9);
+    exact.particle_steps = exact.particles * exact.steps;
+    exact.wall_s = exact.particle_steps * 1e-7;
+    if (!(dt > 0.0) || !std::isfinite(exact.steps)) {
+      result.status = RunStatus::kInvalidConfig;
+      result.message = "time step " + std::to_string(dt) + " s gives no finite step count";
+      return result;
+    }
+    error = CheckRunCost(config, exact);
+    if (!error.empty()) {
+      result.status = RunStatus::kInvalidConfig;
+      result.message = error;
+      return result;
+    }
+  }
   const auto total_steps = static_cast<std::int64_t>(std::ceil(total_time / dt - 1e-9));
   const double sample_interval = config.tpa.sampling_interval_s > 0.0
                                      ? config.tpa.sampling_interval_s

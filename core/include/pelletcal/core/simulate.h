@@ -302,6 +302,25 @@ struct RunCallbacks {
 
 SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallbacks& callbacks = {});
 
+// What a run will cost, estimated from the configuration alone (no pellet is built): the
+// sphere count, the time step (the given one, or the automatic one for spheres of the smallest
+// nominal radius with six bonds each; the jammed packing may end with smaller spheres), the
+// steps of the whole protocol, particle-steps, curve samples and the peak memory.
+struct RunCostEstimate {
+  double particles = 0.0;
+  double time_step_s = 0.0;
+  double steps = 0.0;
+  double particle_steps = 0.0;
+  double curve_samples = 0.0;
+  double snapshots = 0.0;
+  double memory_bytes = 0.0;
+  double wall_s = 0.0;  // at ~1e-7 s per particle-step on one core
+};
+RunCostEstimate EstimateRunCost(const SimulationConfig& config);
+// The first cost limit (numerics.max_steps, numerics.max_particle_steps) `estimate` exceeds,
+// as one line naming the key, its value and the estimate; empty when within both.
+std::string CheckRunCost(const SimulationConfig& config, const RunCostEstimate& estimate);
+
 // The options RunTpaSimulation analyses its curve with: config.analysis with the protocol's
 // trigger force.
 TpaAnalysisOptions AnalysisOptionsOf(const SimulationConfig& config);
