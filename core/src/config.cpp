@@ -215,9 +215,8 @@ namespace {
 
 // Bonds per sphere assumed by the estimate (the reference pellet has 5.6).
 constexpr double kEstimateBondsPerParticle = 6.0;
-// Peak bytes per sphere (particle arrays, contacts, bonds, neighbour lists, grid), measured
-// with the maximum resident set size of runs of 1e3 to 1e5 spheres (docs/simulate.md), plus
-// the fixed cost of the program.
+// Peak bytes per sphere (particle arrays, contacts, bonds, neighbour lists, grid) and the fixed
+// cost of the program, set high on purpose: a run of 2 000 spheres peaked at 15 MB resident.
 constexpr double kBytesPerParticle = 4000.0;
 constexpr double kFixedBytes = 64e6;
 constexpr double kSecondsPerParticleStep = 1e-7;
