@@ -1,5 +1,6 @@
 #include "campaign.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -278,6 +279,9 @@ CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<c
   CampaignRun run;
   try {
     run.result = calibration::RunCampaign(config.plan, measured, options.moistures, executor);
+    if (!options.resolution.particle_radii_m.empty())
+      for (const MoistureResult& m : run.result.results)
+        run.resolution.push_back(calibration::RunResolutionCheck(config.plan, m, options.resolution, executor));
   } catch (const calibration::PlanError& e) {
     throw UserError(e.what());
   }
@@ -315,6 +319,82 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
   return "";
 }
 }  // namespace
+
+namespace {
+nlohmann::json PackingSummaryJson(const calibration::PackingSummary& p) {
+  auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"solid_fraction", finite(p.solid_fraction)}, {"bonds_per_particle", finite(p.bonds_per_particle)}};
+}
+nlohmann::json FiniteOrNullJson(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+}  // namespace
+
+nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan) {
+  nlohmann::json j = {{"moisture_pct", check.moisture_pct},
+                      {"base_particle_radius_m", check.base_particle_radius_m},
+                      {"base_packing", PackingSummaryJson(check.base)},
+                      {"confidence", plan.confidence}};
+  j["levels"] = nlohmann::json::array();
+  for (const calibration::ResolutionLevel& level : check.levels) {
+    nlohmann::json l = {{"particle_radius_m", level.particle_radius_m},
+                        {"pellets", level.runs.size()},
+                        {"requested_packing", PackingSummaryJson(level.requested)},
+                        {"achieved_packing", PackingSummaryJson(level.achieved)}};
+    nlohmann::json responses = nlohmann::json::object();
+    for (std::size_t k = 0; k < plan.responses.size() && k < level.responses.size(); ++k) {
+      const calibration::ResponseStats& s = level.responses[k];
+      responses[plan.responses[k].column] = {
+          {"mean", FiniteOrNullJson(s.mean)},
+          {"sd", FiniteOrNullJson(s.sd)},
+          {"measured", FiniteOrNullJson(s.measured)},
+          {"delta_percent", FiniteOrNullJson(s.delta_signed_percent)},
+          {"shift_vs_calibration_percent", FiniteOrNullJson(level.shift_percent[k])},
+          {"shift_interval_percent", {FiniteOrNullJson(level.shift_low_percent[k]), FiniteOrNullJson(level.shift_high_percent[k])}}};
+    }
+    l["responses"] = responses;
+    j["levels"].push_back(l);
+  }
+  return j;
+}
+
+std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan) {
+  std::string text = "resolution check, moisture " + std::to_string(check.moisture_pct) + " % (calibrated with " +
+                     FormatNumber(check.base_particle_radius_m * 1e3, 3) + " mm spheres, solid fraction " +
+                     FormatNumber(check.base.solid_fraction, 3) + ", " + FormatNumber(check.base.bonds_per_particle, 3) +
+                     " bonds per sphere):\n";
+  for (const calibration::ResolutionLevel& level : check.levels) {
+    text += "  " + FormatNumber(level.particle_radius_m * 1e3, 3) + " mm (" + std::to_string(level.runs.size()) +
+            " pellets, solid fraction " + FormatNumber(level.achieved.solid_fraction, 3) + ", " +
+            FormatNumber(level.achieved.bonds_per_particle, 3) + " bonds per sphere):";
+    for (std::size_t k = 0; k < plan.responses.size(); ++k)
+      text += (k ? "," : "") + std::string(" ") + plan.responses[k].column + " " +
+              FormatNumber(level.shift_percent[k], 3) + " % [" + FormatNumber(level.shift_low_percent[k], 3) + ", " +
+              FormatNumber(level.shift_high_percent[k], 3) + "]";
+    text += "\n";
+  }
+  return text;
+}
+
+// Mean and range of the packings' solid fraction and bonds per particle over a round's runs:
+// the pellets a round rests on, stated with every result.
+static nlohmann::json PackingJson(const RoundResult& r) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const char* metric : {"solid_fraction", "bonds_per_particle"}) {
+    double sum = 0.0, lo = INFINITY, hi = -INFINITY;
+    int n = 0;
+    for (const auto* runs : {&r.design_runs, &r.verification_runs, &r.confirmation_runs})
+      for (const RunRecord& run : *runs) {
+        const auto it = run.metrics_si.find(metric);
+        if (it == run.metrics_si.end() || !std::isfinite(it->second)) continue;
+        sum += it->second;
+        lo = std::min(lo, it->second);
+        hi = std::max(hi, it->second);
+        ++n;
+      }
+    j[metric] = n == 0 ? nlohmann::json(nullptr)
+                       : nlohmann::json{{"mean", sum / n}, {"min", lo}, {"max", hi}, {"runs", n}};
+  }
+  return j;
+}
 
 std::string DecisionText(const RoundResult& round, const calibration::CampaignPlan& plan) {
   std::string text = OutcomeText(round, plan);
@@ -420,6 +500,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                                                     {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
                                                     {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
                          {"quasi_static_reruns", r.quasi_static_reruns},
+                         {"packing", PackingJson(r)},
                          {"decision", DecisionText(r, plan)}});
   j["round_decisions"] = decisions;
   if (full) {

@@ -11,6 +11,7 @@
 
 #include "campaign_config.h"
 #include "pelletcal/calibration/campaign.h"
+#include "pelletcal/calibration/resolution.h"
 
 namespace pelletcal::cli {
 
@@ -21,10 +22,12 @@ struct CampaignOptions {
   std::string command_line;        // recorded in the archive
   std::string measurements_path;
   bool show_progress = false;
+  calibration::ResolutionOptions resolution;  // radii empty: no resolution check
 };
 
 struct CampaignRun {
   calibration::CampaignResult result;
+  std::vector<calibration::ResolutionCheck> resolution;  // one per moisture content, when asked
   int runs_simulated = 0, runs_resumed = 0;
 };
 
@@ -32,6 +35,10 @@ struct CampaignRun {
 // (including the library's PlanError) is thrown as UserError.
 CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<calibration::MeasuredRow>& measured,
                                const CampaignOptions& options);
+
+// JSON of a resolution check (docs/calibrate.md "Resolution check") and its terminal lines.
+nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan);
+std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan);
 
 // The sentence reports give for a round's decision and for a moisture content's outcome.
 std::string DecisionText(const calibration::RoundResult& round, const calibration::CampaignPlan& plan);

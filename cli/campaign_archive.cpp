@@ -2,10 +2,12 @@
 
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "common.h"
 #include "hdf5_output.h"
@@ -162,6 +164,8 @@ RunRecord RecordFromResult(const std::string& key, const std::string& file, cons
   for (const core::MetricInfo& info : core::TpaMetricTable())
     record.metrics_si[std::string(info.name)] = result.tpa.metrics.*info.field;
   AddQuasiStaticMetrics(result.quasi_static, result.quasi_static_verdict.pass, &record.metrics_si);
+  record.metrics_si["solid_fraction"] = result.solid_fraction;
+  record.metrics_si["bonds_per_particle"] = result.mean_bonds_per_particle;
   for (const auto& s : result.curve) {
     record.displacement_m.push_back(s.displacement_m);
     record.force_n.push_back(s.force_fixed_n);
@@ -204,6 +208,12 @@ bool LoadRun(const std::string& path, const std::string& key, const core::QuasiS
         ReadDoubleAttribute(tpa.get(), "ok", &tpa_ok);
       }
       ReadDoubleAttribute(summary.get(), "wall_s", &r.wall_s);
+      for (const auto& [metric, attribute] : {std::pair<const char*, const char*>{"solid_fraction", "solid_fraction"},
+                                              {"bonds_per_particle", "mean_bonds_per_particle"}}) {
+        double v = std::nan("");
+        ReadDoubleAttribute(summary.get(), attribute, &v);
+        r.metrics_si[metric] = v;
+      }
       for (const core::MetricInfo& info : core::TpaMetricTable()) {
         double v = std::nan("");
         ReadDoubleAttribute(tpa.get(), MetricSiKey(info).c_str(), &v);

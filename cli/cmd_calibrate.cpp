@@ -24,6 +24,7 @@ struct CalibrateOptions {
   std::string config, measurements, archive, html, output, loading;
   std::vector<int> moistures;
   std::vector<double> predict_moisture;
+  std::vector<double> resolution_mm;  // --resolution-check radii (mm)
   int jobs = 1;
   Format format = Format::kTable;
   std::string command_line;
@@ -284,6 +285,12 @@ int RunCalibrate(const CalibrateOptions& o) {
   options.command_line = o.command_line;
   options.measurements_path = o.measurements;
   options.show_progress = StderrIsTerminal();
+  for (double r : o.resolution_mm) {
+    if (!(r > 0 && r < config.plan.simulation.pellet.particle_radius_m * 1e3))
+      throw UserError("--resolution-check " + FormatNumber(r) + " mm must be > 0 and below the calibration's sphere radius " +
+                      FormatNumber(config.plan.simulation.pellet.particle_radius_m * 1e3) + " mm");
+    options.resolution.particle_radii_m.push_back(r * 1e-3);
+  }
 
   const CampaignRun run = RunCampaignFromCli(config, measured, options);
   const CampaignResult& result = run.result;
@@ -298,6 +305,10 @@ int RunCalibrate(const CalibrateOptions& o) {
     j["results"] = nlohmann::json::array();
     for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, plan, false));
     j["wall_s"] = result.wall_s;
+    if (!run.resolution.empty()) {
+      j["resolution_check"] = nlohmann::json::array();
+      for (const auto& check : run.resolution) j["resolution_check"].push_back(ResolutionCheckToJson(check, plan));
+    }
     j["runs_simulated"] = run.runs_simulated;
     j["runs_resumed"] = run.runs_resumed;
     j["archive"] = options.archive_path;
@@ -338,6 +349,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.line.At(m), 5);
       out << "\n";
     }
+    for (const auto& check : run.resolution) out << ResolutionCheckText(check, plan);
     for (const auto& m : result.results)
       out << "moisture " << m.moisture_pct << " %: " << MoistureMessage(m, plan) << " (" << m.runs << " runs, "
           << FormatNumber(m.wall_s, 3) << " s)\n";
@@ -373,6 +385,10 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--archive", o->archive, "Campaign archive (HDF5; default <config name>.h5); rerun to resume");
   cmd->add_option("--predict-moisture", o->predict_moisture, "Also print the parameters the trend lines give at this moisture content");
   cmd->add_option("--html", o->html, "Write a self-contained HTML report");
+  cmd->add_option("--resolution-check", o->resolution_mm,
+                  "After the campaign, re-simulate each moisture content's result with these finer sphere radii (mm, "
+                  "comma-separated) on packings matched in solid fraction and bonds per sphere")
+      ->delimiter(',');
   AddFormatOption(cmd, &o->format);
   cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically; - for standard output)");
   cmd->add_flag("--force", o->force, "Replace existing output files (or a foreign --archive) even when they are not of their kind");

@@ -133,6 +133,8 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.creation_scale; }));
     d.push_back(RealKey("bond", "damping_ratio", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.damping_ratio; }));
+    d.push_back(RealKey("bond", "coordination", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.bond.coordination; }));
 
     d.push_back(RealKey("calibration", "bond_stiffness", Dim::kStiffnessPerArea,
                         [](SimulateInputs& s) -> double& { return s.calibration.bond_stiffness_n_m3; }));

@@ -69,7 +69,7 @@ void BondArrays::PrepareDashpots(const ParticleArrays& p, const BondLaw& law) {
 }
 
 void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
-                 BondArrays* bonds) {
+                 BondArrays* bonds, double coordination) {
   *bonds = BondArrays{};
   const int n = p.size();
   double r_max = 0.0;
@@ -79,14 +79,33 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
   std::vector<std::int32_t> first, second;
   grid->FindPairs(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), n, margin, &first,
                   &second);
+  struct Candidate {
+    int a, b;
+    double distance, ratio;  // ratio = d / (r_a + r_b)
+  };
+  std::vector<Candidate> candidates;
   for (std::size_t k = 0; k < first.size(); ++k) {
     const int a = first[k], b = second[k];
-    const Vec3 d = p.Position(b) - p.Position(a);
-    const double distance = Norm(d);
-    const double limit =
-        creation_scale * (p.radius[static_cast<std::size_t>(a)] + p.radius[static_cast<std::size_t>(b)]);
-    if (distance <= limit) bonds->Add(a, b, distance);
+    const double distance = Norm(p.Position(b) - p.Position(a));
+    const double contact = p.radius[static_cast<std::size_t>(a)] + p.radius[static_cast<std::size_t>(b)];
+    if (distance <= creation_scale * contact) candidates.push_back({a, b, distance, distance / contact});
   }
+  std::vector<char> keep(candidates.size(), 1);
+  if (coordination > 0.0) {
+    // The closest round(Z n / 2) pairs (relative gap, ties by pair order), added in pair
+    // order: a mean coordination Z whatever the packing's density, up to the candidates.
+    const std::size_t wanted = static_cast<std::size_t>(std::llround(0.5 * coordination * n));
+    if (wanted < candidates.size()) {
+      std::vector<std::size_t> order(candidates.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t u, std::size_t v) { return candidates[u].ratio < candidates[v].ratio; });
+      std::fill(keep.begin(), keep.end(), 0);
+      for (std::size_t k = 0; k < wanted; ++k) keep[order[k]] = 1;
+    }
+  }
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (keep[k]) bonds->Add(candidates[k].a, candidates[k].b, candidates[k].distance);
 }
 
 namespace {

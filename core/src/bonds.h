@@ -37,9 +37,11 @@ struct BondScratch {
 };
 
 // Bonds every pair with |x_j - x_i| <= creation_scale (R_i + R_j) (docs/model.md §2.2), with
-// zero initial force and moments.
+// zero initial force and moments. With coordination Z > 0 only the round(Z n / 2) pairs of
+// smallest |x_j - x_i| / (R_i + R_j) among those are bonded (all of them if there are fewer),
+// so the mean bonds per particle is Z at any packing density.
 void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
-                 BondArrays* bonds);
+                 BondArrays* bonds, double coordination = 0.0);
 
 // Adds bond forces and torques to the particle arrays. Bonds whose stress reaches a critical
 // value are removed (no force in that step) and appended to *breaks. Returns the number of

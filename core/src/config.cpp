@@ -142,6 +142,7 @@ bool SimulationConfig::IsValid(std::string* error) const {
           "is outside the range (0, 1e12] Pa");
   r.Range("bond.disc_scale", bond.disc_scale, 0.0, 10.0, "is outside the range (0, 10]");
   r.Range("bond.creation_scale", bond.creation_scale, 1.0, 3.0, "is outside the range [1, 3]");
+  r.Range("bond.coordination", bond.coordination, 0.0, 12.0, "is outside the range [0, 12] bonds per particle");
   r.Range("bond.damping_ratio", bond.damping_ratio, 0.0, 10.0, "is outside the range [0, 10]");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);

@@ -17,8 +17,8 @@ DemWorld::DemWorld(ParticleArrays particles, const WorldParams& params)
   }
 }
 
-void DemWorld::CreateBonds(double creation_scale) {
-  dem::CreateBonds(p_, creation_scale, &bond_grid_, &bonds_);
+void DemWorld::CreateBonds(double creation_scale, double coordination) {
+  dem::CreateBonds(p_, creation_scale, &bond_grid_, &bonds_, coordination);
 }
 
 void DemWorld::SetExternalForce(int k, Vec3 force) {

@@ -49,7 +49,7 @@ class DemWorld {
   DemWorld(ParticleArrays particles, const WorldParams& params);
 
   // Bonds every pair closer than creation_scale (R_i + R_j) (docs/model.md §2.2).
-  void CreateBonds(double creation_scale);
+  void CreateBonds(double creation_scale, double coordination = 0.0);  // dem::CreateBonds
   // Computes the forces of the current state (call after setting up, before Step).
   void Initialize(const PlateState& plates);
   // Advances by one time step; `plates` is the plate state at the end of the step.

@@ -90,7 +90,7 @@ bool BuildTpaSetup(const SimulationConfig& config, TpaSetup* setup, std::string*
   BondArrays bonds;
   {
     CellGrid grid;
-    CreateBonds(particles, config.bond.creation_scale, &grid, &bonds);
+    CreateBonds(particles, config.bond.creation_scale, &grid, &bonds, config.bond.coordination);
   }
   setup->limits = EstimateTimeStepLimits(particles, config.particle, params.pair, params.plate,
                                          bonds, params.bond);

@@ -2,6 +2,7 @@
 // parameters it receives: the campaign logic (design, fits, search, verification, rounds,
 // pooling, seeds) is checked without a DEM run or the program.
 #include "pelletcal/calibration/campaign.h"
+#include "pelletcal/calibration/resolution.h"
 
 #include <gtest/gtest.h>
 
@@ -53,6 +54,8 @@ class FakeExecutor : public RunExecutor {
       if (rerun) rerun_speeds.push_back(run.config.tpa.plate_speed_m_s);
       if (rerun) rerun_windows.push_back(run.config.analysis.averaging_window_s);
       Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
+      // Finer spheres do 10 % more work per 0.1 mm of radius removed (a resolution effect).
+      r.area1_j *= 1.0 + (0.4e-3 - run.config.pellet.particle_radius_m) / 1e-3;
       base::Xoshiro256StarStar rng(run.config.pellet.seed);
       r.hardness_n *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
       r.area1_j *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
@@ -61,6 +64,8 @@ class FakeExecutor : public RunExecutor {
       rec.ok = true;
       rec.metrics_si["hardness"] = r.hardness_n;
       rec.metrics_si["area1"] = r.area1_j;  // springiness left undefined: reported-only
+      rec.metrics_si["solid_fraction"] = run.config.pellet.solid_fraction - 0.01;  // a jammed mould
+      rec.metrics_si["bonds_per_particle"] = run.config.bond.coordination > 0 ? run.config.bond.coordination : 5.5;
       rec.metrics_si["qs_pass"] = quasi_static && run.config.tpa.plate_speed_m_s <= quasi_static_speed ? 1.0 : 0.0;
       records.push_back(rec);
     }
@@ -225,6 +230,42 @@ TEST(Campaign, RunsThatAreNotQuasiStaticAreRepeatedAtHalfTheSpeedOnTheSamePackin
   EXPECT_TRUE(q.verified());
   EXPECT_EQ(q.Chosen().design_runs[0].key, "m10-r1-design-01-slow2");
   EXPECT_EQ(q.Chosen().quasi_static_reruns, 2 * (23 + 3 + 3));
+}
+
+TEST(ResolutionCheck, FinerSpheresOnMatchedPackingsReportTheShiftWithItsInterval) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  FakeExecutor executor(Quadratic, 0.05);
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  ResolutionOptions options;
+  options.particle_radii_m = {0.3e-3, 0.2e-3};
+  options.pellets = 40;
+  const ResolutionCheck check = RunResolutionCheck(plan, m, options, executor);  // seeds must be new
+  EXPECT_EQ(check.moisture_pct, 10);
+  EXPECT_DOUBLE_EQ(check.base_particle_radius_m, 0.4e-3);
+  EXPECT_NEAR(check.base.solid_fraction, 0.59, 1e-12) << "the fake mould jams 0.01 below the request";
+  EXPECT_DOUBLE_EQ(check.base.bonds_per_particle, 5.5);
+  ASSERT_EQ(check.levels.size(), 2u);
+  for (std::size_t l = 0; l < 2; ++l) {
+    const ResolutionLevel& level = check.levels[l];
+    EXPECT_EQ(level.runs.size(), 40u);
+    // The finer packings are asked for what the calibration's reached, and get it.
+    EXPECT_NEAR(level.requested.solid_fraction, 0.59, 1e-12);
+    EXPECT_NEAR(level.achieved.solid_fraction, 0.58, 1e-12);
+    EXPECT_DOUBLE_EQ(level.achieved.bonds_per_particle, 5.5) << "coordination targeted";
+    const double expected_work_shift = 100.0 * (0.4e-3 - level.particle_radius_m) / 1e-3;  // +10 %, +20 %
+    // Hardness does not depend on the radius in the fake; work does. Intervals cover the truth
+    // (5 % scatter, 40 pellets against the base's 3: wide but finite).
+    EXPECT_LT(level.shift_low_percent[0], 0.0);
+    EXPECT_GT(level.shift_high_percent[0], 0.0);
+    EXPECT_LT(level.shift_low_percent[1], expected_work_shift);
+    EXPECT_GT(level.shift_high_percent[1], expected_work_shift);
+    EXPECT_NEAR(level.shift_percent[1], expected_work_shift, 8.0);
+    EXPECT_EQ(level.runs.front().key, l == 0 ? "m10-resolution-0.3mm-1" : "m10-resolution-0.2mm-1");
+    EXPECT_NEAR(level.responses[0].measured, Quadratic(2.2e9, 0.8e6, 1.12).hardness_n, 1e-9);
+  }
+  options.particle_radii_m = {-1e-3};
+  EXPECT_THROW(RunResolutionCheck(plan, m, options, executor), PlanError);
 }
 
 TEST(Campaign, UnreachableTargetIsReportedUnreachable) {

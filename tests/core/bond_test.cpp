@@ -4,6 +4,8 @@
 // conservation of momentum in a random bonded cluster with contacts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -51,6 +53,30 @@ TEST(Bond, CreatedOnlyWithinTheCreationDistance) {
   ASSERT_EQ(world.bonds().size(), 1);
   EXPECT_EQ(world.bonds().i[0], 0);
   EXPECT_EQ(world.bonds().j[0], 1);
+}
+
+TEST(Bond, CoordinationTargetBondsTheClosestPairsInPairOrder) {
+  // A chain with gaps 0.20, 0.02, 0.10, 0.05 R (relative gaps /2R: 0.10, 0.01, 0.05, 0.025).
+  const double gaps[] = {0.20, 0.02, 0.10, 0.05};
+  std::vector<Vec3> centres{{0, 0, 0}};
+  for (double g : gaps) centres.push_back({centres.back().x + 2 * kRadius + g * kRadius, 0, 0});
+  auto bonded = [&](double scale, double coordination) {
+    dem::DemWorld world(Spheres(centres, kRadius), Params(Feed(), Steel(), 1e-7));
+    world.CreateBonds(scale, coordination);
+    std::vector<int> firsts;
+    for (int k = 0; k < world.bonds().size(); ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      firsts.push_back(std::min(world.bonds().i[u], world.bonds().j[u]));
+    }
+    std::sort(firsts.begin(), firsts.end());
+    return firsts;
+  };
+  EXPECT_EQ(bonded(1.2, 0.0), (std::vector<int>{0, 1, 2, 3})) << "every pair within the creation distance";
+  EXPECT_EQ(bonded(1.2, 1.2), (std::vector<int>{1, 2, 3})) << "Z = 1.2 on 5 spheres: the 3 closest pairs";
+  EXPECT_EQ(bonded(1.2, 0.8), (std::vector<int>{1, 3}));
+  EXPECT_EQ(bonded(1.2, 0.4), (std::vector<int>{1}));
+  // More wanted than within the creation distance: all of those, nothing beyond.
+  EXPECT_EQ(bonded(1.03, 4.0), (std::vector<int>{1, 3}));
 }
 
 TEST(Bond, AxialStiffnessIsKnAAndTensionBreaksAtSigmaCA) {

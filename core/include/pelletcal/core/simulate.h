@@ -37,6 +37,10 @@ struct BondParameters {
   double critical_shear_stress_pa = 40e3;   // tau_c, > 0
   double disc_scale = 1.1;               // lambda_B: R_B = disc_scale * min(R_i, R_j), > 0
   double creation_scale = 1.05;          // lambda_c: bond if d <= creation_scale (R_i + R_j), >= 1
+  // > 0: bond only the closest pairs (relative gap d / (R_i + R_j), within creation_scale) until
+  // the mean bonds per particle is this, so packings of different sphere sizes or densities
+  // get the same coordination (docs/model.md §2.2); 0: every pair within creation_scale.
+  double coordination = 0.0;
   double damping_ratio = 0.0;            // zeta of the optional bond dashpot, >= 0
 };
 
