@@ -15,6 +15,7 @@
 #include "pelletcal/core/tpa_analysis.h"
 #include "plot_svg.h"
 #include "sim_config.h"
+#include "tpa_curve_file.h"
 
 namespace pelletcal::cli {
 namespace {
@@ -22,7 +23,11 @@ namespace {
 struct TpaCommandOptions {
   std::string curve;
   Format format = Format::kTable;
-  double trigger_force_n = 0.2;
+  // The paper's protocol (docs/model.md, TPA row: trigger 0.2 N) and the simulations'
+  // default, so measured and simulated curves are analysed alike; an instrument's own 5 g
+  // trigger is --trigger-force 5g.
+  std::string trigger_force = "0.2N";
+  int test = 0;
   std::string areas = "down-up";
   double window_s = 0.0;
   double fracturability_drop = 0.05;
@@ -30,168 +35,6 @@ struct TpaCommandOptions {
   bool invert_displacement = false;
   std::string output, plot;
 };
-
-enum class Quantity { kTime, kDisplacement, kForce };
-
-const char* QuantityName(Quantity q) {
-  switch (q) {
-    case Quantity::kTime: return "time";
-    case Quantity::kDisplacement: return "displacement";
-    case Quantity::kForce: return "force";
-  }
-  return "";
-}
-
-const char* ExampleHeaders(Quantity q) {
-  switch (q) {
-    case Quantity::kTime: return "time_s, time [s] or Time (s)";
-    case Quantity::kDisplacement: return "displacement_mm, displacement [mm] or Distance (mm)";
-    case Quantity::kForce: return "force_N, force [N] or Force (g)";
-  }
-  return "";
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-base::Dimension DimensionOf(Quantity q) {
-  switch (q) {
-    case Quantity::kTime: return base::Dimension::kTime;
-    case Quantity::kDisplacement: return base::Dimension::kLength;
-    case Quantity::kForce: return base::Dimension::kForce;
-  }
-  return base::Dimension::kNone;
-}
-
-// Units accepted per quantity: those of the unit table, in any case. Texture analysers
-// commonly report force in grams (meaning gram-force) or kilograms(-force).
-bool UnitToSi(Quantity q, const std::string& unit_text, double* to_si) {
-  const base::Unit* unit = base::FindUnit(DimensionOf(q), unit_text);
-  if (unit != nullptr) *to_si = unit->to_si;
-  return unit != nullptr;
-}
-
-std::string UnitList(Quantity q) { return base::UnitList(DimensionOf(q)); }
-
-bool KnownStem(Quantity q, const std::string& stem) {
-  static const char* time[] = {"time", "t", "elapsed_time", "test_time"};
-  static const char* length[] = {"displacement", "distance", "travel", "deformation", "probe_displacement"};
-  // force_fixed is the stationary-plate force of `pelletcal simulate --curve-csv` (the
-  // measured force, docs/model.md §0.3, I14); other force columns need --force-column.
-  static const char* force[] = {"force", "load", "force_fixed"};
-  auto in = [&](const auto& list) { return std::find(std::begin(list), std::end(list), stem) != std::end(list); };
-  switch (q) {
-    case Quantity::kTime: return in(time);
-    case Quantity::kDisplacement: return in(length);
-    case Quantity::kForce: return in(force);
-  }
-  return false;
-}
-
-// "Force (N)", "force [N]", "force / N" and "force_N" split into a stem and a unit; a header
-// without a unit part returns an empty unit. Returns true for the bracket and slash forms,
-// which can only be a unit (the part after '_' may also be part of a name).
-bool SplitHeader(const std::string& header, std::string* stem, std::string* unit) {
-  const std::string h = Trim(header);
-  *unit = "";
-  *stem = h;
-  bool explicit_unit = false;
-  for (const auto& [open, close] : {std::pair{'[', ']'}, std::pair{'(', ')'}}) {
-    if (!h.empty() && h.back() == close) {
-      const auto at = h.rfind(open);
-      if (at != std::string::npos) {
-        *stem = Trim(h.substr(0, at));
-        *unit = Trim(h.substr(at + 1, h.size() - at - 2));
-        explicit_unit = true;
-        break;
-      }
-    }
-  }
-  if (unit->empty()) {
-    const auto slash = h.rfind('/');
-    if (slash != std::string::npos) {
-      *stem = Trim(h.substr(0, slash));
-      *unit = Trim(h.substr(slash + 1));
-      explicit_unit = true;
-    } else if (const auto underscore = h.rfind('_'); underscore != std::string::npos) {
-      *stem = h.substr(0, underscore);
-      *unit = h.substr(underscore + 1);
-    }
-  }
-  std::string s = Lower(Trim(*stem));
-  std::replace(s.begin(), s.end(), ' ', '_');
-  *stem = s;
-  return explicit_unit;
-}
-
-struct ColumnChoice {
-  std::string name;
-  double to_si = 1.0;
-};
-
-// Finds the column of quantity `q` by its header, or checks the one the user named.
-ColumnChoice ChooseColumn(const std::string& path, const std::vector<std::string>& headers, Quantity q,
-                          const std::string& requested, const char* flag) {
-  auto list_columns = [&] {
-    std::string all;
-    for (const auto& h : headers) all += (all.empty() ? "" : ", ") + h;
-    return all;
-  };
-  if (!requested.empty()) {
-    if (std::find(headers.begin(), headers.end(), requested) == headers.end())
-      throw UserError(path + ": no column '" + requested + "' (from " + flag + "; columns: " + list_columns() + ")");
-    std::string stem, unit;
-    SplitHeader(requested, &stem, &unit);
-    ColumnChoice c{requested, 1.0};
-    if (unit.empty() || !UnitToSi(q, unit, &c.to_si))
-      throw UserError(path + ": column '" + requested + "' has no " + QuantityName(q) + " unit in its name (accepted: " +
-                      UnitList(q) + ", e.g. " + ExampleHeaders(q) + ")");
-    return c;
-  }
-  std::vector<ColumnChoice> found;
-  for (const std::string& h : headers) {
-    std::string stem, unit;
-    const bool explicit_unit = SplitHeader(h, &stem, &unit);
-    double to_si = 1.0;
-    if (KnownStem(q, stem) && !unit.empty() && UnitToSi(q, unit, &to_si)) {
-      found.push_back({h, to_si});
-    } else if (KnownStem(q, stem) && explicit_unit) {
-      throw UserError(path + ": column '" + h + "': unknown " + QuantityName(q) + " unit '" + unit +
-                      "' (accepted: " + UnitList(q) + ")");
-    } else if (std::string whole = Lower(Trim(h)); KnownStem(q, whole) || (KnownStem(q, stem) && unit.empty())) {
-      throw UserError(path + ": column '" + h + "' has no unit; name it like " + ExampleHeaders(q));
-    }
-  }
-  if (found.empty())
-    throw UserError(path + ": no " + QuantityName(q) + " column (expected a header like " + ExampleHeaders(q) +
-                    "; columns: " + list_columns() + ")");
-  if (found.size() > 1)
-    throw UserError(path + ": several " + QuantityName(q) + " columns ('" + found[0].name + "', '" + found[1].name +
-                    "'); choose one with " + flag);
-  return found.front();
-}
-
-struct LoadedCurve {
-  core::TpaCurve curve;
-  std::string time_column, displacement_column, force_column;
-};
-
-LoadedCurve LoadCurve(const TpaCommandOptions& o) {
-  const std::vector<std::string> headers = ReadCsvHeader(o.curve);
-  const ColumnChoice t = ChooseColumn(o.curve, headers, Quantity::kTime, o.time_column, "--time-column");
-  const ColumnChoice z =
-      ChooseColumn(o.curve, headers, Quantity::kDisplacement, o.displacement_column, "--displacement-column");
-  const ColumnChoice f = ChooseColumn(o.curve, headers, Quantity::kForce, o.force_column, "--force-column");
-  const Table table = ReadCsvTable(o.curve, {t.name, z.name, f.name});
-  LoadedCurve loaded{{}, t.name, z.name, f.name};
-  const double sign = o.invert_displacement ? -1.0 : 1.0;
-  for (double v : table.Column(t.name)) loaded.curve.time_s.push_back(v * t.to_si);
-  for (double v : table.Column(z.name)) loaded.curve.displacement_m.push_back(sign * v * z.to_si);
-  for (double v : table.Column(f.name)) loaded.curve.force_n.push_back(v * f.to_si);
-  return loaded;
-}
 
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -219,6 +62,12 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
       j["columns"] = {{"time", loaded.time_column},
                       {"displacement", loaded.displacement_column},
                       {"force", loaded.force_column}};
+      const CurveFileDialect& d = loaded.dialect;
+      j["file"] = {{"separator", d.separator},      {"decimal_comma", d.decimal_comma},
+                   {"byte_order_mark", d.byte_order_mark}, {"header_line", d.header_line},
+                   {"units_line", d.units_line == 0 ? nlohmann::json(nullptr) : nlohmann::json(d.units_line)},
+                   {"title_lines", d.title_lines}, {"tests", d.tests},
+                   {"test", d.test},                {"test_name", d.test_name}};
       j["samples"] = loaded.curve.time_s.size();
       j["analysis"] = {{"trigger_force_N", options.trigger_force_n},
                        {"areas", AreaConventionName(options.areas)},
@@ -258,6 +107,15 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
           << (options.averaging_window_s > 0 ? ", force averaged over " + FormatNumber(options.averaging_window_s) + " s"
                                              : "")
           << ")\n";
+      {
+        const CurveFileDialect& d = loaded.dialect;
+        out << "file: " << d.separator << " separated" << (d.decimal_comma ? ", decimal comma" : "")
+            << (d.byte_order_mark ? ", byte-order mark" : "") << ", header on line " << d.header_line
+            << (d.units_line ? ", units on line " + std::to_string(d.units_line) : std::string())
+            << (d.tests > 1 ? ", test " + std::to_string(d.test) + " of " + std::to_string(d.tests) : std::string())
+            << (d.test_name.empty() ? std::string() : " (" + d.test_name + ")") << "; columns " << loaded.time_column
+            << ", " << loaded.displacement_column << ", " << loaded.force_column << "\n";
+      }
       for (const core::MetricInfo& info : table) {
         const double v = analysis.metrics.*info.field * info.report_scale;
         std::string name = MetricReportKey(info);
@@ -297,7 +155,7 @@ std::string CurvePlot(const std::string& title, const core::TpaCurve& c, const c
 
 int RunTpa(const TpaCommandOptions& o) {
   core::TpaAnalysisOptions options;
-  options.trigger_force_n = o.trigger_force_n;
+  options.trigger_force_n = ParseForce(o.trigger_force, "--trigger-force");
   options.averaging_window_s = o.window_s;
   options.fracturability_drop = o.fracturability_drop;
   options.areas = ParseAreaConvention(o.areas, "--areas");
@@ -312,7 +170,13 @@ int RunTpa(const TpaCommandOptions& o) {
     throw UserError(error);
   }
 
-  const LoadedCurve loaded = LoadCurve(o);
+  CurveFileOptions file_options;
+  file_options.time_column = o.time_column;
+  file_options.displacement_column = o.displacement_column;
+  file_options.force_column = o.force_column;
+  file_options.test = o.test;
+  file_options.invert_displacement = o.invert_displacement;
+  const LoadedCurve loaded = ReadCurveFile(o.curve, file_options);
   const core::TpaAnalysis analysis = core::AnalyzeTpa(loaded.curve, options);
   if (!analysis.ok) throw UserError(o.curve + ": cannot analyse the curve: " + analysis.message);
   if (analysis.message != "ok") std::cerr << "pelletcal: warning: " << o.curve << ": " << analysis.message << "\n";
@@ -331,11 +195,16 @@ int RunTpa(const TpaCommandOptions& o) {
 void AddTpaCommand(CLI::App& app) {
   auto options = std::make_shared<TpaCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "tpa", "Texture profile analysis of a double-compression curve (CSV with time, displacement and force columns "
-             "whose headers carry units, e.g. time_s, displacement [mm], Force (N))");
-  cmd->add_option("curve", options->curve, "Curve CSV file")->required();
+      "tpa", "Texture profile analysis of a double-compression curve: CSV or a texture analyser's text export "
+             "(comma, tab or semicolon separated, decimal comma, title lines, units row; headers carry units, e.g. "
+             "time_s, displacement [mm], Force (g))");
+  cmd->add_option("curve", options->curve, "Curve file (CSV or tab-separated text)")->required();
   AddFormatOption(cmd, &options->format);
-  cmd->add_option("--trigger-force", options->trigger_force_n, "Contact trigger force in N (default 0.2)");
+  cmd->add_option("--trigger-force", options->trigger_force,
+                  "Contact trigger force, in N or with a unit (5g, 49mN). Default 0.2 N: the paper's protocol and "
+                  "the simulations' trigger; a texture analyser's usual 5 g trigger is 0.049 N");
+  cmd->add_option("--test", options->test,
+                  "Which test of a file holding several (1, 2, ...; required when there are several)");
   cmd->add_option("--areas", options->areas,
                   "Area convention: down-up (Bourne: positive work of down- and upstroke) or downstroke");
   cmd->add_option("--window", options->window_s,
