@@ -16,6 +16,7 @@ struct AnovaOptions {
   std::vector<std::string> responses;
   Format format = Format::kTable;
   std::string output, html;
+  std::string diagnostics_csv;  // per-run diagnostics (fit_report.h)
   bool force = false;
 };
 
@@ -76,6 +77,11 @@ int RunAnova(const AnovaOptions& o) {
     WriteOutput(o.html, FitReportsToHtml(reports, actual, extent, "Response surface analysis: " + data.path,
                                              DescribeInputs(o)));
   }
+  if (!o.diagnostics_csv.empty()) {
+    std::string csv = RunDiagnosticsCsvHeader();
+    for (const auto& r : reports) csv += RunDiagnosticsCsvRows(r);
+    WriteFileAtomic(o.diagnostics_csv, csv);
+  }
   WriteOutput(o.output, text);
   return 0;
 }
@@ -92,6 +98,9 @@ void AddAnovaCommand(CLI::App& app) {
   AddFormatOption(cmd, &o->format);
   cmd->add_option("-o,--output", o->output, "Write the report to this file (atomically) instead of standard output");
   cmd->add_option("--html", o->html, "Also write a self-contained HTML report with contour plots to this file");
+  cmd->add_option("--diagnostics-csv", o->diagnostics_csv,
+                  "Also write the per-run diagnostics (actual, predicted, residual, leverage, studentised residuals, "
+                  "Cook's distance, DFFITS) as CSV to this file");
   cmd->add_flag("--force", o->force, "Replace existing output files even when they are not of the output's kind");
   cmd->callback([o] { RunAnova(*o); });
 }

@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "common.h"
+#include "pelletcal/fit/diagnostics.h"
+#include "plot_svg.h"
 
 namespace pelletcal::cli {
 namespace {
@@ -82,6 +84,41 @@ std::string ActualEq(const fit::FitReport& r, const ActualCoding& coding) {
   return fit::ActualEquation(r.model, coding.centre, coding.step, coding.names, r.response_name, 6);
 }
 
+// Per-run diagnostics, Box-Cox and notes of one report (computed on demand; cheap).
+struct Diagnosis {
+  std::vector<fit::RunDiagnostic> runs;
+  fit::BoxCoxResult box_cox;
+  std::vector<std::string> notes;
+};
+Diagnosis Diagnose(const fit::FitReport& r) {
+  Diagnosis d;
+  if (!r.ok()) return d;
+  d.runs = fit::RunDiagnostics(r);
+  d.box_cox = fit::BoxCox(r);
+  d.notes = fit::FitNotes(r, d.runs, d.box_cox);
+  return d;
+}
+
+const std::vector<std::string> kRunHeader{"Run", "Actual", "Predicted", "Residual", "Leverage",
+                                          "Int. Stud. Resid.", "Ext. Stud. Resid.", "Cook's D", "DFFITS"};
+
+std::vector<std::vector<std::string>> RunRows(const Diagnosis& d) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& x : d.runs)
+    rows.push_back({std::to_string(x.run), Sci(x.actual, 5), Sci(x.predicted, 5), Sci(x.residual, 4), Sci(x.leverage, 3),
+                    Sci(x.studentized_internal, 3), Sci(x.studentized_external, 3), Sci(x.cooks_distance, 3),
+                    Sci(x.dffits, 3)});
+  return rows;
+}
+
+std::string BoxCoxLine(const fit::BoxCoxResult& b) {
+  if (!b.ok) return "Box-Cox: not available (" + b.message + ")";
+  return "Box-Cox: best lambda " + Sci(b.lambda, 3) + ", " + FormatNumber(100 * b.confidence, 3) + " % interval [" +
+         (std::isnan(b.ci_low) ? std::string("< -3") : Sci(b.ci_low, 3)) + ", " +
+         (std::isnan(b.ci_high) ? std::string("> 3") : Sci(b.ci_high, 3)) + "], current lambda 1; recommended transform: " +
+         b.recommended;
+}
+
 // Viridis-like colour ramp (five stops, linear in between).
 std::string Colour(double t) {
   static const std::array<std::array<double, 3>, 5> stops{{{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}}};
@@ -141,6 +178,33 @@ nlohmann::json FitReportToJson(const fit::FitReport& r, const ActualCoding& codi
               {"press", FiniteOrNull(s.press)},   {"adeq_precision", FiniteOrNull(s.adeq_precision)},
               {"std_dev", FiniteOrNull(s.std_dev)}, {"mean", FiniteOrNull(s.mean)},     {"cv_percent", FiniteOrNull(s.cv_percent)}};
   j["removed_terms"] = r.removed_terms;
+  const Diagnosis d = Diagnose(r);
+  // Per-run diagnostics: actual, predicted and residual in the response's unit (its column
+  // name), the others dimensionless.
+  nlohmann::json runs = nlohmann::json::array();
+  for (const auto& x : d.runs)
+    runs.push_back({{"run", x.run}, {"actual", FiniteOrNull(x.actual)}, {"predicted", FiniteOrNull(x.predicted)},
+                    {"residual", FiniteOrNull(x.residual)}, {"leverage", FiniteOrNull(x.leverage)},
+                    {"studentized_internal", FiniteOrNull(x.studentized_internal)},
+                    {"studentized_external", FiniteOrNull(x.studentized_external)},
+                    {"cooks_distance", FiniteOrNull(x.cooks_distance)}, {"dffits", FiniteOrNull(x.dffits)}});
+  j["run_diagnostics"] = runs;
+  if (r.ok()) {
+    const fit::BoxCoxResult& b = d.box_cox;
+    j["box_cox"] = {{"available", b.ok},
+                    {"message", b.message},
+                    {"lambda", FiniteOrNull(b.lambda)},
+                    {"ci_low", FiniteOrNull(b.ci_low)},
+                    {"ci_high", FiniteOrNull(b.ci_high)},
+                    {"confidence", b.confidence},
+                    {"current_lambda", 1.0},
+                    {"recommended_lambda", FiniteOrNull(b.recommended_lambda)},
+                    {"recommended_transform", b.recommended},
+                    {"ln_residual_ss_min", FiniteOrNull(b.ok ? std::log(b.ss_min) : NAN)},
+                    {"ln_residual_ss_threshold", FiniteOrNull(b.ok ? std::log(b.ss_threshold) : NAN)},
+                    {"ln_residual_ss_current", FiniteOrNull(b.ok ? std::log(b.ss_at_current) : NAN)}};
+  }
+  j["notes"] = d.notes;
   if (r.ok()) {
     j["equation_coded"] = r.model.Equation(r.response_name, 6);
     if (!coding.empty()) {
@@ -173,6 +237,13 @@ std::string FitReportToTable(const fit::FitReport& r, const ActualCoding& coding
       << TextTable(kCoefHeader, CoefRows(r)) << "\n"
       << "Final equation in terms of coded factors:\n  " << r.model.Equation(r.response_name, 6) << "\n";
   if (!coding.empty()) out << "Final equation in terms of actual factors:\n  " << ActualEq(r, coding) << "\n";
+  const Diagnosis d = Diagnose(r);
+  out << "\nDiagnostics per run (actual, predicted, residual in " << r.response_name << ")\n"
+      << TextTable(kRunHeader, RunRows(d)) << BoxCoxLine(d.box_cox) << "\n";
+  if (!d.notes.empty()) {
+    out << "\nNotes:\n";
+    for (const auto& n : d.notes) out << "  - " << n << "\n";
+  }
   return out.str();
 }
 
@@ -188,6 +259,12 @@ std::string FitReportToMarkdown(const fit::FitReport& r, const ActualCoding& cod
       << MarkdownTable(kCoefHeader, CoefRows(r)) << "\n"
       << "Coded: `" << r.model.Equation(r.response_name, 6) << "`\n";
   if (!coding.empty()) out << "\nActual: `" << ActualEq(r, coding) << "`\n";
+  const Diagnosis d = Diagnose(r);
+  out << "\n" << MarkdownTable(kRunHeader, RunRows(d)) << "\n" << BoxCoxLine(d.box_cox) << "\n";
+  if (!d.notes.empty()) {
+    out << "\n";
+    for (const auto& n : d.notes) out << "* " << n << "\n";
+  }
   return out.str();
 }
 
@@ -201,8 +278,28 @@ std::string FitReportToCsv(const fit::FitReport& r) {
   return out.str();
 }
 
+std::string RunDiagnosticsCsvHeader() {
+  return "program_version,response,run,actual,predicted,residual,leverage,studentized_internal,studentized_external,"
+         "cooks_distance,dffits\n";
+}
+
+std::string RunDiagnosticsCsvRows(const fit::FitReport& r) {
+  std::ostringstream out;
+  auto num = [](double v) { return std::isfinite(v) ? ShortestNumber(v) : std::string(); };
+  for (const auto& x : fit::RunDiagnostics(r))
+    out << kProgramVersion << "," << r.response_name << "," << x.run << "," << num(x.actual) << "," << num(x.predicted)
+        << "," << num(x.residual) << "," << num(x.leverage) << "," << num(x.studentized_internal) << ","
+        << num(x.studentized_external) << "," << num(x.cooks_distance) << "," << num(x.dffits) << "\n";
+  return out.str();
+}
+
 std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double extent,
                        const std::string& response_name) {
+  return ContourSvg(model, fi, fj, extent, response_name, ContourExtras{});
+}
+
+std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double extent,
+                       const std::string& response_name, const ContourExtras& extras) {
   constexpr int kCells = 48;
   constexpr double kSize = 300.0, kLeft = 55.0, kTop = 20.0;
   const auto k = static_cast<Eigen::Index>(model.factor_names.size());
@@ -269,18 +366,47 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
   }
   svg << "<rect x='" << kLeft << "' y='" << kTop << "' width='" << kSize << "' height='" << kSize
       << "' fill='none' stroke='black'/>";
+  // Design points: filled where the run lies in this slice (the other factors at the centre),
+  // hollow where it is projected onto it.
+  if (extras.design_points != nullptr) {
+    const Eigen::MatrixXd& xd = *extras.design_points;
+    for (Eigen::Index r = 0; r < xd.rows(); ++r) {
+      bool in_slice = true;
+      for (Eigen::Index f = 0; f < xd.cols(); ++f)
+        if (f != fi && f != fj && std::abs(xd(r, f)) > 1e-9) in_slice = false;
+      const double cx = kLeft + (xd(r, fi) + extent) / (2 * extent) * kSize;
+      const double cy = kTop + kSize - (xd(r, fj) + extent) / (2 * extent) * kSize;
+      svg << "<circle class='design-point' cx='" << FormatNumber(cx, 6) << "' cy='" << FormatNumber(cy, 6)
+          << "' r='3.2' stroke='#d62728' stroke-width='1.3' fill='" << (in_slice ? "#d62728" : "none") << "'><title>run "
+          << r + 1 << "</title></circle>";
+    }
+  }
+  // Axes in actual units when the coding is known (ticks at the coded positions -a, ..., a).
+  const ActualCoding* coding = extras.coding;
+  const bool actual = coding != nullptr && !coding->empty() &&
+                      coding->centre.size() == model.factor_names.size() && coding->step.size() == model.factor_names.size();
+  auto tick = [&](int factor, double coded) {
+    const auto f = static_cast<std::size_t>(factor);
+    return FormatNumber(actual ? coding->centre[f] + coding->step[f] * coded : coded, actual ? 4 : 3);
+  };
+  auto axis_name = [&](int factor) {
+    const auto f = static_cast<std::size_t>(factor);
+    if (!actual) return model.factor_names[f] + " (coded)";
+    const std::string name = f < coding->names.size() ? coding->names[f] : model.factor_names[f];
+    return name == model.factor_names[f] ? name + " (actual)" : name + " (" + model.factor_names[f] + ")";
+  };
   for (int t = 0; t <= 4; ++t) {
     const double value = -extent + 2.0 * extent * t / 4.0;
     const double pos = kSize * t / 4.0;
     svg << "<text x='" << FormatNumber(kLeft + pos, 6) << "' y='" << kTop + kSize + 14
-        << "' text-anchor='middle'>" << FormatNumber(value, 3) << "</text>";
+        << "' text-anchor='middle'>" << tick(fi, value) << "</text>";
     svg << "<text x='" << kLeft - 5 << "' y='" << FormatNumber(kTop + kSize - pos + 4, 6)
-        << "' text-anchor='end'>" << FormatNumber(value, 3) << "</text>";
+        << "' text-anchor='end'>" << tick(fj, value) << "</text>";
   }
   svg << "<text x='" << kLeft + kSize / 2 << "' y='" << kTop + kSize + 30 << "' text-anchor='middle'>"
-      << XmlEscape(model.factor_names[static_cast<std::size_t>(fi)]) << " (coded)</text>";
-  svg << "<text transform='translate(14," << kTop + kSize / 2 << ") rotate(-90)' text-anchor='middle'>"
-      << XmlEscape(model.factor_names[static_cast<std::size_t>(fj)]) << " (coded)</text>";
+      << XmlEscape(axis_name(fi)) << "</text>";
+  svg << "<text transform='translate(12," << kTop + kSize / 2 << ") rotate(-90)' text-anchor='middle'>"
+      << XmlEscape(axis_name(fj)) << "</text>";
   // Colour bar: the same bands as the map.
   constexpr int kBands = kLevels + 1;
   for (int s = 0; s < kBands; ++s)
@@ -316,7 +442,7 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
     << "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}"
     << "table{border-collapse:collapse;margin:0.5em 0 1.2em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
     << "td:first-child,th:first-child{text-align:left}th{background:#f2f2f2}code{background:#f6f6f6;padding:2px 4px}"
-    << ".plots{display:flex;flex-wrap:wrap;gap:8px}pre{background:#f6f6f6;padding:8px;overflow:auto}</style></head><body>"
+    << ".plots{display:flex;flex-wrap:wrap;gap:8px}.notes{background:#fff6e0;border-left:4px solid #e0a000;padding:2px 12px}pre{background:#f6f6f6;padding:8px;overflow:auto}</style></head><body>"
     << "<h1>" << XmlEscape(title) << "</h1><p>pelletcal " << kProgramVersion << "</p>" << body << "</body></html>\n";
   return h.str();
 }
@@ -334,11 +460,95 @@ std::string FitReportHtmlSection(const fit::FitReport& r, const ActualCoding& co
   h << "<h3>Coefficients (coded factors)</h3>" << HtmlTable(kCoefHeader, CoefRows(r));
   h << "<p>Coded: <code>" << XmlEscape(r.model.Equation(r.response_name, 6)) << "</code></p>";
   if (!coding.empty()) h << "<p>Actual: <code>" << XmlEscape(ActualEq(r, coding)) << "</code></p>";
-  h << "<h3>Response surface (other factors at the centre)</h3><div class='plots'>";
+  const Diagnosis d = Diagnose(r);
+  if (!d.notes.empty()) {
+    h << "<div class='notes'><h3>Notes</h3><ul>";
+    for (const auto& n : d.notes) h << "<li>" << XmlEscape(n) << "</li>";
+    h << "</ul></div>";
+  }
+  h << "<h3>Response surface (other factors at the centre; design points in red, filled when in the slice)</h3>"
+    << "<div class='plots'>";
   const int k = static_cast<int>(r.model.factor_names.size());
+  ContourExtras extras;
+  extras.design_points = r.x_coded.rows() > 0 ? &r.x_coded : nullptr;
+  extras.coding = &coding;
   for (int i = 0; i < k; ++i)
-    for (int j = i + 1; j < k; ++j) h << ContourSvg(r.model, i, j, extent, r.response_name);
+    for (int j = i + 1; j < k; ++j) h << ContourSvg(r.model, i, j, extent, r.response_name, extras);
   h << "</div>";
+  h << "<h3>Diagnostics</h3><div class='plots diagnostics'>";
+  std::vector<double> run, actual, predicted, external;
+  std::vector<std::string> labels;
+  for (const auto& x : d.runs) {
+    run.push_back(x.run);
+    actual.push_back(x.actual);
+    predicted.push_back(x.predicted);
+    external.push_back(x.studentized_external);
+    labels.push_back("run " + std::to_string(x.run));
+  }
+  {
+    // Normal probability plot: sorted externally studentised residuals against normal scores.
+    std::vector<std::size_t> order(external.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return external[a] < external[b]; });
+    std::vector<double> sorted, scores = fit::NormalScores(order.size());
+    std::vector<std::string> sorted_labels;
+    for (std::size_t i : order) {
+      sorted.push_back(external[i]);
+      sorted_labels.push_back(labels[i]);
+    }
+    ScatterOptions o;
+    o.title = "Normal plot of residuals";
+    o.x_label = "externally studentised residual";
+    o.y_label = "normal score";
+    o.point_labels = sorted_labels;
+    o.curve_x = {-3.0, 3.0};
+    o.curve_y = {-3.0, 3.0};
+    h << ScatterPlotSvg(sorted, scores, o);
+  }
+  {
+    ScatterOptions o;
+    o.title = "Residuals vs predicted";
+    o.x_label = "predicted " + r.response_name;
+    o.y_label = "externally studentised residual";
+    o.h_lines = {-3.5, 0.0, 3.5};
+    o.point_labels = labels;
+    h << ScatterPlotSvg(predicted, external, o);
+  }
+  {
+    ScatterOptions o;
+    o.title = "Residuals vs run";
+    o.x_label = "run number";
+    o.y_label = "externally studentised residual";
+    o.h_lines = {-3.5, 0.0, 3.5};
+    o.points_connected = true;
+    o.point_labels = labels;
+    h << ScatterPlotSvg(run, external, o);
+  }
+  {
+    ScatterOptions o;
+    o.title = "Predicted vs actual";
+    o.x_label = "actual " + r.response_name;
+    o.y_label = "predicted " + r.response_name;
+    o.diagonal = true;
+    o.point_labels = labels;
+    h << ScatterPlotSvg(actual, predicted, o);
+  }
+  if (d.box_cox.ok) {
+    ScatterOptions o;
+    o.title = "Box-Cox";
+    o.x_label = "lambda";
+    o.y_label = "ln(residual SS)";
+    for (std::size_t i = 0; i < d.box_cox.grid_lambda.size(); i += 5) {
+      o.curve_x.push_back(d.box_cox.grid_lambda[i]);
+      o.curve_y.push_back(d.box_cox.grid_ln_ss[i]);
+    }
+    o.h_lines = {std::log(d.box_cox.ss_threshold)};
+    o.v_lines = {d.box_cox.ci_low, d.box_cox.ci_high};
+    o.point_labels = {"best lambda " + Sci(d.box_cox.lambda, 3), "current lambda 1"};
+    h << ScatterPlotSvg({d.box_cox.lambda, 1.0}, {std::log(d.box_cox.ss_min), std::log(d.box_cox.ss_at_current)}, o);
+  }
+  h << "</div><p>" << XmlEscape(BoxCoxLine(d.box_cox)) << "</p>";
+  h << "<details><summary>Per-run diagnostics</summary>" << HtmlTable(kRunHeader, RunRows(d)) << "</details>";
   return h.str();
 }
 

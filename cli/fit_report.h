@@ -23,10 +23,25 @@ std::string FitReportToTable(const fit::FitReport& report, const ActualCoding& c
 std::string FitReportToMarkdown(const fit::FitReport& report, const ActualCoding& coding);
 std::string FitReportToCsv(const fit::FitReport& report);  // the ANOVA table
 
+// The per-run diagnostics of `anova --diagnostics-csv`: one header, then the rows of each
+// report (program_version, response, run, actual, predicted, residual, leverage, the two
+// studentised residuals, Cook's distance, DFFITS).
+std::string RunDiagnosticsCsvHeader();
+std::string RunDiagnosticsCsvRows(const fit::FitReport& report);
+
+// What a contour map may show besides the surface: the design points (coded, N x k) and the
+// axes in actual units.
+struct ContourExtras {
+  const Eigen::MatrixXd* design_points = nullptr;
+  const ActualCoding* coding = nullptr;
+};
+
 // An SVG contour map of `model` over factors (i, j) in [-extent, extent]^2 with the others
 // held at 0 (the design centre), like the paper's Figures 6-7.
 std::string ContourSvg(const fit::ResponseSurface& model, int i, int j, double extent,
                        const std::string& response_name);
+std::string ContourSvg(const fit::ResponseSurface& model, int i, int j, double extent,
+                       const std::string& response_name, const ContourExtras& extras);
 
 // A complete HTML document: for each report the ANOVA and coefficient tables, the equations
 // and the contour maps of every factor pair. `title` and `inputs` (shown verbatim) head it.

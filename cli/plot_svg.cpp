@@ -157,3 +157,96 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
 }
 
 }  // namespace pelletcal::cli
+
+namespace pelletcal::cli {
+
+std::string ScatterPlotSvg(const std::vector<double>& x, const std::vector<double>& y, const ScatterOptions& o) {
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  auto extend = [&](double px, double py) {
+    if (!std::isfinite(px) || !std::isfinite(py)) return;
+    x_lo = std::min(x_lo, px);
+    x_hi = std::max(x_hi, px);
+    y_lo = std::min(y_lo, py);
+    y_hi = std::max(y_hi, py);
+  };
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) extend(x[i], y[i]);
+  for (std::size_t i = 0; i < std::min(o.curve_x.size(), o.curve_y.size()); ++i) extend(o.curve_x[i], o.curve_y[i]);
+  if (!std::isfinite(x_lo)) {
+    x_lo = y_lo = 0.0;
+    x_hi = y_hi = 1.0;
+  }
+  for (double h : o.h_lines)
+    if (std::isfinite(h)) y_lo = std::min(y_lo, h), y_hi = std::max(y_hi, h);
+  for (double v : o.v_lines)
+    if (std::isfinite(v)) x_lo = std::min(x_lo, v), x_hi = std::max(x_hi, v);
+  if (o.diagonal) x_lo = y_lo = std::min(x_lo, y_lo), x_hi = y_hi = std::max(x_hi, y_hi);
+  if (!(x_hi > x_lo)) x_lo -= 0.5, x_hi += 0.5;
+  if (!(y_hi > y_lo)) y_lo -= 0.5, y_hi += 0.5;
+  const double xp = 0.05 * (x_hi - x_lo), yp = 0.05 * (y_hi - y_lo);
+  x_lo -= xp, x_hi += xp, y_lo -= yp, y_hi += yp;
+  const std::vector<double> x_ticks = NiceTicks(x_lo, x_hi, 5), y_ticks = NiceTicks(y_lo, y_hi, 5);
+  const double x_step = x_ticks.size() > 1 ? x_ticks[1] - x_ticks[0] : 1.0;
+  const double y_step = y_ticks.size() > 1 ? y_ticks[1] - y_ticks[0] : 1.0;
+  const double left = 60, right = 15, top = o.title.empty() ? 12 : 30, bottom = 45;
+  const double w = o.width_px - left - right, h = o.height_px - top - bottom;
+  auto sx = [&](double v) { return left + (v - x_lo) / (x_hi - x_lo) * w; };
+  auto sy = [&](double v) { return top + (y_hi - v) / (y_hi - y_lo) * h; };
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"scatter\" width=\"" << o.width_px << "\" height=\""
+      << o.height_px << "\" viewBox=\"0 0 " << o.width_px << " " << o.height_px
+      << "\" font-family=\"sans-serif\" font-size=\"11\">";
+  svg << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>";
+  if (!o.title.empty())
+    svg << "<text x=\"" << Px(left + w / 2) << "\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">"
+        << XmlEscape(o.title) << "</text>";
+  svg << "<g stroke=\"#e4e4e4\">";
+  for (double t : x_ticks)
+    svg << "<line x1=\"" << Px(sx(t)) << "\" y1=\"" << Px(top) << "\" x2=\"" << Px(sx(t)) << "\" y2=\"" << Px(top + h)
+        << "\"/>";
+  for (double t : y_ticks)
+    svg << "<line x1=\"" << Px(left) << "\" y1=\"" << Px(sy(t)) << "\" x2=\"" << Px(left + w) << "\" y2=\"" << Px(sy(t))
+        << "\"/>";
+  svg << "</g>";
+  for (double t : x_ticks)
+    svg << "<text x=\"" << Px(sx(t)) << "\" y=\"" << Px(top + h + 14) << "\" text-anchor=\"middle\">"
+        << TickLabel(t, x_step) << "</text>";
+  for (double t : y_ticks)
+    svg << "<text x=\"" << Px(left - 5) << "\" y=\"" << Px(sy(t) + 4) << "\" text-anchor=\"end\">"
+        << TickLabel(t, y_step) << "</text>";
+  svg << "<text x=\"" << Px(left + w / 2) << "\" y=\"" << Px(o.height_px - 8) << "\" text-anchor=\"middle\">"
+      << XmlEscape(o.x_label) << "</text>";
+  svg << "<text transform=\"translate(14," << Px(top + h / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
+      << XmlEscape(o.y_label) << "</text>";
+  svg << "<rect x=\"" << Px(left) << "\" y=\"" << Px(top) << "\" width=\"" << Px(w) << "\" height=\"" << Px(h)
+      << "\" fill=\"none\" stroke=\"black\"/>";
+  for (double v : o.h_lines)
+    if (std::isfinite(v))
+      svg << "<line x1=\"" << Px(left) << "\" y1=\"" << Px(sy(v)) << "\" x2=\"" << Px(left + w) << "\" y2=\"" << Px(sy(v))
+          << "\" stroke=\"#d62728\" stroke-dasharray=\"4 3\"/>";
+  for (double v : o.v_lines)
+    if (std::isfinite(v))
+      svg << "<line x1=\"" << Px(sx(v)) << "\" y1=\"" << Px(top) << "\" x2=\"" << Px(sx(v)) << "\" y2=\"" << Px(top + h)
+          << "\" stroke=\"#d62728\" stroke-dasharray=\"4 3\"/>";
+  if (o.diagonal)
+    svg << "<line x1=\"" << Px(sx(x_lo)) << "\" y1=\"" << Px(sy(x_lo)) << "\" x2=\"" << Px(sx(x_hi)) << "\" y2=\""
+        << Px(sy(x_hi)) << "\" stroke=\"#888888\"/>";
+  auto polyline = [&](const std::vector<double>& px, const std::vector<double>& py, const char* colour) {
+    svg << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.3\" points=\"";
+    for (std::size_t i = 0; i < std::min(px.size(), py.size()); ++i)
+      if (std::isfinite(px[i]) && std::isfinite(py[i])) svg << Px(sx(px[i])) << "," << Px(sy(py[i])) << " ";
+    svg << "\"/>";
+  };
+  if (!o.curve_x.empty()) polyline(o.curve_x, o.curve_y, "#1f77b4");
+  if (o.points_connected) polyline(x, y, "#9ecae1");
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+    svg << "<circle cx=\"" << Px(sx(x[i])) << "\" cy=\"" << Px(sy(y[i])) << "\" r=\"3.5\" fill=\"#1f77b4\" stroke=\"white\""
+        << " stroke-width=\"0.8\">";
+    if (i < o.point_labels.size()) svg << "<title>" << XmlEscape(o.point_labels[i]) << "</title>";
+    svg << "</circle>";
+  }
+  svg << "</svg>";
+  return svg.str();
+}
+
+}  // namespace pelletcal::cli

@@ -32,3 +32,20 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
 std::vector<double> NiceTicks(double lo, double hi, int target = 6);
 
 }  // namespace pelletcal::cli
+
+namespace pelletcal::cli {
+
+// A small scatter plot for inline use in HTML (no XML prolog): points, optional straight
+// reference lines and an optional connected curve (drawn under the points).
+struct ScatterOptions {
+  std::string title, x_label, y_label;
+  int width_px = 420, height_px = 330;
+  bool diagonal = false;                    // the line y = x (predicted vs actual)
+  std::vector<double> h_lines, v_lines;     // dashed reference lines at these y / x values
+  std::vector<std::string> point_labels;    // shown on hover (SVG <title>), one per point
+  std::vector<double> curve_x, curve_y;     // a line through these points, e.g. the Box-Cox curve
+  bool points_connected = false;            // join the points in order (residuals vs run order)
+};
+std::string ScatterPlotSvg(const std::vector<double>& x, const std::vector<double>& y, const ScatterOptions& options);
+
+}  // namespace pelletcal::cli

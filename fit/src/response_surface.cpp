@@ -186,6 +186,8 @@ FitReport FitTerms(const RunData& data, const std::vector<std::string>& names,
   const Eigen::Index n = data.x.rows();
   const auto p = static_cast<Eigen::Index>(terms.size());
   report.num_runs = static_cast<int>(n);
+  report.x_coded = data.x;
+  report.y = data.y;
 
   if (n <= p) {
     report.status = FitStatus::kTooFewRuns;

@@ -7,5 +7,6 @@ pelletcal_add_test(fit_test
     actual_units_test.cpp
     line_fit_test.cpp
     mean_interval_test.cpp
+    diagnostics_test.cpp
   LIBS pelletcal_fit nlohmann_json::nlohmann_json
   LABELS unit)

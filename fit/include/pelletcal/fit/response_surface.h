@@ -115,6 +115,8 @@ struct FitReport {
   FitStatistics statistics;
   std::vector<std::string> removed_terms;   // by backward elimination, in removal order
   Eigen::VectorXd fitted, residuals, leverage;  // per run
+  Eigen::MatrixXd x_coded;                  // the runs (N x k, coded) and ...
+  Eigen::VectorXd y;                        // ... their responses, as fitted
 
   bool ok() const { return status == FitStatus::kOk; }
   const AnovaRow* Row(const std::string& source) const;  // nullptr if absent
