@@ -23,6 +23,7 @@ if(PELLETCAL_FUZZ STREQUAL "libfuzzer")
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+include(GNUInstallDirs)  # install layout (cmake/PelletcalInstall.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
@@ -54,3 +55,4 @@ if(PELLETCAL_BUILD_BENCHMARKS)
   add_subdirectory(experiments/bench)
 endif()
 add_subdirectory(fuzz)  # corpus replay under ctest, or libFuzzer binaries
+include(cmake/PelletcalInstall.cmake)

@@ -5,5 +5,6 @@ if(NOT PELLETCAL_DOE_SOURCES)
 endif()
 add_library(pelletcal_doe ${PELLETCAL_DOE_SOURCES})
 add_library(pelletcal::doe ALIAS pelletcal_doe)
-target_include_directories(pelletcal_doe PUBLIC include)
-target_link_libraries(pelletcal_doe PUBLIC Eigen3::Eigen PRIVATE pelletcal_base nlohmann_json::nlohmann_json pelletcal_warnings)
+target_include_directories(pelletcal_doe PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pelletcal_doe PUBLIC Eigen3::Eigen PRIVATE pelletcal_base nlohmann_json::nlohmann_json $<BUILD_INTERFACE:pelletcal_warnings>)

@@ -5,5 +5,6 @@ if(NOT PELLETCAL_FIT_SOURCES)
 endif()
 add_library(pelletcal_fit ${PELLETCAL_FIT_SOURCES})
 add_library(pelletcal::fit ALIAS pelletcal_fit)
-target_include_directories(pelletcal_fit PUBLIC include)
-target_link_libraries(pelletcal_fit PUBLIC Eigen3::Eigen PRIVATE pelletcal_base GSL::gsl pelletcal_warnings)
+target_include_directories(pelletcal_fit PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pelletcal_fit PUBLIC Eigen3::Eigen PRIVATE pelletcal_base GSL::gsl $<BUILD_INTERFACE:pelletcal_warnings>)

@@ -5,5 +5,6 @@ if(NOT PELLETCAL_OPTIMIZE_SOURCES)
 endif()
 add_library(pelletcal_optimize ${PELLETCAL_OPTIMIZE_SOURCES})
 add_library(pelletcal::optimize ALIAS pelletcal_optimize)
-target_include_directories(pelletcal_optimize PUBLIC include)
-target_link_libraries(pelletcal_optimize PUBLIC pelletcal_fit Eigen3::Eigen PRIVATE pelletcal_base NLopt::nlopt pelletcal_warnings)
+target_include_directories(pelletcal_optimize PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pelletcal_optimize PUBLIC pelletcal_fit Eigen3::Eigen PRIVATE pelletcal_base NLopt::nlopt $<BUILD_INTERFACE:pelletcal_warnings>)

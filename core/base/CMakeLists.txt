@@ -5,5 +5,6 @@
 # No dependencies beyond the standard library.
 add_library(pelletcal_base src/units.cpp src/format.cpp)
 add_library(pelletcal::base ALIAS pelletcal_base)
-target_include_directories(pelletcal_base PUBLIC include)
-target_link_libraries(pelletcal_base PRIVATE pelletcal_warnings)
+target_include_directories(pelletcal_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pelletcal_base PRIVATE $<BUILD_INTERFACE:pelletcal_warnings>)
