@@ -3,12 +3,15 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -228,14 +231,34 @@ void WriteBreaks(hid_t group, const core::SimulationResult& r) {
   WriteDataset(g.get(), "mode", type.get(), type.get(), mode.data(), n, 0, "");
 }
 
+// Snapshots for viewing (docs/simulate.md "Snapshots and ParaView"). Shared by every step:
+// particle_id (the poly-vertex connectivity), bond_pairs (every bond of the first snapshot),
+// plate_quads and plate_radius_m; per step: the particle state, the state of every bond and
+// the plate corners.
 void WriteSnapshots(hid_t group, const SimulateInputs& inputs, const core::SimulationResult& r) {
   if (r.snapshots.empty()) return;
   Id g = CreateGroup(group, "snapshots");
+  const SnapshotLayout layout = SnapshotLayoutOf(r);
+  const std::size_t n = layout.particles;
+  std::vector<int> ids(n);
+  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<int>(i);
+  WriteInts(g.get(), "particle_id", ids, "");
+  WriteInts(g.get(), "bond_pairs", layout.bond_pairs, "", 2);
+  WriteInts(g.get(), "plate_quads", {0, 1, 2, 3, 4, 5, 6, 7}, "", 4);
+  WriteFloats(g.get(), "plate_radius_m", std::vector<float>(8, 0.0f), "m");
+  WriteAttribute(g.get(), "count", static_cast<std::int64_t>(r.snapshots.size()));
+  WriteAttribute(g.get(), "plate_half_width_m", layout.plate_half_width_m);
+
+  // Bond state per bond of bond_pairs: 0 intact, 1 broken in tension, 2 broken in shear.
+  std::map<std::pair<int, int>, std::pair<double, int>> broken;  // pair -> (time, state)
+  for (const core::BreakEvent& b : r.breaks)
+    broken[std::minmax(b.particle_a, b.particle_b)] = {b.time_s, b.mode == core::BreakMode::kShear ? 2 : 1};
   for (std::size_t s = 0; s < r.snapshots.size(); ++s) {
     const core::Snapshot& snap = r.snapshots[s];
-    const std::size_t n = snap.xyz_m.size() / 3;
     Id sg = CreateGroup(g.get(), SnapshotName(s));
     WriteAttribute(sg.get(), "time_s", snap.time_s);
+    WriteAttribute(sg.get(), "bottom_plate_z_m", snap.bottom_plate_z_m);
+    WriteAttribute(sg.get(), "top_plate_z_m", snap.top_plate_z_m);
     WriteFloats(sg.get(), "position_m", snap.xyz_m, "m", 3);
     // Engines may omit radii for a monodisperse pellet; then every particle has the mean.
     std::vector<float> radius = snap.radius_m;
@@ -244,7 +267,35 @@ void WriteSnapshots(hid_t group, const SimulateInputs& inputs, const core::Simul
     WriteFloats(sg.get(), "radius_m", radius, "m");
     Id rd(H5Dopen2(sg.get(), "radius_m", H5P_DEFAULT), H5Dclose, "open dataset 'radius_m'");
     WriteAttribute(rd.get(), "is_mean_radius", exact ? 0 : 1);
+    std::vector<float> velocity = snap.velocity_m_s, force = snap.force_n;
+    velocity.resize(3 * n, 0.0f);
+    force.resize(3 * n, 0.0f);
+    WriteFloats(sg.get(), "velocity_m_s", velocity, "m/s", 3);
+    WriteFloats(sg.get(), "force_N", force, "N", 3);
     WriteInts(sg.get(), "bonds", snap.bond_pairs, "", 2);
+    std::set<std::pair<int, int>> intact;
+    std::vector<int> intact_per_particle(n, 0);
+    for (std::size_t k = 0; k + 1 < snap.bond_pairs.size(); k += 2) {
+      intact.insert(std::minmax(snap.bond_pairs[k], snap.bond_pairs[k + 1]));
+      for (int end : {snap.bond_pairs[k], snap.bond_pairs[k + 1]})
+        if (end >= 0 && static_cast<std::size_t>(end) < n) ++intact_per_particle[static_cast<std::size_t>(end)];
+    }
+    WriteInts(sg.get(), "intact_bonds", intact_per_particle, "");
+    std::vector<int> state;
+    for (std::size_t k = 0; k + 1 < layout.bond_pairs.size(); k += 2) {
+      const auto pair = std::minmax(layout.bond_pairs[k], layout.bond_pairs[k + 1]);
+      const auto it = broken.find(pair);
+      state.push_back(intact.count(pair) ? 0 : it != broken.end() && it->second.first <= snap.time_s ? it->second.second : 1);
+    }
+    WriteInts(sg.get(), "bond_state", state, "");
+    std::vector<float> corners;
+    for (double z : {snap.bottom_plate_z_m, snap.top_plate_z_m})
+      for (const auto& [sx, sy] : {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        corners.push_back(static_cast<float>(layout.centre_x_m + sx * layout.plate_half_width_m));
+        corners.push_back(static_cast<float>(layout.centre_y_m + sy * layout.plate_half_width_m));
+        corners.push_back(static_cast<float>(z));
+      }
+    WriteFloats(sg.get(), "plate_corners_m", corners, "m", 3);
   }
 }
 

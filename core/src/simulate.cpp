@@ -134,6 +134,33 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
         result.wall_s > 0.0 ? static_cast<double>(n) * static_cast<double>(result.steps) / result.wall_s : 0.0;
   };
 
+  // Particle snapshots (numerics.snapshot_every_steps): state for viewing, from t = 0 on.
+  auto take_snapshot = [&](double t) {
+    Snapshot snap;
+    snap.time_s = t;
+    const dem::ParticleArrays& p = world.particles();
+    const auto count = static_cast<std::size_t>(n);
+    snap.xyz_m.reserve(3 * count);
+    snap.velocity_m_s.reserve(3 * count);
+    snap.force_n.reserve(3 * count);
+    snap.radius_m.reserve(count);
+    for (std::size_t u = 0; u < count; ++u) {
+      for (const auto* column : {&p.x, &p.y, &p.z}) snap.xyz_m.push_back(static_cast<float>((*column)[u]));
+      for (const auto* column : {&p.vx, &p.vy, &p.vz}) snap.velocity_m_s.push_back(static_cast<float>((*column)[u]));
+      for (const auto* column : {&p.fx, &p.fy, &p.fz}) snap.force_n.push_back(static_cast<float>((*column)[u]));
+      snap.radius_m.push_back(static_cast<float>(p.radius[u]));
+    }
+    const dem::BondArrays& b = world.bonds();
+    for (int k = 0; k < b.size(); ++k) {
+      snap.bond_pairs.push_back(b.i[static_cast<std::size_t>(k)]);
+      snap.bond_pairs.push_back(b.j[static_cast<std::size_t>(k)]);
+    }
+    snap.bottom_plate_z_m = plates.bottom_z_m;
+    snap.top_plate_z_m = plates.top_z_m;
+    result.snapshots.push_back(std::move(snap));
+  };
+  if (config.numerics.snapshot_every_steps > 0) take_snapshot(0.0);
+
   double next_sample = sample_interval;
   int progress_reported = 0;
   double previous_moving = moving_force();
@@ -169,24 +196,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
         return result;
       }
     }
-    if (config.numerics.snapshot_every_steps > 0 && step % config.numerics.snapshot_every_steps == 0) {
-      Snapshot snap;
-      snap.time_s = t;
-      const dem::ParticleArrays& p = world.particles();
-      snap.xyz_m.reserve(3 * static_cast<std::size_t>(n));
-      for (int k = 0; k < n; ++k) {
-        const auto u = static_cast<std::size_t>(k);
-        snap.xyz_m.push_back(static_cast<float>(p.x[u]));
-        snap.xyz_m.push_back(static_cast<float>(p.y[u]));
-        snap.xyz_m.push_back(static_cast<float>(p.z[u]));
-      }
-      const dem::BondArrays& b = world.bonds();
-      for (int k = 0; k < b.size(); ++k) {
-        snap.bond_pairs.push_back(b.i[static_cast<std::size_t>(k)]);
-        snap.bond_pairs.push_back(b.j[static_cast<std::size_t>(k)]);
-      }
-      result.snapshots.push_back(std::move(snap));
-    }
+    if (config.numerics.snapshot_every_steps > 0 && step % config.numerics.snapshot_every_steps == 0) take_snapshot(t);
     if (step % kPollEverySteps == 0 || last) {
       if (world.max_overlap_m() > kUnstableOverlapRatio * r_min) {
         std::ostringstream msg;

@@ -168,11 +168,14 @@ struct BreakEvent {
   int particle_a, particle_b;
 };
 
-struct Snapshot {                // positions and radii at one instant (optional output)
-  double time_s;
+struct Snapshot {                // particle state at one instant (optional output)
+  double time_s = 0.0;
   std::vector<float> xyz_m;      // 3 per particle
   std::vector<int> bond_pairs;   // 2 per intact bond
   std::vector<float> radius_m;   // 1 per particle; may be left empty for a monodisperse pellet
+  std::vector<float> velocity_m_s;  // 3 per particle (may be empty)
+  std::vector<float> force_n;       // 3 per particle: contact and bond forces of the last step (may be empty)
+  double bottom_plate_z_m = 0.0, top_plate_z_m = 0.0;  // the plates' planes
 };
 
 // ---- Quasi-static evidence (docs/model.md §3.4, docs/dem.md "Quasi-static evidence") ------
