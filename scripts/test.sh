@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds (if needed) and runs the whole test suite with ctest. With PELLETCAL_SANITIZER_STEP=1
-# (set by .ci/run) it then runs the unit and cli suites and the fuzz corpus replay once more in
+# (opt-in) it then runs the unit and cli suites and the fuzz corpus replay once more in
 # an AddressSanitizer + UndefinedBehaviorSanitizer build (build-sanitize/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
