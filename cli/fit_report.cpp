@@ -200,9 +200,9 @@ nlohmann::json FitReportToJson(const fit::FitReport& r, const ActualCoding& codi
                     {"current_lambda", 1.0},
                     {"recommended_lambda", FiniteOrNull(b.recommended_lambda)},
                     {"recommended_transform", b.recommended},
-                    {"ln_residual_ss_min", FiniteOrNull(b.ok ? std::log(b.ss_min) : NAN)},
-                    {"ln_residual_ss_threshold", FiniteOrNull(b.ok ? std::log(b.ss_threshold) : NAN)},
-                    {"ln_residual_ss_current", FiniteOrNull(b.ok ? std::log(b.ss_at_current) : NAN)}};
+                    {"ln_residual_ss_min", FiniteOrNull(b.ok ? std::log(b.ss_min) : fit::kNaN)},
+                    {"ln_residual_ss_threshold", FiniteOrNull(b.ok ? std::log(b.ss_threshold) : fit::kNaN)},
+                    {"ln_residual_ss_current", FiniteOrNull(b.ok ? std::log(b.ss_at_current) : fit::kNaN)}};
   }
   j["notes"] = d.notes;
   if (r.ok()) {
