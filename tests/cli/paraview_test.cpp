@@ -60,7 +60,7 @@ std::vector<int> Ints(hid_t file, const std::string& name) {
   return v;
 }
 double Attribute(hid_t file, const std::string& object, const std::string& name) {
-  double v = NAN;
+  double v = std::nan("");
   const hid_t a = H5Aopen_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT);
   if (a < 0) return v;
   H5Aread(a, H5T_NATIVE_DOUBLE, &v);
