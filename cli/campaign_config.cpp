@@ -311,7 +311,12 @@ std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, 
   const cli::Table header = ReadCsvTable(path, {"moisture_pct"});
   std::vector<std::string> numeric{"moisture_pct"};
   std::map<std::string, std::string> sd_column;
+  std::set<std::string> not_measured;  // reported-only responses without a measured column
   for (const auto& r : plan.responses) {
+    if (header.ColumnIndex(r.column) < 0 && !r.matched()) {
+      not_measured.insert(r.column);
+      continue;
+    }
     if (header.ColumnIndex(r.column) < 0) header.Column(r.column);  // throws naming the column
     numeric.push_back(r.column);
     const auto underscore = r.column.rfind('_');
@@ -345,6 +350,7 @@ std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, 
     if (!seen.insert(row.moisture_pct).second)
       throw UserError(where + ": moisture_pct = " + std::to_string(row.moisture_pct) + " appears twice for " + wanted + " loading");
     for (const auto& resp : plan.responses) {
+      if (not_measured.count(resp.column)) continue;
       const double v = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(resp.column))];
       if (!(v > 0))
         throw UserError(where + ": column '" + resp.column + "' = " + FormatNumber(v) + " must be > 0 (a measured target)");

@@ -115,6 +115,10 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
   };
   line(header);
   for (const auto& row : rows) line(row);
+  out << "columns:";
+  for (std::size_t k = 0; k < plan.responses.size(); ++k)
+    out << (k ? ";" : "") << " " << plan.responses[k].column << " = " << plan.responses[k].metric->label;
+  out << "\n";
   return out.str();
 }
 
@@ -139,8 +143,8 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
   double max_v = 0;
   for (const auto& m : result.results) {
     const auto& s = m.Chosen().responses[k];
-    max_v = std::max({max_v, s.measured + (std::isfinite(s.measured_sd) ? s.measured_sd : 0),
-                      s.mean + (std::isfinite(s.sd) ? s.sd : 0)});
+    for (double v : {s.measured + (std::isfinite(s.measured_sd) ? s.measured_sd : 0), s.mean + (std::isfinite(s.sd) ? s.sd : 0)})
+      if (std::isfinite(v)) max_v = std::max(max_v, v);  // a reported-only response may have no measured value
   }
   if (!(max_v > 0)) max_v = 1;
   max_v *= 1.1;
@@ -163,6 +167,7 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
     const double values[2] = {st.measured, st.mean}, sds[2] = {st.measured_sd, st.sd};
     const char* colours[2] = {"#999", "#3b6fb6"};
     for (int b = 0; b < 2; ++b) {
+      if (!std::isfinite(values[b])) continue;
       const double x = x0 + b * bw;
       s << "<rect x='" << x << "' y='" << y(values[b]) << "' width='" << bw * 0.95 << "' height='"
         << y(0) - y(values[b]) << "' fill='" << colours[b] << "'/>";

@@ -300,21 +300,21 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
 
 const std::vector<MetricInfo>& TpaMetricTable() {
   static const std::vector<MetricInfo> table = {
-      {"hardness", "N", 1.0, &TpaMetrics::hardness_n},
-      {"hardness_raw", "N", 1.0, &TpaMetrics::hardness_raw_n},
-      {"fracturability", "N", 1.0, &TpaMetrics::fracturability_n},
-      {"area1", "mJ", 1e3, &TpaMetrics::area1_j},
-      {"area2", "mJ", 1e3, &TpaMetrics::area2_j, true},
-      {"adhesiveness", "mJ", 1e3, &TpaMetrics::adhesiveness_j},
-      {"cohesiveness", "-", 1.0, &TpaMetrics::cohesiveness, true},
-      {"d1", "mm", 1e3, &TpaMetrics::d1_m},
-      {"springiness", "mm", 1e3, &TpaMetrics::springiness_m, true},
-      {"springiness_ratio", "-", 1.0, &TpaMetrics::springiness_ratio, true},
-      {"gumminess", "N", 1.0, &TpaMetrics::gumminess_n, true},
-      {"chewiness", "mJ", 1e3, &TpaMetrics::chewiness_j, true},
-      {"chewiness_ratio", "N", 1.0, &TpaMetrics::chewiness_ratio_n, true},
-      {"resilience", "-", 1.0, &TpaMetrics::resilience},
-      {"work_first_compression", "mJ", 1e3, &TpaMetrics::work_first_compression_j},
+      {"hardness", "N", 1.0, &TpaMetrics::hardness_n, false, "hardness (peak force of the first compression, averaged)"},
+      {"hardness_raw", "N", 1.0, &TpaMetrics::hardness_raw_n, false, "hardness, raw sample peak"},
+      {"fracturability", "N", 1.0, &TpaMetrics::fracturability_n, false, "fracturability (first significant force drop)"},
+      {"area1", "mJ", 1e3, &TpaMetrics::area1_j, false, "first-cycle work A1 (down- and upstroke of the first compression; the paper's 'chewiness')"},
+      {"area2", "mJ", 1e3, &TpaMetrics::area2_j, true, "second-cycle work A2"},
+      {"adhesiveness", "mJ", 1e3, &TpaMetrics::adhesiveness_j, false, "adhesiveness (negative work after the first compression)"},
+      {"cohesiveness", "-", 1.0, &TpaMetrics::cohesiveness, true, "cohesiveness A2 / A1"},
+      {"d1", "mm", 1e3, &TpaMetrics::d1_m, false, "first-compression distance D1"},
+      {"springiness", "mm", 1e3, &TpaMetrics::springiness_m, true, "springiness D2 (the paper's 'elasticity')"},
+      {"springiness_ratio", "-", 1.0, &TpaMetrics::springiness_ratio, true, "springiness ratio D2 / D1"},
+      {"gumminess", "N", 1.0, &TpaMetrics::gumminess_n, true, "gumminess = hardness x cohesiveness (the paper's 'tackiness')"},
+      {"chewiness", "mJ", 1e3, &TpaMetrics::chewiness_j, true, "chewiness = gumminess x springiness (the standard TPA chewiness)"},
+      {"chewiness_ratio", "N", 1.0, &TpaMetrics::chewiness_ratio_n, true, "chewiness ratio = gumminess x D2 / D1"},
+      {"resilience", "-", 1.0, &TpaMetrics::resilience, false, "resilience (upstroke / downstroke work of the first compression)"},
+      {"work_first_compression", "mJ", 1e3, &TpaMetrics::work_first_compression_j, false, "first-compression work, downstroke only"},
   };
   return table;
 }

@@ -232,6 +232,20 @@ TEST(Campaign, RunsThatAreNotQuasiStaticAreRepeatedAtHalfTheSpeedOnTheSamePackin
   EXPECT_EQ(q.Chosen().quasi_static_reruns, 2 * (23 + 3 + 3));
 }
 
+TEST(Campaign, AReportedOnlyResponseWithoutMeasurementIsSimulatedAndNotJudged) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.responses.push_back({"work_downstroke_mJ", core::FindMetric("area1"), 0.0});  // no measured column
+  FakeExecutor executor(Quadratic);
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  EXPECT_TRUE(m.verified()) << "the unmeasured response does not block the verdict";
+  const ResponseStats& s = m.Chosen().responses.back();
+  EXPECT_EQ(s.verdict, Verdict::kNotMeasured);
+  EXPECT_TRUE(std::isnan(s.measured));
+  EXPECT_TRUE(std::isnan(s.delta_percent));
+  EXPECT_NEAR(s.mean, Quadratic(2.2e9, 0.8e6, 1.12).area1_j * 1e3, 1e-6);
+}
+
 TEST(ResolutionCheck, FinerSpheresOnMatchedPackingsReportTheShiftWithItsInterval) {
   CampaignPlan plan = Plan();
   plan.max_rounds = 1;
@@ -264,6 +278,7 @@ TEST(ResolutionCheck, FinerSpheresOnMatchedPackingsReportTheShiftWithItsInterval
     EXPECT_EQ(level.runs.front().key, l == 0 ? "m10-resolution-0.3mm-1" : "m10-resolution-0.2mm-1");
     EXPECT_NEAR(level.responses[0].measured, Quadratic(2.2e9, 0.8e6, 1.12).hardness_n, 1e-9);
   }
+  EXPECT_EQ(VerdictName(Verdict::kNotMeasured), "not measured");
   options.particle_radii_m = {-1e-3};
   EXPECT_THROW(RunResolutionCheck(plan, m, options, executor), PlanError);
 }

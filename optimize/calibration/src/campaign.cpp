@@ -340,7 +340,9 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
   for (std::size_t k = 0; k < responses.size(); ++k) {
     const auto& resp = responses[k];
     ResponseStats s;
-    s.measured = measured.mean.at(resp.column);
+    // A reported-only response may have no measured column: its delta is undefined.
+    const auto found = measured.mean.find(resp.column);
+    s.measured = found == measured.mean.end() ? fit::kNaN : found->second;
     if (measured.sd.count(resp.column)) s.measured_sd = measured.sd.at(resp.column);
     s.predicted = k < models.size() && models[k].ok() ? models[k].model.Predict(chosen_coded) : fit::kNaN;
     std::vector<double> values;
@@ -354,7 +356,8 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
     // Identical pellets (sd = 0) give a zero-width interval: decided by the mean alone.
     s.delta_low_percent = 100.0 * (interval.low() - s.measured) / s.measured;
     s.delta_high_percent = 100.0 * (interval.high() - s.measured) / s.measured;
-    s.verdict = JudgeInterval(s.delta_low_percent, s.delta_high_percent, tolerance_percent);
+    s.verdict = std::isfinite(s.measured) ? JudgeInterval(s.delta_low_percent, s.delta_high_percent, tolerance_percent)
+                                          : Verdict::kNotMeasured;
     stats.push_back(s);
   }
   return stats;

@@ -21,6 +21,7 @@ std::string_view VerdictName(Verdict verdict) {
     case Verdict::kInside: return "inside";
     case Verdict::kOutside: return "outside";
     case Verdict::kUndecided: return "undecided";
+    case Verdict::kNotMeasured: return "not measured";
   }
   return "unknown";
 }

@@ -80,6 +80,9 @@ struct MetricInfo {
   // Measured on the second compression (A2, D2 and what is built on them): such a metric is
   // only as quasi-static as that stroke (QuasiStaticCriteria::judge_second_compression).
   bool second_compression = false;
+  // What the number is, for a reader of a report: e.g. area1 is "first-cycle work A1
+  // (down- and upstroke; the paper's 'chewiness')".
+  std::string_view label = {};
 };
 const std::vector<MetricInfo>& TpaMetricTable();            // canonical names only
 const MetricInfo* FindMetric(std::string_view name);          // canonical or alias; nullptr if unknown

@@ -67,8 +67,9 @@ enum class Verdict {
   kInside,     // the whole interval inside: matched, with the stated confidence
   kOutside,    // the whole interval outside: missed
   kUndecided,  // the interval straddles a band edge (or is undefined): more pellets needed
+  kNotMeasured,  // a reported-only response without a measured value: no delta to judge
 };
-std::string_view VerdictName(Verdict verdict);  // "inside", "outside", "undecided"
+std::string_view VerdictName(Verdict verdict);  // "inside", "outside", "undecided", "not measured"
 
 struct ResponseStats {
   double measured = fit::kNaN, measured_sd = fit::kNaN;

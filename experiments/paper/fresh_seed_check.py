@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""Re-simulates a campaign's calibrated parameters on packings the campaign never used.
+
+A calibration is only as good as its re-simulation on new packings. For every moisture content
+of a `pelletcal calibrate --format json` result (or of the `decisions_json` dumped from a
+campaign archive), this runs `--pellets` pellets with seeds outside the campaign's (the
+campaign derives its seeds by hashing; these are 10^9 + i), and reports per response the mean,
+its 95 % interval, delta against the measurement, and whether the campaign's own reported
+interval of the mean contains the new mean.
+
+    python3 experiments/paper/fresh_seed_check.py out/paper_campaign.json --pellets 30 --jobs 2
+
+The simulation settings are the campaign file's [simulation] table (default
+experiments/paper/campaign.toml); the plate speed is the campaign's, so a run the campaign
+would have repeated more slowly is reported as not quasi-static here (counted, not hidden).
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import pathlib
+import statistics
+import subprocess
+import sys
+import tempfile
+import tomllib
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from rate_study import PROGRAM, t95, write_toml  # noqa: E402
+
+HERE = pathlib.Path(__file__).resolve().parent
+FIRST_SEED = 1_000_000_000
+
+
+def campaign_results(path):
+    data = json.loads(pathlib.Path(path).read_text())
+    if "results" in data:
+        return data["results"]
+    return [v for k, v in sorted(data.items()) if k.startswith("moisture_")]  # an archive's decisions
+
+
+def responses_of(campaign):
+    """Measured column -> metric key of the simulate JSON's "tpa" table."""
+    metric_key = {"hardness": "hardness_N", "paper_chewiness": "area1_mJ", "area1": "area1_mJ",
+                  "springiness": "springiness_mm", "elasticity": "springiness_mm",
+                  "gumminess": "gumminess_N", "tackiness": "gumminess_N", "chewiness": "chewiness_mJ",
+                  "work_first_compression": "work_first_compression_mJ"}
+    out = {}
+    for column, spec in campaign["responses"].items():
+        metric = spec["metric"] if isinstance(spec, dict) else spec
+        if metric in metric_key:
+            out[column] = metric_key[metric]
+    return out
+
+
+def simulate(config, seed, parameters):
+    command = [str(PROGRAM), "simulate", "--config", config, "--format", "json", "--set", f"pellet.seed={seed}",
+               "--set", f"calibration.bond_stiffness_n_m3={parameters['bond_stiffness_N_m3']!r}",
+               "--set", f"calibration.critical_stress_pa={parameters['critical_stress_Pa']!r}",
+               "--set", f"calibration.bond_radius_scale={parameters['bond_radius_scale']!r}"]
+    run = json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
+    return run
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[1])
+    p.add_argument("result", help="calibrate --format json output (or an archive's decisions_json)")
+    p.add_argument("--campaign", default=str(HERE / "campaign.toml"))
+    p.add_argument("--pellets", type=int, default=30)
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--moisture", type=int, action="append", help="only these moisture contents")
+    p.add_argument("--json", help="write every run's metrics to this file")
+    args = p.parse_args()
+    with open(args.campaign, "rb") as f:
+        campaign = tomllib.load(f)
+    simulation = campaign["simulation"]
+    simulation.setdefault("pellet", {})["loading"] = campaign["campaign"].get("loading", "axial")
+    config = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
+    write_toml(simulation, config)
+    config.close()
+    columns = responses_of(campaign)
+    results = [r for r in campaign_results(args.result)
+               if "parameters" in r and (not args.moisture or r["moisture_pct"] in args.moisture)]
+    seeds = [FIRST_SEED + i for i in range(args.pellets)]
+    try:
+        with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
+            jobs = {(r["moisture_pct"], s): pool.submit(simulate, config.name, s, r["parameters"])
+                    for r in results for s in seeds}
+            runs = {k: f.result() for k, f in jobs.items()}
+    finally:
+        pathlib.Path(config.name).unlink()
+
+    record = {}
+    for r in results:
+        m = r["moisture_pct"]
+        rs = [runs[(m, s)] for s in seeds]
+        qs_fail = sum(1 for run in rs if not run["quasi_static"]["pass"])
+        print(f"moisture {m} % ({r['status']}): {len(rs)} fresh pellets, {qs_fail} not quasi-static by simulate's "
+              f"criteria (every segment)")
+        record[m] = {}
+        for column, key in columns.items():
+            v = [run["tpa"][key] for run in rs]
+            mean, sd = statistics.mean(v), statistics.stdev(v)
+            half = t95(len(v) - 1) * sd / math.sqrt(len(v))
+            measured = (r.get("measured", {}).get(column) or {}).get("mean")
+            camp = r.get("verified", {}).get(column, {})
+            line = f"  {column:22s} mean {mean:9.4f} +- {half:.4f} (95 %)"
+            entry = {"mean": mean, "sd": sd, "half_width": half, "n": len(v)}
+            if measured:
+                d, dlo, dhi = (100 * (x - measured) / measured for x in (mean, mean - half, mean + half))
+                line += f"  delta {d:+7.2f} % [{dlo:+.2f}, {dhi:+.2f}]"
+                entry.update(delta_percent=d, delta_low_percent=dlo, delta_high_percent=dhi)
+                di = r.get("delta_interval_percent", {}).get(column, {})
+                if di.get("low") is not None and di.get("high") is not None:
+                    inside = di["low"] <= d <= di["high"]
+                    line += f"; campaign's interval [{di['low']:+.2f}, {di['high']:+.2f}] " + \
+                            ("contains it" if inside else "does NOT contain it")
+                    entry["inside_campaign_interval"] = inside
+            if camp.get("mean") is not None:
+                line += f"  (campaign mean {camp['mean']:.4f}, n {camp.get('n')})"
+            print(line)
+            record[m][column] = entry
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(record, indent=1))
+
+
+if __name__ == "__main__":
+    main()
