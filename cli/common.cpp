@@ -399,8 +399,8 @@ Table ReadCsvTable(const std::string& path, const std::vector<std::string>& nume
       const char* begin = f.data();
       const char* end = f.data() + f.size();
       if (*begin == '+') ++begin;
-      const auto [ptr, ec] = std::from_chars(begin, end, value);
-      if (ec != std::errc() || ptr != end) throw UserError(where + " value '" + f + "' is not a number");
+      const auto [ptr, parse_error] = std::from_chars(begin, end, value);
+      if (parse_error != std::errc() || ptr != end) throw UserError(where + " value '" + f + "' is not a number");
       if (!std::isfinite(value)) throw UserError(where + " value '" + f + "' is not finite");
       row[c] = value;
     }

@@ -225,13 +225,15 @@ TEST_P(BadInput, OneLineErrorNoFileChanged) {
   for (const auto& [name, contents] : before) {
     const auto it = after.find(name);
     ASSERT_NE(it, after.end()) << c.path << ": " << name << " was removed";
-    if (!c.creates) EXPECT_TRUE(it->second == contents) << c.path << ": " << name << " was changed";
+    if (!c.creates) {
+      EXPECT_TRUE(it->second == contents) << c.path << ": " << name << " was changed";
+    }
   }
   for (const auto& [f, contents] : data_before) EXPECT_TRUE(ReadFile(f) == contents) << f << " was changed";
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(AllCases()),
-                         [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
+                         [](const ::testing::TestParamInfo<BadCase>& case_info) { return case_info.param.name; });
 
 // The corpus covers every command and the formats they read; a new command ships with its cases.
 TEST(BadInputCorpus, CoversEveryCommand) {

@@ -114,7 +114,7 @@ TEST(OutputPaths, DashIsStandardOutput) {
 
   const ProgramOutput doe = RunPelletcal({"doe", "-o", "-", "--format", "json"}, dir.path());
   ASSERT_EQ(doe.exit_code, 0) << doe.err;
-  EXPECT_NO_THROW((void)json::parse(doe.out));
+  EXPECT_FALSE(json::parse(doe.out, nullptr, false).is_discarded()) << doe.out;
   EXPECT_FALSE(fs::exists(dir.File("-")));
 }
 

@@ -16,7 +16,7 @@ using nlohmann::json;
 // The trigger sits between sample forces (0 and 0.2 N) so that unit round-off cannot move it.
 const std::vector<std::string> kCommon = {"--format", "json", "--trigger-force", "0.1"};
 
-json Run(const std::string& file, std::vector<std::string> extra = {}) {
+json RunTpaJson(const std::string& file, std::vector<std::string> extra = {}) {
   std::vector<std::string> args = {"tpa", file};
   args.insert(args.end(), kCommon.begin(), kCommon.end());
   args.insert(args.end(), extra.begin(), extra.end());
@@ -58,7 +58,7 @@ struct Export {
 };
 
 TEST(TaExports, EveryDialectGivesThePlainCsvMetrics) {
-  const json plain = Run(DataPath("tpa/reference_curve_mm.csv"));
+  const json plain = RunTpaJson(DataPath("tpa/reference_curve_mm.csv"));
   ASSERT_TRUE(plain.contains("hardness_N"));
   const std::vector<Export> exports = {
       {"excel_utf8_bom.csv", {}, "comma", false, true, 1, "Force (g)"},
@@ -70,7 +70,7 @@ TEST(TaExports, EveryDialectGivesThePlainCsvMetrics) {
       {"multi_test_side_by_side.csv", {"--test", "2"}, "comma", false, false, 2, "Force (N)"},
   };
   for (const Export& e : exports) {
-    const json j = Run(DataPath(std::string("ta_exports/") + e.file), e.extra);
+    const json j = RunTpaJson(DataPath(std::string("ta_exports/") + e.file), e.extra);
     if (j.empty()) continue;
     EXPECT_GE(ExpectSameMetrics(plain, j, e.file), 13) << e.file;
     EXPECT_EQ(j["file"]["separator"], e.separator) << e.file;
@@ -82,25 +82,25 @@ TEST(TaExports, EveryDialectGivesThePlainCsvMetrics) {
 }
 
 TEST(TaExports, TitleLinesUnitsRowAndTestNamesAreReported) {
-  const json titled = Run(DataPath("ta_exports/tab_title_lines.txt"));
+  const json titled = RunTpaJson(DataPath("ta_exports/tab_title_lines.txt"));
   EXPECT_EQ(titled["file"]["header_line"], 7);
   EXPECT_EQ(titled["file"]["title_lines"].size(), 5u);
   EXPECT_TRUE(titled["file"]["units_line"].is_null());
-  const json units = Run(DataPath("ta_exports/tab_units_row.txt"));
+  const json units = RunTpaJson(DataPath("ta_exports/tab_units_row.txt"));
   EXPECT_EQ(units["file"]["header_line"], 1);
   EXPECT_EQ(units["file"]["units_line"], 2);
   EXPECT_EQ(units["columns"]["time"], "Time (ms)");
-  const json stacked = Run(DataPath("ta_exports/multi_test_stacked.txt"), {"--test", "3"});
+  const json stacked = RunTpaJson(DataPath("ta_exports/multi_test_stacked.txt"), {"--test", "3"});
   EXPECT_EQ(stacked["file"]["test_name"], "Test 3: pellet C");
-  const json side = Run(DataPath("ta_exports/multi_test_side_by_side.csv"), {"--test", "1"});
+  const json side = RunTpaJson(DataPath("ta_exports/multi_test_side_by_side.csv"), {"--test", "1"});
   EXPECT_EQ(side["file"]["test_name"], "pellet A");
   EXPECT_EQ(side["samples"], 44) << "the shorter test stops at its blank cells";
 }
 
 TEST(TaExports, OtherTestsOfAFileAreTheirOwnCurves) {
   // Test 3 of the stacked file is the reference with 1.1 x the force: hardness scales.
-  const json plain = Run(DataPath("tpa/reference_curve_mm.csv"));
-  const json third = Run(DataPath("ta_exports/multi_test_stacked.txt"), {"--test", "3"});
+  const json plain = RunTpaJson(DataPath("tpa/reference_curve_mm.csv"));
+  const json third = RunTpaJson(DataPath("ta_exports/multi_test_stacked.txt"), {"--test", "3"});
   EXPECT_NEAR(third["hardness_N"].get<double>(), 1.1 * plain["hardness_N"].get<double>(), 1e-9);
 }
 
