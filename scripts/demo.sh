@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fresh-machine demo: installs the dependencies, builds, then runs the main job on the
 # built-in example -- a coarse calibration of the bond parameters at 10 % moisture against the
-# measured axial pellet (23-run design + 30 verification pellets per round, a few minutes on 2 cores) --
+# measured axial pellet (one round: 23-run design + 10-20 verification pellets, a few minutes on 2 cores) --
 # and the ANOVA report of the paper's own 10 % design.
 set -euo pipefail
 cd "$(dirname "$0")/.."
