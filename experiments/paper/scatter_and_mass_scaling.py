@@ -25,30 +25,12 @@ import sys
 import tempfile
 import tomllib
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from rate_study import write_toml  # noqa: E402  (one TOML writer for the experiment scripts)
+
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 PROGRAM = ROOT / "build" / "bin" / "pelletcal"
-
-
-def toml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return json.dumps(v)
-    return repr(v)
-
-
-def write_toml(table, out, prefix=""):
-    """Writes a nested dict of scalars as TOML sections (enough for a simulate config)."""
-    scalars = {k: v for k, v in table.items() if not isinstance(v, dict)}
-    if scalars:
-        if prefix:
-            out.write(f"[{prefix}]\n")
-        for k, v in scalars.items():
-            out.write(f"{k} = {toml_value(v)}\n")
-    for k, v in table.items():
-        if isinstance(v, dict):
-            write_toml(v, out, f"{prefix}.{k}" if prefix else k)
 
 
 def simulation_config(args):
