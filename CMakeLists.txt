@@ -33,6 +33,7 @@ find_package(CLI11 QUIET)
 find_package(tomlplusplus QUIET)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)  # threads inside one DEM run (core/src/partition.h)
 
 # Optimised but with asserts available; -ffp-contract=off keeps results identical across
 # compilers that would otherwise fuse multiply-adds differently (determinism tests rely on it).

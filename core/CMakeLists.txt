@@ -7,4 +7,4 @@ add_library(pelletcal_core ${PELLETCAL_CORE_SOURCES})
 add_library(pelletcal::core ALIAS pelletcal_core)
 target_include_directories(pelletcal_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
-target_link_libraries(pelletcal_core PUBLIC Eigen3::Eigen PRIVATE pelletcal_base Threads::Threads $<BUILD_INTERFACE:pelletcal_warnings>)
+target_link_libraries(pelletcal_core PUBLIC Eigen3::Eigen PRIVATE pelletcal_base Threads::Threads OpenMP::OpenMP_CXX $<BUILD_INTERFACE:pelletcal_warnings>)

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstring>
 #include <initializer_list>
+#include <type_traits>
 
 namespace pelletcal::core::dem {
 
@@ -125,8 +126,14 @@ struct BondLoop {
   std::vector<BreakEvent>* breaks;
   double dt;
   double time_s;
-  int broken = 0;
+  int hi = 0;                  // kInterior: bonds with j >= hi cross to another part
+  CrossBuffer* cross = nullptr;  // kCross: where the results go
 };
+
+// What a bond block does with its result: scatter it (the whole list on one thread, or a
+// part's interior bonds, skipping those that cross), or store it in the crossing-pair
+// buffer (partition.h).
+enum class BondMode { kAll, kInterior, kCross };
 
 // Records a failed bond (no force is applied in the step it fails, docs/model.md §2.8).
 void RecordBreak(BondLoop& L, std::size_t k) {
@@ -143,9 +150,7 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   load.fn = -L.law->kn * s.area * (distance - b.length0[k]);
   load.tension_excess = 0.0;  // a break was signalled: classify by the stress ratios
   const BondCheck check = ClassifyBond(load, state, s, *L.law);
-  if (L.broken == 0) L.scratch->broken.assign(b.i.size(), 0);
-  L.scratch->broken[k] = 1;
-  ++L.broken;
+  L.scratch->broken_index.push_back(static_cast<std::int32_t>(k));
   const double arm_i = p.radius[i] + 0.5 * (distance - p.radius[i] - p.radius[j]);
   const Vec3 c = p.Position(static_cast<int>(i)) + arm_i * n;
   L.breaks->push_back({L.time_s, c.x, c.y, c.z,
@@ -156,8 +161,8 @@ void RecordBreak(BondLoop& L, std::size_t k) {
 // The bond law for bonds k .. k + width - 1 (width 1 for T = double, kLanes for Pack), then
 // the scatter of their forces and torques lane by lane, i.e. in bond order whatever the
 // blocking. kDamped adds the optional dashpot.
-template <class T, bool kDamped>
-PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
+template <class T, bool kDamped, BondMode kMode = BondMode::kAll>
+PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0) {
   using IO = Lanes<T>;
   const BondLaw& law = *L.law;
   const std::int32_t* bi = L.bi + k;
@@ -188,7 +193,17 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   BondStateT<T> state{{IO::Load(L.ftx + k), IO::Load(L.fty + k), IO::Load(L.ftz + k)},
                       IO::Load(L.mn + k),
                       {IO::Load(L.mtx + k), IO::Load(L.mty + k), IO::Load(L.mtz + k)}};
+  const BondStateT<T> old = state;
   const BondLoadT<T> load = UpdateBond(kin, section, law, IO::Load(L.length0 + k), L.dt, &state);
+  if constexpr (kMode == BondMode::kInterior) {
+    // Crossing bonds were advanced by their part's crossing pass: keep what it stored.
+    const auto own = IO::Below(bj, L.hi);
+    state = {{Select(own, state.ft.x, old.ft.x), Select(own, state.ft.y, old.ft.y),
+              Select(own, state.ft.z, old.ft.z)},
+             Select(own, state.mn, old.mn),
+             {Select(own, state.mt.x, old.mt.x), Select(own, state.mt.y, old.mt.y),
+              Select(own, state.mt.z, old.mt.z)}};
+  }
   IO::Store(L.ftx + k, state.ft.x);
   IO::Store(L.fty + k, state.ft.y);
   IO::Store(L.ftz + k, state.ft.z);
@@ -209,7 +224,30 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   const Vec3T<T> nxf = Cross(n, force);
   const Vec3T<T> torque_j = couple - arm_j * nxf;
   const Vec3T<T> torque_i = -arm_i * nxf - couple;
+  if constexpr (kMode == BondMode::kCross) {
+    static_assert(std::is_same_v<T, double>, "crossing bonds are evaluated one by one");
+    CrossBuffer& out = *L.cross;
+    if (load.tension_excess >= 0.0 || load.shear_excess >= 0.0) [[unlikely]] {
+      RecordBreak(L, k);
+      out.active[slot] = 0;
+      return;
+    }
+    out.active[slot] = 1;
+    out.fx[slot] = force.x;
+    out.fy[slot] = force.y;
+    out.fz[slot] = force.z;
+    out.tix[slot] = torque_i.x;
+    out.tiy[slot] = torque_i.y;
+    out.tiz[slot] = torque_i.z;
+    out.tjx[slot] = torque_j.x;
+    out.tjy[slot] = torque_j.y;
+    out.tjz[slot] = torque_j.z;
+    return;
+  }
   for (int l = 0; l < IO::kWidth; ++l) {
+    if constexpr (kMode == BondMode::kInterior) {
+      if (bj[l] >= L.hi) continue;
+    }
     if (IO::Lane(load.tension_excess, l) >= 0.0 || IO::Lane(load.shear_excess, l) >= 0.0) [[unlikely]] {
       RecordBreak(L, k + static_cast<std::size_t>(l));
       continue;
@@ -230,46 +268,92 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k) {
   }
 }
 
-// Without dashpot: kLanes bonds at a time, the remainder one by one. Compiled for
-// AVX2 and for the baseline ISA, chosen at load time; the lanes compute exactly what the
-// scalar instantiation computes, so both clones give identical results.
-__attribute__((target_clones("avx2", "default"))) void UndampedBondLaw(BondLoop& L) {
-  const std::size_t count = L.b->i.size();
-  std::size_t k = 0;
-  for (; k + kLanes <= count; k += kLanes) BondBlock<Pack, false>(L, k);
-  for (; k < count; ++k) BondBlock<double, false>(L, k);
+// Bonds [begin, end): kLanes at a time, the remainder one by one. Compiled for AVX2 and for
+// the baseline ISA, chosen at load time; the lanes compute exactly what the scalar
+// instantiation computes, so both clones give identical results.
+template <bool kDamped, BondMode kMode>
+PELLETCAL_KERNEL void BondRange(BondLoop& L, std::size_t begin, std::size_t end) {
+  std::size_t k = begin;
+  for (; k + kLanes <= end; k += kLanes) BondBlock<Pack, kDamped, kMode>(L, k);
+  for (; k < end; ++k) BondBlock<double, kDamped, kMode>(L, k);
 }
 
-__attribute__((target_clones("avx2", "default"))) void DampedBondLaw(BondLoop& L) {
-  const std::size_t count = L.b->i.size();
-  std::size_t k = 0;
-  for (; k + kLanes <= count; k += kLanes) BondBlock<Pack, true>(L, k);
-  for (; k < count; ++k) BondBlock<double, true>(L, k);
+__attribute__((target_clones("avx2", "default"))) void RunBondLaw(BondLoop& L, std::size_t begin,
+                                                                  std::size_t end, bool damped,
+                                                                  bool masked) {
+  // The law variants are chosen once per call, never per bond.
+  if (damped) {
+    if (masked) {
+      BondRange<true, BondMode::kInterior>(L, begin, end);
+    } else {
+      BondRange<true, BondMode::kAll>(L, begin, end);
+    }
+  } else if (masked) {
+    BondRange<false, BondMode::kInterior>(L, begin, end);
+  } else {
+    BondRange<false, BondMode::kAll>(L, begin, end);
+  }
+}
+
+BondLoop MakeBondLoop(const BondPass& pass) {
+  ParticleArrays& p = *pass.p;
+  BondArrays& bonds = *pass.bonds;
+  return BondLoop{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
+                  p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), bonds.i.data(),
+                  bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
+                  bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
+                  bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
+                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), p.fx.data(), p.fy.data(),
+                  p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(), &p, &bonds, pass.law,
+                  pass.scratch, pass.breaks, pass.dt, pass.time_s};
 }
 
 }  // namespace
 
-int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
-                    double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks) {
+void PrepareBondStep(ParticleArrays& p, BondArrays& bonds, const BondLaw& law) {
   if (law.damping_ratio > 0.0 && bonds.c_normal.size() != bonds.i.size()) {
     bonds.PrepareDashpots(p, law);
   }
-  BondLoop loop{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
-                p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), bonds.i.data(),
-                bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
-                bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
-                bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
-                bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), p.fx.data(), p.fy.data(),
-                p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(), &p, &bonds, &law, scratch,
-                breaks, dt, time_s};
-  // The dashpot choice is made once per step, never per bond.
-  if (law.damping_ratio > 0.0) {
-    DampedBondLaw(loop);
-  } else {
-    UndampedBondLaw(loop);
+}
+
+void BondForcesInterior(const BondPass& pass, int begin, int end, int hi) {
+  BondLoop loop = MakeBondLoop(pass);
+  loop.hi = hi;
+  RunBondLaw(loop, static_cast<std::size_t>(begin), static_cast<std::size_t>(end),
+          pass.law->damping_ratio > 0.0, hi < pass.p->size());
+}
+
+void BondForcesCross(const BondPass& pass, PairPartition* partition, int s_begin, int s_end) {
+  BondLoop loop = MakeBondLoop(pass);
+  loop.cross = &partition->buffer;
+  const bool damped = pass.law->damping_ratio > 0.0;
+  for (int s = s_begin; s < s_end; ++s) {
+    const auto slot = static_cast<std::size_t>(s);
+    const auto k = static_cast<std::size_t>(partition->cross[slot]);
+    if (damped) {
+      BondBlock<double, true, BondMode::kCross>(loop, k, slot);
+    } else {
+      BondBlock<double, false, BondMode::kCross>(loop, k, slot);
+    }
   }
-  if (loop.broken > 0) bonds.Compact(scratch->broken);
-  return loop.broken;
+}
+
+void RemoveBrokenBonds(BondArrays& bonds, BondScratch* scratch) {
+  if (scratch->broken_index.empty()) return;
+  scratch->broken.assign(bonds.i.size(), 0);
+  for (const std::int32_t k : scratch->broken_index) scratch->broken[static_cast<std::size_t>(k)] = 1;
+  bonds.Compact(scratch->broken);
+}
+
+int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
+                    double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks) {
+  PrepareBondStep(p, bonds, law);
+  scratch->broken_index.clear();
+  const BondPass pass{&p, &bonds, &law, dt, time_s, scratch, breaks};
+  BondForcesInterior(pass, 0, bonds.size(), p.size());
+  const int broken = static_cast<int>(scratch->broken_index.size());
+  RemoveBrokenBonds(bonds, scratch);
+  return broken;
 }
 
 }  // namespace pelletcal::core::dem

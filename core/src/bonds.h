@@ -9,6 +9,7 @@
 
 #include "contact_laws.h"
 #include "neighbor_search.h"
+#include "partition.h"
 #include "particles.h"
 #include "pelletcal/core/simulate.h"
 
@@ -31,9 +32,10 @@ struct BondArrays {
   void PrepareDashpots(const ParticleArrays& p, const BondLaw& law);
 };
 
-// Work array of the bond loop: the bonds that failed in the step (sized once, reused).
+// Work arrays of the bond loop (reused between steps).
 struct BondScratch {
-  std::vector<std::uint8_t> broken;
+  std::vector<std::int32_t> broken_index;  // bonds that failed in the step, in the order found
+  std::vector<std::uint8_t> broken;        // the same as flags, for BondArrays::Compact
 };
 
 // Bonds every pair with |x_j - x_i| <= creation_scale (R_i + R_j) (docs/model.md §2.2), with
@@ -48,5 +50,27 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
 // bonds broken.
 int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
                     double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks);
+
+// The pieces of ApplyBondForces for a run split into parts (partition.h). A failed bond is
+// appended to scratch->broken_index and *breaks and gets no force; RemoveBrokenBonds drops
+// the bonds listed in scratch->broken_index once every part is done.
+struct BondPass {
+  ParticleArrays* p;
+  BondArrays* bonds;
+  const BondLaw* law;
+  double dt;
+  double time_s;
+  BondScratch* scratch;
+  std::vector<BreakEvent>* breaks;
+};
+// Dashpot coefficients at the first damped step (call once per step before the parts).
+void PrepareBondStep(ParticleArrays& p, BondArrays& bonds, const BondLaw& law);
+// Bonds [begin, end) of a part whose particles end at index hi: those with j < hi are
+// evaluated and scattered, the others (crossing to a later part) are left alone.
+void BondForcesInterior(const BondPass& pass, int begin, int end, int hi);
+// The crossing bonds in slots [s_begin, s_end) of `partition`: state advanced, force and
+// torques stored in partition->buffer.
+void BondForcesCross(const BondPass& pass, PairPartition* partition, int s_begin, int s_end);
+void RemoveBrokenBonds(BondArrays& bonds, BondScratch* scratch);
 
 }  // namespace pelletcal::core::dem

@@ -5,6 +5,9 @@
 #include <cstddef>
 #include <initializer_list>
 #include <utility>
+#include <vector>
+
+#include <omp.h>
 
 namespace pelletcal::core::dem {
 
@@ -58,11 +61,10 @@ void DemWorld::Initialize(const PlateState& plates) {
   ComputeForces(0.0);
 }
 
-void DemWorld::Step(const PlateState& plates) {
+double DemWorld::KickDrift(int begin, int end) {
   const double dt = params_.time_step_s;
   const double half_dt = 0.5 * dt;
   const double g = params_.gravity_m_s2;
-  const int n = p_.size();
   double* __restrict x = p_.x.data();
   double* __restrict y = p_.y.data();
   double* __restrict z = p_.z.data();
@@ -87,7 +89,7 @@ void DemWorld::Step(const PlateState& plates) {
 
   // First half kick, drift, skin test and force reset in one pass.
   double max_disp2 = 0.0;
-  for (int k = 0; k < n; ++k) {
+  for (int k = begin; k < end; ++k) {
     const double a = half_dt * inv_mass[k];
     const double b = half_dt * inv_inertia[k];
     vx[k] += a * fx[k];
@@ -108,30 +110,39 @@ void DemWorld::Step(const PlateState& plates) {
     ty[k] = 0.0;
     tz[k] = 0.0;
   }
-  plates_ = plates;
-  time_s_ += dt;
-  ++steps_;
-
   if (!ext_fx_.empty()) {
-    for (int k = 0; k < n; ++k) {
+    for (int k = begin; k < end; ++k) {
       fx[k] += ext_fx_[static_cast<std::size_t>(k)];
       fy[k] += ext_fy_[static_cast<std::size_t>(k)];
       fz[k] += ext_fz_[static_cast<std::size_t>(k)];
     }
   }
+  return max_disp2;
+}
 
-  const double half_skin = 0.5 * params_.skin_m;
-  if (max_disp2 > half_skin * half_skin) neighbors_.Rebuild(p_, &contacts_);
-
-  ComputeForces(dt);
-
+void DemWorld::DampKick(int begin, int end) {
+  const double half_dt = 0.5 * params_.time_step_s;
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
+  double* __restrict wx = p_.wx.data();
+  double* __restrict wy = p_.wy.data();
+  double* __restrict wz = p_.wz.data();
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fy = p_.fy.data();
+  double* __restrict fz = p_.fz.data();
+  double* __restrict tx = p_.tx.data();
+  double* __restrict ty = p_.ty.data();
+  double* __restrict tz = p_.tz.data();
+  const double* __restrict inv_mass = p_.inv_mass.data();
+  const double* __restrict inv_inertia = p_.inv_inertia.data();
   const double alpha = params_.local_damping;
   if (alpha > 0.0) {
     // sign(v) is taken from the half-step velocity, the one the forces were evaluated with.
     auto damp = [alpha](double f, double v) {
       return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
     };
-    for (int k = 0; k < n; ++k) {
+    for (int k = begin; k < end; ++k) {
       fx[k] = damp(fx[k], vx[k]);
       fy[k] = damp(fy[k], vy[k]);
       fz[k] = damp(fz[k], vz[k]);
@@ -140,7 +151,7 @@ void DemWorld::Step(const PlateState& plates) {
       tz[k] = damp(tz[k], wz[k]);
     }
   }
-  for (int k = 0; k < n; ++k) {
+  for (int k = begin; k < end; ++k) {
     const double a = half_dt * inv_mass[k];
     const double b = half_dt * inv_inertia[k];
     vx[k] += a * fx[k];
@@ -152,21 +163,183 @@ void DemWorld::Step(const PlateState& plates) {
   }
 }
 
+void DemWorld::Step(const PlateState& plates) {
+  if (params_.threads > 1 && p_.size() >= 2 * kMinParticlesPerPart) {
+    StepParts(plates);
+    return;
+  }
+  const double max_disp2 = KickDrift(0, p_.size());
+  plates_ = plates;
+  time_s_ += params_.time_step_s;
+  ++steps_;
+  const double half_skin = 0.5 * params_.skin_m;
+  if (max_disp2 > half_skin * half_skin) neighbors_.Rebuild(p_, &contacts_);
+  ComputeForces(params_.time_step_s);
+  DampKick(0, p_.size());
+}
+
+void DemWorld::BuildParts() {
+  const int n = p_.size();
+  parts_ = std::max(1, std::min(params_.threads, n / kMinParticlesPerPart));
+  part_begin_.resize(static_cast<std::size_t>(parts_) + 1);
+  part_of_.resize(static_cast<std::size_t>(n));
+  for (int t = 0; t <= parts_; ++t) {
+    part_begin_[static_cast<std::size_t>(t)] =
+        static_cast<int>(static_cast<std::int64_t>(n) * t / parts_);
+  }
+  for (int t = 0; t < parts_; ++t) {
+    for (int k = part_begin_[static_cast<std::size_t>(t)]; k < part_begin_[static_cast<std::size_t>(t) + 1]; ++k) {
+      part_of_[static_cast<std::size_t>(k)] = t;
+    }
+  }
+  part_scratch_.resize(static_cast<std::size_t>(parts_));
+  contact_parts_.Build(contacts_.i, contacts_.j, part_of_, parts_);
+  bond_parts_.Build(bonds_.i, bonds_.j, part_of_, parts_);
+  bottom_fz_each_.assign(static_cast<std::size_t>(n), 0.0);
+  top_fz_each_.assign(static_cast<std::size_t>(n), 0.0);
+}
+
+// The same step as Step(), part by part on several threads (partition.h). Serial sections:
+// the neighbour rebuild, the plate force totals (summed in particle order, as on one
+// thread) and the removal of broken bonds (in bond order).
+void DemWorld::StepParts(const PlateState& plates) {
+  const int n = p_.size();
+  const int wanted = std::max(1, std::min(params_.threads, n / kMinParticlesPerPart));
+  if (wanted != parts_ || part_of_.size() != static_cast<std::size_t>(n) ||
+      contact_parts_.pair_count != contacts_.i.size() || bond_parts_.pair_count != bonds_.i.size()) {
+    params_.threads = std::max(params_.threads, 1);
+    BuildParts();
+  }
+  const double dt = params_.time_step_s;
+  if (bonds_.size() > 0) PrepareBondStep(p_, bonds_, params_.bond);
+  const bool rolling_pairs = params_.pair.rolling_friction > 0.0;
+  const int parts = parts_;
+
+  // More threads than cores would spin at every barrier; the result does not depend on
+  // the team size, so the team is capped and a thread may run several parts.
+  const int team_size = std::max(1, std::min(params_.threads, omp_get_num_procs()));
+#pragma omp parallel num_threads(team_size)
+  {
+    const int team = omp_get_num_threads();
+    const int me = omp_get_thread_num();
+    for (int t = me; t < parts; t += team) {
+      const auto u = static_cast<std::size_t>(t);
+      part_scratch_[u].max_disp2 = KickDrift(part_begin_[u], part_begin_[u + 1]);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      plates_ = plates;
+      time_s_ += dt;
+      ++steps_;
+      double max_disp2 = 0.0;
+      for (const PartScratch& s : part_scratch_) max_disp2 = std::max(max_disp2, s.max_disp2);
+      const double half_skin = 0.5 * params_.skin_m;
+      if (max_disp2 > half_skin * half_skin) {
+        neighbors_.Rebuild(p_, &contacts_);
+        contact_parts_.Build(contacts_.i, contacts_.j, part_of_, parts);
+      }
+    }
+    // Phase A: the pairs that cross to a later part, evaluated once by the part of i.
+    for (int t = me; t < parts; t += team) {
+      const auto u = static_cast<std::size_t>(t);
+      PartScratch& s = part_scratch_[u];
+      s.max_overlap = 0.0;
+      s.bonds.broken_index.clear();
+      s.breaks.clear();
+      const int c0 = contact_parts_.cross_begin[u], c1 = contact_parts_.cross_begin[u + 1];
+      s.max_overlap = rolling_pairs ? CrossPairForces<true>(dt, c0, c1, s.pairs)
+                                    : CrossPairForces<false>(dt, c0, c1, s.pairs);
+      if (bonds_.size() > 0) {
+        const BondPass pass{&p_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
+        BondForcesCross(pass, &bond_parts_, bond_parts_.cross_begin[u], bond_parts_.cross_begin[u + 1]);
+      }
+    }
+#pragma omp barrier
+    // Phase B: per part, its particles' sums in the one-thread order.
+    for (int t = me; t < parts; t += team) {
+      const auto u = static_cast<std::size_t>(t);
+      PartScratch& s = part_scratch_[u];
+      const int lo = part_begin_[u], hi = part_begin_[u + 1];
+      double* f[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+      AddCrossToJ(contact_parts_.buffer, contact_parts_.cross, contacts_.j, contact_parts_.ghost_slots[u],
+                  f[0], f[1], f[2], f[3], f[4], f[5]);
+      const int b0 = contact_parts_.begin[u], b1 = contact_parts_.begin[u + 1];
+      s.max_overlap = std::max(s.max_overlap, rolling_pairs ? PairForces<true>(dt, b0, b1, hi, s.pairs)
+                                                            : PairForces<false>(dt, b0, b1, hi, s.pairs));
+      AddCrossToI(contact_parts_.buffer, contact_parts_.cross, contacts_.i, contact_parts_.cross_begin[u],
+                  contact_parts_.cross_begin[u + 1], f[0], f[1], f[2], f[3], f[4], f[5]);
+      if (bonds_.size() > 0) {
+        AddCrossToJ(bond_parts_.buffer, bond_parts_.cross, bonds_.j, bond_parts_.ghost_slots[u],
+                    f[0], f[1], f[2], f[3], f[4], f[5]);
+        const BondPass pass{&p_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
+        BondForcesInterior(pass, bond_parts_.begin[u], bond_parts_.begin[u + 1], hi);
+        AddCrossToI(bond_parts_.buffer, bond_parts_.cross, bonds_.i, bond_parts_.cross_begin[u],
+                    bond_parts_.cross_begin[u + 1], f[0], f[1], f[2], f[3], f[4], f[5]);
+      }
+      double unused_bottom = 0.0, unused_top = 0.0;
+      PlateForcesAll(dt, lo, hi, &unused_bottom, &unused_top, &s.max_overlap, bottom_fz_each_.data(),
+                     top_fz_each_.data());
+      DampKick(lo, hi);
+    }
+  }
+
+  // Serial epilogue: the plate totals in particle order, the overlap record, and the bonds
+  // that failed, in bond order (the order one thread finds them in).
+  double bottom = 0.0, top = 0.0;
+  if (plates_.bottom_enabled) {
+    for (int k = 0; k < n; ++k) bottom -= bottom_fz_each_[static_cast<std::size_t>(k)];
+  }
+  if (plates_.top_enabled) {
+    for (int k = 0; k < n; ++k) top -= top_fz_each_[static_cast<std::size_t>(k)];
+  }
+  bottom_force_z_ = bottom;
+  top_force_z_ = top;
+  std::size_t failed = 0;
+  for (const PartScratch& s : part_scratch_) {
+    max_overlap_m_ = std::max(max_overlap_m_, s.max_overlap);
+    failed += s.bonds.broken_index.size();
+  }
+  if (failed > 0) {
+    std::vector<std::pair<std::int32_t, BreakEvent>> found;
+    for (const PartScratch& s : part_scratch_) {
+      for (std::size_t e = 0; e < s.breaks.size(); ++e) found.emplace_back(s.bonds.broken_index[e], s.breaks[e]);
+    }
+    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    BondScratch& merged = part_scratch_[0].bonds;
+    merged.broken_index.clear();
+    for (const auto& [index, event] : found) {
+      merged.broken_index.push_back(index);
+      breaks_.push_back(event);
+    }
+    RemoveBrokenBonds(bonds_, &merged);
+    bond_parts_.Build(bonds_.i, bonds_.j, part_of_, parts_);
+  }
+}
+
 void DemWorld::ComputeForces(double dt) {
   // Law variants chosen once per step (style guide 5.4), never per contact.
-  if (params_.pair.rolling_friction > 0.0) {
-    ApplyPairForces<true>(dt);
-  } else {
-    ApplyPairForces<false>(dt);
-  }
+  const int n = p_.size();
+  const double overlap = params_.pair.rolling_friction > 0.0
+                             ? PairForces<true>(dt, 0, contacts_.size(), n, pair_scratch_)
+                             : PairForces<false>(dt, 0, contacts_.size(), n, pair_scratch_);
+  max_overlap_m_ = std::max(max_overlap_m_, overlap);
   if (bonds_.size() > 0) {
     ApplyBondForces(p_, bonds_, params_.bond, dt, time_s_, &bond_scratch_,
                     &breaks_);
   }
+  double bottom = 0.0, top = 0.0;
+  PlateForcesAll(dt, 0, n, &bottom, &top, &max_overlap_m_, nullptr, nullptr);
+  bottom_force_z_ = bottom;
+  top_force_z_ = top;
+}
+
+void DemWorld::PlateForcesAll(double dt, int begin, int end, double* bottom_fz, double* top_fz,
+                              double* max_overlap, double* bottom_each, double* top_each) {
   if (params_.plate.rolling_friction > 0.0) {
-    ApplyPlateForces<true>(dt);
+    PlateForces<true>(dt, begin, end, bottom_fz, top_fz, max_overlap, bottom_each, top_each);
   } else {
-    ApplyPlateForces<false>(dt);
+    PlateForces<false>(dt, begin, end, bottom_fz, top_fz, max_overlap, bottom_each, top_each);
   }
 }
 
@@ -180,11 +353,14 @@ struct PairLoop {
   const std::int32_t *ti, *tj;    // particle indices of the touching contacts
   const double *nx, *ny, *nz, *overlap, *root, *q;   // per touching contact
   double dt;
+  const std::int32_t* slot = nullptr;   // kToBuffer: crossing-pair slot of each touching contact
+  CrossBuffer* cross = nullptr;
 };
 
 // Hertz-Mindlin for touching contacts t .. t + width - 1 (width 1 for T = double, kLanes
-// for Pack), then the scatter of their forces and torques in contact order.
-template <class T, bool kRolling>
+// for Pack), then the scatter of their forces and torques in contact order, or (kToBuffer)
+// their results stored in the crossing-pair buffer.
+template <class T, bool kRolling, bool kToBuffer = false>
 PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
   using IO = Lanes<T>;
   ParticleArrays& p = *L.p;
@@ -231,6 +407,21 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
     c.hx[k] = IO::Lane(h.x, l);
     c.hy[k] = IO::Lane(h.y, l);
     c.hz[k] = IO::Lane(h.z, l);
+    if constexpr (kToBuffer) {
+      CrossBuffer& out = *L.cross;
+      const auto s = static_cast<std::size_t>(L.slot[tu + static_cast<std::size_t>(l)]);
+      out.active[s] = 1;
+      out.fx[s] = IO::Lane(cf.force.x, l);
+      out.fy[s] = IO::Lane(cf.force.y, l);
+      out.fz[s] = IO::Lane(cf.force.z, l);
+      out.tix[s] = IO::Lane(torque_i.x, l);
+      out.tiy[s] = IO::Lane(torque_i.y, l);
+      out.tiz[s] = IO::Lane(torque_i.z, l);
+      out.tjx[s] = IO::Lane(torque_j.x, l);
+      out.tjy[s] = IO::Lane(torque_j.y, l);
+      out.tjz[s] = IO::Lane(torque_j.z, l);
+      continue;
+    }
     p.fx[j] += IO::Lane(cf.force.x, l);
     p.fy[j] += IO::Lane(cf.force.y, l);
     p.fz[j] += IO::Lane(cf.force.z, l);
@@ -297,81 +488,113 @@ __attribute__((target_clones("avx2", "default"))) void UnrolledPairLaw(PairLoop&
 
 }  // namespace
 
+void PairScratch::Resize(std::size_t n) {
+  for (std::vector<std::int32_t>* column : {&touching, &ti, &tj, &slot}) column->resize(n);
+  for (std::vector<double>* column : {&nx, &ny, &nz, &overlap, &root, &q}) column->resize(n);
+}
+
 template <bool kRolling>
-void DemWorld::ApplyPairForces(double dt) {
+double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& s) {
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
   const double* __restrict radius = p_.radius.data();
   const std::int32_t* __restrict ci = contacts_.i.data();
   const std::int32_t* __restrict cj = contacts_.j.data();
-  const double* __restrict c_reff = contacts_.r_eff.data();
-  const double* __restrict c_meff = contacts_.m_eff.data();
   double* __restrict hx = contacts_.hx.data();
   double* __restrict hy = contacts_.hy.data();
   double* __restrict hz = contacts_.hz.data();
 
-  // Pass 1: which listed pairs touch. Branch-free compaction into touching_; open
-  // contacts lose their history (docs/model.md §1.3).
-  const int count = contacts_.size();
-  touching_.resize(static_cast<std::size_t>(count));
-  touching_i_.resize(static_cast<std::size_t>(count));
-  touching_j_.resize(static_cast<std::size_t>(count));
-  std::int32_t* __restrict touching = touching_.data();
-  std::int32_t* __restrict touching_i = touching_i_.data();
-  std::int32_t* __restrict touching_j = touching_j_.data();
+  // Pass 1: which listed pairs touch. Branch-free compaction into s.touching; open
+  // contacts lose their history (docs/model.md §1.3). Pairs with j >= hi cross to another
+  // part and were evaluated by CrossPairForces: left alone.
+  s.Resize(static_cast<std::size_t>(std::max(0, end - begin)));
+  std::int32_t* __restrict touching = s.touching.data();
+  std::int32_t* __restrict touching_i = s.ti.data();
+  std::int32_t* __restrict touching_j = s.tj.data();
   int m = 0;
-  for (int k = 0; k < count; ++k) {
+  for (int k = begin; k < end; ++k) {
     const auto i = static_cast<std::size_t>(ci[k]);
     const auto j = static_cast<std::size_t>(cj[k]);
     const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
     const double sum_r = radius[i] + radius[j];
     const bool in_contact = dx * dx + dy * dy + dz * dz < sum_r * sum_r;
+    const bool own = cj[k] < hi;
     touching[m] = k;
     touching_i[m] = ci[k];
     touching_j[m] = cj[k];
-    m += in_contact ? 1 : 0;
-    const double keep = in_contact ? 1.0 : 0.0;
+    m += (in_contact && own) ? 1 : 0;
+    const double keep = (in_contact || !own) ? 1.0 : 0.0;
     hx[k] *= keep;
     hy[k] *= keep;
     hz[k] *= keep;
   }
+  return TouchingPairLaw<kRolling>(dt, m, s, nullptr);
+}
 
-  // Pass 2: geometry and the Hertz square roots of the touching pairs (short independent
-  // iterations: the square roots and the division of successive contacts overlap).
-  for (std::vector<double>* column : {&t_nx_, &t_ny_, &t_nz_, &t_overlap_, &t_root_, &t_q_}) {
-    column->resize(static_cast<std::size_t>(m));
+template <bool kRolling>
+double DemWorld::CrossPairForces(double dt, int s_begin, int s_end, PairScratch& s) {
+  const double* __restrict x = p_.x.data();
+  const double* __restrict y = p_.y.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict radius = p_.radius.data();
+  CrossBuffer& out = contact_parts_.buffer;
+  s.Resize(static_cast<std::size_t>(std::max(0, s_end - s_begin)));
+  int m = 0;
+  for (int slot = s_begin; slot < s_end; ++slot) {
+    const std::int32_t k = contact_parts_.cross[static_cast<std::size_t>(slot)];
+    const auto ku = static_cast<std::size_t>(k);
+    const auto i = static_cast<std::size_t>(contacts_.i[ku]);
+    const auto j = static_cast<std::size_t>(contacts_.j[ku]);
+    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+    const double sum_r = radius[i] + radius[j];
+    if (dx * dx + dy * dy + dz * dz < sum_r * sum_r) {
+      const auto mu = static_cast<std::size_t>(m++);
+      s.touching[mu] = k;
+      s.ti[mu] = contacts_.i[ku];
+      s.tj[mu] = contacts_.j[ku];
+      s.slot[mu] = slot;
+    } else {
+      contacts_.hx[ku] = 0.0;
+      contacts_.hy[ku] = 0.0;
+      contacts_.hz[ku] = 0.0;
+      out.active[static_cast<std::size_t>(slot)] = 0;
+    }
   }
-  double* __restrict tnx = t_nx_.data();
-  double* __restrict tny = t_ny_.data();
-  double* __restrict tnz = t_nz_.data();
-  double* __restrict toverlap = t_overlap_.data();
-  double* __restrict troot = t_root_.data();
-  double* __restrict tq = t_q_.data();
-  PairGeometry geometry{x, y, z, radius, c_reff, c_meff, touching, touching_i, touching_j,
-                        tnx, tny, tnz, toverlap, troot, tq};
-  max_overlap_m_ = std::max(max_overlap_m_, TouchingGeometry(geometry, m));
+  return TouchingPairLaw<kRolling>(dt, m, s, &out);
+}
 
-  // Pass 3: the contact law.
-  PairLoop loop{&p_, &contacts_, &params_.pair, touching, touching_i, touching_j,
-                tnx, tny, tnz, toverlap, troot, tq, dt};
-  if constexpr (kRolling) {
+// Passes 2 and 3 over the m touching contacts listed in s: geometry and the Hertz square
+// roots (short independent iterations: the square roots and the division of successive
+// contacts overlap), then the contact law; scattered, or stored in `cross` by slot.
+template <bool kRolling>
+double DemWorld::TouchingPairLaw(double dt, int m, PairScratch& s, CrossBuffer* cross) {
+  PairGeometry geometry{p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(),
+                        contacts_.r_eff.data(), contacts_.m_eff.data(), s.touching.data(),
+                        s.ti.data(), s.tj.data(), s.nx.data(), s.ny.data(), s.nz.data(),
+                        s.overlap.data(), s.root.data(), s.q.data()};
+  const double max_overlap = TouchingGeometry(geometry, m);
+  PairLoop loop{&p_, &contacts_, &params_.pair, s.touching.data(), s.ti.data(), s.tj.data(),
+                s.nx.data(), s.ny.data(), s.nz.data(), s.overlap.data(), s.root.data(),
+                s.q.data(), dt, s.slot.data(), cross};
+  if (cross != nullptr) {
+    for (int t = 0; t < m; ++t) PairBlock<double, kRolling, true>(loop, t);
+  } else if constexpr (kRolling) {
     for (int t = 0; t < m; ++t) PairBlock<double, true>(loop, t);
   } else {
     UnrolledPairLaw(loop, m);
   }
+  return max_overlap;
 }
 
 template <bool kRolling>
-void DemWorld::ApplyPlateForces(double dt) {
-  bottom_force_z_ = 0.0;
-  top_force_z_ = 0.0;
+void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, double* top_total,
+                           double* max_overlap_io, double* bottom_each, double* top_each) {
   if (!plates_.bottom_enabled && !plates_.top_enabled) return;
 
   const HertzMindlinParams law = params_.plate;
   const double half_dt = 0.5 * dt;
-  const int n = p_.size();
-  double max_overlap = max_overlap_m_;
+  double max_overlap = *max_overlap_io;
 
   // One plate contact: the plate is body i (infinite radius and mass, R* = R_j, m* = m_j,
   // docs/model.md §1.7), n points from the plate into the particle. Returns the force on the
@@ -407,17 +630,20 @@ void DemWorld::ApplyPlateForces(double dt) {
     return cf.force;
   };
 
-  double bottom_fz = 0.0, top_fz = 0.0;
-  for (int k = 0; k < n; ++k) {
+  double bottom_fz = *bottom_total, top_fz = *top_total;
+  for (int k = begin; k < end; ++k) {
     const auto j = static_cast<std::size_t>(k);
     const double r = p_.radius[j];
     if (plates_.bottom_enabled) {
       const double overlap = r - (p_.z[j] - plates_.bottom_z_m);
+      if (bottom_each != nullptr) bottom_each[j] = 0.0;
       if (overlap > 0.0) {
         max_overlap = std::max(max_overlap, overlap);
-        bottom_fz -= contact(j, overlap, {0.0, 0.0, 1.0}, Vec3{}, bottom_hx_.data(),
-                             bottom_hy_.data(), bottom_hz_.data())
-                         .z;
+        const double fz = contact(j, overlap, {0.0, 0.0, 1.0}, Vec3{}, bottom_hx_.data(),
+                                  bottom_hy_.data(), bottom_hz_.data())
+                              .z;
+        bottom_fz -= fz;
+        if (bottom_each != nullptr) bottom_each[j] = fz;
       } else {
         bottom_hx_[j] = 0.0;
         bottom_hy_[j] = 0.0;
@@ -426,11 +652,14 @@ void DemWorld::ApplyPlateForces(double dt) {
     }
     if (plates_.top_enabled) {
       const double overlap = r - (plates_.top_z_m - p_.z[j]);
+      if (top_each != nullptr) top_each[j] = 0.0;
       if (overlap > 0.0) {
         max_overlap = std::max(max_overlap, overlap);
-        top_fz -= contact(j, overlap, {0.0, 0.0, -1.0}, {0.0, 0.0, plates_.top_vz_m_s},
-                          top_hx_.data(), top_hy_.data(), top_hz_.data())
-                      .z;
+        const double fz = contact(j, overlap, {0.0, 0.0, -1.0}, {0.0, 0.0, plates_.top_vz_m_s},
+                                  top_hx_.data(), top_hy_.data(), top_hz_.data())
+                              .z;
+        top_fz -= fz;
+        if (top_each != nullptr) top_each[j] = fz;
       } else {
         top_hx_[j] = 0.0;
         top_hy_[j] = 0.0;
@@ -438,9 +667,9 @@ void DemWorld::ApplyPlateForces(double dt) {
       }
     }
   }
-  bottom_force_z_ = bottom_fz;
-  top_force_z_ = top_fz;
-  max_overlap_m_ = max_overlap;
+  *bottom_total = bottom_fz;
+  *top_total = top_fz;
+  *max_overlap_io = max_overlap;
 }
 
 double DemWorld::KineticEnergy() const {

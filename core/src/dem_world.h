@@ -12,6 +12,7 @@
 // step except when the neighbour list grows or a bond breaks.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "contact_laws.h"
 #include "neighbor_search.h"
 #include "particles.h"
+#include "partition.h"
 #include "pelletcal/core/simulate.h"
 
 namespace pelletcal::core::dem {
@@ -42,6 +44,18 @@ struct WorldParams {
   // is reduced by alpha |F| when it accelerates the particle, F -= alpha |F| sign(v)
   // (PFC; Potyondy & Cundall 2004 used 0.7 for quasi-static BPM tests). 0: off.
   double local_damping = 0.0;
+  // Threads of one step. Any count gives the same bits as one thread (partition.h); parts
+  // are never smaller than kMinParticlesPerPart particles.
+  int threads = 1;
+};
+
+inline constexpr int kMinParticlesPerPart = 16;
+
+// Work arrays of the pair loop: the touching contacts of a step and their geometry.
+struct PairScratch {
+  std::vector<std::int32_t> touching, ti, tj, slot;
+  std::vector<double> nx, ny, nz, overlap, root, q;
+  void Resize(std::size_t n);
 };
 
 class DemWorld {
@@ -66,6 +80,8 @@ class DemWorld {
   double time_s() const { return time_s_; }
   std::int64_t steps() const { return steps_; }
   int neighbor_builds() const { return neighbors_.builds(); }
+  // Parts the particles are split into for threaded steps (1 until a threaded step ran).
+  int parts() const { return parts_; }
 
   // z-component of the force the particles exert on each plate at the last evaluation
   // (the bottom plate is pushed down, so compression gives a negative value there).
@@ -86,10 +102,28 @@ class DemWorld {
  private:
   // dt: the time over which the incremental laws advance (0 for the initial evaluation).
   void ComputeForces(double dt);
+  void StepParts(const PlateState& plates);
+  // First half kick, drift and force reset of particles [begin, end); returns the largest
+  // squared displacement since the last neighbour build.
+  double KickDrift(int begin, int end);
+  // Local damping and the second half kick of particles [begin, end).
+  void DampKick(int begin, int end);
+  // Listed contacts [begin, end) whose j < hi (the others cross to a later part); returns
+  // the largest overlap.
   template <bool kRolling>
-  void ApplyPairForces(double dt);
+  double PairForces(double dt, int begin, int end, int hi, PairScratch& s);
   template <bool kRolling>
-  void ApplyPlateForces(double dt);
+  double CrossPairForces(double dt, int s_begin, int s_end, PairScratch& s);
+  template <bool kRolling>
+  double TouchingPairLaw(double dt, int m, PairScratch& s, CrossBuffer* cross);
+  // Plate contacts of particles [begin, end): adds the plate forces to *bottom_fz/*top_fz
+  // and, when given, stores each particle's share in bottom_each/top_each.
+  template <bool kRolling>
+  void PlateForces(double dt, int begin, int end, double* bottom_fz, double* top_fz,
+                   double* max_overlap, double* bottom_each, double* top_each);
+  void PlateForcesAll(double dt, int begin, int end, double* bottom_fz, double* top_fz,
+                      double* max_overlap, double* bottom_each, double* top_each);
+  void BuildParts();
 
   ParticleArrays p_;
   WorldParams params_;
@@ -99,9 +133,19 @@ class DemWorld {
   CellGrid bond_grid_;
   BondArrays bonds_;
   BondScratch bond_scratch_;
-  // Pair loop work arrays: the touching contacts of the step and their geometry.
-  std::vector<std::int32_t> touching_, touching_i_, touching_j_;
-  std::vector<double> t_nx_, t_ny_, t_nz_, t_overlap_, t_root_, t_q_;
+  PairScratch pair_scratch_;
+  // Threaded steps (partition.h): particles of part t are [part_begin_[t], part_begin_[t + 1]).
+  struct PartScratch {
+    PairScratch pairs;
+    BondScratch bonds;
+    std::vector<BreakEvent> breaks;
+    double max_disp2 = 0.0, max_overlap = 0.0;
+  };
+  int parts_ = 1;
+  std::vector<int> part_begin_, part_of_;
+  PairPartition contact_parts_, bond_parts_;
+  std::vector<PartScratch> part_scratch_;
+  std::vector<double> bottom_fz_each_, top_fz_each_;
   std::vector<BreakEvent> breaks_;
   std::vector<double> ext_fx_, ext_fy_, ext_fz_;   // empty unless SetExternalForce was used
   // Tangential history of particle-plate contacts, one per particle and plate.

@@ -64,6 +64,7 @@ struct Lanes<double> {
   static double Load(const double* a) { return *a; }
   static void Store(double* a, double v) { *a = v; }
   static double Lane(double v, int) { return v; }
+  static bool Below(const std::int32_t* index, std::int32_t limit) { return *index < limit; }
 };
 
 template <>
@@ -82,6 +83,14 @@ struct Lanes<Pack> {
   }
   static void Store(double* a, Pack v) { std::memcpy(a, &v, sizeof v); }
   static double Lane(Pack v, int l) { return v[l]; }
+  static PackMask Below(const std::int32_t* index, std::int32_t limit) {
+    return PackMask{index[0] < limit ? -1 : 0, index[1] < limit ? -1 : 0, index[2] < limit ? -1 : 0,
+                    index[3] < limit ? -1 : 0};
+  }
 };
+
+// Per-lane choice: a where the mask is set, b elsewhere.
+inline double Select(bool mask, double a, double b) { return mask ? a : b; }
+inline Pack Select(PackMask mask, Pack a, Pack b) { return mask ? a : b; }
 
 }  // namespace pelletcal::core::dem

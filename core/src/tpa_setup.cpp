@@ -48,6 +48,7 @@ WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m
   params.gravity_m_s2 = config.numerics.gravity_m_s2;
   params.skin_m = config.numerics.skin_fraction * mean_radius_m;
   params.local_damping = config.numerics.local_damping;
+  params.threads = config.numerics.threads;
   return params;
 }
 

@@ -100,6 +100,55 @@ TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
   EXPECT_NE(c.tpa.metrics.hardness_n, a.tpa.metrics.hardness_n);
 }
 
+// Threads split the particles into parts (core/src/partition.h); every force sum must still be
+// accumulated in the one-thread order, so any thread count gives the same bits. The run
+// exercises every law variant: rolling resistance, bond dashpot, local damping, gravity, and
+// enough strain for bonds to fail in tension and shear (break events compared too).
+TEST(TpaSimulation, ThreadCountDoesNotChangeABit) {
+  SimulationConfig config = QuickTpa();
+  config.tpa.strain = 0.25;
+  config.tpa.plate_speed_m_s = 0.4;
+  config.particle.friction_rolling = 0.05;
+  config.plate.friction_rolling = 0.05;
+  config.bond.damping_ratio = 0.05;
+  config.numerics.local_damping = 0.1;
+  config.numerics.gravity_m_s2 = 9.81;
+  const SimulationResult one = RunTpaSimulation(config);
+  ASSERT_EQ(one.status, RunStatus::kCompleted) << one.message;
+  ASSERT_GT(one.breaks.size(), 10u) << "the comparison needs bonds that fail";
+  for (const int threads : {2, 3, 5}) {
+    SimulationConfig threaded = config;
+    threaded.numerics.threads = threads;
+    const SimulationResult r = RunTpaSimulation(threaded);
+    ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+    ASSERT_EQ(r.curve.size(), one.curve.size()) << threads << " threads";
+    for (std::size_t k = 0; k < r.curve.size(); ++k) ExpectSameSample(one.curve[k], r.curve[k], k);
+    ASSERT_EQ(r.breaks.size(), one.breaks.size()) << threads << " threads";
+    for (std::size_t k = 0; k < r.breaks.size(); ++k) {
+      EXPECT_EQ(r.breaks[k].time_s, one.breaks[k].time_s) << k;
+      EXPECT_EQ(r.breaks[k].particle_a, one.breaks[k].particle_a) << k;
+      EXPECT_EQ(r.breaks[k].particle_b, one.breaks[k].particle_b) << k;
+      EXPECT_EQ(r.breaks[k].x_m, one.breaks[k].x_m) << k;
+      EXPECT_EQ(r.breaks[k].mode, one.breaks[k].mode) << k;
+    }
+    EXPECT_EQ(r.tpa.metrics.hardness_n, one.tpa.metrics.hardness_n);
+    EXPECT_EQ(r.bonds_final, one.bonds_final);
+  }
+}
+
+// The threaded step really splits the pellet (the test above would pass trivially if the
+// thread count were ignored), and parts cross: pairs are shared between parts.
+TEST(TpaSimulation, ThreadedStepSplitsTheParticles) {
+  SimulationConfig config = QuickTpa();
+  config.numerics.threads = 3;
+  dem::TpaSetup setup;
+  std::string error;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
+  EXPECT_EQ(setup.world->parts(), 1);
+  for (int k = 0; k < 10; ++k) setup.world->Step(setup.plates);
+  EXPECT_EQ(setup.world->parts(), 3);
+}
+
 TEST(TpaSimulation, CurveFollowsTheDoubleCompressionProtocol) {
   SimulationConfig config = QuickTpa();
   config.tpa.wait_s = 1e-3;
