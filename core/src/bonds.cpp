@@ -112,6 +112,8 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
 namespace {
 
 // Raw column pointers for the bond loop (loaded once, not re-read through the vectors).
+// Positions, radii and velocities are PackedState columns (strides kPositionStride and
+// kMotionStride).
 struct BondLoop {
   const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius;
   const std::int32_t *bi, *bj;
@@ -168,19 +170,24 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
   const std::int32_t* bi = L.bi + k;
   const std::int32_t* bj = L.bj + k;
 
-  const T dx = IO::Gather(L.x, bj) - IO::Gather(L.x, bi);
-  const T dy = IO::Gather(L.y, bj) - IO::Gather(L.y, bi);
-  const T dz = IO::Gather(L.z, bj) - IO::Gather(L.z, bi);
+  constexpr int P = kPositionStride, M = kMotionStride;
+  const T dx = IO::template Gather<P>(L.x, bj) - IO::template Gather<P>(L.x, bi);
+  const T dy = IO::template Gather<P>(L.y, bj) - IO::template Gather<P>(L.y, bi);
+  const T dz = IO::template Gather<P>(L.z, bj) - IO::template Gather<P>(L.z, bi);
   const T distance = Sqrt(dx * dx + dy * dy + dz * dz);
   const T inv = 1.0 / distance;
   const Vec3T<T> n{dx * inv, dy * inv, dz * inv};
-  const T ri = IO::Gather(L.radius, bi), rj = IO::Gather(L.radius, bj);
+  const T ri = IO::template Gather<P>(L.radius, bi), rj = IO::template Gather<P>(L.radius, bj);
   const T half_gap = 0.5 * (distance - ri - rj);
   const T arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (docs/model.md §2.4)
-  const Vec3T<T> vi{IO::Gather(L.vx, bi), IO::Gather(L.vy, bi), IO::Gather(L.vz, bi)};
-  const Vec3T<T> vj{IO::Gather(L.vx, bj), IO::Gather(L.vy, bj), IO::Gather(L.vz, bj)};
-  const Vec3T<T> wi{IO::Gather(L.wx, bi), IO::Gather(L.wy, bi), IO::Gather(L.wz, bi)};
-  const Vec3T<T> wj{IO::Gather(L.wx, bj), IO::Gather(L.wy, bj), IO::Gather(L.wz, bj)};
+  const Vec3T<T> vi{IO::template Gather<M>(L.vx, bi), IO::template Gather<M>(L.vy, bi),
+                    IO::template Gather<M>(L.vz, bi)};
+  const Vec3T<T> vj{IO::template Gather<M>(L.vx, bj), IO::template Gather<M>(L.vy, bj),
+                    IO::template Gather<M>(L.vz, bj)};
+  const Vec3T<T> wi{IO::template Gather<M>(L.wx, bi), IO::template Gather<M>(L.wy, bi),
+                    IO::template Gather<M>(L.wz, bi)};
+  const Vec3T<T> wj{IO::template Gather<M>(L.wx, bj), IO::template Gather<M>(L.wy, bj),
+                    IO::template Gather<M>(L.wz, bj)};
 
   BondKinematicsT<T> kin;
   kin.n = n;
@@ -298,8 +305,8 @@ __attribute__((target_clones("avx2", "default"))) void RunBondLaw(BondLoop& L, s
 BondLoop MakeBondLoop(const BondPass& pass) {
   ParticleArrays& p = *pass.p;
   BondArrays& bonds = *pass.bonds;
-  return BondLoop{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
-                  p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(), bonds.i.data(),
+  const PackedState& q = *pass.packed;
+  return BondLoop{q.x(), q.y(), q.z(), q.vx(), q.vy(), q.vz(), q.wx(), q.wy(), q.wz(), q.radius(), bonds.i.data(),
                   bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
                   bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
                   bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
@@ -345,11 +352,12 @@ void RemoveBrokenBonds(BondArrays& bonds, BondScratch* scratch) {
   bonds.Compact(scratch->broken);
 }
 
-int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
-                    double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks) {
+int ApplyBondForces(ParticleArrays& p, const PackedState& packed, BondArrays& bonds,
+                    const BondLaw& law, double dt, double time_s, BondScratch* scratch,
+                    std::vector<BreakEvent>* breaks) {
   PrepareBondStep(p, bonds, law);
   scratch->broken_index.clear();
-  const BondPass pass{&p, &bonds, &law, dt, time_s, scratch, breaks};
+  const BondPass pass{&p, &packed, &bonds, &law, dt, time_s, scratch, breaks};
   BondForcesInterior(pass, 0, bonds.size(), p.size());
   const int broken = static_cast<int>(scratch->broken_index.size());
   RemoveBrokenBonds(bonds, scratch);

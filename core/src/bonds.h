@@ -48,14 +48,17 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
 // Adds bond forces and torques to the particle arrays. Bonds whose stress reaches a critical
 // value are removed (no force in that step) and appended to *breaks. Returns the number of
 // bonds broken.
-int ApplyBondForces(ParticleArrays& p, BondArrays& bonds, const BondLaw& law, double dt,
-                    double time_s, BondScratch* scratch, std::vector<BreakEvent>* breaks);
+// `packed` holds the current positions and velocities of p row-wise (particles.h).
+int ApplyBondForces(ParticleArrays& p, const PackedState& packed, BondArrays& bonds,
+                    const BondLaw& law, double dt, double time_s, BondScratch* scratch,
+                    std::vector<BreakEvent>* breaks);
 
 // The pieces of ApplyBondForces for a run split into parts (partition.h). A failed bond is
 // appended to scratch->broken_index and *breaks and gets no force; RemoveBrokenBonds drops
 // the bonds listed in scratch->broken_index once every part is done.
 struct BondPass {
   ParticleArrays* p;
+  const PackedState* packed;
   BondArrays* bonds;
   const BondLaw* law;
   double dt;

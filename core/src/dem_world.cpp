@@ -58,6 +58,7 @@ void DemWorld::Initialize(const PlateState& plates) {
   }
   // No step has been taken: the incremental laws (tangential histories, bond shear force
   // and moments) must not advance, so the increment time is zero.
+  packed_.Update(p_, 0, n);
   ComputeForces(0.0);
 }
 
@@ -86,6 +87,9 @@ double DemWorld::KickDrift(int begin, int end) {
   const double* __restrict x_ref = neighbors_.x_ref().data();
   const double* __restrict y_ref = neighbors_.y_ref().data();
   const double* __restrict z_ref = neighbors_.z_ref().data();
+  const double* __restrict radius = p_.radius.data();
+  PositionRow* __restrict position = packed_.position.data();
+  MotionRow* __restrict motion = packed_.motion.data();
 
   // First half kick, drift, skin test and force reset in one pass.
   double max_disp2 = 0.0;
@@ -103,6 +107,8 @@ double DemWorld::KickDrift(int begin, int end) {
     z[k] += dt * vz[k];
     const double dx = x[k] - x_ref[k], dy = y[k] - y_ref[k], dz = z[k] - z_ref[k];
     max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
+    position[k] = {x[k], y[k], z[k], radius[k]};
+    motion[k] = {vx[k], vy[k], vz[k], wx[k], wy[k], wz[k], 0.0, 0.0};
     fx[k] = 0.0;
     fy[k] = 0.0;
     fz[k] = -mass[k] * g;
@@ -164,6 +170,7 @@ void DemWorld::DampKick(int begin, int end) {
 }
 
 void DemWorld::Step(const PlateState& plates) {
+  if (packed_.position.size() != static_cast<std::size_t>(p_.size())) packed_.Update(p_, 0, p_.size());
   if (params_.threads > 1 && p_.size() >= 2 * kMinParticlesPerPart) {
     StepParts(plates);
     return;
@@ -251,7 +258,7 @@ void DemWorld::StepParts(const PlateState& plates) {
       s.max_overlap = rolling_pairs ? CrossPairForces<true>(dt, c0, c1, s.pairs)
                                     : CrossPairForces<false>(dt, c0, c1, s.pairs);
       if (bonds_.size() > 0) {
-        const BondPass pass{&p_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
+        const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
         BondForcesCross(pass, &bond_parts_, bond_parts_.cross_begin[u], bond_parts_.cross_begin[u + 1]);
       }
     }
@@ -272,7 +279,7 @@ void DemWorld::StepParts(const PlateState& plates) {
       if (bonds_.size() > 0) {
         AddCrossToJ(bond_parts_.buffer, bond_parts_.cross, bonds_.j, bond_parts_.ghost_slots[u],
                     f[0], f[1], f[2], f[3], f[4], f[5]);
-        const BondPass pass{&p_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
+        const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
         BondForcesInterior(pass, bond_parts_.begin[u], bond_parts_.begin[u + 1], hi);
         AddCrossToI(bond_parts_.buffer, bond_parts_.cross, bonds_.i, bond_parts_.cross_begin[u],
                     bond_parts_.cross_begin[u + 1], f[0], f[1], f[2], f[3], f[4], f[5]);
@@ -325,8 +332,7 @@ void DemWorld::ComputeForces(double dt) {
                              : PairForces<false>(dt, 0, contacts_.size(), n, pair_scratch_);
   max_overlap_m_ = std::max(max_overlap_m_, overlap);
   if (bonds_.size() > 0) {
-    ApplyBondForces(p_, bonds_, params_.bond, dt, time_s_, &bond_scratch_,
-                    &breaks_);
+    ApplyBondForces(p_, packed_, bonds_, params_.bond, dt, time_s_, &bond_scratch_, &breaks_);
   }
   double bottom = 0.0, top = 0.0;
   PlateForcesAll(dt, 0, n, &bottom, &top, &max_overlap_m_, nullptr, nullptr);
@@ -347,6 +353,7 @@ namespace {
 
 struct PairLoop {
   ParticleArrays* p;
+  const PackedState* packed;            // positions and velocities, row-wise
   ContactList* c;
   const HertzMindlinParams* law;
   const std::int32_t* touching;   // indices into the contact list
@@ -371,12 +378,18 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
   const std::int32_t* jj = L.tj + tu;
   const Vec3T<T> n{IO::Load(L.nx + tu), IO::Load(L.ny + tu), IO::Load(L.nz + tu)};
   const T overlap = IO::Load(L.overlap + tu);
-  const T arm_i = IO::Gather(p.radius.data(), ii) - 0.5 * overlap;
-  const T arm_j = IO::Gather(p.radius.data(), jj) - 0.5 * overlap;
-  const Vec3T<T> vi{IO::Gather(p.vx.data(), ii), IO::Gather(p.vy.data(), ii), IO::Gather(p.vz.data(), ii)};
-  const Vec3T<T> vj{IO::Gather(p.vx.data(), jj), IO::Gather(p.vy.data(), jj), IO::Gather(p.vz.data(), jj)};
-  const Vec3T<T> wi{IO::Gather(p.wx.data(), ii), IO::Gather(p.wy.data(), ii), IO::Gather(p.wz.data(), ii)};
-  const Vec3T<T> wj{IO::Gather(p.wx.data(), jj), IO::Gather(p.wy.data(), jj), IO::Gather(p.wz.data(), jj)};
+  const PackedState& q = *L.packed;
+  constexpr int P = kPositionStride, M = kMotionStride;
+  const T arm_i = IO::template Gather<P>(q.radius(), ii) - 0.5 * overlap;
+  const T arm_j = IO::template Gather<P>(q.radius(), jj) - 0.5 * overlap;
+  const Vec3T<T> vi{IO::template Gather<M>(q.vx(), ii), IO::template Gather<M>(q.vy(), ii),
+                    IO::template Gather<M>(q.vz(), ii)};
+  const Vec3T<T> vj{IO::template Gather<M>(q.vx(), jj), IO::template Gather<M>(q.vy(), jj),
+                    IO::template Gather<M>(q.vz(), jj)};
+  const Vec3T<T> wi{IO::template Gather<M>(q.wx(), ii), IO::template Gather<M>(q.wy(), ii),
+                    IO::template Gather<M>(q.wz(), ii)};
+  const Vec3T<T> wj{IO::template Gather<M>(q.wx(), jj), IO::template Gather<M>(q.wy(), jj),
+                    IO::template Gather<M>(q.wz(), jj)};
 
   ContactGeometryT<T> g;
   g.overlap = overlap;
@@ -438,7 +451,8 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
 }
 
 struct PairGeometry {
-  const double *x, *y, *z, *radius, *r_eff, *m_eff;
+  const double *x, *y, *z, *radius;     // PackedState columns (stride kPositionStride)
+  const double *r_eff, *m_eff;
   const std::int32_t *touching, *ti, *tj;
   double *nx, *ny, *nz, *overlap, *root, *q;
 };
@@ -452,12 +466,13 @@ PELLETCAL_KERNEL double TouchingGeometryBlock(const PairGeometry& G, int t) {
   const std::int32_t* ii = G.ti + tu;
   const std::int32_t* jj = G.tj + tu;
   const std::int32_t* kk = G.touching + tu;
-  const T dx = IO::Gather(G.x, jj) - IO::Gather(G.x, ii);
-  const T dy = IO::Gather(G.y, jj) - IO::Gather(G.y, ii);
-  const T dz = IO::Gather(G.z, jj) - IO::Gather(G.z, ii);
+  constexpr int P = kPositionStride;
+  const T dx = IO::template Gather<P>(G.x, jj) - IO::template Gather<P>(G.x, ii);
+  const T dy = IO::template Gather<P>(G.y, jj) - IO::template Gather<P>(G.y, ii);
+  const T dz = IO::template Gather<P>(G.z, jj) - IO::template Gather<P>(G.z, ii);
   const T distance = Sqrt(dx * dx + dy * dy + dz * dz);
   const T inv = 1.0 / distance;
-  const T overlap = IO::Gather(G.radius, ii) + IO::Gather(G.radius, jj) - distance;
+  const T overlap = IO::template Gather<P>(G.radius, ii) + IO::template Gather<P>(G.radius, jj) - distance;
   const HertzRootsT<T> roots = MakeHertzRoots(overlap, IO::Gather(G.r_eff, kk), IO::Gather(G.m_eff, kk));
   IO::Store(G.nx + tu, dx * inv);
   IO::Store(G.ny + tu, dy * inv);
@@ -488,17 +503,17 @@ __attribute__((target_clones("avx2", "default"))) void UnrolledPairLaw(PairLoop&
 
 }  // namespace
 
+// Grows only: shrinking and growing again every step would zero-fill the arrays each time
+// (the pair loops write every entry they read).
 void PairScratch::Resize(std::size_t n) {
+  if (touching.size() >= n) return;
   for (std::vector<std::int32_t>* column : {&touching, &ti, &tj, &slot}) column->resize(n);
   for (std::vector<double>* column : {&nx, &ny, &nz, &overlap, &root, &q}) column->resize(n);
 }
 
 template <bool kRolling>
 double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& s) {
-  const double* __restrict x = p_.x.data();
-  const double* __restrict y = p_.y.data();
-  const double* __restrict z = p_.z.data();
-  const double* __restrict radius = p_.radius.data();
+  const PositionRow* __restrict row = packed_.position.data();
   const std::int32_t* __restrict ci = contacts_.i.data();
   const std::int32_t* __restrict cj = contacts_.j.data();
   double* __restrict hx = contacts_.hx.data();
@@ -514,10 +529,10 @@ double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& 
   std::int32_t* __restrict touching_j = s.tj.data();
   int m = 0;
   for (int k = begin; k < end; ++k) {
-    const auto i = static_cast<std::size_t>(ci[k]);
-    const auto j = static_cast<std::size_t>(cj[k]);
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double sum_r = radius[i] + radius[j];
+    const PositionRow& a = row[ci[k]];
+    const PositionRow& b = row[cj[k]];
+    const double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;
+    const double sum_r = a.radius + b.radius;
     const bool in_contact = dx * dx + dy * dy + dz * dz < sum_r * sum_r;
     const bool own = cj[k] < hi;
     touching[m] = k;
@@ -534,20 +549,17 @@ double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& 
 
 template <bool kRolling>
 double DemWorld::CrossPairForces(double dt, int s_begin, int s_end, PairScratch& s) {
-  const double* __restrict x = p_.x.data();
-  const double* __restrict y = p_.y.data();
-  const double* __restrict z = p_.z.data();
-  const double* __restrict radius = p_.radius.data();
+  const PositionRow* __restrict row = packed_.position.data();
   CrossBuffer& out = contact_parts_.buffer;
   s.Resize(static_cast<std::size_t>(std::max(0, s_end - s_begin)));
   int m = 0;
   for (int slot = s_begin; slot < s_end; ++slot) {
     const std::int32_t k = contact_parts_.cross[static_cast<std::size_t>(slot)];
     const auto ku = static_cast<std::size_t>(k);
-    const auto i = static_cast<std::size_t>(contacts_.i[ku]);
-    const auto j = static_cast<std::size_t>(contacts_.j[ku]);
-    const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
-    const double sum_r = radius[i] + radius[j];
+    const PositionRow& a = row[contacts_.i[ku]];
+    const PositionRow& b = row[contacts_.j[ku]];
+    const double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;
+    const double sum_r = a.radius + b.radius;
     if (dx * dx + dy * dy + dz * dz < sum_r * sum_r) {
       const auto mu = static_cast<std::size_t>(m++);
       s.touching[mu] = k;
@@ -569,12 +581,12 @@ double DemWorld::CrossPairForces(double dt, int s_begin, int s_end, PairScratch&
 // contacts overlap), then the contact law; scattered, or stored in `cross` by slot.
 template <bool kRolling>
 double DemWorld::TouchingPairLaw(double dt, int m, PairScratch& s, CrossBuffer* cross) {
-  PairGeometry geometry{p_.x.data(), p_.y.data(), p_.z.data(), p_.radius.data(),
+  PairGeometry geometry{packed_.x(), packed_.y(), packed_.z(), packed_.radius(),
                         contacts_.r_eff.data(), contacts_.m_eff.data(), s.touching.data(),
                         s.ti.data(), s.tj.data(), s.nx.data(), s.ny.data(), s.nz.data(),
                         s.overlap.data(), s.root.data(), s.q.data()};
   const double max_overlap = TouchingGeometry(geometry, m);
-  PairLoop loop{&p_, &contacts_, &params_.pair, s.touching.data(), s.ti.data(), s.tj.data(),
+  PairLoop loop{&p_, &packed_, &contacts_, &params_.pair, s.touching.data(), s.ti.data(), s.tj.data(),
                 s.nx.data(), s.ny.data(), s.nz.data(), s.overlap.data(), s.root.data(),
                 s.q.data(), dt, s.slot.data(), cross};
   if (cross != nullptr) {

@@ -68,6 +68,8 @@ class DemWorld {
   void Initialize(const PlateState& plates);
   // Advances by one time step; `plates` is the plate state at the end of the step.
   void Step(const PlateState& plates);
+  // Threads of the following steps (the result does not depend on it).
+  void SetThreads(int threads) { params_.threads = threads < 1 ? 1 : threads; }
   // Constant external force on particle k (added to gravity at every step).
   void SetExternalForce(int k, Vec3 force);
 
@@ -133,6 +135,7 @@ class DemWorld {
   CellGrid bond_grid_;
   BondArrays bonds_;
   BondScratch bond_scratch_;
+  PackedState packed_;   // row-wise copy of positions and velocities for the pair/bond gathers
   PairScratch pair_scratch_;
   // Threaded steps (partition.h): particles of part t are [part_begin_[t], part_begin_[t + 1]).
   struct PartScratch {

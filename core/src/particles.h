@@ -88,4 +88,47 @@ struct ParticleArrays {
   }
 };
 
+// Row-wise copies of the columns the pair and bond loops gather per particle: one cache line
+// (or half of one) per particle instead of one per column, so a gather touches 2 lines
+// instead of 10 and the hardware prefetchers follow 2 streams per neighbour offset instead
+// of 10 (the cost per particle-step grew 2x from 10^3 to 10^6 particles with the columns).
+// DemWorld refreshes them after every drift; values are copies, so results are unchanged.
+struct alignas(32) PositionRow {
+  double x, y, z, radius;
+};
+struct alignas(64) MotionRow {
+  double vx, vy, vz, wx, wy, wz, unused0, unused1;
+};
+inline constexpr int kPositionStride = sizeof(PositionRow) / sizeof(double);
+inline constexpr int kMotionStride = sizeof(MotionRow) / sizeof(double);
+
+struct PackedState {
+  std::vector<PositionRow> position;
+  std::vector<MotionRow> motion;
+
+  // Copies particles [begin, end) of p (the arrays are sized to p first).
+  void Update(const ParticleArrays& p, int begin, int end) {
+    const auto n = static_cast<std::size_t>(p.size());
+    if (position.size() != n) {
+      position.assign(n, PositionRow{});
+      motion.assign(n, MotionRow{});
+    }
+    for (int k = begin; k < end; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      position[u] = {p.x[u], p.y[u], p.z[u], p.radius[u]};
+      motion[u] = {p.vx[u], p.vy[u], p.vz[u], p.wx[u], p.wy[u], p.wz[u], 0.0, 0.0};
+    }
+  }
+  const double* x() const { return &position.data()->x; }
+  const double* y() const { return &position.data()->y; }
+  const double* z() const { return &position.data()->z; }
+  const double* radius() const { return &position.data()->radius; }
+  const double* vx() const { return &motion.data()->vx; }
+  const double* vy() const { return &motion.data()->vy; }
+  const double* vz() const { return &motion.data()->vz; }
+  const double* wx() const { return &motion.data()->wx; }
+  const double* wy() const { return &motion.data()->wy; }
+  const double* wz() const { return &motion.data()->wz; }
+};
+
 }  // namespace pelletcal::core::dem

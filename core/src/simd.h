@@ -7,6 +7,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstddef>
 #include <cstring>
 
 #if defined(__SSE2__)
@@ -61,6 +62,11 @@ template <>
 struct Lanes<double> {
   static constexpr int kWidth = 1;
   static double Gather(const double* a, const std::int32_t* index) { return a[*index]; }
+  // a[index * kStride]: one column of row-wise data (particles.h, PackedState).
+  template <int kStride>
+  static double Gather(const double* a, const std::int32_t* index) {
+    return a[static_cast<std::size_t>(*index) * kStride];
+  }
   static double Load(const double* a) { return *a; }
   static void Store(double* a, double v) { *a = v; }
   static double Lane(double v, int) { return v; }
@@ -75,6 +81,11 @@ struct Lanes<Pack> {
   static_assert(kLanes == 4);
   static Pack Gather(const double* a, const std::int32_t* index) {
     return Pack{a[index[0]], a[index[1]], a[index[2]], a[index[3]]};
+  }
+  template <int kStride>
+  static Pack Gather(const double* a, const std::int32_t* index) {
+    auto at = [&](int l) { return a[static_cast<std::size_t>(index[l]) * kStride]; };
+    return Pack{at(0), at(1), at(2), at(3)};
   }
   static Pack Load(const double* a) {
     Pack p;

@@ -5,6 +5,8 @@ endif()
 foreach(src ${PELLETCAL_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  # Public headers only: the DEM benchmark steps the engine through core::TpaScene.
   target_link_libraries(${name} PRIVATE pelletcal_core pelletcal_warnings)
 endforeach()
+# dem_bench uses the public API only (core::TpaScene); the scaling benchmark builds its
+# lattice block with the engine's own classes.
+target_include_directories(dem_scaling_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
