@@ -120,7 +120,7 @@ struct BondLoop {
   const double* length0;
   const double *c_normal, *c_shear, *c_twist, *c_bend;
   double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
-  double *fx, *fy, *fz, *tx, *ty, *tz;
+  double* force;               // PackedState force rows (stride kForceStride)
   const ParticleArrays* p;
   const BondArrays* b;
   const BondLaw* law;
@@ -259,19 +259,20 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
       RecordBreak(L, k + static_cast<std::size_t>(l));
       continue;
     }
-    const auto i = static_cast<std::size_t>(bi[l]), j = static_cast<std::size_t>(bj[l]);
-    L.fx[j] += IO::Lane(force.x, l);
-    L.fy[j] += IO::Lane(force.y, l);
-    L.fz[j] += IO::Lane(force.z, l);
-    L.fx[i] -= IO::Lane(force.x, l);
-    L.fy[i] -= IO::Lane(force.y, l);
-    L.fz[i] -= IO::Lane(force.z, l);
-    L.tx[j] += IO::Lane(torque_j.x, l);
-    L.ty[j] += IO::Lane(torque_j.y, l);
-    L.tz[j] += IO::Lane(torque_j.z, l);
-    L.tx[i] += IO::Lane(torque_i.x, l);
-    L.ty[i] += IO::Lane(torque_i.y, l);
-    L.tz[i] += IO::Lane(torque_i.z, l);
+    double* fi = L.force + static_cast<std::size_t>(bi[l]) * kForceStride;
+    double* fj = L.force + static_cast<std::size_t>(bj[l]) * kForceStride;
+    fj[0] += IO::Lane(force.x, l);
+    fj[1] += IO::Lane(force.y, l);
+    fj[2] += IO::Lane(force.z, l);
+    fi[0] -= IO::Lane(force.x, l);
+    fi[1] -= IO::Lane(force.y, l);
+    fi[2] -= IO::Lane(force.z, l);
+    fj[3] += IO::Lane(torque_j.x, l);
+    fj[4] += IO::Lane(torque_j.y, l);
+    fj[5] += IO::Lane(torque_j.z, l);
+    fi[3] += IO::Lane(torque_i.x, l);
+    fi[4] += IO::Lane(torque_i.y, l);
+    fi[5] += IO::Lane(torque_i.z, l);
   }
 }
 
@@ -305,13 +306,12 @@ __attribute__((target_clones("avx2", "default"))) void RunBondLaw(BondLoop& L, s
 BondLoop MakeBondLoop(const BondPass& pass) {
   ParticleArrays& p = *pass.p;
   BondArrays& bonds = *pass.bonds;
-  const PackedState& q = *pass.packed;
+  PackedState& q = *pass.packed;
   return BondLoop{q.x(), q.y(), q.z(), q.vx(), q.vy(), q.vz(), q.wx(), q.wy(), q.wz(), q.radius(), bonds.i.data(),
                   bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
                   bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
                   bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
-                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), p.fx.data(), p.fy.data(),
-                  p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(), &p, &bonds, pass.law,
+                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), q.forces(), &p, &bonds, pass.law,
                   pass.scratch, pass.breaks, pass.dt, pass.time_s};
 }
 
@@ -352,7 +352,7 @@ void RemoveBrokenBonds(BondArrays& bonds, BondScratch* scratch) {
   bonds.Compact(scratch->broken);
 }
 
-int ApplyBondForces(ParticleArrays& p, const PackedState& packed, BondArrays& bonds,
+int ApplyBondForces(ParticleArrays& p, PackedState& packed, BondArrays& bonds,
                     const BondLaw& law, double dt, double time_s, BondScratch* scratch,
                     std::vector<BreakEvent>* breaks) {
   PrepareBondStep(p, bonds, law);

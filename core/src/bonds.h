@@ -48,8 +48,9 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
 // Adds bond forces and torques to the particle arrays. Bonds whose stress reaches a critical
 // value are removed (no force in that step) and appended to *breaks. Returns the number of
 // bonds broken.
-// `packed` holds the current positions and velocities of p row-wise (particles.h).
-int ApplyBondForces(ParticleArrays& p, const PackedState& packed, BondArrays& bonds,
+// `packed` holds the current positions and velocities of p row-wise (particles.h); the
+// forces and torques are added to its force rows.
+int ApplyBondForces(ParticleArrays& p, PackedState& packed, BondArrays& bonds,
                     const BondLaw& law, double dt, double time_s, BondScratch* scratch,
                     std::vector<BreakEvent>* breaks);
 
@@ -58,7 +59,7 @@ int ApplyBondForces(ParticleArrays& p, const PackedState& packed, BondArrays& bo
 // the bonds listed in scratch->broken_index once every part is done.
 struct BondPass {
   ParticleArrays* p;
-  const PackedState* packed;
+  PackedState* packed;
   BondArrays* bonds;
   const BondLaw* law;
   double dt;

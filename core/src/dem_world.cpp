@@ -11,6 +11,8 @@
 
 namespace pelletcal::core::dem {
 
+static_assert(kForceRowStride == static_cast<std::size_t>(kForceStride));
+
 DemWorld::DemWorld(ParticleArrays particles, const WorldParams& params)
     : p_(std::move(particles)), params_(params), neighbors_(params.skin_m) {
   const auto n = static_cast<std::size_t>(p_.size());
@@ -42,24 +44,29 @@ void DemWorld::Initialize(const PlateState& plates) {
   neighbors_.Rebuild(p_, &contacts_);
   const int n = p_.size();
   const double g = params_.gravity_m_s2;
+  packed_.Update(p_, 0, n);
   for (int k = 0; k < n; ++k) {
     const auto u = static_cast<std::size_t>(k);
-    p_.fx[u] = 0.0;
-    p_.fy[u] = 0.0;
-    p_.fz[u] = -p_.mass[u] * g;
-    p_.tx[u] = 0.0;
-    p_.ty[u] = 0.0;
-    p_.tz[u] = 0.0;
+    packed_.force[u] = {0.0, 0.0, -p_.mass[u] * g, 0.0, 0.0, 0.0, 0.0, 0.0};
     if (!ext_fx_.empty()) {
-      p_.fx[u] += ext_fx_[u];
-      p_.fy[u] += ext_fy_[u];
-      p_.fz[u] += ext_fz_[u];
+      packed_.force[u].fx += ext_fx_[u];
+      packed_.force[u].fy += ext_fy_[u];
+      packed_.force[u].fz += ext_fz_[u];
     }
   }
   // No step has been taken: the incremental laws (tangential histories, bond shear force
   // and moments) must not advance, so the increment time is zero.
-  packed_.Update(p_, 0, n);
   ComputeForces(0.0);
+  for (int k = 0; k < n; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    const ForceRow& f = packed_.force[u];
+    p_.fx[u] = f.fx;
+    p_.fy[u] = f.fy;
+    p_.fz[u] = f.fz;
+    p_.tx[u] = f.tx;
+    p_.ty[u] = f.ty;
+    p_.tz[u] = f.tz;
+  }
 }
 
 double DemWorld::KickDrift(int begin, int end) {
@@ -90,6 +97,7 @@ double DemWorld::KickDrift(int begin, int end) {
   const double* __restrict radius = p_.radius.data();
   PositionRow* __restrict position = packed_.position.data();
   MotionRow* __restrict motion = packed_.motion.data();
+  ForceRow* __restrict force = packed_.force.data();
 
   // First half kick, drift, skin test and force reset in one pass.
   double max_disp2 = 0.0;
@@ -109,18 +117,13 @@ double DemWorld::KickDrift(int begin, int end) {
     max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
     position[k] = {x[k], y[k], z[k], radius[k]};
     motion[k] = {vx[k], vy[k], vz[k], wx[k], wy[k], wz[k], 0.0, 0.0};
-    fx[k] = 0.0;
-    fy[k] = 0.0;
-    fz[k] = -mass[k] * g;
-    tx[k] = 0.0;
-    ty[k] = 0.0;
-    tz[k] = 0.0;
+    force[k] = {0.0, 0.0, -mass[k] * g, 0.0, 0.0, 0.0, 0.0, 0.0};
   }
   if (!ext_fx_.empty()) {
     for (int k = begin; k < end; ++k) {
-      fx[k] += ext_fx_[static_cast<std::size_t>(k)];
-      fy[k] += ext_fy_[static_cast<std::size_t>(k)];
-      fz[k] += ext_fz_[static_cast<std::size_t>(k)];
+      force[k].fx += ext_fx_[static_cast<std::size_t>(k)];
+      force[k].fy += ext_fy_[static_cast<std::size_t>(k)];
+      force[k].fz += ext_fz_[static_cast<std::size_t>(k)];
     }
   }
   return max_disp2;
@@ -142,6 +145,16 @@ void DemWorld::DampKick(int begin, int end) {
   double* __restrict tz = p_.tz.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
+  const ForceRow* __restrict force = packed_.force.data();
+  // The accumulated forces become the particles' (damped) forces, used by both half kicks.
+  for (int k = begin; k < end; ++k) {
+    fx[k] = force[k].fx;
+    fy[k] = force[k].fy;
+    fz[k] = force[k].fz;
+    tx[k] = force[k].tx;
+    ty[k] = force[k].ty;
+    tz[k] = force[k].tz;
+  }
   const double alpha = params_.local_damping;
   if (alpha > 0.0) {
     // sign(v) is taken from the half-step velocity, the one the forces were evaluated with.
@@ -268,21 +281,21 @@ void DemWorld::StepParts(const PlateState& plates) {
       const auto u = static_cast<std::size_t>(t);
       PartScratch& s = part_scratch_[u];
       const int lo = part_begin_[u], hi = part_begin_[u + 1];
-      double* f[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+      double* f = packed_.forces();
       AddCrossToJ(contact_parts_.buffer, contact_parts_.cross, contacts_.j, contact_parts_.ghost_slots[u],
-                  f[0], f[1], f[2], f[3], f[4], f[5]);
+                  f);
       const int b0 = contact_parts_.begin[u], b1 = contact_parts_.begin[u + 1];
       s.max_overlap = std::max(s.max_overlap, rolling_pairs ? PairForces<true>(dt, b0, b1, hi, s.pairs)
                                                             : PairForces<false>(dt, b0, b1, hi, s.pairs));
       AddCrossToI(contact_parts_.buffer, contact_parts_.cross, contacts_.i, contact_parts_.cross_begin[u],
-                  contact_parts_.cross_begin[u + 1], f[0], f[1], f[2], f[3], f[4], f[5]);
+                  contact_parts_.cross_begin[u + 1], f);
       if (bonds_.size() > 0) {
         AddCrossToJ(bond_parts_.buffer, bond_parts_.cross, bonds_.j, bond_parts_.ghost_slots[u],
-                    f[0], f[1], f[2], f[3], f[4], f[5]);
+                    f);
         const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
         BondForcesInterior(pass, bond_parts_.begin[u], bond_parts_.begin[u + 1], hi);
         AddCrossToI(bond_parts_.buffer, bond_parts_.cross, bonds_.i, bond_parts_.cross_begin[u],
-                    bond_parts_.cross_begin[u + 1], f[0], f[1], f[2], f[3], f[4], f[5]);
+                    bond_parts_.cross_begin[u + 1], f);
       }
       double unused_bottom = 0.0, unused_top = 0.0;
       PlateForcesAll(dt, lo, hi, &unused_bottom, &unused_top, &s.max_overlap, bottom_fz_each_.data(),
@@ -353,7 +366,7 @@ namespace {
 
 struct PairLoop {
   ParticleArrays* p;
-  const PackedState* packed;            // positions and velocities, row-wise
+  PackedState* packed;                  // positions and velocities in, forces out, row-wise
   ContactList* c;
   const HertzMindlinParams* law;
   const std::int32_t* touching;   // indices into the contact list
@@ -435,18 +448,20 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
       out.tjz[s] = IO::Lane(torque_j.z, l);
       continue;
     }
-    p.fx[j] += IO::Lane(cf.force.x, l);
-    p.fy[j] += IO::Lane(cf.force.y, l);
-    p.fz[j] += IO::Lane(cf.force.z, l);
-    p.fx[i] -= IO::Lane(cf.force.x, l);
-    p.fy[i] -= IO::Lane(cf.force.y, l);
-    p.fz[i] -= IO::Lane(cf.force.z, l);
-    p.tx[j] += IO::Lane(torque_j.x, l);
-    p.ty[j] += IO::Lane(torque_j.y, l);
-    p.tz[j] += IO::Lane(torque_j.z, l);
-    p.tx[i] += IO::Lane(torque_i.x, l);
-    p.ty[i] += IO::Lane(torque_i.y, l);
-    p.tz[i] += IO::Lane(torque_i.z, l);
+    ForceRow& fj = L.packed->force[j];
+    ForceRow& fi = L.packed->force[i];
+    fj.fx += IO::Lane(cf.force.x, l);
+    fj.fy += IO::Lane(cf.force.y, l);
+    fj.fz += IO::Lane(cf.force.z, l);
+    fi.fx -= IO::Lane(cf.force.x, l);
+    fi.fy -= IO::Lane(cf.force.y, l);
+    fi.fz -= IO::Lane(cf.force.z, l);
+    fj.tx += IO::Lane(torque_j.x, l);
+    fj.ty += IO::Lane(torque_j.y, l);
+    fj.tz += IO::Lane(torque_j.z, l);
+    fi.tx += IO::Lane(torque_i.x, l);
+    fi.ty += IO::Lane(torque_i.y, l);
+    fi.tz += IO::Lane(torque_i.z, l);
   }
 }
 
@@ -633,12 +648,13 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
     if constexpr (kRolling) {
       torque += RollingTorque(wj, normal, cf.fn, g.r_eff, p_.inv_inertia[j], dt, law.rolling_friction);
     }
-    p_.fx[j] += cf.force.x;
-    p_.fy[j] += cf.force.y;
-    p_.fz[j] += cf.force.z;
-    p_.tx[j] += torque.x;
-    p_.ty[j] += torque.y;
-    p_.tz[j] += torque.z;
+    ForceRow& f = packed_.force[j];
+    f.fx += cf.force.x;
+    f.fy += cf.force.y;
+    f.fz += cf.force.z;
+    f.tx += torque.x;
+    f.ty += torque.y;
+    f.tz += torque.z;
     return cf.force;
   };
 

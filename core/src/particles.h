@@ -99,12 +99,19 @@ struct alignas(32) PositionRow {
 struct alignas(64) MotionRow {
   double vx, vy, vz, wx, wy, wz, unused0, unused1;
 };
+// Force and torque accumulated row-wise during the force evaluation (every pair adds to
+// two rows instead of twelve columns), copied to the ParticleArrays columns after it.
+struct alignas(64) ForceRow {
+  double fx, fy, fz, tx, ty, tz, unused0, unused1;
+};
 inline constexpr int kPositionStride = sizeof(PositionRow) / sizeof(double);
+inline constexpr int kForceStride = sizeof(ForceRow) / sizeof(double);
 inline constexpr int kMotionStride = sizeof(MotionRow) / sizeof(double);
 
 struct PackedState {
   std::vector<PositionRow> position;
   std::vector<MotionRow> motion;
+  std::vector<ForceRow> force;
 
   // Copies particles [begin, end) of p (the arrays are sized to p first).
   void Update(const ParticleArrays& p, int begin, int end) {
@@ -112,6 +119,7 @@ struct PackedState {
     if (position.size() != n) {
       position.assign(n, PositionRow{});
       motion.assign(n, MotionRow{});
+      force.assign(n, ForceRow{});
     }
     for (int k = begin; k < end; ++k) {
       const auto u = static_cast<std::size_t>(k);
@@ -129,6 +137,7 @@ struct PackedState {
   const double* wx() const { return &motion.data()->wx; }
   const double* wy() const { return &motion.data()->wy; }
   const double* wz() const { return &motion.data()->wz; }
+  double* forces() { return &force.data()->fx; }
 };
 
 }  // namespace pelletcal::core::dem

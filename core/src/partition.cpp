@@ -45,33 +45,35 @@ void PairPartition::Build(const std::vector<std::int32_t>& first,
 // uses; components are independent sums, so only the order within each one matters.
 void AddCrossToJ(const CrossBuffer& b, const std::vector<std::int32_t>& cross_pairs,
                  const std::vector<std::int32_t>& pair_j, const std::vector<std::int32_t>& slots,
-                 double* fx, double* fy, double* fz, double* tx, double* ty, double* tz) {
+                 double* force_rows) {
   for (const std::int32_t slot : slots) {
     const auto s = static_cast<std::size_t>(slot);
     if (!b.active[s]) continue;
     const auto j = static_cast<std::size_t>(pair_j[static_cast<std::size_t>(cross_pairs[s])]);
-    fx[j] += b.fx[s];
-    fy[j] += b.fy[s];
-    fz[j] += b.fz[s];
-    tx[j] += b.tjx[s];
-    ty[j] += b.tjy[s];
-    tz[j] += b.tjz[s];
+    double* f = force_rows + j * kForceRowStride;
+    f[0] += b.fx[s];
+    f[1] += b.fy[s];
+    f[2] += b.fz[s];
+    f[3] += b.tjx[s];
+    f[4] += b.tjy[s];
+    f[5] += b.tjz[s];
   }
 }
 
 void AddCrossToI(const CrossBuffer& b, const std::vector<std::int32_t>& cross_pairs,
-                 const std::vector<std::int32_t>& pair_i, int s_begin, int s_end, double* fx,
-                 double* fy, double* fz, double* tx, double* ty, double* tz) {
+                 const std::vector<std::int32_t>& pair_i, int s_begin, int s_end,
+                 double* force_rows) {
   for (int slot = s_begin; slot < s_end; ++slot) {
     const auto s = static_cast<std::size_t>(slot);
     if (!b.active[s]) continue;
     const auto i = static_cast<std::size_t>(pair_i[static_cast<std::size_t>(cross_pairs[s])]);
-    fx[i] -= b.fx[s];
-    fy[i] -= b.fy[s];
-    fz[i] -= b.fz[s];
-    tx[i] += b.tix[s];
-    ty[i] += b.tiy[s];
-    tz[i] += b.tiz[s];
+    double* f = force_rows + i * kForceRowStride;
+    f[0] -= b.fx[s];
+    f[1] -= b.fy[s];
+    f[2] -= b.fz[s];
+    f[3] += b.tix[s];
+    f[4] += b.tiy[s];
+    f[5] += b.tiz[s];
   }
 }
 

@@ -16,6 +16,7 @@
 // order as on one thread, whatever P is and whichever thread runs which part.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -45,13 +46,16 @@ struct PairPartition {
              const std::vector<int>& part_of, int parts);
 };
 
+// Force rows: fx fy fz tx ty tz per particle, kForceRowStride doubles apart (particles.h).
+inline constexpr std::size_t kForceRowStride = 8;
+
 // Adds the j-side (force and torque on j) of the crossing pairs at `slots` (ascending).
 void AddCrossToJ(const CrossBuffer& b, const std::vector<std::int32_t>& cross_pairs,
                  const std::vector<std::int32_t>& pair_j, const std::vector<std::int32_t>& slots,
-                 double* fx, double* fy, double* fz, double* tx, double* ty, double* tz);
+                 double* force_rows);
 // Adds the i-side of the crossing pairs in slots [s_begin, s_end).
 void AddCrossToI(const CrossBuffer& b, const std::vector<std::int32_t>& cross_pairs,
-                 const std::vector<std::int32_t>& pair_i, int s_begin, int s_end, double* fx,
-                 double* fy, double* fz, double* tx, double* ty, double* tz);
+                 const std::vector<std::int32_t>& pair_i, int s_begin, int s_end,
+                 double* force_rows);
 
 }  // namespace pelletcal::core::dem
