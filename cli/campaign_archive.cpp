@@ -232,10 +232,38 @@ bool LoadRun(const std::string& path, const std::string& key, const core::QuasiS
   return ok;
 }
 
+namespace {
+// ClassifyHdf5File without taking HdfMutex (the caller holds it).
+Hdf5FileRole ClassifyLocked(const std::string& path) {
+  QuietHdf5 quiet;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec) || H5Fis_hdf5(path.c_str()) <= 0) return Hdf5FileRole::kNotHdf5;
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) return Hdf5FileRole::kNotHdf5;
+  auto has_attribute = [&](const char* name) { return H5Aexists(file.get(), name) > 0; };
+  auto has_group = [&](const char* name) {
+    if (H5Lexists(file.get(), name, H5P_DEFAULT) <= 0) return false;
+    Handle group(H5Gopen2(file.get(), name, H5P_DEFAULT), H5Gclose);
+    return group.valid();
+  };
+  if (!has_attribute("program_version")) return Hdf5FileRole::kForeignHdf5;
+  if (has_attribute("campaign_toml") && has_attribute("decisions_json") && has_group("runs"))
+    return Hdf5FileRole::kCampaignArchive;
+  if (has_attribute("config_toml") && has_group("summary")) return Hdf5FileRole::kRunFile;
+  return Hdf5FileRole::kForeignHdf5;
+}
+}  // namespace
+
+Hdf5FileRole ClassifyHdf5File(const std::string& path) {
+  std::lock_guard<std::mutex> lock(HdfMutex());
+  return ClassifyLocked(path);
+}
+
 nlohmann::json ReadArchiveDecisions(const std::string& path) {
   std::lock_guard<std::mutex> lock(HdfMutex());
   QuietHdf5 quiet;
-  if (!std::filesystem::exists(path)) return nlohmann::json::object();
+  if (!std::filesystem::exists(path) || ClassifyLocked(path) != Hdf5FileRole::kCampaignArchive)
+    return nlohmann::json::object();
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   std::string text;
   if (!file.valid() || !ReadStringAttribute(file.get(), "decisions_json", &text)) return nlohmann::json::object();
@@ -266,7 +294,7 @@ void WriteArchive(const std::string& path, const ArchiveContents& contents) {
           throw std::runtime_error("cannot copy run '" + r.key + "' into the archive");
       }
       // Carry over the runs of earlier invocations that this one did not redo.
-      if (std::filesystem::exists(path)) {
+      if (std::filesystem::exists(path) && ClassifyLocked(path) == Hdf5FileRole::kCampaignArchive) {
         Handle old(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
         if (old.valid() && H5Lexists(old.get(), "runs", H5P_DEFAULT) > 0) {
           Handle old_runs(H5Gopen2(old.get(), "runs", H5P_DEFAULT), H5Gclose);
@@ -281,6 +309,7 @@ void WriteArchive(const std::string& path, const ArchiveContents& contents) {
           }
         }
       }
+      TestStopPoint("archive");
       H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
     }
     if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename archive to '" + path + "'");

@@ -48,10 +48,20 @@ struct ArchiveContents {
   std::vector<RunRecord> runs;   // finished runs, copied from their journal files
   nlohmann::json decisions;      // per moisture: designs, models, searches, verification
 };
+// What an existing file is, judged by the markers this program writes: a campaign archive
+// holds the root attributes program_version, campaign_toml and decisions_json and a group
+// /runs; a run file (`simulate -o`, the journal) the root attributes program_version and
+// config_toml and a group /summary. Any other HDF5 file (h5py, h5mkgrp, another program's) is
+// kForeignHdf5; a file HDF5 cannot open (text, truncated or corrupt) is kNotHdf5.
+enum class Hdf5FileRole { kNotHdf5, kForeignHdf5, kRunFile, kCampaignArchive };
+Hdf5FileRole ClassifyHdf5File(const std::string& path);
+
 // Rebuilds `path` atomically from `contents`. Runs of an existing archive at `path` whose keys
-// `contents` does not hold (earlier invocations, other moisture contents) are carried over.
+// `contents` does not hold (earlier invocations, other moisture contents) are carried over
+// when `path` is a campaign archive (a foreign file replaced with --force contributes nothing).
 void WriteArchive(const std::string& path, const ArchiveContents& contents);
-// The decisions document of an existing archive (an empty object if there is none).
+// The decisions document of an existing archive (an empty object if there is none or `path`
+// is not a campaign archive).
 nlohmann::json ReadArchiveDecisions(const std::string& path);
 
 }  // namespace pelletcal::cli

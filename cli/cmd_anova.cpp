@@ -33,10 +33,14 @@ std::string DescribeInputs(const AnovaOptions& o) {
 
 int RunAnova(const AnovaOptions& o) {
   if (o.design.data_path.empty()) throw UserError("DATA is required: the CSV file of the design and its responses");
-  CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)}, {"--html", o.html, OutputKind::kHtml}},
+  CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)},
+                    {"--html", o.html, OutputKind::kHtml},
+                    {"--diagnostics-csv", o.diagnostics_csv, OutputKind::kCsv}},
                    {o.design.data_path}, o.force);
   if (IsStdStream(o.html) && (o.output.empty() || IsStdStream(o.output)))
     throw UserError("--html - and the report both on standard output: give -o FILE for the report");
+  if (IsStdStream(o.diagnostics_csv) && (IsStdStream(o.html) || o.output.empty() || IsStdStream(o.output)))
+    throw UserError("--diagnostics-csv - and another output both on standard output: give the others a FILE");
   const fit::FitOptions fit_options = o.design.FitOptions();
   const DesignData data = LoadDesignData(o.design.data_path, o.design.FactorNames(), o.responses, o.design.Coding());
   const std::vector<fit::FitReport> reports = FitAll(data, fit_options);
@@ -80,7 +84,7 @@ int RunAnova(const AnovaOptions& o) {
   if (!o.diagnostics_csv.empty()) {
     std::string csv = RunDiagnosticsCsvHeader();
     for (const auto& r : reports) csv += RunDiagnosticsCsvRows(r);
-    WriteFileAtomic(o.diagnostics_csv, csv);
+    WriteOutput(o.diagnostics_csv, csv);
   }
   WriteOutput(o.output, text);
   return 0;
@@ -100,7 +104,7 @@ void AddAnovaCommand(CLI::App& app) {
   cmd->add_option("--html", o->html, "Also write a self-contained HTML report with contour plots to this file");
   cmd->add_option("--diagnostics-csv", o->diagnostics_csv,
                   "Also write the per-run diagnostics (actual, predicted, residual, leverage, studentised residuals, "
-                  "Cook's distance, DFFITS) as CSV to this file");
+                  "Cook's distance, DFFITS) as CSV to this file (atomically; - for standard output)");
   cmd->add_flag("--force", o->force, "Replace existing output files even when they are not of the output's kind");
   cmd->callback([o] { RunAnova(*o); });
 }

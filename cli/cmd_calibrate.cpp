@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "campaign.h"
+#include "campaign_archive.h"
 #include "commands.h"
 #include "common.h"
 #include "fit_report.h"
@@ -272,8 +273,19 @@ int RunCalibrate(const CalibrateOptions& o) {
       o.archive.empty() ? std::filesystem::path(o.config).stem().string() + ".h5" : o.archive;
   CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)},
                     {"--html", o.html, OutputKind::kHtml},
-                    {"--archive", archive_path, OutputKind::kHdf5}},
+                    {"--archive", archive_path, OutputKind::kCampaignArchive}},
                    {o.config, o.measurements}, o.force);
+  if (IsStdStream(o.html) && (o.output.empty() || IsStdStream(o.output)))
+    throw UserError("--html - and the table both on standard output: give -o FILE for the table");
+  {
+    std::error_code ec;
+    const std::string journal = JournalDirFor(archive_path);
+    if (std::filesystem::exists(journal, ec) && !std::filesystem::is_directory(journal, ec))
+      throw UserError("--archive '" + archive_path + "': its run journal '" + journal + "' exists and is not a directory");
+  }
+  // A report killed while being written left its temporary file: the rerun clears it.
+  RemoveStaleTemporaries(o.output);
+  RemoveStaleTemporaries(o.html);
   std::vector<int> moistures;
   for (int m : o.moistures)
     if (std::find(moistures.begin(), moistures.end(), m) == moistures.end()) moistures.push_back(m);
@@ -364,7 +376,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
   if (!o.html.empty()) {
     const auto html_rows = SummaryRows(result, plan, &header, false);
-    WriteFileAtomic(o.html, HtmlReport(result, plan, header, html_rows, o.command_line));
+    WriteOutput(o.html, HtmlReport(result, plan, header, html_rows, o.command_line));
   }
   if (o.format == Format::kCsv && !o.output.empty() && !IsStdStream(o.output)) text = CsvVersionLine(o.command_line) + text;
   WriteOutput(o.output, text);
@@ -389,7 +401,7 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--jobs", o->jobs, "Simulations run at once (default 1)");
   cmd->add_option("--archive", o->archive, "Campaign archive (HDF5; default <config name>.h5); rerun to resume");
   cmd->add_option("--predict-moisture", o->predict_moisture, "Also print the parameters the trend lines give at this moisture content");
-  cmd->add_option("--html", o->html, "Write a self-contained HTML report");
+  cmd->add_option("--html", o->html, "Write a self-contained HTML report (atomically; - for standard output)");
   cmd->add_option("--resolution-check", o->resolution_mm,
                   "After the campaign, re-simulate each moisture content's result with these finer sphere radii (mm, "
                   "comma-separated) on packings matched in solid fraction and bonds per sphere")

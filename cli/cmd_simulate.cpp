@@ -258,7 +258,7 @@ int RunSimulate(const SimulateOptions& o) {
   if (IsStdStream(o.output_h5)) throw UserError("-o -: the HDF5 run file needs a file name, not standard output");
   if (IsStdStream(o.curve_csv) && IsStdStream(o.plot))
     throw UserError("--curve-csv - and --plot -: only one output can go to standard output");
-  std::vector<OutputPath> outputs{{"-o", o.output_h5, OutputKind::kHdf5},
+  std::vector<OutputPath> outputs{{"-o", o.output_h5, OutputKind::kRunFile},
                                   {"--curve-csv", o.curve_csv, OutputKind::kCsv},
                                   {"--plot", o.plot, OutputKind::kSvg}};
   if (!o.output_h5.empty()) outputs.push_back({"-o (its .xmf)", XdmfPathFor(o.output_h5), OutputKind::kText});

@@ -34,6 +34,7 @@ struct TpaCommandOptions {
   std::string time_column, displacement_column, force_column;
   bool invert_displacement = false;
   std::string output, plot;
+  bool force = false;
 };
 
 std::string CsvField(const std::string& text) {
@@ -154,6 +155,12 @@ std::string CurvePlot(const std::string& title, const core::TpaCurve& c, const c
 }
 
 int RunTpa(const TpaCommandOptions& o) {
+  // Outputs are checked before the curve is read: neither may be the curve itself, and an
+  // existing file of another kind (a measured curve, notes) is refused unless --force.
+  CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)}, {"--plot", o.plot, OutputKind::kSvg}}, {o.curve},
+                   o.force);
+  if (IsStdStream(o.plot) && (o.output.empty() || IsStdStream(o.output)))
+    throw UserError("--plot - and the report both on standard output: give -o FILE for the report");
   core::TpaAnalysisOptions options;
   options.trigger_force_n = ParseForce(o.trigger_force, "--trigger-force");
   options.averaging_window_s = o.window_s;
@@ -181,12 +188,15 @@ int RunTpa(const TpaCommandOptions& o) {
   if (!analysis.ok) throw UserError(o.curve + ": cannot analyse the curve: " + analysis.message);
   if (analysis.message != "ok") std::cerr << "pelletcal: warning: " << o.curve << ": " << analysis.message << "\n";
 
-  const std::string report = Report(o, loaded, options, analysis);
+  std::string report = Report(o, loaded, options, analysis);
+  // A CSV file records the program version in its first line, as the other commands' do.
+  if (o.format == Format::kCsv && !o.output.empty() && !IsStdStream(o.output))
+    report = CsvVersionLine("tpa " + o.curve) + report;
   if (!o.plot.empty())
-    WriteFileAtomic(o.plot, CurvePlot("TPA: " + std::filesystem::path(o.curve).filename().string(), loaded.curve,
-                                      analysis));
-  if (o.output.empty()) std::cout << report;
-  else WriteFileAtomic(o.output, report);
+    WriteOutput(o.plot, SvgWithVersion(CurvePlot("TPA: " + std::filesystem::path(o.curve).filename().string(),
+                                                 loaded.curve, analysis),
+                                       "tpa " + o.curve));
+  WriteOutput(o.output, report);
   return 0;
 }
 
@@ -216,8 +226,9 @@ void AddTpaCommand(CLI::App& app) {
   cmd->add_option("--force-column", options->force_column, "Force column, if not found by name");
   cmd->add_flag("--invert-displacement", options->invert_displacement,
                 "The displacement column decreases into the specimen (e.g. probe height): flip its sign");
-  cmd->add_option("-o,--output", options->output, "Write the report to this file (atomically)");
-  cmd->add_option("--plot", options->plot, "Write a force-displacement plot (SVG)");
+  cmd->add_option("-o,--output", options->output, "Write the report to this file (atomically; - for standard output)");
+  cmd->add_option("--plot", options->plot, "Write a force-displacement plot (SVG, atomically; - for standard output)");
+  cmd->add_flag("--force", options->force, "Replace existing output files even when they are not of the output's kind");
   cmd->callback([options] {
     const int code = RunTpa(*options);
     if (code != 0) throw CLI::RuntimeError(code);

@@ -6,18 +6,21 @@
 #include <algorithm>
 #include <atomic>
 #include <map>
+#include <mutex>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
+#include "campaign_archive.h"
 #include "pelletcal/base/format.h"
 
 namespace pelletcal::cli {
@@ -157,6 +160,41 @@ std::string TemporaryPathFor(const std::string& path) {
   return (p.parent_path() / name).string();
 }
 
+void RemoveStaleTemporaries(const std::string& path) {
+  if (path.empty() || IsStdStream(path)) return;
+  const std::filesystem::path p(path);
+  const std::string prefix = "." + p.filename().string() + ".tmp-";
+  std::error_code ec;
+  const std::filesystem::path dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    // ".<name>.tmp-<pid>-<counter>"
+    const std::string rest = name.substr(prefix.size());
+    const long pid = std::strtol(rest.c_str(), nullptr, 10);
+    if (pid <= 0 || (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)) {
+      std::error_code remove_ec;
+      std::filesystem::remove(e.path(), remove_ec);
+    }
+  }
+}
+
+void TestStopPoint(const char* point) {
+  static const std::string wanted = [] {
+    const char* v = std::getenv("PELLETCAL_TEST_STOP_AT");
+    return std::string(v ? v : "");
+  }();
+  if (wanted.empty()) return;
+  static std::mutex mutex;
+  static std::map<std::string, int> seen;
+  const auto colon = wanted.rfind(':');
+  const std::string name = wanted.substr(0, colon);
+  const int n = colon == std::string::npos ? 1 : std::atoi(wanted.c_str() + colon + 1);
+  if (name != point) return;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (++seen[name] == n) raise(SIGSTOP);
+}
+
 void WriteFileAtomic(const std::string& path, const std::string& contents) {
   const std::string tmp = TemporaryPathFor(path);
   const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -172,6 +210,7 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
     }
     written += static_cast<std::size_t>(n);
   }
+  TestStopPoint("output");
   fsync(fd);
   close(fd);
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
@@ -212,7 +251,8 @@ std::string LowerAscii(std::string text) {
 
 const char* KindName(OutputKind kind) {
   switch (kind) {
-    case OutputKind::kHdf5: return "an HDF5 file (a pelletcal run file or archive)";
+    case OutputKind::kRunFile: return "a pelletcal run file";
+    case OutputKind::kCampaignArchive: return "a pelletcal campaign archive";
     case OutputKind::kCsv: return "a CSV file written by pelletcal";
     case OutputKind::kJson: return "a JSON file written by pelletcal";
     case OutputKind::kHtml: return "an HTML file";
@@ -226,8 +266,10 @@ const char* KindName(OutputKind kind) {
 bool IsOfKind(const std::string& head, OutputKind kind) {
   const std::string lower = LowerAscii(head);
   switch (kind) {
-    case OutputKind::kHdf5: return IsHdf5Head(head);
-    case OutputKind::kCsv: return IsTextHead(head) && lower.find("pelletcal") != std::string::npos;
+    case OutputKind::kRunFile:
+    case OutputKind::kCampaignArchive: return false;  // judged on the file (ClassifyHdf5File)
+    case OutputKind::kCsv:
+      return IsTextHead(head) && (lower.find("pelletcal") != std::string::npos || lower.rfind("program_version,", 0) == 0);
     case OutputKind::kJson: return IsTextHead(head) && lower.find("\"program_version\"") != std::string::npos;
     case OutputKind::kHtml: {
       const std::string t = Trim(lower);
@@ -283,8 +325,22 @@ void CheckOutputPaths(const std::vector<OutputPath>& outputs, const std::vector<
     if (!fs::is_regular_file(o.path, ec))
       throw UserError(what + " exists and is not a regular file; use --force to replace it");
     // JSON keys are sorted, so "program_version" may come late: look at the first MiB.
-    const std::string head = FileHead(o.path, o.kind == OutputKind::kHdf5 ? 8 : 1u << 20);
+    const bool hdf5 = o.kind == OutputKind::kRunFile || o.kind == OutputKind::kCampaignArchive;
+    const std::string head = FileHead(o.path, hdf5 ? 8 : 1u << 20);
     if (head.empty()) continue;  // an empty file holds nothing to lose
+    if (hdf5) {
+      // An HDF5 file is this output's own kind only with the program's marker attributes: an
+      // archive at -o or a run file, an h5py or h5mkgrp file at --archive are someone's data.
+      const Hdf5FileRole role = ClassifyHdf5File(o.path);
+      if (role == (o.kind == OutputKind::kRunFile ? Hdf5FileRole::kRunFile : Hdf5FileRole::kCampaignArchive)) continue;
+      if (role == Hdf5FileRole::kNotHdf5)
+        throw UserError(what + " exists and is not an HDF5 file (" + KindName(o.kind) + "); use --force to replace it");
+      throw UserError(what + " exists and is an HDF5 file but not " + KindName(o.kind) +
+                      (role == Hdf5FileRole::kForeignHdf5       ? " (it lacks the program's marker attributes)"
+                       : role == Hdf5FileRole::kCampaignArchive ? " (it is a pelletcal campaign archive)"
+                                                                : " (it is a pelletcal run file)") +
+                      "; use --force to replace it");
+    }
     if (!IsOfKind(head, o.kind))
       throw UserError(what + " exists and is not " + KindName(o.kind) + "; use --force to replace it");
   }

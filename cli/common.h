@@ -55,6 +55,17 @@ std::string FormatName(Format format);
 void WriteFileAtomic(const std::string& path, const std::string& contents);
 // Temporary name used for an atomic write of `path` (unique per process).
 std::string TemporaryPathFor(const std::string& path);
+// Removes the temporary files of `path` that a killed process left behind (those of processes
+// that no longer run; a live process's are kept).
+void RemoveStaleTemporaries(const std::string& path);
+
+// Test hook of the crash-safety test (tests/cli/crash_safety_test.cpp): with
+// PELLETCAL_TEST_STOP_AT="<point>:<n>" in the environment the process stops itself (SIGSTOP)
+// the n-th time it reaches `point`, so that the test can kill it with SIGKILL at exactly that
+// moment. Points: "archive" (an archive rebuild with the temporary archive half written),
+// "output" (an output file written under its temporary name, not yet renamed). Without the
+// variable it does nothing.
+void TestStopPoint(const char* point);
 
 // "-" as a file argument: standard input for an input, standard output for an output.
 inline bool IsStdStream(const std::string& path) { return path == "-"; }
@@ -67,8 +78,11 @@ void WriteOutput(const std::string& path, const std::string& contents);
 // of the same kind (or empty, or --force is given), so a typo cannot destroy a measurement
 // file or a foreign archive.
 enum class OutputKind {
-  kHdf5,  // starts with the HDF5 signature
-  kCsv,   // text recording "pelletcal" (the version line the program writes)
+  kRunFile,          // an HDF5 run file of `simulate -o` (or the campaign journal)
+  kCampaignArchive,  // an HDF5 campaign archive of `calibrate --archive`
+                     // (both judged by the marker attributes the program writes: ClassifyHdf5File)
+  kCsv,   // text recording "pelletcal" (the version line the program writes) or starting
+          // with a "program_version," header (anova --diagnostics-csv)
   kJson,  // text with a "program_version" key
   kHtml,  // text starting with an HTML document
   kSvg,   // text with an <svg element

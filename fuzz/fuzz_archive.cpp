@@ -30,5 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)cli::ReadArchiveDecisions(path);
   } catch (const std::exception&) {
   }
+  // The output-path check judges an existing file at --archive or simulate -o by its markers.
+  (void)cli::ClassifyHdf5File(path);
   return 0;
 }

@@ -37,6 +37,7 @@ struct BadCase {
   std::string stdin_file;
   bool creates = false;  // a successful case may write the files it names
   std::vector<std::pair<std::string, std::string>> files;  // name -> contents ("x/" is a directory)
+  std::map<std::string, std::string> copies;  // name -> file under tests/data to copy there (binary files)
 };
 
 std::vector<std::string> SplitArgs(const std::string& text) {
@@ -90,8 +91,20 @@ BadCase ParseCase(const fs::path& path) {
     else if (key == "stdin") c.stdin_file = value;
     else if (key == "creates") c.creates = value == "yes";
   }
-  // "=== name (no newline)" keeps a file without a final newline; "=== name (empty)" is empty.
+  // "=== name (no newline)" keeps a file without a final newline; "=== name (empty)" is empty;
+  // "=== name (copy %data%/x)" is a copy of a file under tests/data (binary files: HDF5),
+  // "=== name (copy %src%/x)" of a file of the source tree.
   for (auto& [name, contents] : c.files) {
+    const auto copy = name.find(" (copy %");
+    if (copy != std::string::npos && name.back() == ')') {
+      std::string source = name.substr(copy + 7, name.size() - copy - 8);
+      for (const auto& [tag, root] : {std::pair<std::string, std::string>{"%data%", PELLETCAL_TEST_DATA_DIR},
+                                      {"%src%", PELLETCAL_SOURCE_DIR}})
+        if (source.rfind(tag, 0) == 0) source = root + source.substr(tag.size());
+      name.erase(copy);
+      c.copies[name] = source;
+      continue;
+    }
     for (const std::string tag : {" (no newline)", " (empty)"}) {
       if (name.size() > tag.size() && name.compare(name.size() - tag.size(), tag.size(), tag) == 0) {
         name.erase(name.size() - tag.size());
@@ -188,7 +201,10 @@ TEST_P(BadInput, OneLineErrorNoFileChanged) {
   TempDir dir;
   for (const auto& [name, contents] : c.files) {
     if (!name.empty() && name.back() == '/') fs::create_directories(dir.File(name));
-    else dir.Write(name, contents);
+    else if (c.copies.count(name)) {
+      ASSERT_TRUE(fs::is_regular_file(c.copies.at(name))) << c.path << ": no file " << c.copies.at(name);
+      fs::copy_file(c.copies.at(name), dir.File(name));
+    } else dir.Write(name, contents);
   }
   std::vector<std::string> args;
   std::vector<std::string> data_inputs;  // repository files the case reads: must stay unchanged
