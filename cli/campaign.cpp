@@ -135,6 +135,12 @@ class JournalExecutor : public calibration::RunExecutor {
         remote,
         [&](std::size_t k, const std::string& error) {
           const std::size_t i = remote_index[k];
+          // A worker interrupted by Ctrl-C / SIGTERM: the job is being stopped; the run is
+          // simply not finished (the rerun simulates it).
+          if (error == kRunCancelled) {
+            RequestInterrupt();
+            return;
+          }
           if (!error.empty() || !LoadRun(remote[k].journal_path, plan[i].key, plan[i].config.quasi_static, &records[i])) {
             if (failure.empty()) failure = plan[i].key + ": " + (error.empty() ? "run file unreadable" : error);
             RequestInterrupt();

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <deque>
+#include <filesystem>
 #include <stdexcept>
 #include <thread>
 
@@ -12,6 +13,7 @@
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 
+#include "common.h"
 #include "hdf5_output.h"
 #include "pelletcal/core/simulate.h"
 #include "sim_config.h"
@@ -73,6 +75,9 @@ void StopMpi(const MpiSession& session) {
 
 int RunMpiWorker() {
 #ifdef PELLETCAL_HAVE_MPI
+  // Signals only set the flag the engine polls: a run is cancelled cleanly (no partial run
+  // file) and the worker waits for rank 0's stop, so every rank finalises MPI.
+  InterruptGuard interrupt_guard;
   for (;;) {
     MPI_Status status;
     MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
@@ -86,9 +91,17 @@ int RunMpiWorker() {
     std::string error;
     try {
       const SimulateInputs inputs = ParseSimulateConfig(message.substr(second + 1), key);
-      core::SimulationResult result = core::RunTpaSimulation(inputs.simulation);
-      if (result.status == core::RunStatus::kInvalidConfig) throw std::runtime_error(result.message);
-      WriteSimulationFile(path, inputs, result);
+      core::RunCallbacks callbacks;
+      callbacks.should_cancel = [] { return InterruptRequested(); };
+      core::SimulationResult result =
+          InterruptRequested() ? core::SimulationResult{} : core::RunTpaSimulation(inputs.simulation, callbacks);
+      if (InterruptRequested() || result.status == core::RunStatus::kCancelled) {
+        error = kRunCancelled;
+      } else {
+        if (result.status == core::RunStatus::kInvalidConfig) throw std::runtime_error(result.message);
+        WriteSimulationFile(path, inputs, result, [] { return InterruptRequested(); });
+        if (InterruptRequested() && !std::filesystem::exists(path)) error = kRunCancelled;
+      }
     } catch (const std::exception& e) {
       error = e.what();
       if (error.empty()) error = "failed";

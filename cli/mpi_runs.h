@@ -22,8 +22,12 @@ struct MpiSession {
 MpiSession StartMpi(int* argc, char*** argv);
 // Rank 0: tells the workers to stop; every rank: finalises MPI.
 void StopMpi(const MpiSession& session);
-// The loop of ranks > 0: returns the exit code once rank 0 says stop.
+// The loop of ranks > 0: returns the exit code once rank 0 says stop. Ctrl-C or SIGTERM on a
+// worker (mpirun sends SIGTERM to every rank when it is interrupted) cancels its run in
+// flight, which is answered with kRunCancelled and leaves no run file.
 int RunMpiWorker();
+// A worker's answer for a run it cancelled on Ctrl-C / SIGTERM: not a failure, not finished.
+inline constexpr const char* kRunCancelled = "\x01" "cancelled";
 // The session of this process (size 1 outside mpirun).
 const MpiSession& CurrentMpiSession();
 

@@ -8,3 +8,11 @@ pelletcal_add_test(cli_test SOURCES ${PELLETCAL_CLI_TEST_SOURCES} support/run_pr
   LIBS nlohmann_json::nlohmann_json HDF5::HDF5 LABELS cli)
 target_include_directories(cli_test PRIVATE support)
 add_dependencies(cli_test pelletcal)
+
+# Crash safety (crash/): campaigns killed with SIGKILL at random moments, during an archive
+# rebuild and during the final report, and Ctrl-C under mpirun. Its own label `crash` (about a
+# minute on two cores), so `ctest -LE crash` leaves it out.
+pelletcal_add_test(cli_crash_test SOURCES crash/crash_safety_test.cpp support/run_program.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS crash)
+target_include_directories(cli_crash_test PRIVATE support)
+add_dependencies(cli_crash_test pelletcal)
