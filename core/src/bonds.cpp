@@ -171,23 +171,23 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
   const std::int32_t* bj = L.bj + k;
 
   constexpr int P = kPositionStride, M = kMotionStride;
-  const T dx = IO::template Gather<P>(L.x, bj) - IO::template Gather<P>(L.x, bi);
-  const T dy = IO::template Gather<P>(L.y, bj) - IO::template Gather<P>(L.y, bi);
-  const T dz = IO::template Gather<P>(L.z, bj) - IO::template Gather<P>(L.z, bi);
+  T xi, yi, zi, ri, xj, yj, zj, rj;
+  IO::template GatherRow4<P>(L.x, bi, &xi, &yi, &zi, &ri);
+  IO::template GatherRow4<P>(L.x, bj, &xj, &yj, &zj, &rj);
+  const T dx = xj - xi;
+  const T dy = yj - yi;
+  const T dz = zj - zi;
   const T distance = Sqrt(dx * dx + dy * dy + dz * dz);
   const T inv = 1.0 / distance;
   const Vec3T<T> n{dx * inv, dy * inv, dz * inv};
-  const T ri = IO::template Gather<P>(L.radius, bi), rj = IO::template Gather<P>(L.radius, bj);
   const T half_gap = 0.5 * (distance - ri - rj);
   const T arm_i = ri + half_gap, arm_j = rj + half_gap;  // bond point at mid-gap (docs/model.md §2.4)
-  const Vec3T<T> vi{IO::template Gather<M>(L.vx, bi), IO::template Gather<M>(L.vy, bi),
-                    IO::template Gather<M>(L.vz, bi)};
-  const Vec3T<T> vj{IO::template Gather<M>(L.vx, bj), IO::template Gather<M>(L.vy, bj),
-                    IO::template Gather<M>(L.vz, bj)};
-  const Vec3T<T> wi{IO::template Gather<M>(L.wx, bi), IO::template Gather<M>(L.wy, bi),
-                    IO::template Gather<M>(L.wz, bi)};
-  const Vec3T<T> wj{IO::template Gather<M>(L.wx, bj), IO::template Gather<M>(L.wy, bj),
-                    IO::template Gather<M>(L.wz, bj)};
+  Vec3T<T> vi, vj, wi, wj;
+  T unused;
+  IO::template GatherRow4<M>(L.vx, bi, &vi.x, &vi.y, &vi.z, &wi.x);
+  IO::template GatherRow4<M>(L.vx, bj, &vj.x, &vj.y, &vj.z, &wj.x);
+  IO::template GatherRow4<M>(L.wy, bi, &wi.y, &wi.z, &unused, &unused);
+  IO::template GatherRow4<M>(L.wy, bj, &wj.y, &wj.z, &unused, &unused);
 
   BondKinematicsT<T> kin;
   kin.n = n;
@@ -249,6 +249,32 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
     out.tjx[slot] = torque_j.x;
     out.tjy[slot] = torque_j.y;
     out.tjz[slot] = torque_j.z;
+    return;
+  }
+  if constexpr (std::is_same_v<T, Pack>) {
+    // Each lane's force row {F, M_x | M_y, M_z, 0, 0} added as two 4-wide additions per
+    // particle; i receives -F (x - y and x + (-y) are the same IEEE result).
+    const Pack zero{};
+    Pack j_lo[kLanes], j_hi[kLanes], i_lo[kLanes], i_hi[kLanes];
+    Transpose4(force.x, force.y, force.z, torque_j.x, j_lo);
+    Transpose4(torque_j.y, torque_j.z, zero, zero, j_hi);
+    Transpose4(-force.x, -force.y, -force.z, torque_i.x, i_lo);
+    Transpose4(torque_i.y, torque_i.z, zero, zero, i_hi);
+    for (int l = 0; l < kLanes; ++l) {
+      if constexpr (kMode == BondMode::kInterior) {
+        if (bj[l] >= L.hi) continue;
+      }
+      if (load.tension_excess[l] >= 0.0 || load.shear_excess[l] >= 0.0) [[unlikely]] {
+        RecordBreak(L, k + static_cast<std::size_t>(l));
+        continue;
+      }
+      double* fi = L.force + static_cast<std::size_t>(bi[l]) * kForceStride;
+      double* fj = L.force + static_cast<std::size_t>(bj[l]) * kForceStride;
+      AddToRow(fj, j_lo[l]);
+      AddToRow(fj + 4, j_hi[l]);
+      AddToRow(fi, i_lo[l]);
+      AddToRow(fi + 4, i_hi[l]);
+    }
     return;
   }
   for (int l = 0; l < IO::kWidth; ++l) {

@@ -395,14 +395,12 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
   constexpr int P = kPositionStride, M = kMotionStride;
   const T arm_i = IO::template Gather<P>(q.radius(), ii) - 0.5 * overlap;
   const T arm_j = IO::template Gather<P>(q.radius(), jj) - 0.5 * overlap;
-  const Vec3T<T> vi{IO::template Gather<M>(q.vx(), ii), IO::template Gather<M>(q.vy(), ii),
-                    IO::template Gather<M>(q.vz(), ii)};
-  const Vec3T<T> vj{IO::template Gather<M>(q.vx(), jj), IO::template Gather<M>(q.vy(), jj),
-                    IO::template Gather<M>(q.vz(), jj)};
-  const Vec3T<T> wi{IO::template Gather<M>(q.wx(), ii), IO::template Gather<M>(q.wy(), ii),
-                    IO::template Gather<M>(q.wz(), ii)};
-  const Vec3T<T> wj{IO::template Gather<M>(q.wx(), jj), IO::template Gather<M>(q.wy(), jj),
-                    IO::template Gather<M>(q.wz(), jj)};
+  Vec3T<T> vi, vj, wi, wj;
+  T unused;
+  IO::template GatherRow4<M>(q.vx(), ii, &vi.x, &vi.y, &vi.z, &wi.x);
+  IO::template GatherRow4<M>(q.vx(), jj, &vj.x, &vj.y, &vj.z, &wj.x);
+  IO::template GatherRow4<M>(q.wy(), ii, &wi.y, &wi.z, &unused, &unused);
+  IO::template GatherRow4<M>(q.wy(), jj, &wj.y, &wj.z, &unused, &unused);
 
   ContactGeometryT<T> g;
   g.overlap = overlap;
@@ -482,12 +480,15 @@ PELLETCAL_KERNEL double TouchingGeometryBlock(const PairGeometry& G, int t) {
   const std::int32_t* jj = G.tj + tu;
   const std::int32_t* kk = G.touching + tu;
   constexpr int P = kPositionStride;
-  const T dx = IO::template Gather<P>(G.x, jj) - IO::template Gather<P>(G.x, ii);
-  const T dy = IO::template Gather<P>(G.y, jj) - IO::template Gather<P>(G.y, ii);
-  const T dz = IO::template Gather<P>(G.z, jj) - IO::template Gather<P>(G.z, ii);
+  T xi, yi, zi, ri, xj, yj, zj, rj;
+  IO::template GatherRow4<P>(G.x, ii, &xi, &yi, &zi, &ri);
+  IO::template GatherRow4<P>(G.x, jj, &xj, &yj, &zj, &rj);
+  const T dx = xj - xi;
+  const T dy = yj - yi;
+  const T dz = zj - zi;
   const T distance = Sqrt(dx * dx + dy * dy + dz * dz);
   const T inv = 1.0 / distance;
-  const T overlap = IO::template Gather<P>(G.radius, ii) + IO::template Gather<P>(G.radius, jj) - distance;
+  const T overlap = ri + rj - distance;
   const HertzRootsT<T> roots = MakeHertzRoots(overlap, IO::Gather(G.r_eff, kk), IO::Gather(G.m_eff, kk));
   IO::Store(G.nx + tu, dx * inv);
   IO::Store(G.ny + tu, dy * inv);

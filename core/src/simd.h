@@ -71,6 +71,16 @@ struct Lanes<double> {
   static void Store(double* a, double v) { *a = v; }
   static double Lane(double v, int) { return v; }
   static bool Below(const std::int32_t* index, std::int32_t limit) { return *index < limit; }
+  // The four consecutive doubles at a + index * kStride (one row, particles.h).
+  template <int kStride>
+  static void GatherRow4(const double* a, const std::int32_t* index, double* c0, double* c1,
+                         double* c2, double* c3) {
+    const double* row = a + static_cast<std::size_t>(*index) * kStride;
+    *c0 = row[0];
+    *c1 = row[1];
+    *c2 = row[2];
+    *c3 = row[3];
+  }
 };
 
 template <>
@@ -94,11 +104,44 @@ struct Lanes<Pack> {
   }
   static void Store(double* a, Pack v) { std::memcpy(a, &v, sizeof v); }
   static double Lane(Pack v, int l) { return v[l]; }
+  // Four rows of four doubles (a + index[l] * kStride), loaded whole and transposed so that
+  // c_m holds element m of every row: 4 vector loads and 8 shuffles instead of 16 scalar
+  // loads and 12 inserts. The values are the same, so results are unchanged.
+  template <int kStride>
+  static void GatherRow4(const double* a, const std::int32_t* index, Pack* c0, Pack* c1, Pack* c2,
+                         Pack* c3) {
+    auto row = [&](int l) { return Load(a + static_cast<std::size_t>(index[l]) * kStride); };
+    const Pack r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
+    const Pack t0 = __builtin_shuffle(r0, r1, PackMask{0, 4, 2, 6});  // e0 of 0,1; e2 of 0,1
+    const Pack t1 = __builtin_shuffle(r0, r1, PackMask{1, 5, 3, 7});  // e1 of 0,1; e3 of 0,1
+    const Pack t2 = __builtin_shuffle(r2, r3, PackMask{0, 4, 2, 6});
+    const Pack t3 = __builtin_shuffle(r2, r3, PackMask{1, 5, 3, 7});
+    *c0 = __builtin_shuffle(t0, t2, PackMask{0, 1, 4, 5});
+    *c1 = __builtin_shuffle(t1, t3, PackMask{0, 1, 4, 5});
+    *c2 = __builtin_shuffle(t0, t2, PackMask{2, 3, 6, 7});
+    *c3 = __builtin_shuffle(t1, t3, PackMask{2, 3, 6, 7});
+  }
   static PackMask Below(const std::int32_t* index, std::int32_t limit) {
     return PackMask{index[0] < limit ? -1 : 0, index[1] < limit ? -1 : 0, index[2] < limit ? -1 : 0,
                     index[3] < limit ? -1 : 0};
   }
 };
+
+// rows[l] = {a[l], b[l], c[l], d[l]}: the lanes of four packs as four rows (the inverse of
+// GatherRow4's transposition), for adding a block's results to row-wise particle data.
+inline void Transpose4(Pack a, Pack b, Pack c, Pack d, Pack rows[4]) {
+  const Pack t0 = __builtin_shuffle(a, b, PackMask{0, 4, 2, 6});
+  const Pack t1 = __builtin_shuffle(a, b, PackMask{1, 5, 3, 7});
+  const Pack t2 = __builtin_shuffle(c, d, PackMask{0, 4, 2, 6});
+  const Pack t3 = __builtin_shuffle(c, d, PackMask{1, 5, 3, 7});
+  rows[0] = __builtin_shuffle(t0, t2, PackMask{0, 1, 4, 5});
+  rows[1] = __builtin_shuffle(t1, t3, PackMask{0, 1, 4, 5});
+  rows[2] = __builtin_shuffle(t0, t2, PackMask{2, 3, 6, 7});
+  rows[3] = __builtin_shuffle(t1, t3, PackMask{2, 3, 6, 7});
+}
+
+// row[0..3] += v, one IEEE addition per element.
+inline void AddToRow(double* row, Pack v) { Lanes<Pack>::Store(row, Lanes<Pack>::Load(row) + v); }
 
 // Per-lane choice: a where the mask is set, b elsewhere.
 inline double Select(bool mask, double a, double b) { return mask ? a : b; }

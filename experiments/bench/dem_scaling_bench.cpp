@@ -1,14 +1,14 @@
 // DEM engine cost against size and threads.
 //
-//   dem_scaling_bench [--sizes 1e3,1e4,1e5,1e6] [--threads 1,2] [--particle-steps 2e7]
+//   dem_scaling_bench [--sizes 1e3,1e4,1e5,1e6] [--threads 1,2] [--particle-steps 2e7] [--repeats 3]
 //
 // A bonded block of N spheres (R = 0.32 mm, the pellet material and bond law of
 // experiments/paper/pellet.toml with unbreakable bonds) on a jittered simple cubic lattice:
 // every sphere is bonded to its lattice neighbours (about 3 bonds per sphere, the bond
 // density of a pellet) and compressed between the plates at 50 mm/s. Each size runs the
 // same number of particle-steps from the same state on every thread count; the printout
-// gives particle-steps per wall second, the cost per particle-step, the speed-up over one
-// thread, and whether the final state equals the one-thread state bit for bit.
+// gives particle-steps per wall second, the cost per particle-step, the speed-up over the
+// first thread count, and whether the final state equals the first one bit for bit.
 #include <time.h>
 
 #include <algorithm>
@@ -101,6 +101,12 @@ Block MakeBlock(int count, std::uint64_t seed) {
   return b;
 }
 
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
 bool SameState(const dem::DemWorld& a, const dem::DemWorld& b) {
   const dem::ParticleArrays& p = a.particles();
   const dem::ParticleArrays& q = b.particles();
@@ -118,6 +124,7 @@ int main(int argc, char** argv) {
   std::vector<double> sizes = {1e3, 1e4, 1e5, 1e6};
   std::vector<double> threads = {1, 2};
   double particle_steps = 2e7;
+  int repeats = 3;
   for (int a = 1; a + 1 < argc; a += 2) {
     if (std::strcmp(argv[a], "--sizes") == 0) {
       sizes = ParseList(argv[a + 1]);
@@ -125,16 +132,20 @@ int main(int argc, char** argv) {
       threads = ParseList(argv[a + 1]);
     } else if (std::strcmp(argv[a], "--particle-steps") == 0) {
       particle_steps = std::atof(argv[a + 1]);
+    } else if (std::strcmp(argv[a], "--repeats") == 0) {
+      repeats = std::max(1, std::atoi(argv[a + 1]));
     } else {
-      std::fprintf(stderr, "usage: dem_scaling_bench [--sizes 1e3,1e4,...] [--threads 1,2] [--particle-steps 2e7]\n");
+      std::fprintf(stderr, "usage: dem_scaling_bench [--sizes 1e3,1e4,...] [--threads 1,2] [--particle-steps 2e7] [--repeats 3]\n");
       return 2;
     }
   }
   if (argc % 2 == 0) {
-    std::fprintf(stderr, "usage: dem_scaling_bench [--sizes 1e3,1e4,...] [--threads 1,2] [--particle-steps 2e7]\n");
+    std::fprintf(stderr, "usage: dem_scaling_bench [--sizes 1e3,1e4,...] [--threads 1,2] [--particle-steps 2e7] [--repeats 3]\n");
     return 2;
   }
-  std::printf("bonded block, R 0.32 mm, bonds intact, plates at 50 mm/s; rates per wall second\n");
+  std::printf("bonded block, R 0.32 mm, bonds intact, plates at 50 mm/s; rates per wall second,\n"
+              "median of %d repeats, thread counts interleaved within each repeat; speed-up: median of\n"
+              "the per-repeat ratios to the first thread count\n", repeats);
   for (const double size : sizes) {
     const double t0 = WallSeconds();
     Block start = MakeBlock(static_cast<int>(size), 1);
@@ -142,29 +153,37 @@ int main(int argc, char** argv) {
     const int n = start.world->particles().size();
     const long steps = std::max(20L, static_cast<long>(particle_steps / n));
     std::unique_ptr<dem::DemWorld> reference;
-    double one_thread_rate = 0.0;
-    for (const double th : threads) {
-      dem::DemWorld world = *start.world;
-      world.SetThreads(static_cast<int>(th));
-      dem::PlateState plates = start.plates;
-      const double w0 = WallSeconds();
-      for (long s = 0; s < steps; ++s) {
-        plates.top_z_m -= start.plate_speed_m_s * world.params().time_step_s;
-        world.Step(plates);
+    std::vector<std::vector<double>> rates(threads.size());
+    std::vector<std::vector<double>> speedups(threads.size());
+    std::vector<bool> identical(threads.size(), true);
+    int rebuilds = 0;
+    for (int r = 0; r < repeats; ++r) {
+      for (std::size_t t = 0; t < threads.size(); ++t) {
+        dem::DemWorld world = *start.world;
+        world.SetThreads(static_cast<int>(threads[t]));
+        dem::PlateState plates = start.plates;
+        const double w0 = WallSeconds();
+        for (long s = 0; s < steps; ++s) {
+          plates.top_z_m -= start.plate_speed_m_s * world.params().time_step_s;
+          world.Step(plates);
+        }
+        const double wall = WallSeconds() - w0;
+        rates[t].push_back(static_cast<double>(n) * static_cast<double>(steps) / wall);
+        speedups[t].push_back(rates[t].back() / rates[0].back());
+        rebuilds = world.neighbor_builds() - start.world->neighbor_builds();
+        if (reference == nullptr) reference = std::make_unique<dem::DemWorld>(world);
+        identical[t] = identical[t] && SameState(world, *reference);
       }
-      const double wall = WallSeconds() - w0;
-      const double rate = static_cast<double>(n) * static_cast<double>(steps) / wall;
-      if (reference == nullptr) {
-        reference = std::make_unique<dem::DemWorld>(world);
-        one_thread_rate = rate;
-      }
-      std::printf("N %8d  bonds %8d  contacts %8d  set-up %6.2f s  steps %6ld  threads %d  rebuilds %3d  "
-                  "%.3g particle-steps/s  %.1f ns/particle-step  speed-up %.2f  identical to first %s\n",
-                  n, world.bonds().size(), world.contacts().size(), setup_s, steps, static_cast<int>(th),
-                  world.neighbor_builds(), rate, 1e9 / rate, rate / one_thread_rate,
-                  SameState(world, *reference) ? "yes" : "NO");
-      std::fflush(stdout);
     }
+    for (std::size_t t = 0; t < threads.size(); ++t) {
+      const double rate = Median(rates[t]);
+      std::printf("N %8d  bonds %8d  contacts %8d  set-up %6.2f s  steps %6ld  rebuilds %3d  threads %d  "
+                  "%.3g particle-steps/s  %.1f ns/particle-step  speed-up %.2f  identical to one thread %s\n",
+                  n, start.world->bonds().size(), start.world->contacts().size(), setup_s, steps,
+                  rebuilds, static_cast<int>(threads[t]), rate, 1e9 / rate, Median(speedups[t]),
+                  identical[t] ? "yes" : "NO");
+    }
+    std::fflush(stdout);
   }
   return 0;
 }
