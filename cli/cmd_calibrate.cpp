@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "campaign.h"
 #include "campaign_archive.h"
@@ -298,6 +299,17 @@ int RunCalibrate(const CalibrateOptions& o) {
   CampaignOptions options;
   options.moistures = moistures;
   options.jobs = o.jobs;
+  {
+    // More threads than cores make the runs wait on each other at every step barrier
+    // (docs/dem.md, Threads): say so before hours of simulation.
+    const long run_threads = config.plan.simulation.numerics.threads;
+    const long cores = static_cast<long>(std::thread::hardware_concurrency());
+    if (cores > 0 && o.jobs * run_threads > cores) {
+      std::cerr << "pelletcal: warning: --jobs " << o.jobs << " x numerics.threads " << run_threads << " = "
+                << o.jobs * run_threads << " threads on " << cores << " cores; for pellets below about 10^4 "
+                << "spheres use --jobs " << cores << " with numerics.threads = 1\n";
+    }
+  }
   options.archive_path = archive_path;
   options.command_line = o.command_line;
   options.measurements_path = o.measurements;
