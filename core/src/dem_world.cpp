@@ -214,6 +214,7 @@ void DemWorld::BuildParts() {
   }
   part_scratch_.resize(static_cast<std::size_t>(parts_));
   contact_parts_.Build(contacts_.i, contacts_.j, part_of_, parts_);
+  parts_neighbor_build_ = neighbors_.builds();
   bond_parts_.Build(bonds_.i, bonds_.j, part_of_, parts_);
   bottom_fz_each_.assign(static_cast<std::size_t>(n), 0.0);
   top_fz_each_.assign(static_cast<std::size_t>(n), 0.0);
@@ -225,9 +226,10 @@ void DemWorld::BuildParts() {
 void DemWorld::StepParts(const PlateState& plates) {
   const int n = p_.size();
   const int wanted = std::max(1, std::min(params_.threads, n / kMinParticlesPerPart));
+  // The partition follows the contact list (rebuilt by the neighbour search) and the bond
+  // list (which only shrinks, in this class); one-thread steps in between may have changed both.
   if (wanted != parts_ || part_of_.size() != static_cast<std::size_t>(n) ||
-      contact_parts_.pair_count != contacts_.i.size() || bond_parts_.pair_count != bonds_.i.size()) {
-    params_.threads = std::max(params_.threads, 1);
+      parts_neighbor_build_ != neighbors_.builds() || bond_parts_.pair_count != bonds_.i.size()) {
     BuildParts();
   }
   const double dt = params_.time_step_s;
@@ -258,6 +260,7 @@ void DemWorld::StepParts(const PlateState& plates) {
       if (max_disp2 > half_skin * half_skin) {
         neighbors_.Rebuild(p_, &contacts_);
         contact_parts_.Build(contacts_.i, contacts_.j, part_of_, parts);
+        parts_neighbor_build_ = neighbors_.builds();
       }
     }
     // Phase A: the pairs that cross to a later part, evaluated once by the part of i.

@@ -145,6 +145,7 @@ class DemWorld {
     double max_disp2 = 0.0, max_overlap = 0.0;
   };
   int parts_ = 1;
+  int parts_neighbor_build_ = -1;   // neighbour build the contact partition was made for
   std::vector<int> part_begin_, part_of_;
   PairPartition contact_parts_, bond_parts_;
   std::vector<PartScratch> part_scratch_;

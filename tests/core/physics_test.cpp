@@ -136,6 +136,44 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABit) {
   }
 }
 
+// Switching the thread count between steps (one-thread stretches rebuild the contact list and
+// break bonds behind the partition's back) still gives the one-thread bits.
+TEST(TpaSimulation, ChangingThreadsMidRunKeepsEveryBit) {
+  SimulationConfig config = QuickTpa();
+  config.tpa.strain = 0.25;
+  config.tpa.plate_speed_m_s = 0.4;
+  dem::TpaSetup serial, mixed;
+  std::string error;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &serial, &error)) << error;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &mixed, &error)) << error;
+  const double dt = serial.world->params().time_step_s;
+  const int bonds0 = serial.world->bonds().size();
+  for (int segment = 0; segment < 6; ++segment) {
+    mixed.world->SetThreads(segment % 2 == 0 ? 1 : 3);
+    for (int k = 0; k < 2500; ++k) {
+      double z = 0.0, vz = 0.0;
+      serial.profile.At(serial.world->time_s() + dt, &z, &vz);
+      for (dem::TpaSetup* s : {&serial, &mixed}) {
+        s->plates.top_z_m = z;
+        s->plates.top_vz_m_s = vz;
+        s->world->Step(s->plates);
+      }
+    }
+  }
+  EXPECT_GT(serial.world->neighbor_builds(), 3);
+  EXPECT_LT(serial.world->bonds().size(), bonds0) << "the comparison needs bonds that fail";
+  const dem::ParticleArrays& a = serial.world->particles();
+  const dem::ParticleArrays& b = mixed.world->particles();
+  for (int k = 0; k < a.size(); ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    ASSERT_EQ(a.x[u], b.x[u]) << k;
+    ASSERT_EQ(a.vz[u], b.vz[u]) << k;
+    ASSERT_EQ(a.wx[u], b.wx[u]) << k;
+  }
+  EXPECT_EQ(serial.world->bonds().size(), mixed.world->bonds().size());
+  EXPECT_EQ(serial.world->top_plate_force_z_n(), mixed.world->top_plate_force_z_n());
+}
+
 // The threaded step really splits the pellet (the test above would pass trivially if the
 // thread count were ignored), and parts cross: pairs are shared between parts.
 TEST(TpaSimulation, ThreadedStepSplitsTheParticles) {
