@@ -13,6 +13,6 @@ add_dependencies(cli_test pelletcal)
 # rebuild and during the final report, and Ctrl-C under mpirun. Its own label `crash` (about a
 # minute on two cores), so `ctest -LE crash` leaves it out.
 pelletcal_add_test(cli_crash_test SOURCES crash/crash_safety_test.cpp support/run_program.cpp
-  LIBS nlohmann_json::nlohmann_json LABELS crash)
+  LIBS nlohmann_json::nlohmann_json HDF5::HDF5 LABELS crash)
 target_include_directories(cli_crash_test PRIVATE support)
 add_dependencies(cli_crash_test pelletcal)

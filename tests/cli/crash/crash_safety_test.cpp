@@ -9,6 +9,7 @@
 // itself (SIGSTOP) there, the test checks that the temporary file is half written and kills the
 // whole process tree with SIGKILL.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -179,6 +180,17 @@ bool HasTemporary(const TempDir& dir, const std::string& of) {
   return false;
 }
 
+// A campaign archive HDF5 opens, with the attributes written first and last.
+bool IsCompleteArchive(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) return false;
+  const bool ok = H5Aexists(file, "campaign_toml") > 0 && H5Aexists(file, "decisions_json") > 0 &&
+                  H5Lexists(file, "runs", H5P_DEFAULT) > 0;
+  H5Fclose(file);
+  return ok;
+}
+
 json Comparable(json j) {
   for (const char* key : {"wall_s", "runs_simulated", "runs_resumed", "archive"}) j.erase(key);
   j["input"].erase("jobs");
@@ -237,11 +249,15 @@ json KillAndResume(const std::string& config, const TempDir& dir, bool mpi, cons
         continue;
       }
       if (what.rfind("archive", 0) == 0) {
-        // Half a rebuild: the temporary archive is there, the archive is still the old one.
+        // Half a rebuild: the temporary archive is there, the archive is still the last complete
+        // one (of this invocation's earlier rebuild or of the previous invocation).
         EXPECT_TRUE(HasTemporary(dir, "campaign.h5")) << "no temporary archive while stopped in a rebuild";
+        const std::string at_stop = fs::exists(dir.File("campaign.h5")) ? ReadFile(dir.File("campaign.h5")) : "";
+        if (what == "archive:1") EXPECT_EQ(at_stop, archive_before) << "the first rebuild touched the archive early";
         KillTree(pid);
-        EXPECT_EQ(fs::exists(dir.File("campaign.h5")) ? ReadFile(dir.File("campaign.h5")) : "", archive_before)
+        EXPECT_EQ(fs::exists(dir.File("campaign.h5")) ? ReadFile(dir.File("campaign.h5")) : "", at_stop)
             << "the kill during the rebuild changed the archive";
+        if (!at_stop.empty()) EXPECT_TRUE(IsCompleteArchive(dir.File("campaign.h5")));
         ++figures->during_archive;
       } else {
         EXPECT_TRUE(HasTemporary(dir, "out.json")) << "no temporary report while stopped in the report";
