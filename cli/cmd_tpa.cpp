@@ -79,7 +79,9 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
       const nlohmann::json metrics = TpaAnalysisToJson(analysis);
       for (const auto& [key, value] : metrics.items())
         if (key != "ok" && key != "message") j[key] = value;
-      out << j.dump(2) << "\n";
+      // Title lines and headers are the file's bytes: invalid UTF-8 there is replaced (U+FFFD),
+      // not an internal error (fuzz_tpa_curve found one).
+      out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       break;
     }
     case Format::kCsv: {

@@ -172,7 +172,17 @@ void RemoveStaleTemporaries(const std::string& path) {
     // ".<name>.tmp-<pid>-<counter>"
     const std::string rest = name.substr(prefix.size());
     const long pid = std::strtol(rest.c_str(), nullptr, 10);
-    if (pid <= 0 || (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)) {
+    // Dead: no such process, or a zombie (a killed process whose parent, e.g. a killed
+    // mpirun, never reaped it).
+    bool dead = pid <= 0 || (kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH);
+    if (!dead) {
+      std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+      std::string line;
+      std::getline(stat, line);
+      const auto close = line.rfind(')');
+      dead = close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+    }
+    if (dead) {
       std::error_code remove_ec;
       std::filesystem::remove(e.path(), remove_ec);
     }

@@ -96,8 +96,13 @@ std::vector<ProcInfo> AllProcesses() {
   for (const auto& e : fs::directory_iterator("/proc", ec)) {
     const std::string name = e.path().filename().string();
     if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
-    std::ifstream in(e.path() / "stat");
-    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string stat;
+    try {  // a process that ends meanwhile makes the read fail (ESRCH), which libstdc++ throws
+      std::ifstream in(e.path() / "stat");
+      stat.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::exception&) {
+      continue;
+    }
     const auto close = stat.rfind(')');
     if (close == std::string::npos) continue;
     std::istringstream rest(stat.substr(close + 2));
@@ -219,10 +224,10 @@ std::vector<std::string> KillPlan(int random) {
 json KillAndResume(const std::string& config, const TempDir& dir, bool mpi, const std::vector<std::string>& plan,
                    double reference_s, std::uint32_t seed, KillFigures* figures) {
   std::mt19937 random(seed);
-  // A random moment after the start: up to 12 % of an uninterrupted campaign, so the nine or so
+  // A random moment after the start: up to 8 % of an uninterrupted campaign, so the nine or so
   // random kills land all over the campaign (starts, runs being written, between rounds)
   // before the last kills finish it.
-  std::uniform_real_distribution<double> moment(0.02, 0.12);
+  std::uniform_real_distribution<double> moment(0.02, 0.08);
   const auto start = Clock::now();
   std::set<std::string> before = RunFiles(dir);
   for (std::size_t k = 0; k < plan.size(); ++k) {
@@ -230,6 +235,8 @@ json KillAndResume(const std::string& config, const TempDir& dir, bool mpi, cons
     std::vector<std::string> env;
     if (what != "random") env.push_back("PELLETCAL_TEST_STOP_AT=" + what);
     const std::string archive_before = fs::exists(dir.File("campaign.h5")) ? ReadFile(dir.File("campaign.h5")) : "";
+    // A random kill may land after a run had already written its report (while it exits).
+    const std::string report_before = fs::exists(dir.File("out.json")) ? ReadFile(dir.File("out.json")) : "";
     const pid_t pid = Start(CampaignArgv(config, dir, mpi), env, dir.File("log.txt"));
     if (what == "random") {
       const auto at = std::chrono::duration<double>(moment(random) * reference_s);
@@ -253,16 +260,21 @@ json KillAndResume(const std::string& config, const TempDir& dir, bool mpi, cons
         // one (of this invocation's earlier rebuild or of the previous invocation).
         EXPECT_TRUE(HasTemporary(dir, "campaign.h5")) << "no temporary archive while stopped in a rebuild";
         const std::string at_stop = fs::exists(dir.File("campaign.h5")) ? ReadFile(dir.File("campaign.h5")) : "";
-        if (what == "archive:1") EXPECT_EQ(at_stop, archive_before) << "the first rebuild touched the archive early";
+        if (what == "archive:1") {
+          EXPECT_EQ(at_stop, archive_before) << "the first rebuild touched the archive early";
+        }
         KillTree(pid);
         EXPECT_EQ(fs::exists(dir.File("campaign.h5")) ? ReadFile(dir.File("campaign.h5")) : "", at_stop)
             << "the kill during the rebuild changed the archive";
-        if (!at_stop.empty()) EXPECT_TRUE(IsCompleteArchive(dir.File("campaign.h5")));
+        if (!at_stop.empty()) {
+          EXPECT_TRUE(IsCompleteArchive(dir.File("campaign.h5")));
+        }
         ++figures->during_archive;
       } else {
         EXPECT_TRUE(HasTemporary(dir, "out.json")) << "no temporary report while stopped in the report";
         KillTree(pid);
-        EXPECT_FALSE(fs::exists(dir.File("out.json"))) << "a report appeared although the writer was killed";
+        EXPECT_EQ(fs::exists(dir.File("out.json")) ? ReadFile(dir.File("out.json")) : "", report_before)
+            << "the report changed although its writer was killed before the rename";
         ++figures->during_report;
       }
     }
@@ -315,7 +327,7 @@ TEST(CrashSafety, KilledAtRandomMomentsLosesNoRunAndGivesTheSameTable) {
   double reference_s = 0;
   const json reference = Reference(config, reference_dir, &reference_s);
   KillFigures figures;
-  const json resumed = KillAndResume(config, dir, false, KillPlan(9), reference_s, 20261216u, &figures);
+  const json resumed = KillAndResume(config, dir, false, KillPlan(10), reference_s, 20261216u, &figures);
   Report("threads, --jobs 2", figures, reference_s);
   EXPECT_GE(figures.kills, 10);
   EXPECT_EQ(figures.during_archive, 2);
