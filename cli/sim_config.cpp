@@ -168,6 +168,14 @@ const std::vector<KeyDef>& KeyTable() {
         [](const SimulateInputs& s) -> std::int64_t { return static_cast<std::int64_t>(s.simulation.pellet.seed); },
         [](SimulateInputs& s, std::int64_t v) { s.simulation.pellet.seed = static_cast<std::uint64_t>(v); }));
     d.push_back(ChoiceKey(
+        "pellet", "packing", {"carved", "mould"},
+        [](const SimulateInputs& s) -> std::string {
+          return s.simulation.pellet.packing == core::PackingMethod::kMould ? "mould" : "carved";
+        },
+        [](SimulateInputs& s, const std::string& v) {
+          s.simulation.pellet.packing = v == "mould" ? core::PackingMethod::kMould : core::PackingMethod::kCarved;
+        }));
+    d.push_back(ChoiceKey(
         "pellet", "loading", {"axial", "radial"},
         [](const SimulateInputs& s) -> std::string {
           return s.simulation.pellet.loading == core::Loading::kRadial ? "radial" : "axial";

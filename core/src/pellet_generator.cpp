@@ -1,6 +1,7 @@
 #include "pellet_generator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +26,10 @@ constexpr long kStageIterations = 20000;
 constexpr long kFinalIterations = 50000;
 constexpr int kBisections = 4;            // jamming radius bracketed to (1 - f0)/20/16 ~ 0.07 %
 constexpr long kStallWindow = 400;         // FIRE iterations per progress check
+// The carved packing is grown to its full radius close to jamming (0.60 against ~0.62 between
+// flat faces 8.5 diameters apart), where FIRE converges slowly but steadily: at 400 iterations
+// per check the 0.5 mm sample pellet was declared jammed at 0.6007 and relaxes at 2000.
+constexpr long kCarvedStallWindow = 2000;
 constexpr double kJamBackOff = 2e-3;       // relative radius reduction below the jamming bracket
 
 // Uniform grid over the mould for insertion tests and point sampling; head/next lists.
@@ -113,16 +118,146 @@ bool RandomSequentialAddition(const std::vector<double>& radii, double scale, do
   return true;
 }
 
-// FIRE minimisation of the harmonic overlap energy inside the mould.
+// Frictionless rigid mould: the cylinder mantle (radius R_m about the z axis) and the end faces
+// z = 0 and z = H. Pairs are plain differences.
+class MouldBoundary {
+ public:
+  MouldBoundary(double mould_radius, double height) : mould_radius_(mould_radius), height_(height) {}
+  void FindPairs(const Packing& pk, double margin, std::vector<std::int32_t>* first,
+                 std::vector<std::int32_t>* second) {
+    grid_.FindPairs(pk.x.data(), pk.y.data(), pk.z.data(), pk.r.data(), static_cast<int>(pk.x.size()),
+                    margin, first, second);
+  }
+  static void Separation(double*, double*, double*) {}
+  // Adds the harmonic wall forces; returns the largest wall overlap.
+  double AddWallForces(const Packing& pk, double* fx, double* fy, double* fz) const {
+    double max_overlap = 0.0;
+    for (std::size_t k = 0; k < pk.x.size(); ++k) {
+      const double r = pk.r[k];
+      const double rho = std::sqrt(pk.x[k] * pk.x[k] + pk.y[k] * pk.y[k]);
+      const double mantle = rho + r - mould_radius_;
+      if (mantle > 0.0 && rho > 0.0) {
+        max_overlap = std::max(max_overlap, mantle);
+        fx[k] -= mantle * pk.x[k] / rho;
+        fy[k] -= mantle * pk.y[k] / rho;
+      }
+      const double bottom = r - pk.z[k];
+      if (bottom > 0.0) {
+        max_overlap = std::max(max_overlap, bottom);
+        fz[k] += bottom;
+      }
+      const double top = pk.z[k] + r - height_;
+      if (top > 0.0) {
+        max_overlap = std::max(max_overlap, top);
+        fz[k] -= top;
+      }
+    }
+    return max_overlap;
+  }
+
+ private:
+  double mould_radius_, height_;
+  CellGrid grid_;
+};
+
+// A box periodic in x and y (sides lx, ly from the origin), closed in z by flat frictionless
+// walls at z = 0 and z = lz: the end faces of a cut pellet are flat, its mantle is not a wall,
+// so there is no wall layering around the cylinder. Separations are minimum images in x, y.
+class PeriodicBoundary {
+ public:
+  PeriodicBoundary(double lx, double ly, double lz) : l_{lx, ly, lz} {}
+  void Separation(double* dx, double* dy, double* dz) const {
+    *dx -= l_[0] * std::round(*dx / l_[0]);
+    *dy -= l_[1] * std::round(*dy / l_[1]);
+    (void)dz;
+  }
+  // Adds the harmonic forces of the end walls; returns their largest overlap.
+  double AddWallForces(const Packing& pk, double*, double*, double* fz) const {
+    double max_overlap = 0.0;
+    for (std::size_t k = 0; k < pk.z.size(); ++k) {
+      const double bottom = pk.r[k] - pk.z[k], top = pk.z[k] + pk.r[k] - l_[2];
+      if (bottom > 0.0) fz[k] += bottom;
+      if (top > 0.0) fz[k] -= top;
+      max_overlap = std::max({max_overlap, bottom, top});
+    }
+    return max_overlap;
+  }
+
+  // Every pair closer than r_i + r_j + margin (minimum image), each once with i < j, from a
+  // cell list whose cells are at least one cut-off wide, wrapped along the periodic axes.
+  void FindPairs(const Packing& pk, double margin, std::vector<std::int32_t>* first,
+                 std::vector<std::int32_t>* second) const {
+    first->clear();
+    second->clear();
+    const std::size_t n = pk.x.size();
+    if (n == 0) return;
+    const double cutoff = 2.0 * *std::max_element(pk.r.begin(), pk.r.end()) + margin;
+    std::array<int, 3> cells{};
+    for (std::size_t a = 0; a < 3; ++a) cells[a] = std::max(1, static_cast<int>(std::floor(l_[a] / cutoff)));
+    auto cell_of = [&](double v, std::size_t a) {
+      const int c = static_cast<int>(std::floor(v / l_[a] * cells[a]));
+      return periodic_[a] ? ((c % cells[a]) + cells[a]) % cells[a] : std::clamp(c, 0, cells[a] - 1);
+    };
+    const std::size_t total = static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1]) * static_cast<std::size_t>(cells[2]);
+    std::vector<int> head(total, -1), next(n, -1);
+    std::vector<std::array<int, 3>> own(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      own[k] = {cell_of(pk.x[k], 0), cell_of(pk.y[k], 1), cell_of(pk.z[k], 2)};
+      const std::size_t c = Index(own[k], cells);
+      next[k] = head[c];
+      head[c] = static_cast<int>(k);
+    }
+    std::array<int, 3> c{};
+    std::array<std::vector<int>, 3> near;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Cells to visit per axis: the own cell and its two neighbours, each once (a wrapped -1
+      // and +1 are the same cell when an axis has fewer than three cells).
+      for (std::size_t a = 0; a < 3; ++a) {
+        near[a].clear();
+        for (int o = -1; o <= 1; ++o) {
+          int v = own[i][a] + o;
+          if (periodic_[a]) v = ((v % cells[a]) + cells[a]) % cells[a];
+          else if (v < 0 || v >= cells[a]) continue;
+          if (std::find(near[a].begin(), near[a].end(), v) == near[a].end()) near[a].push_back(v);
+        }
+      }
+      for (const int cz : near[2]) for (const int cy : near[1]) for (const int cx : near[0]) {
+        c = {cx, cy, cz};
+        for (int j = head[Index(c, cells)]; j >= 0; j = next[static_cast<std::size_t>(j)]) {
+          const auto u = static_cast<std::size_t>(j);
+          if (u <= i) continue;
+          double dx = pk.x[u] - pk.x[i], dy = pk.y[u] - pk.y[i], dz = pk.z[u] - pk.z[i];
+          Separation(&dx, &dy, &dz);
+          const double s = pk.r[i] + pk.r[u] + margin;
+          if (dx * dx + dy * dy + dz * dz < s * s) {
+            first->push_back(static_cast<std::int32_t>(i));
+            second->push_back(static_cast<std::int32_t>(u));
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  static std::size_t Index(const std::array<int, 3>& c, const std::array<int, 3>& cells) {
+    return (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(cells[1]) + static_cast<std::size_t>(c[1])) *
+               static_cast<std::size_t>(cells[0]) +
+           static_cast<std::size_t>(c[0]);
+  }
+  double l_[3];
+  bool periodic_[3] = {true, true, false};
+};
+
+// FIRE minimisation of the harmonic overlap energy of the pairs and the boundary's walls.
+template <class Boundary>
 class OverlapRelaxer {
  public:
-  OverlapRelaxer(Packing* packing, double mould_radius, double height, double mean_radius)
-      : pk_(packing), mould_radius_(mould_radius), height_(height),
-        skin_(0.3 * mean_radius) {
+  // `stall_window`: FIRE iterations per progress check (the jamming test below).
+  OverlapRelaxer(Packing* packing, Boundary boundary, double mean_radius, long stall_window = kStallWindow)
+      : pk_(packing), boundary_(std::move(boundary)), skin_(0.3 * mean_radius), stall_window_(stall_window) {
     const std::size_t n = pk_->x.size();
     for (std::vector<double>* v : {&vx_, &vy_, &vz_, &fx_, &fy_, &fz_}) v->assign(n, 0.0);
   }
-
   // Relaxes the spheres of radii pk_->r; returns the final max overlap.
   double Relax(double tolerance_m, long max_iterations, long* iterations) {
     constexpr double kDtStart = 0.05, kDtMax = 0.25;
@@ -146,7 +281,7 @@ class OverlapRelaxer {
       // Below jamming FIRE removes overlaps exponentially fast; a packing whose largest
       // overlap has not shrunk by 30 % over a window is jammed or so close to jamming that
       // the caller should back off rather than wait.
-      if (it % kStallWindow == 0) {
+      if (it % stall_window_ == 0) {
         if (it > 0 && max_overlap > 0.7 * window_start_overlap) {
           *iterations += it;
           return max_overlap;
@@ -206,8 +341,7 @@ class OverlapRelaxer {
 
  private:
   void Rebuild() {
-    grid_.FindPairs(pk_->x.data(), pk_->y.data(), pk_->z.data(), pk_->r.data(),
-                    static_cast<int>(pk_->x.size()), skin_, &first_, &second_);
+    boundary_.FindPairs(*pk_, skin_, &first_, &second_);
     x_ref_ = pk_->x;
     y_ref_ = pk_->y;
     z_ref_ = pk_->z;
@@ -215,7 +349,6 @@ class OverlapRelaxer {
 
   // Forces = -grad of sum(d^2)/2; returns the largest overlap.
   double Forces() {
-    const std::size_t n = pk_->x.size();
     std::fill(fx_.begin(), fx_.end(), 0.0);
     std::fill(fy_.begin(), fy_.end(), 0.0);
     std::fill(fz_.begin(), fz_.end(), 0.0);
@@ -223,7 +356,8 @@ class OverlapRelaxer {
     for (std::size_t k = 0; k < first_.size(); ++k) {
       const auto i = static_cast<std::size_t>(first_[k]);
       const auto j = static_cast<std::size_t>(second_[k]);
-      const double dx = pk_->x[j] - pk_->x[i], dy = pk_->y[j] - pk_->y[i], dz = pk_->z[j] - pk_->z[i];
+      double dx = pk_->x[j] - pk_->x[i], dy = pk_->y[j] - pk_->y[i], dz = pk_->z[j] - pk_->z[i];
+      boundary_.Separation(&dx, &dy, &dz);
       const double d2 = dx * dx + dy * dy + dz * dz;
       const double s = pk_->r[i] + pk_->r[j];
       if (d2 >= s * s) continue;
@@ -238,32 +372,13 @@ class OverlapRelaxer {
       fy_[i] -= scale * dy;
       fz_[i] -= scale * dz;
     }
-    for (std::size_t k = 0; k < n; ++k) {
-      const double r = pk_->r[k];
-      const double rho = std::sqrt(pk_->x[k] * pk_->x[k] + pk_->y[k] * pk_->y[k]);
-      const double mantle = rho + r - mould_radius_;
-      if (mantle > 0.0 && rho > 0.0) {
-        max_overlap = std::max(max_overlap, mantle);
-        fx_[k] -= mantle * pk_->x[k] / rho;
-        fy_[k] -= mantle * pk_->y[k] / rho;
-      }
-      const double bottom = r - pk_->z[k];
-      if (bottom > 0.0) {
-        max_overlap = std::max(max_overlap, bottom);
-        fz_[k] += bottom;
-      }
-      const double top = pk_->z[k] + r - height_;
-      if (top > 0.0) {
-        max_overlap = std::max(max_overlap, top);
-        fz_[k] -= top;
-      }
-    }
-    return max_overlap;
+    return std::max(max_overlap, boundary_.AddWallForces(*pk_, fx_.data(), fy_.data(), fz_.data()));
   }
 
   Packing* pk_;
-  double mould_radius_, height_, skin_;
-  CellGrid grid_;
+  Boundary boundary_;
+  double skin_;
+  long stall_window_;
   std::vector<std::int32_t> first_, second_;
   std::vector<double> vx_, vy_, vz_, fx_, fy_, fz_;
   std::vector<double> x_ref_, y_ref_, z_ref_;
@@ -333,7 +448,143 @@ int PelletParticleCount(const PelletOptions& o) {
   return std::max(1, static_cast<int>(std::lround(o.solid_fraction * cylinder / sphere)));
 }
 
+namespace {
+
+// Carved packing (PackingMethod::kCarved): a random packing at the pellet's solid fraction in
+// a box of the pellet's height, closed by flat walls at the end faces and periodic across
+// (two largest diameters wider than the cylinder on every side), so no mantle wall layers the
+// spheres; the pellet is the spheres whose centres lie nearest the axis, taken in order of
+// rho until their volume is the target (or until particle_count spheres are taken). The solid
+// fraction is then the target to within one sphere at every sphere size, the end faces are
+// flat and the height is H, and the mantle is rough as an extruded, cut pellet's is.
+// docs/model.md §4.3 gives the steps.
+Packing GenerateCarvedPacking(const PelletOptions& o) {
+  Packing pk;
+  const double mould_radius = 0.5 * o.diameter_m;
+  const double height = o.height_m;
+  const double mean_radius = o.particle_radius_m;
+  const double cylinder = std::numbers::pi * mould_radius * mould_radius * height;
+  const double r_max = mean_radius * (1.0 + o.radius_spread);
+  const double mean_volume = (4.0 / 3.0) * std::numbers::pi * mean_radius * mean_radius * mean_radius *
+                             (1.0 + o.radius_spread * o.radius_spread);
+  const int n_pellet = PelletParticleCount(o);
+  const double phi = static_cast<double>(n_pellet) * mean_volume / cylinder;
+  const double target_volume = o.particle_count > 0 ? 0.0 : o.solid_fraction * cylinder;
+
+  const double margin = 2.0 * r_max;
+  const double lx = 2.0 * mould_radius + 2.0 * margin, lz = height;
+  const double box = lx * lx * lz;
+  const auto n_box = static_cast<std::size_t>(std::max<long>(n_pellet, std::lround(phi * box / mean_volume)));
+
+  base::Xoshiro256StarStar rng(o.seed);
+  std::vector<double> radii(n_box);
+  for (double& r : radii) r = mean_radius * (1.0 + o.radius_spread * (2.0 * rng.Uniform() - 1.0));
+  pk.x.resize(n_box);
+  pk.y.resize(n_box);
+  pk.z.resize(n_box);
+  for (std::size_t k = 0; k < n_box; ++k) {
+    pk.x[k] = rng.Uniform(0.0, lx);
+    pk.y[k] = rng.Uniform(0.0, lx);
+    pk.z[k] = rng.Uniform(0.0, lz);
+  }
+
+  // Growth from the insertion fraction to the full radius in stages, each relaxed. The
+  // spheres start at random (overlapping) places: at phi = 0.30 the first relaxation removes
+  // the overlaps as fast as random sequential addition would avoid them.
+  const double phi_box = static_cast<double>(n_box) * mean_volume / box;
+  const double scale = std::min(1.0, std::cbrt(kRsaSolidFraction / phi_box));
+  pk.rsa_radius_scale = scale;
+  OverlapRelaxer<PeriodicBoundary> relaxer(&pk, PeriodicBoundary(lx, lx, lz), mean_radius, kCarvedStallWindow);
+  auto set_scale = [&](double f) {
+    pk.r.resize(n_box);
+    for (std::size_t k = 0; k < n_box; ++k) pk.r[k] = f * radii[k];
+  };
+  const double stage_tol = kStageTolerance * mean_radius;
+  const int stages = scale < 1.0 ? kGrowthStages : 1;
+  for (int s = 1; s <= stages; ++s) {
+    const double f = scale + (1.0 - scale) * static_cast<double>(s) / stages;
+    set_scale(f);
+    if (relaxer.Relax(stage_tol, kStageIterations, &pk.relaxation_iterations) >= stage_tol) {
+      std::ostringstream msg;
+      if (o.particle_count > 0) msg << "pellet.particle_count = " << o.particle_count << " (solid fraction " << phi << ")";
+      else msg << "pellet.solid_fraction = " << o.solid_fraction;
+      msg << ": the carved packing jammed at a solid fraction of " << phi_box * f * f * f
+          << " (flat end faces lower the densest random packing, the more the shorter the pellet:"
+          << " ~0.62 at a height of 8.5 diameters, ~0.57 at 3); ask less, or pellet.packing = \"mould\"";
+      pk.message = msg.str();
+      return pk;
+    }
+  }
+  pk.growth_stages = stages;
+  pk.radius_scale = 1.0;
+  pk.max_overlap_ratio =
+      relaxer.Relax(kFinalTolerance * mean_radius, kFinalIterations, &pk.relaxation_iterations) / mean_radius;
+  if (pk.max_overlap_ratio > kAcceptTolerance) {
+    std::ostringstream msg;
+    msg << "pellet: " << n_box << " spheres could not be relaxed to a force-free packing in the periodic box"
+        << " (residual overlap " << pk.max_overlap_ratio << " R)";
+    pk.message = msg.str();
+    return pk;
+  }
+
+  // Carve: centres wrapped into the box, measured from its axis.
+  std::vector<double> measure(n_box);
+  for (std::size_t k = 0; k < n_box; ++k) {
+    pk.x[k] -= lx * std::floor(pk.x[k] / lx) + 0.5 * lx;
+    pk.y[k] -= lx * std::floor(pk.y[k] / lx) + 0.5 * lx;
+    measure[k] = std::hypot(pk.x[k], pk.y[k]) / mould_radius;
+  }
+  std::vector<std::size_t> order(n_box);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return measure[a] != measure[b] ? measure[a] < measure[b] : a < b;
+  });
+  std::size_t take = static_cast<std::size_t>(n_pellet);
+  if (o.particle_count == 0) {
+    // As many spheres as bring the volume closest to the target.
+    double volume = 0.0;
+    take = 0;
+    while (take < n_box) {
+      const double r = pk.r[order[take]];
+      const double v = (4.0 / 3.0) * std::numbers::pi * r * r * r;
+      if (volume + 0.5 * v > target_volume) break;
+      volume += v;
+      ++take;
+    }
+    take = std::max<std::size_t>(take, 1);
+  }
+  Packing carved;
+  for (std::size_t k = 0; k < take; ++k) {
+    const std::size_t u = order[k];
+    carved.x.push_back(pk.x[u]);
+    carved.y.push_back(pk.y[u]);
+    carved.z.push_back(pk.z[u]);
+    carved.r.push_back(pk.r[u]);
+  }
+  carved.carve_measure = measure[order[take - 1]];
+  carved.rsa_radius_scale = pk.rsa_radius_scale;
+  carved.radius_scale = pk.radius_scale;
+  carved.growth_stages = pk.growth_stages;
+  carved.relaxation_iterations = pk.relaxation_iterations;
+  carved.max_overlap_ratio = pk.max_overlap_ratio;
+  double solid = 0.0;
+  for (const double r : carved.r) solid += (4.0 / 3.0) * std::numbers::pi * r * r * r;
+  carved.solid_fraction = solid / cylinder;
+  SortSpatially(&carved, mean_radius);
+  carved.solid_fraction_core = CoreSolidFraction(carved, mould_radius, height, mean_radius);
+  carved.ok = true;
+  carved.message = "ok";
+  return carved;
+}
+
+}  // namespace
+
 Packing GeneratePacking(const PelletOptions& o) {
+  if (o.packing == PackingMethod::kCarved) return GenerateCarvedPacking(o);
+  return GenerateMouldPacking(o);
+}
+
+Packing GenerateMouldPacking(const PelletOptions& o) {
   Packing pk;
   const int n = PelletParticleCount(o);
   const double mould_radius = 0.5 * o.diameter_m;
@@ -372,7 +623,7 @@ Packing GeneratePacking(const PelletOptions& o) {
   // largest relaxable radius scale is bracketed by bisection between the last relaxed stage
   // and the jammed one, and the growth stops slightly (kJamBackOff) below it; the count and
   // the mould are kept and the achieved radius and solid fraction are reported.
-  OverlapRelaxer relaxer(&pk, mould_radius, height, mean_radius);
+  OverlapRelaxer<MouldBoundary> relaxer(&pk, MouldBoundary(mould_radius, height), mean_radius);
   auto set_scale = [&](double f) {
     pk.r.resize(radii.size());
     for (std::size_t k = 0; k < radii.size(); ++k) pk.r[k] = f * radii[k];

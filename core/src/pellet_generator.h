@@ -1,6 +1,9 @@
-// Pellet (agglomerate) generation, docs/model.md §4.3: random sequential addition of the spheres
-// at reduced radius inside a rigid frictionless cylindrical mould, then radius growth in
-// stages, each relaxed until the overlaps vanish. Bonds are created afterwards by the
+// Pellet (agglomerate) generation, docs/model.md §4.3. Two methods: carved (the default) grows
+// a random packing in a periodic box and cuts the pellet out of it, so the solid fraction is
+// the requested one at every sphere size; mould inserts the spheres at reduced radius inside
+// a rigid frictionless cylindrical mould by random sequential addition, then grows them in
+// stages, each relaxed until the overlaps vanish (it jams below phi ~ 0.55 in the 3.5 mm
+// sample mould). Bonds are created afterwards by the
 // engine. Everything random derives from PelletOptions::seed through the project's own
 // xoshiro256** generator, so a seed gives the same packing on every platform.
 //
@@ -27,6 +30,7 @@ struct Packing {
   double max_overlap_ratio = 0.0;     // largest pair or wall overlap / mean radius
   double rsa_radius_scale = 0.0;      // radius scale at which the spheres were inserted
   double radius_scale = 0.0;          // final radius / requested radius (< 1 if the mould jammed)
+  double carve_measure = 0.0;         // carved packings: max(rho/(D/2), |z-H/2|/(H/2)) of the last sphere taken
   int growth_stages = 0;
   long relaxation_iterations = 0;
   bool ok = false;
@@ -38,6 +42,10 @@ struct Packing {
 // [R(1 - s), R(1 + s)] (E[r^3] = R^3 (1 + s^2)).
 int PelletParticleCount(const PelletOptions& options);
 
+// The packing of options.packing: carved from a periodic random packing (the default) or
+// grown inside the rigid mould.
 Packing GeneratePacking(const PelletOptions& options);
+// Growth inside the rigid mould; a narrow mould jams below the requested fraction.
+Packing GenerateMouldPacking(const PelletOptions& options);
 
 }  // namespace pelletcal::core::dem

@@ -73,7 +73,7 @@ TEST(ArchivePath, HdfFilesWithoutTheArchiveMarkersAreRefused) {
 TEST(ArchivePath, ARunFileIsNotAnArchiveNorAnArchiveARunFile) {
   TempDir dir;
   dir.Write("c.toml",
-            "[pellet]\ndiameter_mm = 2.0\nheight_mm = 2.4\nparticle_radius_mm = 0.4\nsolid_fraction = 0.6\nseed = 3\n\n"
+            "[pellet]\ndiameter_mm = 2.0\nheight_mm = 2.4\nparticle_radius_mm = 0.4\nsolid_fraction = 0.6\npacking = \"mould\"\nseed = 3\n\n"
             "[tpa]\nstrain = 0.3\nplate_speed_m_s = 0.2\ntrigger_force_n = 0.01\n");
   ASSERT_EQ(RunPelletcal({"simulate", "--config", dir.File("c.toml"), "-o", dir.File("run.h5")}).exit_code, 0);
   const std::string run = ReadFile(dir.File("run.h5"));

@@ -24,6 +24,7 @@ diameter_mm = 2.0
 height_mm = 2.4
 particle_radius_mm = 0.4
 solid_fraction = 0.6
+packing = "mould"           # 3 diameters tall: a carved packing jams at ~0.57
 seed = 3
 
 [tpa]

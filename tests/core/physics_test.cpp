@@ -288,6 +288,10 @@ TEST(TpaSimulation, ExcessiveTimeStepIsReportedUnstable) {
 SimulationConfig ElasticTpa(double plate_speed_m_s) {
   SimulationConfig config;
   config.pellet = SamplePelletPreset();
+  // A packing whose bonds all survive the 1 % stroke (checked below): on some carved packings
+  // a weakly held mantle sphere at an end face breaks off, and its release is a burst that no
+  // plate speed removes (seed 1: imbalance 2.8 % at 25 mm/s, 2.0 % at 12.5 mm/s).
+  config.pellet.seed = 2;
   config.tpa.strain = 0.01;
   config.tpa.plate_speed_m_s = plate_speed_m_s;
   return config;
@@ -296,6 +300,7 @@ SimulationConfig ElasticTpa(double plate_speed_m_s) {
 TEST(QuasiStaticRun, SlowPlateIsQuasiStaticInEverySegment) {
   const SimulationResult r = RunTpaSimulation(ElasticTpa(0.025));
   ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+  ASSERT_EQ(r.bonds_final, r.bonds_initial) << "the premise: an elastic stroke";
   const QuasiStaticEvidence& q = r.quasi_static;
   EXPECT_GT(q.before_peak.samples, 50);
   EXPECT_GT(q.second_compression.samples, 50) << "the second stroke is evaluated";

@@ -55,6 +55,11 @@ struct CalibrationFactors {
 BondParameters ToBondParameters(const CalibrationFactors& factors, BondParameters base = {});
 
 enum class Loading { kAxial, kRadial };   // cylinder axis perpendicular / parallel to plates
+// How the pellet's packing is made (docs/model.md §4.3). kCarved: cut out of a random packing
+// grown in a periodic box, so it has the requested solid fraction at any sphere size, with a
+// rough surface. kMould: grown inside the rigid cylinder, with flat wall-layered faces; a
+// narrow mould jams below the request (phi ~ 0.53 for 0.4 mm spheres in the 3.5 mm mould).
+enum class PackingMethod { kCarved, kMould };
 
 struct PelletOptions {
   double diameter_m = 3.5e-3;            // > 0
@@ -62,10 +67,12 @@ struct PelletOptions {
   double particle_radius_m = 0.4e-3;     // mean radius, > 0
   double radius_spread = 0.0;            // half-width of a uniform radius distribution relative to the mean, in [0, 0.5)
   int particle_count = 0;                // 0: derived from solid_fraction
-  // Target phi, in (0, 0.74). A narrow mould jams below it (the 3.5 mm sample mould at
-  // phi ~ 0.55): then the count is kept and the spheres stop growing at the largest
-  // overlap-free radius; SimulationResult reports the achieved phi and radius.
+  // Target phi, in (0, 0.74). Carved packings reach it to within one sphere; they refuse a
+  // phi at which the periodic random packing jams (~0.64). A narrow mould jams below it (the
+  // 3.5 mm sample mould at phi ~ 0.53): then the count is kept and the spheres stop growing at
+  // the largest overlap-free radius; SimulationResult reports the achieved phi and radius.
   double solid_fraction = 0.60;
+  PackingMethod packing = PackingMethod::kCarved;
   std::uint64_t seed = 1;                // packing seed
   Loading loading = Loading::kAxial;
 };
