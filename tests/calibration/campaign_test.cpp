@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
+#include <map>
+#include <regex>
 #include <set>
 
 #include "pelletcal/base/random.h"
@@ -48,9 +51,12 @@ class FakeExecutor : public RunExecutor {
       EXPECT_EQ(bond.critical_normal_stress_pa, run.factors[1]);
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
       EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
-      // A quasi-static rerun repeats its run's packing on purpose; nothing else may.
+      seed_of[run.key] = run.config.pellet.seed;
+      // A quasi-static rerun repeats its run's packing on purpose, and so do the design runs
+      // on common packings ("-design-NN-pS"); nothing else may.
       const bool rerun = run.key.find("-slow") != std::string::npos;
-      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun) << "seed used twice: " << run.key;
+      const bool common = std::regex_search(run.key, std::regex("-design-[0-9]+-p[0-9]+"));
+      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun || common) << "seed used twice: " << run.key;
       if (rerun) rerun_speeds.push_back(run.config.tpa.plate_speed_m_s);
       if (rerun) rerun_windows.push_back(run.config.analysis.averaging_window_s);
       Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
@@ -59,6 +65,19 @@ class FakeExecutor : public RunExecutor {
       base::Xoshiro256StarStar rng(run.config.pellet.seed);
       r.hardness_n *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
       r.area1_j *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
+      // An additive effect of the packing (the same on every run of that seed) and a small
+      // noise of each run of its own (a hash of its key), both uniform with the given SD.
+      base::Xoshiro256StarStar packing(run.config.pellet.seed ^ 0x5eedULL);
+      const double offset_n = packing_offset_n * std::sqrt(3.0) * (2.0 * packing.Uniform() - 1.0);
+      const double offset_j = packing_offset_j * std::sqrt(3.0) * (2.0 * packing.Uniform() - 1.0);
+      r.hardness_n += offset_n;
+      r.area1_j += offset_j;
+      offsets_of_seed[run.config.pellet.seed] = {offset_n, offset_j * 1e3};
+      std::uint64_t h = 1469598103934665603ULL;
+      for (char c : run.key) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+      base::Xoshiro256StarStar own(h);
+      r.hardness_n += run_noise_n * std::sqrt(3.0) * (2.0 * own.Uniform() - 1.0);
+      r.area1_j += run_noise_j * std::sqrt(3.0) * (2.0 * own.Uniform() - 1.0);
       RunRecord rec;
       rec.key = run.key;
       rec.ok = true;
@@ -76,6 +95,10 @@ class FakeExecutor : public RunExecutor {
 
   std::set<std::string> keys;
   std::set<std::uint64_t> seeds;
+  std::map<std::string, std::uint64_t> seed_of;  // packing seed of every run, by key
+  std::map<std::uint64_t, std::array<double, 2>> offsets_of_seed;  // packing effect: hardness N, work mJ
+  double packing_offset_n = 0.0, packing_offset_j = 0.0;  // SD of the additive packing effect
+  double run_noise_n = 0.0, run_noise_j = 0.0;            // SD of each run's own noise
   int expected = 0, updates = 0;
   bool quasi_static = true;                 // false: no run is quasi-static
   double quasi_static_speed = 1e9;          // runs faster than this (m/s) are not
@@ -401,9 +424,209 @@ TEST(RunSeed, IsStableAndDistinct) {
   EXPECT_EQ(RunSeed(2021, 10, 1, 0, 0), 7311472938431769405ULL);
   EXPECT_EQ(RunSeed(2021, 8, 2, 1, 29), 5914268498124901536ULL);
   std::set<std::uint64_t> seen;
-  for (int kind = 0; kind < 2; ++kind)
+  for (int kind : {0, 1, 2, 3, kCommonPackingSeedKind})
     for (int i = 0; i < 50; ++i) EXPECT_TRUE(seen.insert(RunSeed(1, 10, 1, kind, i)).second);
   for (std::uint64_t s : seen) EXPECT_LT(s, 1ULL << 63);
+}
+
+// ---- Common packings (CampaignPlan::common_packings) ----------------------------------------
+
+// A packing effect of ~10 % of the responses at the centre (hardness ~16 N, first-cycle work
+// ~20 mJ), the same on every run of that packing, and 0.1 % of noise of every run's own.
+void AddPackingScatter(FakeExecutor& executor) {
+  executor.packing_offset_n = 1.5;
+  executor.packing_offset_j = 2e-3;
+  executor.run_noise_n = 0.015;
+  executor.run_noise_j = 2e-5;
+}
+
+// The largest error of the shape (every coefficient but the intercept) against `truth`.
+double ShapeError(const fit::FitReport& fitted, const fit::FitReport& truth) {
+  double worst = 0.0;
+  for (std::size_t t = 0; t < truth.model.terms.size(); ++t)
+    if (!truth.model.terms[t].IsIntercept())
+      worst = std::max(worst, std::abs(fitted.model.coefficients[static_cast<Eigen::Index>(t)] -
+                                       truth.model.coefficients[static_cast<Eigen::Index>(t)]));
+  return worst;
+}
+
+TEST(CommonPackings, SurfacesSeeTheParametersNotThePackings) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  const MeasuredRow target = Target(10, Quadratic(2.2e9, 0.8e6, 1.12));
+  FakeExecutor exact(Quadratic);  // the analytic surfaces, exactly
+  const RoundResult truth = RunCampaign(plan, {target}, {}, exact).results[0].rounds[0];
+
+  FakeExecutor own(Quadratic);  // today: every design run on a packing of its own
+  AddPackingScatter(own);
+  const RoundResult today = RunCampaign(plan, {target}, {}, own).results[0].rounds[0];
+
+  plan.common_packings = 2;
+  FakeExecutor shared(Quadratic);
+  AddPackingScatter(shared);
+  const RoundResult crn = RunCampaign(plan, {target}, {}, shared).results[0].rounds[0];
+  ASSERT_EQ(crn.blocks.size(), plan.responses.size());
+  const double scale[2] = {1.0, 2.0};  // hardness in N, first-cycle work in mJ (~16 N, ~20 mJ)
+  for (std::size_t k = 0; k < 2; ++k) {
+    // Each packing's effect sits in every design point of today's fit; the common packings
+    // leave only each run's own 0.1 % noise in the shape.
+    EXPECT_GT(ShapeError(today.models[k], truth.models[k]), 0.1 * scale[k]) << k;
+    EXPECT_LT(ShapeError(crn.models[k], truth.models[k]), 0.05 * scale[k]) << k;
+    // The packing is a block: its effect is not in the surface's residual (a fit of the raw
+    // runs would leave the ~10 % packing scatter there).
+    EXPECT_LT(crn.models[k].statistics.std_dev, 0.03 * scale[k]) << k;
+    EXPECT_GT(today.models[k].statistics.std_dev, 0.5 * scale[k]) << k;
+    const PackingBlocks& b = crn.blocks[k];
+    EXPECT_EQ(b.points, 15);
+    EXPECT_EQ(b.packings, 2);
+    // The between-packing SD is the SD of the two packings' effects (within the runs' noise).
+    const double e0 = shared.offsets_of_seed.at(RunSeed(plan.seed, 10, 1, kCommonPackingSeedKind, 0))[k];
+    const double e1 = shared.offsets_of_seed.at(RunSeed(plan.seed, 10, 1, kCommonPackingSeedKind, 1))[k];
+    EXPECT_NEAR(b.block_sd, std::abs(e0 - e1) / std::sqrt(2.0), 0.01 * scale[k]) << k;
+    EXPECT_NEAR(b.residual_sd, 0.015 * scale[k], 0.01 * scale[k]) << k;  // the runs' own noise
+    EXPECT_EQ(b.level_pellets, 0);  // round 1: no earlier pellets at the centre
+    EXPECT_EQ(b.level_shift, 0.0);
+  }
+  // The fit is on the 15 distinct points' means over the 2 packings.
+  EXPECT_EQ(crn.models[0].num_runs, 15);
+  EXPECT_EQ(crn.design_runs.size(), 30u);
+  EXPECT_TRUE(crn.blocks[2].points == 0 || std::isnan(crn.blocks[2].block_sd));  // springiness undefined
+  EXPECT_FALSE(crn.models[2].ok());
+}
+
+TEST(CommonPackings, DesignRunsShareKSeedsThatNoPelletUses) {
+  CampaignPlan plan = Plan();
+  plan.common_packings = 3;
+  plan.tolerance_percent = 0.01;
+  plan.max_rounds = 2;
+  FakeExecutor executor(Cubic);
+  const MoistureResult m = RunCampaign(plan, {Target(8, Cubic(2.2e9, 0.85e6, 1.12))}, {}, executor).results[0];
+  ASSERT_EQ(m.rounds.size(), 2u);
+  std::set<std::uint64_t> design_seeds, pellet_seeds;
+  for (const RoundResult& r : m.rounds) {
+    ASSERT_EQ(r.design_points.rows(), 15);  // 8 factorial + 6 axial + the centre once
+    ASSERT_EQ(r.design_runs.size(), 45u);
+    ASSERT_EQ(r.coded.rows(), 45);
+    EXPECT_EQ(r.design_runs[7].key, "m08-r" + std::to_string(r.round) + "-design-03-p2");  // point 3, packing 2
+    std::set<std::uint64_t> round_seeds;
+    for (Eigen::Index p = 0; p < 15; ++p)
+      for (int s = 0; s < 3; ++s) {
+        const RunRecord& run = r.design_runs[static_cast<std::size_t>(p * 3 + s)];
+        EXPECT_EQ(r.coded.row(p * 3 + s), r.design_points.row(p));
+        // The same k seeds at every point, of their own kind, per round.
+        EXPECT_EQ(executor.seed_of.at(run.key), RunSeed(plan.seed, 8, r.round, kCommonPackingSeedKind, s)) << run.key;
+        round_seeds.insert(executor.seed_of.at(run.key));
+      }
+    EXPECT_EQ(round_seeds.size(), 3u);
+    design_seeds.insert(round_seeds.begin(), round_seeds.end());
+    for (const auto* runs : {&r.verification_runs, &r.confirmation_runs})
+      for (const RunRecord& run : *runs) pellet_seeds.insert(executor.seed_of.at(run.key));
+  }
+  EXPECT_EQ(design_seeds.size(), 6u);  // a new set of packings each round
+  EXPECT_FALSE(pellet_seeds.empty());
+  for (std::uint64_t seed : pellet_seeds) EXPECT_EQ(design_seeds.count(seed), 0u);
+  // The planned count knows the smaller design: 45 design runs + 3 pellets per round.
+  EXPECT_EQ(executor.expected, 2 * (45 + 3));
+  EXPECT_EQ(m.runs, 2 * (45 + 3));
+}
+
+TEST(CommonPackings, ZeroKeepsTodaysRunsAndSeeds) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.common_packings = 0;
+  FakeExecutor executor(Quadratic);
+  const RoundResult r = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0].rounds[0];
+  ASSERT_EQ(r.design_runs.size(), 23u);
+  for (int i = 0; i < 23; ++i) {
+    char key[32];
+    std::snprintf(key, sizeof key, "m10-r1-design-%02d", i + 1);
+    EXPECT_EQ(r.design_runs[static_cast<std::size_t>(i)].key, key);
+    EXPECT_EQ(executor.seed_of.at(key), RunSeed(7, 10, 1, 0, i));
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(executor.seed_of.at("m10-r1-verify-" + std::to_string(i + 1)), RunSeed(7, 10, 1, 1, i));
+  EXPECT_EQ(executor.keys.size(), 29u);
+  EXPECT_TRUE(r.blocks.empty());
+  EXPECT_EQ(r.common_packings, 0);
+  EXPECT_EQ(r.design_points.rows(), 0);
+  EXPECT_EQ(r.models[0].num_runs, 23);
+}
+
+TEST(CommonPackings, EarlierPelletsAtTheCentreSetTheLevel) {
+  CampaignPlan plan = Plan();
+  plan.common_packings = 2;
+  plan.tolerance_percent = 0.01;
+  plan.max_rounds = 2;
+  FakeExecutor executor(Cubic);
+  AddPackingScatter(executor);
+  const MoistureResult m = RunCampaign(plan, {Target(8, Cubic(2.2e9, 0.85e6, 1.12))}, {}, executor).results[0];
+  ASSERT_EQ(m.rounds.size(), 2u);
+  const RoundResult& first = m.rounds[0];
+  const RoundResult& second = m.rounds[1];
+  EXPECT_TRUE(second.pooled_runs.empty()) << "raw earlier runs would mix packings into the shape";
+  EXPECT_EQ(second.models[0].num_runs, 15);
+  ASSERT_TRUE(first.confirmation_runs.empty());
+  for (std::size_t k = 0; k < 2; ++k) {
+    const PackingBlocks& b = second.blocks[k];
+    // The first round's pellets sit at the second round's centre.
+    std::vector<double> pellets;
+    double sum = 0.0;
+    for (const RunRecord& run : first.verification_runs) {
+      pellets.push_back(MetricValue(run, plan.responses[k]));
+      sum += pellets.back();
+    }
+    ASSERT_EQ(b.level_pellets, 3);
+    EXPECT_NEAR(b.level_mean, sum / 3.0, 1e-12 * std::abs(sum));
+    // k = 2 packings' value and 3 pellets, each one pellet's worth: (2 f + sum) / 5.
+    const double level = (2.0 * b.fitted_centre + sum) / 5.0;
+    EXPECT_NEAR(CorrectedCentreLevel(b.fitted_centre, 2, pellets), level, 1e-12 * std::abs(level));
+    EXPECT_NEAR(second.models[k].model.Predict(Eigen::VectorXd::Zero(3)), level, 1e-9 * std::abs(level));
+    EXPECT_NEAR(b.level_shift, level - b.fitted_centre, 1e-9 * std::abs(level));
+    EXPECT_NE(b.level_shift, 0.0);
+    EXPECT_NEAR(second.models[k].coefficients[0].estimate, level, 1e-9 * std::abs(level));
+  }
+  // Many pellets make the level their mean; none leave the fitted one.
+  EXPECT_NEAR(CorrectedCentreLevel(10.0, 2, std::vector<double>(98, 12.0)), 11.96, 1e-12);
+  EXPECT_EQ(CorrectedCentreLevel(10.0, 1, {}), 10.0);
+  EXPECT_EQ(CorrectedCentreLevel(10.0, 1, {std::nan(""), 12.0}), 11.0);
+
+  plan.pool_earlier_runs = false;  // switches the level correction off too
+  FakeExecutor off(Cubic);
+  AddPackingScatter(off);
+  const MoistureResult n = RunCampaign(plan, {Target(8, Cubic(2.2e9, 0.85e6, 1.12))}, {}, off).results[0];
+  ASSERT_EQ(n.rounds.size(), 2u);
+  EXPECT_EQ(n.rounds[1].blocks[0].level_pellets, 0);
+  EXPECT_EQ(n.rounds[1].blocks[0].level_shift, 0.0);
+}
+
+TEST(BlockScatter, SeparatesThePackingsFromTheRest) {
+  const double f[4] = {1.0, 2.0, 5.0, 3.0}, b[3] = {0.5, -1.0, 2.0};
+  Eigen::MatrixXd y(4, 3);
+  for (int p = 0; p < 4; ++p)
+    for (int s = 0; s < 3; ++s) y(p, s) = f[p] + b[s];
+  PackingBlocks r = BlockScatter(y);
+  EXPECT_EQ(r.points, 4);
+  EXPECT_EQ(r.packings, 3);
+  EXPECT_NEAR(r.residual_sd, 0.0, 1e-12);
+  EXPECT_NEAR(r.block_sd, 1.5, 1e-12);  // the sample SD of b
+  y(0, 0) += 0.6;                       // an interaction: residual, and a little of it in the blocks
+  r = BlockScatter(y);
+  EXPECT_NEAR(r.residual_sd * r.residual_sd, (0.6 * 0.6 * (1 - 1.0 / 4) * (1 - 1.0 / 3)) / 6.0, 1e-12);
+  EXPECT_TRUE(std::isnan(BlockScatter(y.leftCols(1)).block_sd));  // one packing: not estimable
+  EXPECT_TRUE(std::isnan(BlockScatter(y.leftCols(1)).residual_sd));
+
+  const CampaignPlan plan = Plan();
+  const doe::Design design = MakeRoundDesign(plan, plan.default_levels);
+  EXPECT_EQ(DistinctDesignPoints(design.coded).rows(), 15);
+  CampaignPlan crn = plan;
+  crn.common_packings = 4;
+  EXPECT_EQ(DesignRunCount(plan, design), 23);
+  EXPECT_EQ(DesignRunCount(crn, design), 60);
+  std::string error;
+  crn.common_packings = 51;
+  EXPECT_FALSE(crn.IsValid(&error));
+  EXPECT_EQ(error, "common_packings = 51 must be in 0..50");
+  crn.common_packings = -1;
+  EXPECT_FALSE(crn.IsValid(&error));
 }
 
 TEST(ParameterTrends, FitOnlyVerifiedMoistureContents) {

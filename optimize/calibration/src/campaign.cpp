@@ -44,6 +44,10 @@ std::string DesignRunKey(int moisture, int round, int index) {
   std::snprintf(key, sizeof key, "m%02d-r%d-design-%02d", moisture, round, index);
   return key;
 }
+// With common packings: point NN on packing S (1-based), "m10-r1-design-07-p2".
+std::string CommonPackingRunKey(int moisture, int round, int point, int packing) {
+  return DesignRunKey(moisture, round, point) + "-p" + std::to_string(packing);
+}
 // kind 1: verification pellets ("verify"), kind 2: confirmation pellets ("confirm").
 std::string VerificationRunKey(int moisture, int round, int kind, int index) {
   char key[64];
@@ -92,30 +96,104 @@ void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
       throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
 }
 
-// Second-order models of every response over the round's design runs, then the pooled runs
-// for which the response is defined. Fills the surfaces and targets of the matched ones.
-std::vector<fit::FitReport> FitRoundModels(const RoundResult& rr, const CampaignPlan& plan, const MeasuredRow& target,
-                                           int moisture, std::vector<optimize::NamedResponse>* surfaces,
+// Adds `shift` to the fitted surface's intercept (the surface the search and the predictions
+// use, and its coefficient row); the ANOVA, fitted values and residuals stay those of the fit.
+void ShiftIntercept(fit::FitReport& report, double shift) {
+  for (std::size_t t = 0; t < report.model.terms.size(); ++t) {
+    if (!report.model.terms[t].IsIntercept()) continue;
+    report.model.coefficients[static_cast<Eigen::Index>(t)] += shift;
+    if (t < report.coefficients.size()) {
+      report.coefficients[t].estimate += shift;
+      report.coefficients[t].ci_low += shift;
+      report.coefficients[t].ci_high += shift;
+    }
+  }
+}
+
+// With common packings, the surface of one response with the packing as a block. The
+// design is a complete block design (every distinct point on every packing), so the
+// quadratic fitted to the points' means over the k packings has exactly the slope and
+// curvature coefficients of the model with a block term per packing, and its intercept is
+// the block model's with the packing effects summing to zero: the shape is free of the
+// packing effects, the level carries their mean. A point where the response is undefined on
+// some packing is left out of this response's fit (the blocks stay complete).
+fit::FitReport FitOnCommonPackings(const RoundResult& rr, const ResponseMapping& resp,
+                                   const std::vector<std::string>& coded_names, PackingBlocks* blocks) {
+  const int k = rr.common_packings;
+  std::vector<Eigen::Index> complete;
+  for (Eigen::Index p = 0; p < rr.design_points.rows(); ++p) {
+    bool finite = true;
+    for (int s = 0; s < k; ++s)
+      finite = finite && std::isfinite(MetricValue(rr.design_runs[static_cast<std::size_t>(p * k + s)], resp));
+    if (finite) complete.push_back(p);
+  }
+  const auto n = static_cast<Eigen::Index>(complete.size());
+  Eigen::MatrixXd y(n, k), x(n, kNumFactors);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    x.row(i) = rr.design_points.row(complete[static_cast<std::size_t>(i)]);
+    for (int s = 0; s < k; ++s)
+      y(i, s) = MetricValue(rr.design_runs[static_cast<std::size_t>(complete[static_cast<std::size_t>(i)] * k + s)], resp);
+  }
+  *blocks = BlockScatter(y);
+  const Eigen::VectorXd means = n > 0 ? Eigen::VectorXd(y.rowwise().mean()) : Eigen::VectorXd();
+  fit::FitReport report = fit::FitResponseSurface(x, means, coded_names, resp.column, fit::FitOptions{});
+  if (report.ok()) blocks->fitted_centre = report.model.Predict(Eigen::VectorXd::Zero(kNumFactors));
+  return report;
+}
+
+// Today's fit (no common packings): the round's design runs and the pooled earlier runs for
+// which the response is defined, every run one observation.
+fit::FitReport FitOnOwnPackings(const RoundResult& rr, const ResponseMapping& resp,
+                                const std::vector<std::string>& coded_names) {
+  std::vector<Eigen::Index> pooled_rows;
+  for (std::size_t r = 0; r < rr.pooled_runs.size(); ++r)
+    if (std::isfinite(MetricValue(rr.pooled_runs[r], resp))) pooled_rows.push_back(static_cast<Eigen::Index>(r));
+  const Eigen::Index n_design = rr.coded.rows();
+  const Eigen::Index n_fit = n_design + static_cast<Eigen::Index>(pooled_rows.size());
+  Eigen::MatrixXd fit_coded(n_fit, kNumFactors);
+  Eigen::VectorXd y(n_fit);
+  fit_coded.topRows(n_design) = rr.coded;
+  for (Eigen::Index r = 0; r < n_design; ++r) y[r] = MetricValue(rr.design_runs[static_cast<std::size_t>(r)], resp);
+  for (std::size_t i = 0; i < pooled_rows.size(); ++i) {
+    const Eigen::Index row = n_design + static_cast<Eigen::Index>(i);
+    fit_coded.row(row) = rr.pooled_coded.row(pooled_rows[i]);
+    y[row] = MetricValue(rr.pooled_runs[static_cast<std::size_t>(pooled_rows[i])], resp);
+  }
+  return fit::FitResponseSurface(fit_coded, y, coded_names, resp.column, fit::FitOptions{});
+}
+
+// Second-order models of every response (FitOnOwnPackings, or with common packings
+// FitOnCommonPackings, whose level at the centre is corrected with `centre_runs`, the earlier
+// pellets at this round's centre, when there are any: CorrectedCentreLevel). Fills the
+// surfaces and targets of the matched responses, and rr.blocks with common packings.
+std::vector<fit::FitReport> FitRoundModels(RoundResult& rr, const CampaignPlan& plan, const MeasuredRow& target,
+                                           int moisture, const std::vector<RunRecord>& centre_runs,
+                                           std::vector<optimize::NamedResponse>* surfaces,
                                            std::vector<optimize::Target>* targets) {
   std::vector<std::string> coded_names;
   for (const auto& f : FactorTable()) coded_names.emplace_back(f.coded_name);
   std::vector<fit::FitReport> models;
+  rr.blocks.clear();
   for (const auto& resp : plan.responses) {
-    std::vector<Eigen::Index> pooled_rows;
-    for (std::size_t r = 0; r < rr.pooled_runs.size(); ++r)
-      if (std::isfinite(MetricValue(rr.pooled_runs[r], resp))) pooled_rows.push_back(static_cast<Eigen::Index>(r));
-    const Eigen::Index n_design = rr.coded.rows();
-    const Eigen::Index n_fit = n_design + static_cast<Eigen::Index>(pooled_rows.size());
-    Eigen::MatrixXd fit_coded(n_fit, kNumFactors);
-    Eigen::VectorXd y(n_fit);
-    fit_coded.topRows(n_design) = rr.coded;
-    for (Eigen::Index r = 0; r < n_design; ++r) y[r] = MetricValue(rr.design_runs[static_cast<std::size_t>(r)], resp);
-    for (std::size_t i = 0; i < pooled_rows.size(); ++i) {
-      const Eigen::Index row = n_design + static_cast<Eigen::Index>(i);
-      fit_coded.row(row) = rr.pooled_coded.row(pooled_rows[i]);
-      y[row] = MetricValue(rr.pooled_runs[static_cast<std::size_t>(pooled_rows[i])], resp);
+    fit::FitReport report;
+    if (rr.common_packings > 0) {
+      PackingBlocks blocks;
+      report = FitOnCommonPackings(rr, resp, coded_names, &blocks);
+      std::vector<double> pellets;
+      for (const RunRecord& run : centre_runs)
+        if (const double v = MetricValue(run, resp); std::isfinite(v)) pellets.push_back(v);
+      if (report.ok() && !pellets.empty()) {
+        double sum = 0.0;
+        for (double v : pellets) sum += v;
+        blocks.level_pellets = static_cast<int>(pellets.size());
+        blocks.level_mean = sum / static_cast<double>(pellets.size());
+        blocks.level_shift = CorrectedCentreLevel(blocks.fitted_centre, rr.common_packings, pellets) - blocks.fitted_centre;
+        ShiftIntercept(report, blocks.level_shift);
+      }
+      rr.blocks.push_back(blocks);
+    } else {
+      report = FitOnOwnPackings(rr, resp, coded_names);
     }
-    fit::FitReport report = fit::FitResponseSurface(fit_coded, y, coded_names, resp.column, fit::FitOptions{});
     if (!report.ok() && !resp.matched()) {
       // A reported-only response (e.g. fracturability when nothing fractures) may be
       // undefined on some runs: it is reported as not fitted, the campaign goes on.
@@ -187,13 +265,28 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     CheckPositive(design, moisture, plan.source);
     rr.coded = design.coded;
 
-    // 1-2. The design runs, each with its own packing seed.
+    // 1-2. The design runs: each with its own packing seed, or (common packings) every
+    // distinct design point on the same k packings of this round, seeds of their own kind so
+    // they never coincide with a verification or confirmation pellet.
     std::vector<PlannedRun> batch;
     std::vector<FactorValues> design_actual;
-    for (Eigen::Index r = 0; r < design.coded.rows(); ++r) {
-      design_actual.push_back(ToActual(design.factors, design.coded.row(r).transpose()));
-      batch.push_back(MakeRun(plan, DesignRunKey(moisture, round, static_cast<int>(r + 1)),
-                              design_actual.back(), RunSeed(plan.seed, moisture, round, 0, static_cast<int>(r))));
+    rr.common_packings = plan.common_packings;
+    if (rr.common_packings > 0) {
+      rr.design_points = DistinctDesignPoints(design.coded);
+      rr.coded.resize(rr.design_points.rows() * rr.common_packings, kNumFactors);
+      for (Eigen::Index p = 0; p < rr.design_points.rows(); ++p)
+        for (int s = 0; s < rr.common_packings; ++s) {
+          rr.coded.row(p * rr.common_packings + s) = rr.design_points.row(p);
+          design_actual.push_back(ToActual(design.factors, rr.design_points.row(p).transpose()));
+          batch.push_back(MakeRun(plan, CommonPackingRunKey(moisture, round, static_cast<int>(p + 1), s + 1),
+                                  design_actual.back(), RunSeed(plan.seed, moisture, round, kCommonPackingSeedKind, s)));
+        }
+    } else {
+      for (Eigen::Index r = 0; r < design.coded.rows(); ++r) {
+        design_actual.push_back(ToActual(design.factors, design.coded.row(r).transpose()));
+        batch.push_back(MakeRun(plan, DesignRunKey(moisture, round, static_cast<int>(r + 1)),
+                                design_actual.back(), RunSeed(plan.seed, moisture, round, 0, static_cast<int>(r))));
+      }
     }
     rr.design_runs = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
     RequireOk(rr.design_runs, moisture);
@@ -201,11 +294,20 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     // Earlier runs inside this round's design sphere are more observations of the same
     // response there: the previous verification pellets sit exactly at the new centre, so
     // pooling them pins the surface down where the search will look (the packing scatter of
-    // a coarse pellet makes single runs noisy).
+    // a coarse pellet makes single runs noisy). With common packings, raw earlier runs
+    // would bring packings of their own into a fit whose shape rests on sharing them: only
+    // the earlier pellets at the centre enter, and only the surface's level.
+    std::vector<RunRecord> centre_runs;
     if (plan.pool_earlier_runs) {
       PooledRuns pooled = PoolEarlierRuns(earlier, design, plan.responses);
-      rr.pooled_runs = std::move(pooled.runs);
-      rr.pooled_coded = std::move(pooled.coded);
+      if (rr.common_packings > 0) {
+        for (Eigen::Index i = 0; i < pooled.coded.rows(); ++i)
+          if (pooled.coded.row(i).norm() <= 1e-9) centre_runs.push_back(pooled.runs[static_cast<std::size_t>(i)]);
+        rr.pooled_coded.resize(0, kNumFactors);
+      } else {
+        rr.pooled_runs = std::move(pooled.runs);
+        rr.pooled_coded = std::move(pooled.coded);
+      }
     } else {
       rr.pooled_coded.resize(0, kNumFactors);
     }
@@ -214,7 +316,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     // 3. Response surfaces; 4. target search inside the design region.
     std::vector<optimize::NamedResponse> surfaces;
     std::vector<optimize::Target> targets;
-    rr.models = FitRoundModels(rr, plan, target, moisture, &surfaces, &targets);
+    rr.models = FitRoundModels(rr, plan, target, moisture, centre_runs, &surfaces, &targets);
     optimize::SearchOptions search;
     search.alpha = design.alpha;
     search.region = plan.region;
@@ -303,6 +405,54 @@ doe::Design MakeRoundDesign(const CampaignPlan& plan, const DesignLevels& levels
   return doe::MakeCentralComposite(ccd, DesignFactors(levels));
 }
 
+int DesignRunCount(const CampaignPlan& plan, const doe::Design& design) {
+  if (plan.common_packings <= 0) return design.NumRuns();
+  return static_cast<int>(DistinctDesignPoints(design.coded).rows()) * plan.common_packings;
+}
+
+Eigen::MatrixXd DistinctDesignPoints(const Eigen::MatrixXd& coded, double tolerance) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index r = 0; r < coded.rows(); ++r) {
+    bool seen = false;
+    for (Eigen::Index k : keep) seen = seen || (coded.row(r) - coded.row(k)).cwiseAbs().maxCoeff() < tolerance;
+    if (!seen) keep.push_back(r);
+  }
+  Eigen::MatrixXd points(static_cast<Eigen::Index>(keep.size()), coded.cols());
+  for (std::size_t i = 0; i < keep.size(); ++i) points.row(static_cast<Eigen::Index>(i)) = coded.row(keep[i]);
+  return points;
+}
+
+PackingBlocks BlockScatter(const Eigen::MatrixXd& y) {
+  PackingBlocks b;
+  b.points = static_cast<int>(y.rows());
+  b.packings = static_cast<int>(y.cols());
+  if (y.rows() < 2 || y.cols() < 2) return b;
+  const double grand = y.mean();
+  const Eigen::VectorXd point_mean = y.rowwise().mean();
+  const Eigen::RowVectorXd packing_mean = y.colwise().mean();
+  double ss_packing = 0.0, ss_residual = 0.0;
+  for (Eigen::Index s = 0; s < y.cols(); ++s) ss_packing += (packing_mean[s] - grand) * (packing_mean[s] - grand);
+  ss_packing *= static_cast<double>(y.rows());
+  for (Eigen::Index p = 0; p < y.rows(); ++p)
+    for (Eigen::Index s = 0; s < y.cols(); ++s) {
+      const double e = y(p, s) - point_mean[p] - packing_mean[s] + grand;
+      ss_residual += e * e;
+    }
+  const double ms_packing = ss_packing / static_cast<double>(y.cols() - 1);
+  const double ms_residual = ss_residual / static_cast<double>((y.rows() - 1) * (y.cols() - 1));
+  b.block_sd = std::sqrt(std::max(0.0, (ms_packing - ms_residual) / static_cast<double>(y.rows())));
+  b.residual_sd = std::sqrt(ms_residual);
+  return b;
+}
+
+double CorrectedCentreLevel(double fitted_centre, int packings, const std::vector<double>& pellets) {
+  double sum = packings * fitted_centre;
+  int n = packings;
+  for (double v : pellets)
+    if (std::isfinite(v)) sum += v, ++n;
+  return sum / n;
+}
+
 PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::Design& design,
                            const std::vector<ResponseMapping>& responses) {
   std::vector<Eigen::VectorXd> points;
@@ -381,7 +531,7 @@ CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredR
     for (const auto& r : measured) moistures.push_back(r.moisture_pct);
   ValidateCampaign(plan, measured, moistures);
   // The planned count grows as rounds, extra pellets and confirmations are added.
-  const int runs_per_round = MakeRoundDesign(plan, plan.default_levels).NumRuns() + plan.replicates;
+  const int runs_per_round = DesignRunCount(plan, MakeRoundDesign(plan, plan.default_levels)) + plan.replicates;
   executor.ExpectRuns(static_cast<int>(moistures.size()) * runs_per_round);
   CampaignResult result;
   for (int moisture : moistures) {

@@ -134,11 +134,50 @@ RoundDecision NextRound(const RoundState& state);
 
 // ---- Results --------------------------------------------------------------------------------
 
+// The packing as a block in one response's surface, for a round whose distinct design points
+// were each simulated on the same k packings (CampaignPlan::common_packings): the two-way
+// layout design point x packing, y_ps = f(x_p) + b_s + e_ps, report units.
+struct PackingBlocks {
+  int points = 0;                   // distinct design points with the response defined on every packing
+  int packings = 0;                 // k
+  // SD of the packing effects b_s: the scatter the shared packings took out of the surface's
+  // shape (it is left in its level). NaN with one packing or one point.
+  double block_sd = fit::kNaN;
+  // SD of a run about its point's mean plus its packing's effect (e_ps, including any
+  // point x packing interaction): the scatter the shape still sees, per run. NaN for k = 1.
+  double residual_sd = fit::kNaN;
+  double fitted_centre = fit::kNaN;  // the fitted surface at X = 0, before the level correction
+  int level_pellets = 0;             // earlier pellets at this round's centre that set the level
+  double level_mean = fit::kNaN;     // their mean
+  double level_shift = 0.0;          // added to the surface's intercept
+};
+
+// Block and residual SD of a complete two-way layout `y` (points x packings, every cell
+// defined): the packings' variance component max(0, (MS_packings - MS_residual) / points) and
+// the residual mean square on (points - 1)(packings - 1) degrees of freedom.
+PackingBlocks BlockScatter(const Eigen::MatrixXd& y);
+
+// The surface's level at the centre from its value fitted on k packings and n earlier pellets
+// there (fresh packings at the same parameters): the fitted value carries the error of the mean
+// of k packings, each pellet that of one, so each counts as one pellet of the same scatter:
+// (k * fitted + sum pellets) / (k + n). Pellets that are not finite are skipped.
+double CorrectedCentreLevel(double fitted_centre, int packings, const std::vector<double>& pellets);
+
+// The distinct rows of a design (first appearance order), e.g. the 9 centre replicates of a
+// CCD collapse to one: on the same packing they would be the same deterministic run.
+Eigen::MatrixXd DistinctDesignPoints(const Eigen::MatrixXd& coded, double tolerance = 1e-9);
+
 struct RoundResult {
   int round = 1;
   DesignLevels levels{};                   // design centre and step
-  Eigen::MatrixXd coded;                   // design, N x k
+  Eigen::MatrixXd coded;                   // coded point of every design run, N x k
   std::vector<RunRecord> design_runs;
+  // With common packings (k = CampaignPlan::common_packings >= 1): the distinct design points
+  // (P x 3); design run p * k + s is point p on packing s. Empty otherwise.
+  int common_packings = 0;
+  Eigen::MatrixXd design_points;
+  // One per response (plan order) with common packings; empty otherwise.
+  std::vector<PackingBlocks> blocks;
   // Earlier runs of this moisture content (design and verification) inside this round's
   // design sphere ||X|| <= alpha; they enter its fits (CampaignPlan::pool_earlier_runs).
   std::vector<RunRecord> pooled_runs;
@@ -194,10 +233,15 @@ CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredR
 
 // The design of one round (plan.design over DesignFactors(levels)).
 doe::Design MakeRoundDesign(const CampaignPlan& plan, const DesignLevels& levels);
+// Design runs of one round: every design row, or with common packings every distinct point
+// on each of the k packings.
+int DesignRunCount(const CampaignPlan& plan, const doe::Design& design);
 
 // Packing seed of one run: a hash of the campaign seed and the run's place in the campaign
-// (kind 0 = design run, 1 = verification pellet), so every run has its own pellet and a
-// rerun reproduces it. Fits in a signed 64-bit integer.
+// (kind 0 = design run, 1 = verification pellet, 2 = confirmation pellet, 3 = resolution-check
+// pellet, 4 = common packing of a round's design runs, index = packing), so every run has its
+// own pellet and a rerun reproduces it. Fits in a signed 64-bit integer.
+inline constexpr int kCommonPackingSeedKind = 4;
 std::uint64_t RunSeed(std::uint64_t campaign_seed, int moisture, int round, int kind, int index);
 
 struct EarlierRun {

@@ -63,6 +63,14 @@ struct CampaignPlan {
   int max_rounds = 3;                        // design rounds per moisture content, >= 1
   double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
   bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
+  // Common random numbers for the design runs: 0 gives every design run a packing of its own
+  // (the packing scatter of a pellet is in every design point). k >= 1 simulates each distinct
+  // design point (the centre replicates collapse to one) on the same k packings of the round,
+  // and the surfaces are fitted with the packing as a block, so they see the parameters and
+  // not the packings. Earlier runs are then not pooled raw (they would mix packings); with
+  // pool_earlier_runs the surface's level at the centre is corrected with the earlier pellets
+  // there instead (docs/calibrate.md). 0..50.
+  int common_packings = 0;
   std::uint64_t seed = 1;                    // root of every packing seed
 
   DesignLevels LevelsFor(int moisture_pct) const;
