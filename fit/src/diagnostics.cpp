@@ -75,7 +75,7 @@ std::vector<RunDiagnostic> RunDiagnostics(const FitReport& report) {
   if (!report.ok()) return runs;
   const auto n = static_cast<double>(report.num_runs);
   const auto p = static_cast<double>(report.model.terms.size());
-  const double df = n - p;
+  const double df = n - p - report.absorbed_df;
   const double mse = report.residuals.squaredNorm() / df;
   for (Eigen::Index i = 0; i < report.residuals.size(); ++i) {
     RunDiagnostic d;
@@ -151,7 +151,8 @@ BoxCoxResult BoxCox(const FitReport& report, double confidence) {
   out.lambda = GoldenMinimum(ss, a, b, 1e-11);
   out.ss_min = ss(out.lambda);
   out.ss_at_current = ss(1.0);
-  const double df = static_cast<double>(report.num_runs) - static_cast<double>(report.model.terms.size());
+  const double df = static_cast<double>(report.num_runs) - static_cast<double>(report.model.terms.size()) -
+                    report.absorbed_df;
   const double t = gsl_cdf_tdist_Pinv(0.5 * (1.0 + confidence), df);
   out.ss_threshold = out.ss_min * (1.0 + t * t / df);
   const auto above = [&](double lambda) { return ss(lambda) - out.ss_threshold; };

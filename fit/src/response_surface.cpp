@@ -186,10 +186,11 @@ FitReport FitTerms(const RunData& data, const std::vector<std::string>& names,
   const Eigen::Index n = data.x.rows();
   const auto p = static_cast<Eigen::Index>(terms.size());
   report.num_runs = static_cast<int>(n);
+  report.absorbed_df = options.absorbed_df;
   report.x_coded = data.x;
   report.y = data.y;
 
-  if (n <= p) {
+  if (n <= p + options.absorbed_df) {
     report.status = FitStatus::kTooFewRuns;
     report.message = std::to_string(n) + " runs for " + std::to_string(p) + " model terms: " +
                      (n < p ? "fewer runs than terms" : "no residual degree of freedom") + ".";
@@ -220,7 +221,8 @@ FitReport FitTerms(const RunData& data, const std::vector<std::string>& names,
   report.residuals = data.y - report.fitted;
   report.leverage = thin_q.rowwise().squaredNorm().transpose();
 
-  const int df_e = static_cast<int>(n - p);
+  const int absorbed = options.absorbed_df;
+  const int df_e = static_cast<int>(n - p) - absorbed;
   const int df_m = static_cast<int>(p) - 1;
   const double mean = data.y.mean();
   const double sse = report.residuals.squaredNorm();
@@ -296,7 +298,7 @@ FitReport FitTerms(const RunData& data, const std::vector<std::string>& names,
   residual.ms = mse;
   report.anova.push_back(residual);
 
-  const int df_pe = static_cast<int>(n) - data.num_groups;
+  const int df_pe = static_cast<int>(n) - data.num_groups - absorbed;
   const int df_lof = data.num_groups - static_cast<int>(p);
   if (df_pe > 0 && df_lof >= 0) {
     const double ss_pe = PureErrorSs(data.y, data.group, data.num_groups);
@@ -326,7 +328,7 @@ FitReport FitTerms(const RunData& data, const std::vector<std::string>& names,
   AnovaRow total;
   total.source = "Cor Total";
   total.ss = sst;
-  total.df = static_cast<int>(n) - 1;
+  total.df = static_cast<int>(n) - 1 - absorbed;
   report.anova.push_back(total);
 
   // Fit statistics.
@@ -335,7 +337,7 @@ FitReport FitTerms(const RunData& data, const std::vector<std::string>& names,
   s.mean = mean;
   s.cv_percent = mean != 0.0 ? 100.0 * s.std_dev / mean : kNaN;
   s.r2 = sst > 0.0 ? 1.0 - sse / sst : kNaN;
-  s.adj_r2 = sst > 0.0 ? 1.0 - mse / (sst / static_cast<double>(n - 1)) : kNaN;
+  s.adj_r2 = sst > 0.0 ? 1.0 - mse / (sst / static_cast<double>(n - 1 - absorbed)) : kNaN;
   double press = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double one_minus_h = 1.0 - report.leverage[i];
@@ -393,6 +395,8 @@ bool FitOptions::IsValid(std::string* error) const {
                 " must lie in (0, 1).");
   if (!(confidence > 0.0 && confidence < 1.0))
     return fail("FitOptions::confidence = " + FormatDouble(confidence) + " must lie in (0, 1).");
+  if (absorbed_df < 0)
+    return fail("FitOptions::absorbed_df = " + std::to_string(absorbed_df) + " must be >= 0.");
   if (!(replicate_tolerance >= 0.0 && std::isfinite(replicate_tolerance)))
     return fail("FitOptions::replicate_tolerance = " + FormatDouble(replicate_tolerance) +
                 " must be finite and >= 0.");

@@ -487,8 +487,13 @@ TEST(CommonPackings, SurfacesSeeTheParametersNotThePackings) {
     EXPECT_EQ(b.level_pellets, 0);  // round 1: no earlier pellets at the centre
     EXPECT_EQ(b.level_shift, 0.0);
   }
-  // The fit is on the 15 distinct points' means over the 2 packings.
-  EXPECT_EQ(crn.models[0].num_runs, 15);
+  // The block model's fit of the 30 runs: the 2 packings' effects absorb 1 df, and its pure
+  // error is the point x packing interaction, the residual SD of the two-way layout.
+  EXPECT_EQ(crn.models[0].num_runs, 30);
+  EXPECT_EQ(crn.models[0].Row("Residual")->df, 30 - 10 - 1);
+  EXPECT_EQ(crn.models[0].Row("Pure Error")->df, 14);
+  EXPECT_EQ(crn.models[0].Row("Lack of Fit")->df, 5);
+  EXPECT_NEAR(std::sqrt(crn.models[0].Row("Pure Error")->ms), crn.blocks[0].residual_sd, 1e-12);
   EXPECT_EQ(crn.design_runs.size(), 30u);
   EXPECT_TRUE(crn.blocks[2].points == 0 || std::isnan(crn.blocks[2].block_sd));  // springiness undefined
   EXPECT_FALSE(crn.models[2].ok());
@@ -563,7 +568,7 @@ TEST(CommonPackings, EarlierPelletsAtTheCentreSetTheLevel) {
   const RoundResult& first = m.rounds[0];
   const RoundResult& second = m.rounds[1];
   EXPECT_TRUE(second.pooled_runs.empty()) << "raw earlier runs would mix packings into the shape";
-  EXPECT_EQ(second.models[0].num_runs, 15);
+  EXPECT_EQ(second.models[0].num_runs, 30);
   ASSERT_TRUE(first.confirmation_runs.empty());
   for (std::size_t k = 0; k < 2; ++k) {
     const PackingBlocks& b = second.blocks[k];

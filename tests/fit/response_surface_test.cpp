@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "fit_test_support.h"
 #include "pelletcal/fit/response_surface.h"
 
@@ -130,6 +132,66 @@ TEST(FitResponseSurface, ReplicatesAnywhereGivePureError) {
   // Pairs differ by 0.4, 0.2, 0.3, 0.1: SS = sum d^2 / 2.
   EXPECT_NEAR(pe->ss, (0.16 + 0.04 + 0.09 + 0.01) / 2.0, 1e-14);
   EXPECT_EQ(r.Row("Lack of Fit")->df, 8 - 3);
+}
+
+TEST(FitResponseSurface, AbsorbedBlockDegreesOfFreedomGiveTheBlockModel) {
+  // A complete block design: the 9 distinct points of a 2-factor CCD on each of 3 blocks. The
+  // runs with each block's mean effect taken out, fitted with 2 df absorbed, must give the
+  // ordinary least squares of the quadratic plus block dummy columns: the same slopes, SSE,
+  // residual df and standard errors.
+  const Eigen::MatrixXd points = Ccd(2, std::sqrt(2.0), 1);
+  const int k = 3;
+  const auto p = points.rows();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  const double block[k] = {1.5, -0.7, 0.4};
+  Eigen::MatrixXd x(p * k, 2), y(p, k);
+  for (Eigen::Index i = 0; i < p; ++i)
+    for (int s = 0; s < k; ++s) {
+      x.row(i * k + s) = points.row(i);
+      const double a = points(i, 0), b = points(i, 1);
+      y(i, s) = 3.0 + 1.2 * a - 0.8 * b + 0.5 * a * b - 0.3 * a * a + block[s] + noise(rng);
+    }
+  Eigen::VectorXd adjusted(p * k), raw(p * k);
+  const Eigen::RowVectorXd effect = y.colwise().mean().array() - y.mean();
+  for (Eigen::Index i = 0; i < p; ++i)
+    for (int s = 0; s < k; ++s) {
+      adjusted[i * k + s] = y(i, s) - effect[s];
+      raw[i * k + s] = y(i, s);
+    }
+  FitOptions options;
+  options.absorbed_df = k - 1;
+  const FitReport r = FitResponseSurface(x, adjusted, {}, "y", options);
+  ASSERT_TRUE(r.ok()) << r.message;
+
+  const std::vector<Term> terms = ModelTerms(2, ModelOrder::kQuadratic);
+  Eigen::MatrixXd full(p * k, static_cast<Eigen::Index>(terms.size()) + k - 1);
+  for (Eigen::Index row = 0; row < p * k; ++row) {
+    for (std::size_t t = 0; t < terms.size(); ++t) {
+      double v = 1.0;
+      for (int f = 0; f < 2; ++f) v *= std::pow(x(row, f), terms[t].powers[static_cast<std::size_t>(f)]);
+      full(row, static_cast<Eigen::Index>(t)) = v;
+    }
+    for (int s = 1; s < k; ++s) full(row, static_cast<Eigen::Index>(terms.size()) + s - 1) = row % k == s ? 1.0 : 0.0;
+  }
+  const Eigen::VectorXd b = full.colPivHouseholderQr().solve(raw);
+  const Eigen::VectorXd e = raw - full * b;
+  const int df = static_cast<int>(p * k - full.cols());
+  const Eigen::MatrixXd inverse = (full.transpose() * full).inverse();
+  EXPECT_EQ(r.Row("Residual")->df, df);
+  EXPECT_NEAR(r.Row("Residual")->ss, e.squaredNorm(), 1e-10);
+  EXPECT_EQ(r.Row("Pure Error")->df, static_cast<int>((p - 1) * (k - 1)));
+  EXPECT_EQ(r.Row("Cor Total")->df, static_cast<int>(p * k - 1 - (k - 1)));
+  for (std::size_t t = 1; t < terms.size(); ++t) {  // every term but the intercept
+    const auto j = static_cast<Eigen::Index>(t);
+    EXPECT_NEAR(r.model.coefficients[j], b[j], 1e-10) << t;
+    EXPECT_NEAR(r.coefficients[t].std_error, std::sqrt(e.squaredNorm() / df * inverse(j, j)), 1e-10) << t;
+  }
+  FitOptions bad;
+  bad.absorbed_df = -1;
+  EXPECT_FALSE(bad.IsValid(nullptr));
+  options.absorbed_df = static_cast<int>(p * k) - 6;  // no residual df left
+  EXPECT_EQ(FitResponseSurface(x, adjusted, {}, "y", options).status, FitStatus::kTooFewRuns);
 }
 
 TEST(FitResponseSurface, NoReplicatesMeansNoLackOfFitRows) {

@@ -110,13 +110,17 @@ void ShiftIntercept(fit::FitReport& report, double shift) {
   }
 }
 
-// With common packings, the surface of one response with the packing as a block. The
-// design is a complete block design (every distinct point on every packing), so the
-// quadratic fitted to the points' means over the k packings has exactly the slope and
-// curvature coefficients of the model with a block term per packing, and its intercept is
-// the block model's with the packing effects summing to zero: the shape is free of the
-// packing effects, the level carries their mean. A point where the response is undefined on
-// some packing is left out of this response's fit (the blocks stay complete).
+// With common packings, the surface of one response with the packing as a block,
+// y_ps = f(x_p) + b_s + e_ps. The design is a complete block design (every distinct point on
+// every packing), so the block columns are orthogonal to the centred quadratic: fitting the
+// quadratic to the runs with each packing's effect taken out (y_ps - mean of packing s + grand
+// mean), with those k - 1 degrees of freedom absorbed, is the block model's fit: its slopes
+// and curvatures (the same as the quadratic through the points' means), its residual and its
+// pure error (the point x packing interaction). The shape is free of the packing effects; the
+// level (intercept) carries their mean. The residual keeps the interaction: the packings
+// differ in shape as well as in level (docs/calibrate.md), and a fit to the 15 means alone
+// would hide that from its own residual. A point where the response is undefined on some
+// packing is left out of this response's fit (the blocks stay complete).
 fit::FitReport FitOnCommonPackings(const RoundResult& rr, const ResponseMapping& resp,
                                    const std::vector<std::string>& coded_names, PackingBlocks* blocks) {
   const int k = rr.common_packings;
@@ -128,15 +132,22 @@ fit::FitReport FitOnCommonPackings(const RoundResult& rr, const ResponseMapping&
     if (finite) complete.push_back(p);
   }
   const auto n = static_cast<Eigen::Index>(complete.size());
-  Eigen::MatrixXd y(n, k), x(n, kNumFactors);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    x.row(i) = rr.design_points.row(complete[static_cast<std::size_t>(i)]);
-    for (int s = 0; s < k; ++s)
+  Eigen::MatrixXd y(n, k), x(n * k, kNumFactors);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int s = 0; s < k; ++s) {
+      x.row(i * k + s) = rr.design_points.row(complete[static_cast<std::size_t>(i)]);
       y(i, s) = MetricValue(rr.design_runs[static_cast<std::size_t>(complete[static_cast<std::size_t>(i)] * k + s)], resp);
-  }
+    }
   *blocks = BlockScatter(y);
-  const Eigen::VectorXd means = n > 0 ? Eigen::VectorXd(y.rowwise().mean()) : Eigen::VectorXd();
-  fit::FitReport report = fit::FitResponseSurface(x, means, coded_names, resp.column, fit::FitOptions{});
+  Eigen::VectorXd adjusted(n * k);
+  if (n > 0) {
+    const Eigen::RowVectorXd packing_effect = y.colwise().mean().array() - y.mean();
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int s = 0; s < k; ++s) adjusted[i * k + s] = y(i, s) - packing_effect[s];
+  }
+  fit::FitOptions options;
+  options.absorbed_df = k - 1;
+  fit::FitReport report = fit::FitResponseSurface(x, adjusted, coded_names, resp.column, options);
   if (report.ok()) blocks->fitted_centre = report.model.Predict(Eigen::VectorXd::Zero(kNumFactors));
   return report;
 }

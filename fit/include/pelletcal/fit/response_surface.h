@@ -50,6 +50,11 @@ struct FitOptions {
   // Two design rows are replicates (for pure error) when all coded coordinates differ by
   // less than this.
   double replicate_tolerance = 1e-9;
+  // Degrees of freedom the caller spent on `y` before the fit, e.g. the k - 1 block effects
+  // of a complete block design subtracted from every run (y_ps - packing mean + grand mean):
+  // the fit is then the block model's (its slopes, SS and residual), and these come off the
+  // residual, pure-error and total df. 0: an ordinary fit (the ANOVA equals statsmodels').
+  int absorbed_df = 0;
   bool IsValid(std::string* error) const;
 };
 
@@ -110,6 +115,7 @@ struct FitReport {
   ResponseSurface model;
   int num_runs = 0;
   int rank = 0;                             // numerical rank of the model matrix
+  int absorbed_df = 0;                      // FitOptions::absorbed_df: residual df = num_runs - terms - this
   std::vector<Coefficient> coefficients;    // same order as model.terms
   std::vector<AnovaRow> anova;              // Model, terms..., Residual, [Lack of Fit, Pure Error,] Cor Total
   FitStatistics statistics;
