@@ -402,11 +402,48 @@ static nlohmann::json PackingJson(const RoundResult& r) {
   return j;
 }
 
+// With common packings, per response: the between-packing (block) SD and the residual SD of
+// the design runs, in the response's report unit, and the level correction at the centre.
+static nlohmann::json PackingBlocksJson(const RoundResult& r, const calibration::CampaignPlan& plan) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t k = 0; k < r.blocks.size() && k < plan.responses.size(); ++k) {
+    const calibration::PackingBlocks& b = r.blocks[k];
+    j[plan.responses[k].column] = {{"points", b.points},
+                                   {"packings", b.packings},
+                                   {"block_sd", FiniteOrNullJson(b.block_sd)},
+                                   {"residual_sd", FiniteOrNullJson(b.residual_sd)},
+                                   {"fitted_centre", FiniteOrNullJson(b.fitted_centre)},
+                                   {"level_pellets", b.level_pellets},
+                                   {"level_mean", FiniteOrNullJson(b.level_mean)},
+                                   {"level_shift", b.level_shift},
+                                   {"unit", std::string(plan.responses[k].metric->report_unit)}};
+  }
+  return j;
+}
+
+// "hardness_N: between packings SD 0.42, residual SD 0.05, level +0.1 from 30 pellets" per
+// response of a round with common packings; "" otherwise.
+std::string PackingBlocksText(const RoundResult& r, const calibration::CampaignPlan& plan) {
+  if (r.common_packings <= 0) return "";
+  std::string text = "design points on " + std::to_string(r.common_packings) + " common packings;";
+  for (std::size_t k = 0; k < r.blocks.size() && k < plan.responses.size(); ++k) {
+    const calibration::PackingBlocks& b = r.blocks[k];
+    auto num = [](double v) { return std::isfinite(v) ? FormatNumber(v, 3) : std::string("-"); };
+    text += std::string(k ? "," : "") + " " + plan.responses[k].column + " between-packing SD " + num(b.block_sd) +
+            ", residual SD " + num(b.residual_sd);
+    if (b.level_pellets > 0)
+      text += ", level " + std::string(b.level_shift >= 0 ? "+" : "") + num(b.level_shift) + " from " +
+              std::to_string(b.level_pellets) + " pellets at the centre";
+  }
+  return text;
+}
+
 std::string DecisionText(const RoundResult& round, const calibration::CampaignPlan& plan) {
   std::string text = OutcomeText(round, plan);
   if (round.quasi_static_reruns > 0)
     text += "; " + std::to_string(round.quasi_static_reruns) +
             " runs failed the quasi-static check and were repeated on the same packing at a lower plate speed";
+  if (round.common_packings > 0) text += "; " + PackingBlocksText(round, plan);
   return text;
 }
 
@@ -506,6 +543,8 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                                                     {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
                                                     {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
                          {"quasi_static_reruns", r.quasi_static_reruns},
+                         {"common_packings", r.common_packings},
+                         {"packing_blocks", PackingBlocksJson(r, plan)},
                          {"packing", PackingJson(r)},
                          {"decision", DecisionText(r, plan)}});
   j["round_decisions"] = decisions;

@@ -42,6 +42,9 @@ std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const
 
 // The sentence reports give for a round's decision and for a moisture content's outcome.
 std::string DecisionText(const calibration::RoundResult& round, const calibration::CampaignPlan& plan);
+// With common packings, the round's between-packing and residual SD per response (and its
+// level correction) in words; "" for a round without.
+std::string PackingBlocksText(const calibration::RoundResult& round, const calibration::CampaignPlan& plan);
 std::string MoistureMessage(const calibration::MoistureResult& m, const calibration::CampaignPlan& plan);
 
 // JSON document of one moisture content's decisions (stored in the archive and printed).

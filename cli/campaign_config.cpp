@@ -194,6 +194,11 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         if (!(plan.shrink > 0 && plan.shrink <= 1)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.shrink) + " must be in (0, 1]");
       } else if (k == "pool_earlier_runs") {
         plan.pool_earlier_runs = Bool(node, full, path);
+      } else if (k == "common_packings") {
+        const auto v = Integer(node, full, path);
+        if (v < 0 || v > 50)
+          throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 0..50 (0: a packing per design run)");
+        plan.common_packings = static_cast<int>(v);
       } else if (k == "seed") {
         const auto v = Integer(node, full, path);
         if (v < 0) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be >= 0");
@@ -217,7 +222,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, common_packings, seed, alpha, centre_points, region)");
       }
     }
   }

@@ -232,6 +232,9 @@ std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, c
     b << "<li>moisture " << m.moisture_pct << " %: " << XmlEscape(MoistureMessage(m, plan)) << "<ol>";
     for (const auto& r : m.rounds)
       b << "<li>" << r.design_runs.size() << " design runs"
+        << (r.common_packings > 0 ? " (" + std::to_string(r.design_points.rows()) + " points on " +
+                                        std::to_string(r.common_packings) + " common packings)"
+                                  : std::string())
         << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
         << ", " << r.verification_runs.size() << " verification pellets: " << XmlEscape(DecisionText(r, plan)) << "</li>";
     b << "</ol></li>";
@@ -334,6 +337,7 @@ int RunCalibrate(const CalibrateOptions& o) {
     j["results"] = nlohmann::json::array();
     for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, plan, false));
     j["wall_s"] = result.wall_s;
+    j["common_packings"] = plan.common_packings;
     if (!run.resolution.empty()) {
       j["resolution_check"] = nlohmann::json::array();
       for (const auto& check : run.resolution) j["resolution_check"].push_back(ResolutionCheckToJson(check, plan));
@@ -379,6 +383,10 @@ int RunCalibrate(const CalibrateOptions& o) {
       out << "\n";
     }
     for (const auto& check : run.resolution) out << ResolutionCheckText(check, plan);
+    for (const auto& m : result.results)
+      for (const auto& r : m.rounds)
+        if (r.common_packings > 0)
+          out << "moisture " << m.moisture_pct << " %, round " << r.round << ": " << PackingBlocksText(r, plan) << "\n";
     for (const auto& m : result.results)
       out << "moisture " << m.moisture_pct << " %: " << MoistureMessage(m, plan) << " (" << m.runs << " runs, "
           << FormatNumber(m.wall_s, 3) << " s)\n";

@@ -179,6 +179,58 @@ TEST(CalibrateCommand, MissedVerificationTriggersARefinementRound) {
   EXPECT_EQ(m["round_decisions"][1]["design_run_count"], 23);
 }
 
+TEST(CalibrateCommand, CommonPackingsShareTheDesignPackingsAndResume) {
+  TempDir dir;
+  const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
+                                                           {"max_rounds = 3", "max_rounds = 2\ncommon_packings = 2"}});
+  std::vector<std::string> args = CalibrateArgs(dir, config);
+  args.insert(args.end(), {"--html", dir.File("report.html")});
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_EQ(r.exit_code, 4) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["common_packings"], 2);
+  const json& m = j["results"][0];
+  ASSERT_EQ(m["rounds_run"], 2);
+  for (const json& d : m["round_decisions"]) {
+    EXPECT_EQ(d["common_packings"], 2);
+    EXPECT_EQ(d["design_run_count"], 30);  // 15 distinct points x 2 packings
+    EXPECT_EQ(d["pooled_run_count"], 0);   // raw earlier runs would mix packings
+    const json& b = d["packing_blocks"]["hardness_N"];
+    EXPECT_EQ(b["points"], 15);
+    EXPECT_EQ(b["packings"], 2);
+    EXPECT_GE(b["block_sd"].get<double>(), 0.0);
+    EXPECT_GE(b["residual_sd"].get<double>(), 0.0);
+    EXPECT_EQ(b["unit"], "N");
+    EXPECT_NE(d["decision"].get<std::string>().find("common packings"), std::string::npos);
+  }
+  // Round 2's level rests on round 1's three pellets at its centre as well.
+  EXPECT_EQ(m["round_decisions"][0]["packing_blocks"]["hardness_N"]["level_pellets"], 0);
+  EXPECT_EQ(m["round_decisions"][1]["packing_blocks"]["hardness_N"]["level_pellets"], 3);
+  const std::string journal = dir.File("campaign.h5.runs");
+  EXPECT_EQ(CountRunFiles(journal), 2 * 33);
+  int first = 0, last = 0;
+  for (const auto& e : fs::directory_iterator(journal)) {
+    first += e.path().filename().string().rfind("m10-r1-design-01-p1-", 0) == 0;
+    last += e.path().filename().string().rfind("m10-r2-design-15-p2-", 0) == 0;
+  }
+  EXPECT_EQ(first, 1);
+  EXPECT_EQ(last, 1);
+  EXPECT_NE(ReadFile(dir.File("report.html")).find("2 common packings"), std::string::npos);
+
+  // The same command again reads every run back (keys are unique and stable).
+  const ProgramOutput again = RunPelletcal(args);
+  ASSERT_EQ(again.exit_code, 4) << again.err;
+  const json b = json::parse(again.out);
+  EXPECT_EQ(b["runs_simulated"], 0);
+  EXPECT_EQ(b["runs_resumed"], 2 * 33);
+  EXPECT_EQ(Comparable(j), Comparable(b));
+  std::vector<std::string> table = CalibrateArgs(dir, config);
+  table.back() = "table";
+  const ProgramOutput text = RunPelletcal(table);
+  EXPECT_NE(text.out.find("moisture 10 %, round 2: design points on 2 common packings;"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find(" hardness_N between-packing SD "), std::string::npos) << text.out;
+}
+
 TEST(CalibrateCommand, PoolingCanBeSwitchedOff) {
   TempDir dir;
   const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
