@@ -344,7 +344,9 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
     nlohmann::json l = {{"particle_radius_m", level.particle_radius_m},
                         {"pellets", level.runs.size()},
                         {"requested_packing", PackingSummaryJson(level.requested)},
-                        {"achieved_packing", PackingSummaryJson(level.achieved)}};
+                        {"achieved_packing", PackingSummaryJson(level.achieved)},
+                        {"quasi_static_reruns", level.quasi_static_reruns},
+                        {"quasi_static_failures", level.quasi_static_failures}};
     nlohmann::json responses = nlohmann::json::object();
     for (std::size_t k = 0; k < plan.responses.size() && k < level.responses.size(); ++k) {
       const calibration::ResponseStats& s = level.responses[k];
@@ -370,7 +372,9 @@ std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const
   for (const calibration::ResolutionLevel& level : check.levels) {
     text += "  " + FormatNumber(level.particle_radius_m * 1e3, 3) + " mm (" + std::to_string(level.runs.size()) +
             " pellets, solid fraction " + FormatNumber(level.achieved.solid_fraction, 3) + ", " +
-            FormatNumber(level.achieved.bonds_per_particle, 3) + " bonds per sphere):";
+            FormatNumber(level.achieved.bonds_per_particle, 3) + " bonds per sphere, " +
+            std::to_string(level.quasi_static_reruns) + " repeated slower, " +
+            std::to_string(level.quasi_static_failures) + " not quasi-static):";
     for (std::size_t k = 0; k < plan.responses.size(); ++k)
       text += (k ? "," : "") + std::string(" ") + plan.responses[k].column + " " +
               FormatNumber(level.shift_percent[k], 3) + " % [" + FormatNumber(level.shift_low_percent[k], 3) + ", " +

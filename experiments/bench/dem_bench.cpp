@@ -114,6 +114,9 @@ int main(int argc, char** argv) {
 
   SimulationConfig config;
   config.pellet = pelletcal::core::SamplePelletPreset();
+  // The mould packing, as in every earlier figure of this benchmark (the README compares
+  // them); the engine's cost per particle-step hardly depends on how the packing was made.
+  config.pellet.packing = pelletcal::core::PackingMethod::kMould;
   if (skin > 0.0) config.numerics.skin_fraction = skin;
   std::printf("reference: sample pellet %.2f x %.2f mm, R %.2f mm, plate speed %.3g m/s, safety %.2f\n",
               1e3 * config.pellet.diameter_m, 1e3 * config.pellet.height_m,

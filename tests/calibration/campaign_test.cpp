@@ -306,6 +306,32 @@ TEST(ResolutionCheck, FinerSpheresOnMatchedPackingsReportTheShiftWithItsInterval
   EXPECT_THROW(RunResolutionCheck(plan, m, options, executor), PlanError);
 }
 
+TEST(ResolutionCheck, FinerPelletsFollowTheQuasiStaticRules) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.quasi_static_reruns = 1;
+  FakeExecutor executor(Quadratic);
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  ASSERT_TRUE(m.verified());
+  // From now on only runs at half the campaign's speed pass the check.
+  executor.quasi_static_speed = 0.5 * plan.simulation.tpa.plate_speed_m_s;
+  ResolutionOptions options;
+  options.particle_radii_m = {0.3e-3};
+  options.pellets = 4;
+  const ResolutionCheck check = RunResolutionCheck(plan, m, options, executor);
+  const ResolutionLevel& level = check.levels.at(0);
+  EXPECT_EQ(level.quasi_static_reruns, 4);
+  EXPECT_EQ(level.quasi_static_failures, 0);
+  EXPECT_EQ(level.runs.front().key, "m10-resolution-0.3mm-1-slow1");
+  // Slower still: one repeat is not enough, and the failures are counted (a new executor: the
+  // same check again uses the same seeds).
+  FakeExecutor stricter(Quadratic);
+  stricter.quasi_static_speed = 0.2 * plan.simulation.tpa.plate_speed_m_s;
+  const ResolutionCheck strict = RunResolutionCheck(plan, m, options, stricter);
+  EXPECT_EQ(strict.levels.at(0).quasi_static_reruns, 4);
+  EXPECT_EQ(strict.levels.at(0).quasi_static_failures, 4);
+}
+
 TEST(Campaign, UnreachableTargetIsReportedUnreachable) {
   CampaignPlan plan = Plan();
   plan.max_rounds = 2;

@@ -55,40 +55,6 @@ std::string VerificationRunKey(int moisture, int round, int kind, int index) {
   return key;
 }
 
-bool PassedQuasiStatic(const RunRecord& run) {
-  const auto it = run.metrics_si.find("qs_pass");
-  return it != run.metrics_si.end() && it->second == 1.0;
-}
-
-// Runs `batch`. With require_quasi_static, a run that failed the check is run again on the
-// same packing at half the plate speed, up to plan.quasi_static_reruns times, and the slower
-// record replaces it ("<key>-slow1", "-slow2", ...). A failed simulation is not repeated.
-std::vector<RunRecord> RunQuasiStatic(const CampaignPlan& plan, RunExecutor& executor, std::vector<PlannedRun> batch,
-                                      int* reruns) {
-  std::vector<RunRecord> records = executor.Run(batch);
-  if (!plan.require_quasi_static) return records;
-  std::vector<std::string> base_keys;
-  for (const PlannedRun& run : batch) base_keys.push_back(run.key);
-  for (int pass = 1; pass <= plan.quasi_static_reruns; ++pass) {
-    std::vector<PlannedRun> slower;
-    std::vector<std::size_t> where;
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      if (!records[i].ok || PassedQuasiStatic(records[i])) continue;
-      PlannedRun& run = batch[i];
-      run.key = base_keys[i] + "-slow" + std::to_string(pass);
-      run.config.tpa.plate_speed_m_s *= 0.5;
-      run.config.analysis.averaging_window_s *= 2.0;
-      slower.push_back(run);
-      where.push_back(i);
-    }
-    if (slower.empty()) break;
-    executor.ExpectRuns(static_cast<int>(slower.size()));
-    std::vector<RunRecord> again = executor.Run(slower);
-    for (std::size_t k = 0; k < where.size(); ++k) records[where[k]] = std::move(again[k]);
-    *reruns += static_cast<int>(slower.size());
-  }
-  return records;
-}
 
 void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
   for (const auto& run : runs)
@@ -387,6 +353,38 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
 }
 
 }  // namespace
+
+bool PassedQuasiStatic(const RunRecord& run) {
+  const auto it = run.metrics_si.find("qs_pass");
+  return it != run.metrics_si.end() && it->second == 1.0;
+}
+
+std::vector<RunRecord> RunQuasiStatic(const CampaignPlan& plan, RunExecutor& executor, std::vector<PlannedRun> batch,
+                                      int* reruns) {
+  std::vector<RunRecord> records = executor.Run(batch);
+  if (!plan.require_quasi_static) return records;
+  std::vector<std::string> base_keys;
+  for (const PlannedRun& run : batch) base_keys.push_back(run.key);
+  for (int pass = 1; pass <= plan.quasi_static_reruns; ++pass) {
+    std::vector<PlannedRun> slower;
+    std::vector<std::size_t> where;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (!records[i].ok || PassedQuasiStatic(records[i])) continue;
+      PlannedRun& run = batch[i];
+      run.key = base_keys[i] + "-slow" + std::to_string(pass);
+      run.config.tpa.plate_speed_m_s *= 0.5;
+      run.config.analysis.averaging_window_s *= 2.0;
+      slower.push_back(run);
+      where.push_back(i);
+    }
+    if (slower.empty()) break;
+    executor.ExpectRuns(static_cast<int>(slower.size()));
+    std::vector<RunRecord> again = executor.Run(slower);
+    for (std::size_t k = 0; k < where.size(); ++k) records[where[k]] = std::move(again[k]);
+    *reruns += static_cast<int>(slower.size());
+  }
+  return records;
+}
 
 int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
   int failures = 0;

@@ -105,7 +105,9 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
       batch.push_back(std::move(run));
     }
     executor.ExpectRuns(pellets);
-    out.runs = executor.Run(batch);
+    // The same quasi-static rules as the campaign's runs: a finer pellet is not exempt.
+    out.runs = RunQuasiStatic(plan, executor, std::move(batch), &out.quasi_static_reruns);
+    out.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(out.runs) : 0;
     for (const RunRecord& run : out.runs)
       if (!run.ok) throw std::runtime_error("resolution check: run " + run.key + " failed: " + run.message);
     out.achieved = SummarizePackings(out.runs);

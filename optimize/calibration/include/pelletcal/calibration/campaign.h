@@ -61,6 +61,13 @@ class RunExecutor {
 double MetricValue(const RunRecord& run, const ResponseMapping& response);
 // Runs that failed the quasi-static check, or carry no verdict of it ("qs_pass" missing).
 int CountQuasiStaticFailures(const std::vector<RunRecord>& runs);
+bool PassedQuasiStatic(const RunRecord& run);
+// Runs `batch`. With plan.require_quasi_static, a run that failed the check is run again on
+// the same packing at half the plate speed (and twice the averaging window), up to
+// plan.quasi_static_reruns times, and the slower record replaces it ("<key>-slow1", "-slow2",
+// ...); *reruns counts the repeats. A failed simulation is not repeated.
+std::vector<RunRecord> RunQuasiStatic(const CampaignPlan& plan, RunExecutor& executor, std::vector<PlannedRun> batch,
+                                      int* reruns);
 
 // Where a delta's confidence interval lies against the tolerance band [-tol, +tol].
 enum class Verdict {

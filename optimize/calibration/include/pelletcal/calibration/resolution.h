@@ -29,7 +29,9 @@ struct ResolutionLevel {
   double particle_radius_m = 0.0;
   PackingSummary requested;              // what the packings were asked for (the base's)
   PackingSummary achieved;               // what they reached
-  std::vector<RunRecord> runs;
+  std::vector<RunRecord> runs;           // after the plan's quasi-static repeats
+  int quasi_static_reruns = 0;           // runs repeated at a lower plate speed
+  int quasi_static_failures = 0;         // runs that still fail (or lack) the check
   // Per response (plan order): the statistics against the measured value, and the shift of the
   // mean against the calibration resolution's, (mean - base) / base * 100, with its Welch
   // interval at the plan's confidence.
