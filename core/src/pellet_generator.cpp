@@ -30,6 +30,7 @@ constexpr long kStallWindow = 400;         // FIRE iterations per progress check
 // flat faces 8.5 diameters apart), where FIRE converges slowly but steadily: at 400 iterations
 // per check the 0.5 mm sample pellet was declared jammed at 0.6007 and relaxes at 2000.
 constexpr long kCarvedStallWindow = 2000;
+constexpr int kCarvedAttempts = 4;         // random starts before a carved request is refused
 constexpr double kJamBackOff = 2e-3;       // relative radius reduction below the jamming bracket
 
 // Uniform grid over the mould for insertion tests and point sampling; head/next lists.
@@ -482,15 +483,12 @@ Packing GenerateCarvedPacking(const PelletOptions& o) {
   pk.x.resize(n_box);
   pk.y.resize(n_box);
   pk.z.resize(n_box);
-  for (std::size_t k = 0; k < n_box; ++k) {
-    pk.x[k] = rng.Uniform(0.0, lx);
-    pk.y[k] = rng.Uniform(0.0, lx);
-    pk.z[k] = rng.Uniform(0.0, lz);
-  }
 
   // Growth from the insertion fraction to the full radius in stages, each relaxed. The
   // spheres start at random (overlapping) places: at phi = 0.30 the first relaxation removes
-  // the overlaps as fast as random sequential addition would avoid them.
+  // the overlaps as fast as random sequential addition would avoid them. Close to the
+  // densest packing between the faces a random start can jam where another does not: up to
+  // kCarvedAttempts starts are tried, each drawn from the same seeded stream (reproducible).
   const double phi_box = static_cast<double>(n_box) * mean_volume / box;
   const double scale = std::min(1.0, std::cbrt(kRsaSolidFraction / phi_box));
   pk.rsa_radius_scale = scale;
@@ -501,31 +499,42 @@ Packing GenerateCarvedPacking(const PelletOptions& o) {
   };
   const double stage_tol = kStageTolerance * mean_radius;
   const int stages = scale < 1.0 ? kGrowthStages : 1;
-  for (int s = 1; s <= stages; ++s) {
-    const double f = scale + (1.0 - scale) * static_cast<double>(s) / stages;
-    set_scale(f);
-    if (relaxer.Relax(stage_tol, kStageIterations, &pk.relaxation_iterations) >= stage_tol) {
-      std::ostringstream msg;
-      if (o.particle_count > 0) msg << "pellet.particle_count = " << o.particle_count << " (solid fraction " << phi << ")";
-      else msg << "pellet.solid_fraction = " << o.solid_fraction;
-      msg << ": the carved packing jammed at a solid fraction of " << phi_box * f * f * f
-          << " (flat end faces lower the densest random packing, the more the shorter the pellet:"
-          << " ~0.62 at a height of 8.5 diameters, ~0.57 at 3); ask less, or pellet.packing = \"mould\"";
-      pk.message = msg.str();
-      return pk;
+  double jammed_at = 0.0;  // 0: grown to the full radius
+  for (int attempt = 1; attempt <= kCarvedAttempts; ++attempt) {
+    pk.growth_attempts = attempt;
+    for (std::size_t k = 0; k < n_box; ++k) {
+      pk.x[k] = rng.Uniform(0.0, lx);
+      pk.y[k] = rng.Uniform(0.0, lx);
+      pk.z[k] = rng.Uniform(0.0, lz);
+    }
+    jammed_at = 0.0;
+    for (int s = 1; s <= stages && jammed_at == 0.0; ++s) {
+      const double f = scale + (1.0 - scale) * static_cast<double>(s) / stages;
+      set_scale(f);
+      if (relaxer.Relax(stage_tol, kStageIterations, &pk.relaxation_iterations) >= stage_tol)
+        jammed_at = phi_box * f * f * f;
+    }
+    if (jammed_at == 0.0) {
+      // Stages are relaxed to 1e-3 R; the final packing must reach 1e-6 R, which a start that
+      // ended just at its jamming point does not.
+      pk.max_overlap_ratio =
+          relaxer.Relax(kFinalTolerance * mean_radius, kFinalIterations, &pk.relaxation_iterations) / mean_radius;
+      if (pk.max_overlap_ratio <= kAcceptTolerance) break;
+      jammed_at = phi_box;
     }
   }
-  pk.growth_stages = stages;
-  pk.radius_scale = 1.0;
-  pk.max_overlap_ratio =
-      relaxer.Relax(kFinalTolerance * mean_radius, kFinalIterations, &pk.relaxation_iterations) / mean_radius;
-  if (pk.max_overlap_ratio > kAcceptTolerance) {
+  if (jammed_at > 0.0) {
     std::ostringstream msg;
-    msg << "pellet: " << n_box << " spheres could not be relaxed to a force-free packing in the periodic box"
-        << " (residual overlap " << pk.max_overlap_ratio << " R)";
+    if (o.particle_count > 0) msg << "pellet.particle_count = " << o.particle_count << " (solid fraction " << phi << ")";
+    else msg << "pellet.solid_fraction = " << o.solid_fraction;
+    msg << ": the carved packing jammed at a solid fraction of " << jammed_at << " in " << kCarvedAttempts
+        << " random starts (flat end faces lower the densest random packing, the more the shorter the pellet:"
+        << " ~0.62 at a height of 8.5 diameters, ~0.57 at 3); ask less, or pellet.packing = \"mould\"";
     pk.message = msg.str();
     return pk;
   }
+  pk.growth_stages = stages;
+  pk.radius_scale = 1.0;
 
   // Carve: centres wrapped into the box, measured from its axis.
   std::vector<double> measure(n_box);
@@ -565,6 +574,7 @@ Packing GenerateCarvedPacking(const PelletOptions& o) {
   carved.rsa_radius_scale = pk.rsa_radius_scale;
   carved.radius_scale = pk.radius_scale;
   carved.growth_stages = pk.growth_stages;
+  carved.growth_attempts = pk.growth_attempts;
   carved.relaxation_iterations = pk.relaxation_iterations;
   carved.max_overlap_ratio = pk.max_overlap_ratio;
   double solid = 0.0;

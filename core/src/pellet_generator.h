@@ -32,6 +32,7 @@ struct Packing {
   double radius_scale = 0.0;          // final radius / requested radius (< 1 if the mould jammed)
   double carve_measure = 0.0;         // carved packings: max(rho/(D/2), |z-H/2|/(H/2)) of the last sphere taken
   int growth_stages = 0;
+  int growth_attempts = 0;            // carved: random starts tried (a start can jam near the densest packing)
   long relaxation_iterations = 0;
   bool ok = false;
   std::string message;

@@ -208,6 +208,27 @@ TEST(PelletGenerator, CarvedPackingKeepsAnExplicitCountAndASpread) {
   ExpectCarvedWithoutOverlap(spread, o);
 }
 
+TEST(PelletGenerator, CarvedPackingRetriesAStartThatJams) {
+  // 0.5 mm spheres in the sample pellet (the demo's) sit close to the densest packing between
+  // the faces (H = 6.8 d): some random starts jam at the full radius. Seeds 4 and 40 did on
+  // their first start (residual overlap 5e-4 and 7e-4 R after the final relaxation).
+  PelletOptions o = SamplePelletPreset();
+  o.particle_radius_m = 0.5e-3;
+  int retried = 0;
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 40u}) {
+    o.seed = seed;
+    const dem::Packing pk = dem::GeneratePacking(o);
+    ASSERT_TRUE(pk.ok) << seed << ": " << pk.message;
+    EXPECT_LE(pk.max_overlap_ratio, 1e-5);
+    EXPECT_LE(std::abs(pk.solid_fraction - 0.60), 0.005);
+    retried += pk.growth_attempts > 1;
+    if (seed == 4 || seed == 40) {
+      EXPECT_GT(pk.growth_attempts, 1) << seed;
+    }
+  }
+  EXPECT_GE(retried, 2);
+}
+
 TEST(PelletGenerator, CarvedPackingRefusesAJammedFraction) {
   PelletOptions o = SamplePelletPreset();
   o.solid_fraction = 0.66;  // above random close packing
@@ -215,6 +236,7 @@ TEST(PelletGenerator, CarvedPackingRefusesAJammedFraction) {
   EXPECT_FALSE(pk.ok);
   EXPECT_NE(pk.message.find("pellet.solid_fraction = 0.66"), std::string::npos) << pk.message;
   EXPECT_NE(pk.message.find("jammed"), std::string::npos) << pk.message;
+  EXPECT_EQ(pk.growth_attempts, 4) << "every start was tried";
 }
 
 TEST(PelletGenerator, NoParticleIsLeftWithoutABond) {
