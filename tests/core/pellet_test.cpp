@@ -87,6 +87,7 @@ TEST(PelletGenerator, ExplicitCountIsKept) {
 
 TEST(PelletGenerator, SameSeedSamePackingOtherSeedOtherPacking) {
   PelletOptions o = SamplePelletPreset();
+  ASSERT_EQ(o.packing, PackingMethod::kCarved);
   o.seed = 42;
   const dem::Packing a = dem::GeneratePacking(o);
   const dem::Packing b = dem::GeneratePacking(o);
@@ -166,14 +167,12 @@ TEST(PelletGenerator, CarvedPackingHasTheRequestedFractionAtEverySphereSize) {
   }
 }
 
-TEST(PelletGenerator, CarvedPackingIsFlatAtTheEndsAndDeterministic) {
+// Determinism by seed is SameSeedSamePackingOtherSeedOtherPacking's (carved is the default).
+TEST(PelletGenerator, CarvedPackingIsFlatAtTheEnds) {
   PelletOptions o = SamplePelletPreset();
   o.seed = 7;
   const dem::Packing a = dem::GeneratePacking(o);
-  const dem::Packing b = dem::GeneratePacking(o);
-  ASSERT_TRUE(a.ok && b.ok);
-  EXPECT_EQ(a.x, b.x);
-  EXPECT_EQ(a.z, b.z);
+  ASSERT_TRUE(a.ok) << a.message;
   double z_min = 1.0, z_max = -1.0;
   for (std::size_t k = 0; k < a.x.size(); ++k) {
     z_min = std::min(z_min, a.z[k] - a.r[k]);
@@ -182,10 +181,6 @@ TEST(PelletGenerator, CarvedPackingIsFlatAtTheEndsAndDeterministic) {
   // Spheres rest on both end faces.
   EXPECT_NEAR(z_min, 0.0, 1e-5 * o.particle_radius_m);
   EXPECT_NEAR(z_max, o.height_m, 1e-5 * o.particle_radius_m);
-  o.seed = 8;
-  const dem::Packing c = dem::GeneratePacking(o);
-  ASSERT_TRUE(c.ok);
-  EXPECT_NE(a.x, c.x);
 }
 
 TEST(PelletGenerator, CarvedPackingKeepsAnExplicitCountAndASpread) {
