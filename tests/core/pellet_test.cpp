@@ -136,7 +136,7 @@ void ExpectCarvedWithoutOverlap(const dem::Packing& pk, const PelletOptions& o) 
 
 TEST(PelletGenerator, CarvedPackingHasTheRequestedFractionAtEverySphereSize) {
   // The mould jams at ~0.53 for 0.4 mm spheres and lower for coarser ones; the carved packing
-  // reaches the request to within one sphere's volume at every size (the issue's +-0.005).
+  // reaches the request to within one sphere's volume at every size (and so within +-0.005).
   for (const double radius : {0.4e-3, 0.3e-3, 0.25e-3}) {
     for (const double phi : {0.50, 0.60}) {
       for (const std::uint64_t seed : {1u, 2u}) {
