@@ -391,7 +391,7 @@ static nlohmann::json PackingJson(const RoundResult& r) {
   for (const char* metric : {"solid_fraction", "bonds_per_particle"}) {
     double sum = 0.0, lo = INFINITY, hi = -INFINITY;
     int n = 0;
-    for (const auto* runs : {&r.design_runs, &r.verification_runs, &r.confirmation_runs})
+    for (const auto* runs : {&r.design_runs, &r.level_runs, &r.verification_runs, &r.confirmation_runs})
       for (const RunRecord& run : *runs) {
         const auto it = run.metrics_si.find(metric);
         if (it == run.metrics_si.end() || !std::isfinite(it->second)) continue;
@@ -541,9 +541,11 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                          {"outcome", std::string(calibration::RoundOutcomeName(r.decision.outcome))},
                          {"search_status", optimize::SearchStatusName(r.search.status)},
                          {"design_run_count", r.design_runs.size()}, {"pooled_run_count", r.pooled_runs.size()},
+                         {"level_run_count", r.level_runs.size()},
                          {"verification_run_count", r.verification_runs.size()},
                          {"confirmation_run_count", r.confirmation_runs.size()},
                          {"quasi_static_failures", {{"design", calibration::CountQuasiStaticFailures(r.design_runs)},
+                                                    {"level", calibration::CountQuasiStaticFailures(r.level_runs)},
                                                     {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
                                                     {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
                          {"quasi_static_reruns", r.quasi_static_reruns},
@@ -563,6 +565,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
       rj["levels"] = levels;
       rj["design_runs"] = RunsToJson(r.design_runs, &r.coded, plan);
       rj["pooled_runs"] = RunsToJson(r.pooled_runs, &r.pooled_coded, plan);
+      rj["level_runs"] = RunsToJson(r.level_runs, nullptr, plan);
       nlohmann::json models = nlohmann::json::array();
       for (const auto& model : r.models) models.push_back(FitReportToJson(model, ActualCoding{}));
       rj["models"] = models;

@@ -199,6 +199,11 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         if (v < 0 || v > 50)
           throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 0..50 (0: a packing per design run)");
         plan.common_packings = static_cast<int>(v);
+      } else if (k == "level_pellets") {
+        const auto v = Integer(node, full, path);
+        if (v < 0 || v > 500)
+          throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 0..500 (0: no level pellets)");
+        plan.level_pellets = static_cast<int>(v);
       } else if (k == "seed") {
         const auto v = Integer(node, full, path);
         if (v < 0) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be >= 0");
@@ -222,7 +227,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, common_packings, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
       }
     }
   }

@@ -236,6 +236,7 @@ std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, c
                                         std::to_string(r.common_packings) + " common packings)"
                                   : std::string())
         << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
+        << (r.level_runs.empty() ? std::string() : ", " + std::to_string(r.level_runs.size()) + " level pellets at the centre")
         << ", " << r.verification_runs.size() << " verification pellets: " << XmlEscape(DecisionText(r, plan)) << "</li>";
     b << "</ol></li>";
   }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <regex>
+#include <numeric>
 #include <set>
 
 #include "pelletcal/base/random.h"
@@ -52,6 +53,7 @@ class FakeExecutor : public RunExecutor {
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
       EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
       seed_of[run.key] = run.config.pellet.seed;
+      factors_of[run.key] = run.factors;
       // A quasi-static rerun repeats its run's packing on purpose, and so do the design runs
       // on common packings ("-design-NN-pS"); nothing else may.
       const bool rerun = run.key.find("-slow") != std::string::npos;
@@ -96,6 +98,7 @@ class FakeExecutor : public RunExecutor {
   std::set<std::string> keys;
   std::set<std::uint64_t> seeds;
   std::map<std::string, std::uint64_t> seed_of;  // packing seed of every run, by key
+  std::map<std::string, FactorValues> factors_of;  // actual factor values of every run, by key
   std::map<std::uint64_t, std::array<double, 2>> offsets_of_seed;  // packing effect: hardness N, work mJ
   double packing_offset_n = 0.0, packing_offset_j = 0.0;  // SD of the additive packing effect
   double run_noise_n = 0.0, run_noise_j = 0.0;            // SD of each run's own noise
@@ -450,7 +453,7 @@ TEST(RunSeed, IsStableAndDistinct) {
   EXPECT_EQ(RunSeed(2021, 10, 1, 0, 0), 7311472938431769405ULL);
   EXPECT_EQ(RunSeed(2021, 8, 2, 1, 29), 5914268498124901536ULL);
   std::set<std::uint64_t> seen;
-  for (int kind : {0, 1, 2, 3, kCommonPackingSeedKind})
+  for (int kind : {0, 1, 2, 3, kCommonPackingSeedKind, kLevelPelletSeedKind})
     for (int i = 0; i < 50; ++i) EXPECT_TRUE(seen.insert(RunSeed(1, 10, 1, kind, i)).second);
   for (std::uint64_t s : seen) EXPECT_LT(s, 1ULL << 63);
 }
@@ -627,6 +630,64 @@ TEST(CommonPackings, EarlierPelletsAtTheCentreSetTheLevel) {
   ASSERT_EQ(n.rounds.size(), 2u);
   EXPECT_EQ(n.rounds[1].blocks[0].level_pellets, 0);
   EXPECT_EQ(n.rounds[1].blocks[0].level_shift, 0.0);
+}
+
+TEST(CommonPackings, LevelPelletsSetRoundOnesLevel) {
+  CampaignPlan plan = Plan();
+  plan.common_packings = 2;
+  plan.level_pellets = 20;
+  plan.max_rounds = 1;
+  const MeasuredRow target = Target(10, Quadratic(2.2e9, 0.8e6, 1.12));
+  FakeExecutor executor(Quadratic);
+  AddPackingScatter(executor);
+  const MoistureResult m = RunCampaign(plan, {target}, {}, executor).results[0];
+  const RoundResult& r = m.rounds[0];
+  ASSERT_EQ(r.level_runs.size(), 20u);
+  std::set<std::uint64_t> design_seeds, level_seeds, pellet_seeds;
+  for (const RunRecord& run : r.design_runs) design_seeds.insert(executor.seed_of.at(run.key));
+  for (const RunRecord& run : r.verification_runs) pellet_seeds.insert(executor.seed_of.at(run.key));
+  for (int i = 0; i < 20; ++i) {
+    const std::string key = "m10-r1-level-" + std::to_string(i + 1);
+    EXPECT_EQ(r.level_runs[static_cast<std::size_t>(i)].key, key);
+    EXPECT_EQ(executor.seed_of.at(key), RunSeed(plan.seed, 10, 1, kLevelPelletSeedKind, i));
+    level_seeds.insert(executor.seed_of.at(key));
+  }
+  EXPECT_EQ(level_seeds.size(), 20u);  // fresh packings, none a design or verification one
+  for (std::uint64_t seed : level_seeds) EXPECT_EQ(design_seeds.count(seed) + pellet_seeds.count(seed), 0u);
+  // They stand at the design centre.
+  const doe::Design design = MakeRoundDesign(plan, plan.default_levels);
+  const FactorValues centre = ToActual(design.factors, Eigen::VectorXd::Zero(3));
+  for (std::size_t f = 0; f < 3; ++f) EXPECT_EQ(executor.factors_of.at("m10-r1-level-1")[f], centre[f]);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const PackingBlocks& b = r.blocks[k];
+    std::vector<double> pellets;
+    for (const RunRecord& run : r.level_runs) pellets.push_back(MetricValue(run, plan.responses[k]));
+    ASSERT_EQ(b.level_pellets, 20);
+    const double level = CorrectedCentreLevel(b.fitted_centre, 2, pellets);
+    EXPECT_NEAR(level, (2.0 * b.fitted_centre + std::accumulate(pellets.begin(), pellets.end(), 0.0)) / 22.0,
+                1e-12 * std::abs(level));
+    EXPECT_NEAR(r.models[k].model.Predict(Eigen::VectorXd::Zero(3)), level, 1e-9 * std::abs(level));
+    EXPECT_NE(b.level_shift, 0.0);
+  }
+  // The level of 22 packings is nearer the packing-free truth than that of the 2 design packings.
+  FakeExecutor exact(Quadratic);
+  CampaignPlan plain = plan;
+  plain.level_pellets = 0;
+  const RoundResult truth = RunCampaign(plain, {target}, {}, exact).results[0].rounds[0];
+  const double true_centre = truth.models[0].model.Predict(Eigen::VectorXd::Zero(3));
+  EXPECT_LT(std::abs(r.models[0].model.Predict(Eigen::VectorXd::Zero(3)) - true_centre),
+            std::abs(r.blocks[0].fitted_centre - true_centre));
+  EXPECT_EQ(m.runs, 30 + 20 + 3);
+  EXPECT_EQ(executor.expected, 30 + 20 + 3);
+
+  std::string error;
+  plan.common_packings = 0;
+  EXPECT_FALSE(plan.IsValid(&error));
+  EXPECT_NE(error.find("level_pellets = 20 needs common_packings >= 1"), std::string::npos) << error;
+  plan.common_packings = 2;
+  plan.level_pellets = 501;
+  EXPECT_FALSE(plan.IsValid(&error));
+  EXPECT_EQ(error, "level_pellets = 501 must be in 0..500");
 }
 
 TEST(BlockScatter, SeparatesThePackingsFromTheRest) {

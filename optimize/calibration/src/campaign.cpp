@@ -55,6 +55,12 @@ std::string VerificationRunKey(int moisture, int round, int kind, int index) {
   return key;
 }
 
+// Level pellets at a round's centre (plan.level_pellets): "m10-r1-level-4".
+std::string LevelRunKey(int moisture, int round, int index) {
+  char key[64];
+  std::snprintf(key, sizeof key, "m%02d-r%d-level-%d", moisture, round, index);
+  return key;
+}
 
 void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
   for (const auto& run : runs)
@@ -288,6 +294,21 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     } else {
       rr.pooled_coded.resize(0, kNumFactors);
     }
+    // A round without earlier pellets at its centre (round 1; every round without pooling)
+    // would rest its surfaces' level on the k common packings alone, so fresh pellets there
+    // set it (plan.level_pellets).
+    if (rr.common_packings > 0 && centre_runs.empty() && plan.level_pellets > 0) {
+      const FactorValues centre = ToActual(design.factors, Eigen::VectorXd::Zero(kNumFactors));
+      std::vector<PlannedRun> level_batch;
+      for (int i = 0; i < plan.level_pellets; ++i)
+        level_batch.push_back(MakeRun(plan, LevelRunKey(moisture, round, i + 1), centre,
+                                      RunSeed(plan.seed, moisture, round, kLevelPelletSeedKind, i)));
+      if (round > 1) executor.ExpectRuns(plan.level_pellets);
+      rr.level_runs = RunQuasiStatic(plan, executor, std::move(level_batch), &rr.quasi_static_reruns);
+      RequireOk(rr.level_runs, moisture);
+      centre_runs = rr.level_runs;
+      for (const RunRecord& run : rr.level_runs) earlier.push_back({centre, run});
+    }
     for (std::size_t r = 0; r < design_actual.size(); ++r) earlier.push_back({design_actual[r], rr.design_runs[r]});
 
     // 3. Response surfaces; 4. target search inside the design region.
@@ -337,7 +358,8 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     }
     if (rr.verified()) mr.chosen_round = static_cast<int>(mr.rounds.size());
     if (rr.decision.continues()) levels = rr.decision.next_levels;
-    mr.runs += static_cast<int>(rr.design_runs.size() + rr.verification_runs.size() + rr.confirmation_runs.size());
+    mr.runs += static_cast<int>(rr.design_runs.size() + rr.level_runs.size() + rr.verification_runs.size() +
+                                rr.confirmation_runs.size());
     mr.rounds.push_back(std::move(rr));
     if (mr.chosen_round < 0) mr.chosen_round = static_cast<int>(mr.rounds.size()) - 1;  // every delta undefined
     const RoundResult& chosen = mr.Chosen();
@@ -541,7 +563,8 @@ CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredR
   ValidateCampaign(plan, measured, moistures);
   // The planned count grows as rounds, extra pellets and confirmations are added.
   const int runs_per_round = DesignRunCount(plan, MakeRoundDesign(plan, plan.default_levels)) + plan.replicates;
-  executor.ExpectRuns(static_cast<int>(moistures.size()) * runs_per_round);
+  const int level_runs = plan.common_packings > 0 ? plan.level_pellets : 0;
+  executor.ExpectRuns(static_cast<int>(moistures.size()) * (runs_per_round + level_runs));
   CampaignResult result;
   for (int moisture : moistures) {
     result.results.push_back(CalibrateMoisture(plan, Measured(measured, moisture), executor, runs_per_round));

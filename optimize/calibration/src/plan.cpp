@@ -51,6 +51,10 @@ bool CampaignPlan::IsValid(std::string* error) const {
   if (quasi_static_reruns < 0 || quasi_static_reruns > 4)
     return fail("quasi_static_reruns", quasi_static_reruns, "must be in 0..4");
   if (common_packings < 0 || common_packings > 50) return fail("common_packings", common_packings, "must be in 0..50");
+  if (level_pellets < 0 || level_pellets > 500) return fail("level_pellets", level_pellets, "must be in 0..500");
+  if (level_pellets > 0 && common_packings == 0)
+    return fail("level_pellets", level_pellets,
+                "needs common_packings >= 1 (without common packings every design run has its own packing and the centre runs set the level)");
   if (!(shrink > 0.0 && shrink <= 1.0)) return fail("shrink", shrink, "must be in (0, 1]");
   auto check_levels = [&](const DesignLevels& levels, const std::string& where) {
     for (std::size_t f = 0; f < levels.size(); ++f) {

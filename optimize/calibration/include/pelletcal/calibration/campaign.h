@@ -185,6 +185,9 @@ struct RoundResult {
   Eigen::MatrixXd design_points;
   // One per response (plan order) with common packings; empty otherwise.
   std::vector<PackingBlocks> blocks;
+  // Round 1 with common packings and CampaignPlan::level_pellets: pellets on fresh packings at
+  // the design centre that set the surfaces' level (PackingBlocks::level_pellets).
+  std::vector<RunRecord> level_runs;
   // Earlier runs of this moisture content (design and verification) inside this round's
   // design sphere ||X|| <= alpha; they enter its fits (CampaignPlan::pool_earlier_runs).
   std::vector<RunRecord> pooled_runs;
@@ -216,7 +219,7 @@ struct MoistureResult {
   // The reported round: the verified one, else the one with the smallest largest |delta|.
   int chosen_round = -1;
   MoistureStatus status = MoistureStatus::kNotVerified;
-  int runs = 0;                  // design, verification and confirmation runs of every round
+  int runs = 0;                  // design, level, verification and confirmation runs of every round
   double wall_s = 0.0;           // wall time of this moisture content (resumed runs cost ~0)
   bool verified() const { return status == MoistureStatus::kVerified; }
   const RoundResult& Chosen() const { return rounds.at(static_cast<std::size_t>(chosen_round)); }
@@ -246,9 +249,11 @@ int DesignRunCount(const CampaignPlan& plan, const doe::Design& design);
 
 // Packing seed of one run: a hash of the campaign seed and the run's place in the campaign
 // (kind 0 = design run, 1 = verification pellet, 2 = confirmation pellet, 3 = resolution-check
-// pellet, 4 = common packing of a round's design runs, index = packing), so every run has its
-// own pellet and a rerun reproduces it. Fits in a signed 64-bit integer.
+// pellet, 4 = common packing of a round's design runs, index = packing, 5 = level pellet at
+// round 1's centre), so every run has its own pellet and a rerun reproduces it. Fits in a
+// signed 64-bit integer.
 inline constexpr int kCommonPackingSeedKind = 4;
+inline constexpr int kLevelPelletSeedKind = 5;
 std::uint64_t RunSeed(std::uint64_t campaign_seed, int moisture, int round, int kind, int index);
 
 struct EarlierRun {
