@@ -11,8 +11,10 @@ interval of the mean contains the new mean.
     python3 experiments/paper/fresh_seed_check.py out/paper_campaign.json --pellets 30 --jobs 2
 
 The simulation settings are the campaign file's [simulation] table (default
-experiments/paper/campaign.toml); the plate speed is the campaign's, so a run the campaign
-would have repeated more slowly is reported as not quasi-static here (counted, not hidden).
+experiments/paper/campaign.toml), judged by the campaign's quasi-static rules: the second
+compression only when a matched response is measured on it, and a pellet that fails is run
+again on its packing at half the plate speed (twice the averaging window), up to the campaign's
+`quasi_static_reruns`, as the campaign does. Pellets that still fail are counted, not hidden.
 """
 import argparse
 import concurrent.futures
@@ -53,11 +55,45 @@ def responses_of(campaign):
     return out
 
 
-def simulate(config, seed, parameters):
+# The metrics measured on the second compression (core::TpaMetricTable's second_compression flag).
+SECOND_COMPRESSION_METRICS = {"area2", "cohesiveness", "springiness", "springiness_ratio", "gumminess", "chewiness",
+                              "chewiness_ratio"}
+
+
+def judges_second_compression(campaign):
+    """The campaign's rule (docs/calibrate.md): unless [simulation.quasi_static] says otherwise, the
+    second compression is judged only when a matched response is measured on it."""
+    given = campaign["simulation"].get("quasi_static", {}).get("judge_second_compression")
+    if given is not None:
+        return bool(given)
+    for spec in campaign["responses"].values():
+        metric, weight = (spec["metric"], spec.get("weight", 1.0)) if isinstance(spec, dict) else (spec, 1.0)
+        if weight > 0 and metric in SECOND_COMPRESSION_METRICS:
+            return True
+    return False
+
+
+def simulate_quasi_static(config, seed, parameters, speed_mm_s, window_ms, reruns):
+    """One fresh pellet; repeated at half the speed while it fails the check, up to `reruns` times.
+    Returns (run, number of repeats)."""
+    run = simulate(config, seed, parameters)
+    repeats = 0
+    while not run["quasi_static"]["pass"] and repeats < reruns:
+        repeats += 1
+        extra = [f"tpa.plate_speed_mm_s={speed_mm_s / 2 ** repeats!r}"]
+        if window_ms:
+            extra.append(f"analysis.averaging_window_ms={window_ms * 2 ** repeats!r}")
+        run = simulate(config, seed, parameters, extra)
+    return run, repeats
+
+
+def simulate(config, seed, parameters, extra_sets=()):
     command = [str(PROGRAM), "simulate", "--config", config, "--format", "json", "--set", f"pellet.seed={seed}",
                "--set", f"calibration.bond_stiffness_n_m3={parameters['bond_stiffness_N_m3']!r}",
                "--set", f"calibration.critical_stress_pa={parameters['critical_stress_Pa']!r}",
                "--set", f"calibration.bond_radius_scale={parameters['bond_radius_scale']!r}"]
+    for setting in extra_sets:
+        command += ["--set", setting]
     run = json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
     return run
 
@@ -75,6 +111,11 @@ def main():
         campaign = tomllib.load(f)
     simulation = campaign["simulation"]
     simulation.setdefault("pellet", {})["loading"] = campaign["campaign"].get("loading", "axial")
+    simulation.setdefault("quasi_static", {})["judge_second_compression"] = judges_second_compression(campaign)
+    speed_mm_s = simulation.get("tpa", {}).get("plate_speed_mm_s", 25.0)
+    window_ms = simulation.get("analysis", {}).get("averaging_window_ms", 0.0)
+    reruns = campaign["campaign"].get("quasi_static_reruns", 1) if campaign["campaign"].get(
+        "require_quasi_static", True) else 0
     config = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
     write_toml(simulation, config)
     config.close()
@@ -84,9 +125,12 @@ def main():
     seeds = [FIRST_SEED + i for i in range(args.pellets)]
     try:
         with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-            jobs = {(r["moisture_pct"], s): pool.submit(simulate, config.name, s, r["parameters"])
+            jobs = {(r["moisture_pct"], s): pool.submit(simulate_quasi_static, config.name, s, r["parameters"],
+                                                         speed_mm_s, window_ms, reruns)
                     for r in results for s in seeds}
-            runs = {k: f.result() for k, f in jobs.items()}
+            done = {k: f.result() for k, f in jobs.items()}
+            runs = {k: v[0] for k, v in done.items()}
+            repeats = {k: v[1] for k, v in done.items()}
     finally:
         pathlib.Path(config.name).unlink()
 
@@ -95,9 +139,11 @@ def main():
         m = r["moisture_pct"]
         rs = [runs[(m, s)] for s in seeds]
         qs_fail = sum(1 for run in rs if not run["quasi_static"]["pass"])
-        print(f"moisture {m} % ({r['status']}): {len(rs)} fresh pellets, {qs_fail} not quasi-static by simulate's "
-              f"criteria (every segment)")
-        record[m] = {}
+        slower = sum(1 for s in seeds if repeats[(m, s)] > 0)
+        print(f"moisture {m} % ({r['status']}): {len(rs)} fresh pellets, {slower} repeated more slowly, {qs_fail} "
+              f"still not quasi-static (the campaign's criteria)")
+        record[m] = {"pellets": len(rs), "repeated_slower": slower, "not_quasi_static": qs_fail,
+                     "parameters": r["parameters"]}
         for column, key in columns.items():
             v = [run["tpa"][key] for run in rs]
             mean, sd = statistics.mean(v), statistics.stdev(v)
@@ -118,6 +164,20 @@ def main():
                     entry["inside_campaign_interval"] = inside
             if camp.get("mean") is not None:
                 line += f"  (campaign mean {camp['mean']:.4f}, n {camp.get('n')})"
+                if camp.get("sd") is not None and camp.get("n", 0) > 1:
+                    # Both means carry their pellets' scatter, so "the campaign's interval contains
+                    # the new mean" fails by chance far more often than 5 %: the fair check is the
+                    # Welch interval of the difference of the two means.
+                    se_new, se_camp = sd / math.sqrt(len(v)), camp["sd"] / math.sqrt(camp["n"])
+                    se = math.hypot(se_new, se_camp)
+                    df = se ** 4 / (se_new ** 4 / (len(v) - 1) + se_camp ** 4 / (camp["n"] - 1)) if se > 0 else 1
+                    diff = mean - camp["mean"]
+                    lo, hi = diff - t95(df) * se, diff + t95(df) * se
+                    consistent = lo <= 0.0 <= hi
+                    line += (f"\n  {'':22s} new - campaign {diff:+.4f} [{lo:+.4f}, {hi:+.4f}] (Welch 95 %): "
+                             + ("consistent" if consistent else "NOT consistent"))
+                    entry.update(difference=diff, difference_low=lo, difference_high=hi,
+                                 consistent_with_campaign=consistent)
             print(line)
             record[m][column] = entry
     if args.json:
