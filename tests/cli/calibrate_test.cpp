@@ -231,6 +231,36 @@ TEST(CalibrateCommand, CommonPackingsShareTheDesignPackingsAndResume) {
   EXPECT_NE(text.out.find(" hardness_N between-packing SD "), std::string::npos) << text.out;
 }
 
+TEST(CalibrateCommand, LevelPelletsSetRoundOnesLevelAndResume) {
+  TempDir dir;
+  const std::string config =
+      VariantConfig(dir, "c.toml", {{"max_rounds = 3", "max_rounds = 1\ncommon_packings = 2\nlevel_pellets = 4"}});
+  const std::vector<std::string> args = CalibrateArgs(dir, config);
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json j = json::parse(r.out);
+  const json& d = j["results"][0]["round_decisions"][0];
+  EXPECT_EQ(d["level_run_count"], 4);
+  EXPECT_EQ(d["design_run_count"], 30);
+  EXPECT_EQ(d["packing_blocks"]["hardness_N"]["level_pellets"], 4);
+  EXPECT_NE(d["decision"].get<std::string>().find("from 4 pellets at the centre"), std::string::npos) << d["decision"];
+  const std::string journal = dir.File("campaign.h5.runs");
+  int level = 0;
+  for (const auto& e : fs::directory_iterator(journal)) level += e.path().filename().string().rfind("m10-r1-level-", 0) == 0;
+  EXPECT_EQ(level, 4);
+  const ProgramOutput again = RunPelletcal(args);
+  ASSERT_EQ(again.exit_code, r.exit_code) << again.err;
+  const json b = json::parse(again.out);
+  EXPECT_EQ(b["runs_simulated"], 0);
+  EXPECT_EQ(Comparable(j), Comparable(b));
+
+  // Without common packings the design's own centre runs set the level: refused, one line.
+  const std::string bad = VariantConfig(dir, "bad.toml", {{"max_rounds = 3", "max_rounds = 1\nlevel_pellets = 4"}});
+  const ProgramOutput refused = RunPelletcal(CalibrateArgs(dir, bad));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("level_pellets = 4 needs common_packings >= 1"), std::string::npos) << refused.err;
+}
+
 TEST(CalibrateCommand, PoolingCanBeSwitchedOff) {
   TempDir dir;
   const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
