@@ -27,6 +27,7 @@ struct CalibrateOptions {
   std::vector<int> moistures;
   std::vector<double> predict_moisture;
   std::vector<double> resolution_mm;  // --resolution-check radii (mm)
+  int resolution_pellets = 0;         // --resolution-pellets (0: the campaign's replicates)
   int jobs = 1;
   Format format = Format::kTable;
   std::string command_line;
@@ -324,6 +325,10 @@ int RunCalibrate(const CalibrateOptions& o) {
                       FormatNumber(config.plan.simulation.pellet.particle_radius_m * 1e3) + " mm");
     options.resolution.particle_radii_m.push_back(r * 1e-3);
   }
+  if (o.resolution_pellets < 0 || o.resolution_pellets > 1000)
+    throw UserError("--resolution-pellets " + std::to_string(o.resolution_pellets) +
+                    " must be in 0..1000 (0: the campaign's replicates)");
+  options.resolution.pellets = o.resolution_pellets;
 
   const CampaignRun run = RunCampaignFromCli(config, measured, options);
   const CampaignResult& result = run.result;
@@ -427,6 +432,8 @@ void AddCalibrateCommand(CLI::App& app) {
                   "After the campaign, re-simulate each moisture content's result with these finer sphere radii (mm, "
                   "comma-separated) on packings matched in solid fraction and bonds per sphere")
       ->delimiter(',');
+  cmd->add_option("--resolution-pellets", o->resolution_pellets,
+                  "Pellets per finer radius of --resolution-check (default: the campaign's replicates)");
   AddFormatOption(cmd, &o->format);
   cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically; - for standard output)");
   cmd->add_flag("--force", o->force, "Replace existing output files (or a foreign --archive) even when they are not of their kind");

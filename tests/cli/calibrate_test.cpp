@@ -261,6 +261,30 @@ TEST(CalibrateCommand, LevelPelletsSetRoundOnesLevelAndResume) {
   EXPECT_NE(refused.err.find("level_pellets = 4 needs common_packings >= 1"), std::string::npos) << refused.err;
 }
 
+TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
+  TempDir dir;
+  const std::string config = VariantConfig(dir, "c.toml", {{"max_rounds = 3", "max_rounds = 1"}});
+  std::vector<std::string> args = CalibrateArgs(dir, config);
+  args.insert(args.end(), {"--resolution-check", "0.6,0.5", "--resolution-pellets", "2"});
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["resolution_check"].size(), 1u);
+  const json& check = j["resolution_check"][0];
+  EXPECT_EQ(check["base_particle_radius_m"], 0.7e-3);
+  ASSERT_EQ(check["levels"].size(), 2u);
+  EXPECT_NEAR(check["levels"][0]["particle_radius_m"].get<double>(), 0.6e-3, 1e-15);
+  EXPECT_NEAR(check["levels"][1]["particle_radius_m"].get<double>(), 0.5e-3, 1e-15);
+  for (const json& level : check["levels"]) {
+    EXPECT_EQ(level["pellets"], 2);
+    EXPECT_TRUE(level["responses"]["hardness_N"]["mean"].is_number());
+  }
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))
+    files += e.path().filename().string().find("-resolution-") != std::string::npos;
+  EXPECT_GE(files, 4);  // 2 per radius, plus any slower repeats
+}
+
 TEST(CalibrateCommand, PoolingCanBeSwitchedOff) {
   TempDir dir;
   const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
