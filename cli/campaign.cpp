@@ -301,7 +301,8 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
   const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %)";
   switch (round.decision.outcome) {
     case RoundOutcome::kVerified:
-      return "verified: every matched response's " + FormatNumber(100 * plan.confidence) + " % interval within +-" +
+      return "verified: every matched response's " +
+             FormatNumber(100 * plan.LookConfidence(!round.confirmation_runs.empty()), 4) + " % interval within +-" +
              FormatNumber(plan.tolerance_percent) + " %" +
              (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets");
     case RoundOutcome::kRefine:
@@ -444,6 +445,14 @@ std::string PackingBlocksText(const RoundResult& r, const calibration::CampaignP
 
 std::string DecisionText(const RoundResult& round, const calibration::CampaignPlan& plan) {
   std::string text = OutcomeText(round, plan);
+  auto futile = [&](const std::string& column, const char* what, std::size_t pellets) {
+    if (column.empty()) return;
+    text += "; " + std::string(what) + " stopped after " + std::to_string(pellets) + " pellets: even " +
+            std::to_string(std::max(plan.replicates, plan.max_replicates)) + " could not bring " + column +
+            " inside the tolerance (futility_stop)";
+  };
+  futile(round.verification_futile, "verification", round.verification_runs.size());
+  futile(round.confirmation_futile, "confirmation", round.confirmation_runs.size());
   if (round.quasi_static_reruns > 0)
     text += "; " + std::to_string(round.quasi_static_reruns) +
             " runs failed the quasi-static check and were repeated on the same packing at a lower plate speed";
@@ -525,7 +534,8 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
     // The interval at `confidence` of the signed delta from the pellets the verdict rests on
     // (the confirmation pellets when the round was confirmed).
     j["delta_interval_percent"] = delta_interval;
-    j["confidence"] = plan.confidence;
+    // The confirmation's looks are Bonferroni-corrected (CampaignPlan::LookConfidence).
+    j["confidence"] = plan.LookConfidence(!r.confirmation_runs.empty());
     j["tolerance_percent"] = plan.tolerance_percent;
     j["confirmed_on_fresh_seeds"] = !r.confirmation_runs.empty();
     j["solutions_not_unique"] = r.search.solutions_not_unique;

@@ -182,6 +182,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.quasi_static_reruns = static_cast<int>(v);
       } else if (k == "confirm_on_fresh_seeds") {
         plan.confirm_on_fresh_seeds = Bool(node, full, path);
+      } else if (k == "correct_confirmation_looks") {
+        plan.correct_confirmation_looks = Bool(node, full, path);
+      } else if (k == "futility_stop") {
+        plan.futility_stop = Bool(node, full, path);
       } else if (k == "tolerance_percent") {
         plan.tolerance_percent = Real(node, full, path);
         if (!(plan.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.tolerance_percent) + " must be > 0");
@@ -227,7 +231,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
       }
     }
   }

@@ -89,7 +89,13 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
   for (const auto& r : plan.responses) {
     header.push_back(r.column + (r.weight > 0 ? "" : " (not matched)"));
     header.push_back("simulated");
-    header.push_back("delta % [" + FormatNumber(100 * plan.confidence) + " % CI]");
+    // Confirmed rows rest on fresh pellets whose looks are Bonferroni-corrected.
+    const double confirmed = plan.LookConfidence(true);
+    header.push_back("delta % [" + FormatNumber(100 * plan.confidence) + " % CI" +
+                     (confirmed != plan.confidence && plan.confirm_on_fresh_seeds
+                          ? "; confirmed " + FormatNumber(100 * confirmed, 4) + " %"
+                          : std::string()) +
+                     "]");
   }
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
@@ -238,7 +244,10 @@ std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, c
                                   : std::string())
         << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
         << (r.level_runs.empty() ? std::string() : ", " + std::to_string(r.level_runs.size()) + " level pellets at the centre")
-        << ", " << r.verification_runs.size() << " verification pellets: " << XmlEscape(DecisionText(r, plan)) << "</li>";
+        << ", " << r.verification_runs.size() << " verification pellets"
+        << (r.confirmation_runs.empty() ? std::string()
+                                        : ", " + std::to_string(r.confirmation_runs.size()) + " confirmation pellets")
+        << ": " << XmlEscape(DecisionText(r, plan)) << "</li>";
     b << "</ol></li>";
   }
   b << "</ul>";
@@ -325,6 +334,9 @@ int RunCalibrate(const CalibrateOptions& o) {
                       FormatNumber(config.plan.simulation.pellet.particle_radius_m * 1e3) + " mm");
     options.resolution.particle_radii_m.push_back(r * 1e-3);
   }
+  if (o.resolution_pellets != 0 && o.resolution_mm.empty())
+    throw UserError("--resolution-pellets " + std::to_string(o.resolution_pellets) +
+                    " needs --resolution-check (the finer radii to run them at)");
   if (o.resolution_pellets < 0 || o.resolution_pellets > 1000)
     throw UserError("--resolution-pellets " + std::to_string(o.resolution_pellets) +
                     " must be in 0..1000 (0: the campaign's replicates)");

@@ -202,8 +202,76 @@ TEST(Campaign, AnIntervalThatCannotDecideIsNeverVerified) {
   const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
   EXPECT_EQ(m.status, MoistureStatus::kUndecided);
   EXPECT_FALSE(m.verified());
-  EXPECT_EQ(m.Chosen().verification_runs.size(), 6u);  // stopped at the cap
+  // 6 pellets at 10 % scatter cannot bring a 1 % band inside: stopped after the first look.
+  EXPECT_EQ(m.Chosen().verification_runs.size(), 3u);
+  EXPECT_FALSE(m.Chosen().verification_futile.empty());
   EXPECT_TRUE(m.Chosen().confirmation_runs.empty());
+  plan.futility_stop = false;  // then the pellets run out at the cap
+  FakeExecutor again(Quadratic, 0.10);
+  const MoistureResult n = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, again).results[0];
+  EXPECT_EQ(n.status, MoistureStatus::kUndecided);
+  EXPECT_EQ(n.Chosen().verification_runs.size(), 6u);
+  EXPECT_TRUE(n.Chosen().verification_futile.empty());
+}
+
+TEST(Campaign, FutilityNeedsTheIntervalBeyondWhatTheCapCanCertify) {
+  // 10 % SD per pellet; 120 pellets would give a half width t(0.975, 119) * 10 / sqrt(120).
+  const double half = fit::StudentTQuantile(0.975, 119.0) * 10.0 / std::sqrt(120.0);
+  const double band = 5.0 - half;  // ~3.19 %: what 120 pellets could still certify
+  ResponseStats s;
+  s.measured = 10.0;
+  s.sd = 1.0;
+  s.verdict = Verdict::kUndecided;
+  s.delta_low_percent = -8.9;
+  s.delta_high_percent = -band - 0.01;  // the bound nearest zero just beyond the band
+  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95, 5.0));
+  s.delta_high_percent = -band + 0.01;  // just inside: more pellets might still certify it
+  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95, 5.0));
+  s.delta_low_percent = band + 0.01;  // the same on the other side
+  s.delta_high_percent = 9.0;
+  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95, 5.0));
+  s.verdict = Verdict::kOutside;  // decided intervals are never futile
+  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95, 5.0));
+  s.verdict = Verdict::kUndecided;
+  s.sd = 10.0;  // 100 % scatter: no cap of 120 can certify +-5 %
+  s.delta_low_percent = -1.0;
+  s.delta_high_percent = 1.0;
+  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95, 5.0));
+}
+
+TEST(Campaign, ConfirmationLooksAreBonferroniCorrected) {
+  CampaignPlan plan = Plan();
+  plan.replicates = 30;
+  plan.max_replicates = 120;
+  EXPECT_EQ(plan.SequentialLooks(), 4);
+  EXPECT_DOUBLE_EQ(plan.LookConfidence(true), 1.0 - 0.05 / 4);
+  EXPECT_DOUBLE_EQ(plan.LookConfidence(false), 0.95);
+  plan.max_replicates = 100;
+  EXPECT_EQ(plan.SequentialLooks(), 4);  // 30, 60, 90, 100
+  plan.max_replicates = 0;
+  EXPECT_EQ(plan.SequentialLooks(), 1);
+  EXPECT_DOUBLE_EQ(plan.LookConfidence(true), 0.95);
+  plan.max_replicates = 120;
+  plan.correct_confirmation_looks = false;
+  EXPECT_DOUBLE_EQ(plan.LookConfidence(true), 0.95);
+
+  // A campaign whose confirmation may look 4 times reports its interval at 98.75 %.
+  CampaignPlan c = Plan();
+  c.max_rounds = 1;
+  c.replicates = 3;
+  c.max_replicates = 12;
+  FakeExecutor executor(Quadratic, 0.001);
+  const MoistureResult m = RunCampaign(c, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  ASSERT_TRUE(m.verified());
+  const RoundResult& r = m.Chosen();
+  ASSERT_FALSE(r.confirmation_runs.empty());
+  const ResponseStats& h = r.confirmation[0];
+  const double expected = fit::StudentTQuantile(0.5 * (1.0 + (1.0 - 0.05 / 4)), h.n - 1.0) * h.sd / std::sqrt(h.n) /
+                          h.measured * 100.0;
+  EXPECT_NEAR(h.delta_high_percent - h.delta_signed_percent, expected, 1e-9 * expected);
+  const ResponseStats& v = r.verification[0];  // the screening verification stays at 95 %
+  const double screen = fit::StudentTQuantile(0.975, v.n - 1.0) * v.sd / std::sqrt(v.n) / v.measured * 100.0;
+  EXPECT_NEAR(v.delta_high_percent - v.delta_signed_percent, screen, 1e-9 * screen);
 }
 
 TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {

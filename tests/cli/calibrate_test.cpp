@@ -282,7 +282,7 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))
     files += e.path().filename().string().find("-resolution-") != std::string::npos;
-  EXPECT_GE(files, 4);  // 2 per radius, plus any slower repeats
+  EXPECT_EQ(files, 4);  // 2 per radius (the test campaign repeats no run more slowly)
 }
 
 TEST(CalibrateCommand, PoolingCanBeSwitchedOff) {

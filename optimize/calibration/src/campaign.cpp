@@ -222,11 +222,23 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     std::vector<RunRecord> done = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
     RequireOk(done, moisture);
     runs->insert(runs->end(), done.begin(), done.end());
-    *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, plan.confidence,
+    const double confidence = plan.LookConfidence(kind == 2);
+    *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, confidence,
                                    plan.tolerance_percent);
     bool decided = true;
     for (const ResponseStats& r : Matched(*stats, plan)) decided = decided && r.verdict != Verdict::kUndecided;
     if (decided || static_cast<int>(runs->size()) >= cap) return;
+    if (plan.futility_stop) {
+      const std::vector<ResponseStats> matched = Matched(*stats, plan);
+      std::vector<std::string> columns;
+      for (const ResponseMapping& resp : plan.responses)
+        if (resp.matched()) columns.push_back(resp.column);
+      for (std::size_t m = 0; m < matched.size(); ++m)
+        if (CannotBeCertified(matched[m], cap, confidence, plan.tolerance_percent)) {
+          (kind == 2 ? rr.confirmation_futile : rr.verification_futile) = columns[m];
+          return;
+        }
+    }
   }
 }
 
@@ -474,6 +486,17 @@ PackingBlocks BlockScatter(const Eigen::MatrixXd& y) {
   b.block_sd = std::sqrt(std::max(0.0, (ms_packing - ms_residual) / static_cast<double>(y.rows())));
   b.residual_sd = std::sqrt(ms_residual);
   return b;
+}
+
+bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence, double tolerance_percent) {
+  if (stats.verdict != Verdict::kUndecided || cap < 2) return false;
+  const double sd_percent = 100.0 * stats.sd / std::abs(stats.measured);
+  if (!std::isfinite(sd_percent) || !std::isfinite(stats.delta_low_percent) || !std::isfinite(stats.delta_high_percent))
+    return false;
+  const double half = fit::StudentTQuantile(0.5 * (1.0 + confidence), cap - 1.0) * sd_percent / std::sqrt(cap);
+  const double band = tolerance_percent - half;
+  if (band <= 0.0) return true;
+  return stats.delta_low_percent > band || stats.delta_high_percent < -band;
 }
 
 double CorrectedCentreLevel(double fitted_centre, int packings, const std::vector<double>& pellets) {

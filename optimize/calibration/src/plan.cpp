@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "pelletcal/calibration/plan.h"
 
 #include <cmath>
@@ -8,6 +9,17 @@ namespace pelletcal::calibration {
 DesignLevels CampaignPlan::LevelsFor(int moisture_pct) const {
   const auto it = levels_by_moisture.find(moisture_pct);
   return it == levels_by_moisture.end() ? default_levels : it->second;
+}
+
+int CampaignPlan::SequentialLooks() const {
+  const int batch = std::max(1, replicates);
+  const int cap = std::max(batch, max_replicates);
+  return (cap + batch - 1) / batch;
+}
+
+double CampaignPlan::LookConfidence(bool confirmation) const {
+  if (!confirmation || !correct_confirmation_looks) return confidence;
+  return 1.0 - (1.0 - confidence) / SequentialLooks();
 }
 
 bool CampaignPlan::IsValid(std::string* error) const {

@@ -93,6 +93,12 @@ struct ResponseStats {
 // Verdict of [low, high] against [-tolerance, +tolerance]; NaN bounds are undecided.
 Verdict JudgeInterval(double low_percent, double high_percent, double tolerance_percent);
 
+// True when an undecided interval cannot become inside with `cap` pellets: the half width h
+// that cap pellets of the same SD would give (Student t at `confidence`) leaves a certifiable
+// band |delta| <= tolerance - h, and the interval's bound nearest zero lies beyond it (or the
+// band is empty). Decided or undefined statistics are never futile.
+bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence, double tolerance_percent);
+
 // ---- The round decision -------------------------------------------------------------------
 
 enum class RoundOutcome {
@@ -200,6 +206,10 @@ struct RoundResult {
   // Fresh pellets at the same point after a passing verification (plan.confirm_on_fresh_seeds).
   std::vector<RunRecord> confirmation_runs;
   std::vector<ResponseStats> confirmation;
+  // The matched response whose interval stopped the verification (or confirmation) early
+  // because even the cap's pellets could not certify it (CampaignPlan::futility_stop); "" when
+  // the batch ran until it decided or reached the cap.
+  std::string verification_futile, confirmation_futile;
   // The statistics the decision rests on: the confirmation when there is one.
   std::vector<ResponseStats> responses;
   // Runs of this round repeated at a lower plate speed because they failed the quasi-static

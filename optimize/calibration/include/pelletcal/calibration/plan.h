@@ -52,6 +52,14 @@ struct CampaignPlan {
   // sequential rule), and the verdict is theirs: the pellets that picked the round among
   // several tries do not also certify it.
   bool confirm_on_fresh_seeds = true;
+  // The confirmation adds pellets until its interval decides, so it looks at the data up to
+  // SequentialLooks() times; with this set each look's interval is at 1 - (1 - confidence) /
+  // looks (Bonferroni), so the certifying verdict keeps its stated confidence over all looks.
+  bool correct_confirmation_looks = true;
+  // Stop adding pellets once an undecided interval shows that even the cap could not bring
+  // it inside the band: its bound nearest zero lies beyond tolerance - the half width the
+  // cap's pellets would give (at the current SD). The round then refines at once.
+  bool futility_stop = true;
   // A round is verified only when every pellet its verdict rests on passed the quasi-static
   // criteria (core::CheckQuasiStatic, run metric "qs_pass"); failures are counted per round
   // either way.
@@ -80,6 +88,11 @@ struct CampaignPlan {
   std::uint64_t seed = 1;                    // root of every packing seed
 
   DesignLevels LevelsFor(int moisture_pct) const;
+  // Looks of a sequential batch: ceil(cap / replicates) with cap = max(replicates, max_replicates).
+  int SequentialLooks() const;
+  // Confidence of each look: `confidence`, or for the confirmation with
+  // correct_confirmation_looks the Bonferroni share 1 - (1 - confidence) / SequentialLooks().
+  double LookConfidence(bool confirmation) const;
   // False (with a one-line message naming the field) when a rule above is broken.
   bool IsValid(std::string* error) const;
 };
