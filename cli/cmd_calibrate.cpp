@@ -356,6 +356,7 @@ int RunCalibrate(const CalibrateOptions& o) {
     for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, plan, false));
     j["wall_s"] = result.wall_s;
     j["common_packings"] = plan.common_packings;
+    j["level_pellets"] = plan.level_pellets;
     if (!run.resolution.empty()) {
       j["resolution_check"] = nlohmann::json::array();
       for (const auto& check : run.resolution) j["resolution_check"].push_back(ResolutionCheckToJson(check, plan));

@@ -55,9 +55,10 @@ def responses_of(campaign):
     return out
 
 
-# The metrics measured on the second compression (core::TpaMetricTable's second_compression flag).
+# The metrics measured on the second compression (core::TpaMetricTable's second_compression flag),
+# with the paper's names for two of them (core::FindMetric's aliases).
 SECOND_COMPRESSION_METRICS = {"area2", "cohesiveness", "springiness", "springiness_ratio", "gumminess", "chewiness",
-                              "chewiness_ratio"}
+                              "chewiness_ratio", "elasticity", "tackiness"}
 
 
 def judges_second_compression(campaign):
@@ -67,7 +68,8 @@ def judges_second_compression(campaign):
     if given is not None:
         return bool(given)
     for spec in campaign["responses"].values():
-        metric, weight = (spec["metric"], spec.get("weight", 1.0)) if isinstance(spec, dict) else (spec, 1.0)
+        # A response without a weight is reported only, as in the campaign (weight 0).
+        metric, weight = (spec["metric"], spec.get("weight", 0.0)) if isinstance(spec, dict) else (spec, 0.0)
         if weight > 0 and metric in SECOND_COMPRESSION_METRICS:
             return True
     return False
@@ -140,10 +142,14 @@ def main():
         rs = [runs[(m, s)] for s in seeds]
         qs_fail = sum(1 for run in rs if not run["quasi_static"]["pass"])
         slower = sum(1 for s in seeds if repeats[(m, s)] > 0)
+        confirmed = r.get("confirmed_on_fresh_seeds", False)
         print(f"moisture {m} % ({r['status']}): {len(rs)} fresh pellets, {slower} repeated more slowly, {qs_fail} "
               f"still not quasi-static (the campaign's criteria)")
+        if not confirmed:
+            print("  the campaign's figures are its verification pellets, which helped choose the round and when to "
+                  "stop: the comparison below is indicative only")
         record[m] = {"pellets": len(rs), "repeated_slower": slower, "not_quasi_static": qs_fail,
-                     "parameters": r["parameters"]}
+                     "parameters": r["parameters"], "campaign_confirmed_on_fresh_seeds": confirmed}
         for column, key in columns.items():
             v = [run["tpa"][key] for run in rs]
             mean, sd = statistics.mean(v), statistics.stdev(v)

@@ -42,7 +42,16 @@ T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8:
 
 
 def t95(df):
-    return T95.get(df, 1.96 + 2.4 / df)
+    """Two-sided 95 % Student t quantile: the table at integer df up to 30, otherwise the
+    Cornish-Fisher expansion in 1/df (Abramowitz & Stegun 26.7.5; within 0.002 for df >= 3)."""
+    if df in T95:
+        return T95[df]
+    z = 1.959963984540054
+    g1 = (z ** 3 + z) / 4
+    g2 = (5 * z ** 5 + 16 * z ** 3 + 3 * z) / 96
+    g3 = (3 * z ** 7 + 19 * z ** 5 + 17 * z ** 3 - 15 * z) / 384
+    g4 = (79 * z ** 9 + 776 * z ** 7 + 1482 * z ** 5 - 1920 * z ** 3 - 945 * z) / 92160
+    return z + g1 / df + g2 / df ** 2 + g3 / df ** 3 + g4 / df ** 4
 
 
 def toml_value(v):

@@ -81,9 +81,10 @@ struct CampaignPlan {
   int common_packings = 0;
   // With common packings, the level of round 1's surfaces carries the error of the mean of
   // only k packings (the 146-sphere pellet: ~8 % of hardness with k = 2), so its search lands
-  // off target by about that much. level_pellets >= 1 simulates that many pellets on fresh
-  // packings at round 1's design centre first and corrects the level with them, as later
-  // rounds are corrected with the previous round's verification pellets. 0..500.
+  // off target by about that much. level_pellets >= 1 simulates, after the design runs, that
+  // many pellets on fresh packings at the design centre of every round without earlier pellets
+  // there (round 1; every round without pool_earlier_runs) and corrects the level with them,
+  // as later rounds are corrected with the previous round's verification pellets. 0..500.
   int level_pellets = 0;
   std::uint64_t seed = 1;                    // root of every packing seed
 
