@@ -748,6 +748,24 @@ TEST(CommonPackings, LevelPelletsSetRoundOnesLevel) {
   EXPECT_EQ(m.runs, 30 + 20 + 3);
   EXPECT_EQ(executor.expected, 30 + 20 + 3);
 
+  // Later rounds have the previous round's pellets at their centre and run no level pellets;
+  // without pooling every round runs its own. The progress total counts exactly what ran.
+  for (const bool pool : {true, false}) {
+    CampaignPlan two = plan;
+    two.max_rounds = 2;
+    two.tolerance_percent = 0.01;
+    two.pool_earlier_runs = pool;
+    FakeExecutor e2(Cubic);
+    AddPackingScatter(e2);
+    const MoistureResult t = RunCampaign(two, {Target(8, Cubic(2.2e9, 0.85e6, 1.12))}, {}, e2).results[0];
+    ASSERT_EQ(t.rounds.size(), 2u);
+    EXPECT_EQ(t.rounds[0].level_runs.size(), 20u);
+    EXPECT_EQ(t.rounds[1].level_runs.size(), pool ? 0u : 20u) << pool;
+    EXPECT_EQ(t.rounds[1].blocks[0].level_pellets, pool ? static_cast<int>(t.rounds[0].verification_runs.size()) : 20);
+    EXPECT_EQ(e2.expected, static_cast<int>(e2.keys.size())) << pool;
+    EXPECT_EQ(t.runs, static_cast<int>(e2.keys.size())) << pool;
+  }
+
   std::string error;
   plan.common_packings = 0;
   EXPECT_FALSE(plan.IsValid(&error));
