@@ -311,7 +311,10 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
                          : round.decision.undecided ? "verification undecided (an interval straddles the tolerance)"
                          : !round.confirmation_runs.empty() ? "confirmation on fresh pellets missed the tolerance"
                                                             : "verification missed the tolerance") +
-             delta + ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink);
+             delta +
+             (plan.refine == calibration::RefineMethod::kSecant
+                  ? std::string(": next round a secant step from this point on its pellets' means")
+                  : ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink));
     case RoundOutcome::kRecentre:
       return "target outside what the design reached" + delta +
              ": next round re-centred on the chosen point with the same step";
@@ -552,6 +555,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                          {"search_status", optimize::SearchStatusName(r.search.status)},
                          {"design_run_count", r.design_runs.size()}, {"pooled_run_count", r.pooled_runs.size()},
                          {"level_run_count", r.level_runs.size()},
+                         {"secant", r.secant},
                          {"verification_run_count", r.verification_runs.size()},
                          {"confirmation_run_count", r.confirmation_runs.size()},
                          {"quasi_static_failures", {{"design", calibration::CountQuasiStaticFailures(r.design_runs)},

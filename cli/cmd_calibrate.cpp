@@ -238,7 +238,7 @@ std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, c
   for (const auto& m : result.results) {
     b << "<li>moisture " << m.moisture_pct << " %: " << XmlEscape(MoistureMessage(m, plan)) << "<ol>";
     for (const auto& r : m.rounds)
-      b << "<li>" << r.design_runs.size() << " design runs"
+      b << "<li>" << (r.secant ? std::string("secant step (no design runs)") : std::to_string(r.design_runs.size()) + " design runs")
         << (r.common_packings > 0 ? " (" + std::to_string(r.design_points.rows()) + " points on " +
                                         std::to_string(r.common_packings) + " common packings)"
                                   : std::string())
@@ -257,17 +257,20 @@ std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, c
   for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct);
   b << "</div>";
   for (const auto& m : result.results) {
-    const RoundResult& r = m.Chosen();
+    const RoundResult& chosen = m.Chosen();
+    // A secant round fits no surfaces of its own: it stepped on the first round's.
+    const RoundResult& r = chosen.secant ? m.rounds.front() : chosen;
     b << "<h2>Moisture " << m.moisture_pct << " %: response surfaces of round " << r.round << " ("
       << XmlEscape(std::string(calibration::MoistureStatusName(m.status)))
-      << ")</h2><p>" << XmlEscape(r.search.selection_rule) << "</p>";
+      << (chosen.secant ? "; reported round " + std::to_string(chosen.round) + " is a secant step from them" : std::string())
+      << ")</h2><p>" << XmlEscape(chosen.search.selection_rule) << "</p>";
     ActualCoding coding;
     for (std::size_t f = 0; f < FactorTable().size(); ++f) {
       coding.centre.push_back(r.levels[f].centre);
       coding.step.push_back(r.levels[f].step);
       coding.names.emplace_back(FactorTable()[f].report_name);
     }
-    const double alpha = r.coded.cwiseAbs().maxCoeff();
+    const double alpha = r.coded.size() > 0 ? r.coded.cwiseAbs().maxCoeff() : 1.0;
     for (const auto& model : r.models) b << FitReportHtmlSection(model, coding, alpha);
   }
   return HtmlPage("Calibration per moisture content", b.str());
@@ -394,8 +397,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     if (trends.empty() || trends[0].based_on_moisture_pct.size() < 2)
       out << "  (needs two or more verified moisture contents)\n";
     else for (const auto& t : trends)
-      out << "  " << t.parameter << " = " << Fmt(t.line.intercept, 6) << " + " << Fmt(t.line.slope, 6)
-          << " * moisture_pct   (R^2 " << Fmt(t.line.r2, 3) << ")\n";
+      out << "  " << t.parameter << " = " << Fmt(t.line.intercept, 6) << (t.line.slope < 0 ? " - " : " + ")
+          << Fmt(std::abs(t.line.slope), 6) << " * moisture_pct   (R^2 " << Fmt(t.line.r2, 3) << ")\n";
     for (double m : o.predict_moisture) {
       out << "Parameters predicted at " << FormatNumber(m) << " % moisture:";
       for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.line.At(m), 5);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <cmath>
 #include <functional>
@@ -774,6 +776,83 @@ TEST(CommonPackings, LevelPelletsSetRoundOnesLevel) {
   plan.level_pellets = 501;
   EXPECT_FALSE(plan.IsValid(&error));
   EXPECT_EQ(error, "level_pellets = 501 must be in 0..500");
+}
+
+// ---- Secant refinement (CampaignPlan::refine = kSecant) -------------------------------------
+
+TEST(Secant, BroydenMatchesTheObservedChangeWhereItIsNotNoise) {
+  Eigen::MatrixXd b(2, 3);
+  b << 1, 0, 0, 0, 1, 0;
+  const Eigen::Vector3d dx(1, 0, 0);
+  const Eigen::Vector2d de(2.0, 0.5);
+  std::vector<bool> updated;
+  Eigen::MatrixXd next = BroydenUpdate(b, dx, de, Eigen::Vector2d(0.1, 0.1), &updated);
+  EXPECT_TRUE(updated[0] && updated[1]);
+  EXPECT_NEAR((next * dx - de).norm(), 0.0, 1e-15);  // the secant condition B+ dx = de
+  EXPECT_NEAR((next - b).col(1).norm() + (next - b).col(2).norm(), 0.0, 1e-15);  // only along dx
+  EXPECT_DOUBLE_EQ(next(0, 0), 2.0);
+  EXPECT_DOUBLE_EQ(next(1, 0), 0.5);
+  // A change within twice its standard error leaves that row alone.
+  next = BroydenUpdate(b, dx, de, Eigen::Vector2d(0.1, 0.3), &updated);
+  EXPECT_TRUE(updated[0]);
+  EXPECT_FALSE(updated[1]);
+  EXPECT_EQ(next.row(1), b.row(1));
+  EXPECT_EQ(BroydenUpdate(b, Eigen::Vector3d::Zero(), de, Eigen::Vector2d(0.1, 0.1)), b);  // no step, no slope
+}
+
+TEST(Secant, TheStepIsTheShortestSolutionInsideTheBox) {
+  Eigen::MatrixXd b(2, 3);
+  b << 0.2, 0.3, 0.05, -0.1, 0.25, 0.1;
+  const Eigen::Vector3d x(0.2, -0.4, 0.1);
+  const Eigen::Vector2d e(0.06, -0.03);
+  const SecantStep step = SecantStepFrom(b, x, e, 1.682);
+  EXPECT_DOUBLE_EQ(step.fraction, 1.0);
+  const Eigen::Vector3d s = step.x - x;
+  EXPECT_NEAR((b * s + e).norm(), 0.0, 1e-14);
+  // Minimum norm: s lies in the row space of b (orthogonal to its null space).
+  const Eigen::Vector3d r0 = b.row(0).transpose(), r1 = b.row(1).transpose();
+  const Eigen::Vector3d null = r0.cross(r1);
+  EXPECT_NEAR(s.dot(null), 0.0, 1e-14);
+  // A step that would leave the box |x_i| <= alpha stops on its face.
+  const SecantStep cut = SecantStepFrom(b, x, 20.0 * e, 1.682);
+  EXPECT_LT(cut.fraction, 1.0);
+  EXPECT_NEAR(cut.x.cwiseAbs().maxCoeff(), 1.682, 1e-12);
+}
+
+TEST(Secant, LaterRoundsStepOnThePelletsMeansWithoutNewDesigns) {
+  CampaignPlan plan = Plan();
+  plan.refine = RefineMethod::kSecant;
+  plan.tolerance_percent = 0.01;  // nothing verifies: every round runs
+  plan.max_rounds = 4;
+  const MeasuredRow target = Target(8, Cubic(2.2e9, 0.85e6, 1.12));
+  FakeExecutor executor(Cubic);
+  const MoistureResult m = RunCampaign(plan, {target}, {}, executor).results[0];
+  ASSERT_GE(m.rounds.size(), 3u);
+  EXPECT_FALSE(m.rounds[0].secant);
+  EXPECT_EQ(m.rounds[0].design_runs.size(), 23u);
+  for (std::size_t r = 1; r < m.rounds.size(); ++r) {
+    EXPECT_TRUE(m.rounds[r].secant);
+    EXPECT_TRUE(m.rounds[r].design_runs.empty());
+    EXPECT_EQ(m.rounds[r].levels[0].centre, m.rounds[0].levels[0].centre);  // the first round's coding
+    EXPECT_EQ(m.rounds[r].search.status, optimize::SearchStatus::kMatched) << m.rounds[r].search.message;
+  }
+  // The cubic term the first round's quadratic cannot follow is corrected from the means: the
+  // miss shrinks round by round (a quasi-Newton iteration on exact responses) until it is
+  // inside the 0.01 % band.
+  const double first = m.rounds[0].decision.largest_delta_percent;
+  EXPECT_GT(first, 0.5);
+  for (std::size_t r = 1; r < m.rounds.size(); ++r)
+    EXPECT_LT(m.rounds[r].decision.largest_delta_percent, 0.5 * m.rounds[r - 1].decision.largest_delta_percent) << r;
+  EXPECT_TRUE(m.verified());
+  const int rounds = static_cast<int>(m.rounds.size());
+  EXPECT_EQ(executor.expected, static_cast<int>(executor.keys.size()));
+  EXPECT_EQ(m.runs, static_cast<int>(executor.keys.size()));
+  EXPECT_EQ(m.runs, 23 + rounds * plan.replicates + plan.replicates);  // + the confirmation
+
+  // The first design step alone (no secant rounds) stays at the first round's miss.
+  plan.max_rounds = 1;
+  FakeExecutor once(Cubic);
+  EXPECT_NEAR(RunCampaign(plan, {target}, {}, once).results[0].rounds[0].decision.largest_delta_percent, first, 1e-9);
 }
 
 TEST(BlockScatter, SeparatesThePackingsFromTheRest) {

@@ -285,6 +285,32 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   EXPECT_EQ(files, 4);  // 2 per radius (the test campaign repeats no run more slowly)
 }
 
+TEST(CalibrateCommand, SecantRoundsStepWithoutDesignsAndResume) {
+  TempDir dir;
+  const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},
+                                                           {"max_rounds = 3", "max_rounds = 2\nrefine = \"secant\""}});
+  std::vector<std::string> args = CalibrateArgs(dir, config);
+  args.insert(args.end(), {"--html", dir.File("report.html")});
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_EQ(r.exit_code, 4) << r.err;
+  const json j = json::parse(r.out);
+  const json& m = j["results"][0];
+  ASSERT_EQ(m["rounds_run"], 2);
+  EXPECT_EQ(m["round_decisions"][0]["secant"], false);
+  EXPECT_EQ(m["round_decisions"][0]["design_run_count"], 23);
+  EXPECT_EQ(m["round_decisions"][1]["secant"], true);
+  EXPECT_EQ(m["round_decisions"][1]["design_run_count"], 0);
+  EXPECT_EQ(m["round_decisions"][1]["verification_run_count"], 3);
+  EXPECT_NE(m["round_decisions"][0]["decision"].get<std::string>().find("secant step"), std::string::npos);
+  EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 23 + 3 + 3);
+  EXPECT_NE(ReadFile(dir.File("report.html")).find("secant step (no design runs)"), std::string::npos);
+  const ProgramOutput again = RunPelletcal(args);
+  ASSERT_EQ(again.exit_code, 4) << again.err;
+  const json b = json::parse(again.out);
+  EXPECT_EQ(b["runs_simulated"], 0);
+  EXPECT_EQ(Comparable(j), Comparable(b));
+}
+
 TEST(CalibrateCommand, PoolingCanBeSwitchedOff) {
   TempDir dir;
   const std::string config = VariantConfig(dir, "c.toml", {{"tolerance_percent = 5.0", "tolerance_percent = 0.001"},

@@ -1,5 +1,7 @@
 #include "pelletcal/calibration/campaign.h"
 
+#include <Eigen/Dense>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -242,6 +244,95 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
   }
 }
 
+// Relative deltas (mean - measured) / measured of the matched responses over the pellets at
+// one point, and their standard errors (SD / sqrt(n) / measured; +inf with fewer than 2).
+struct PointDeltas {
+  Eigen::VectorXd e, se;
+};
+PointDeltas DeltasAt(const RoundResult& r, const CampaignPlan& plan, const MeasuredRow& target) {
+  std::vector<double> e, se;
+  for (const ResponseMapping& resp : plan.responses) {
+    if (!resp.matched()) continue;
+    std::vector<double> values;
+    for (const auto* runs : {&r.verification_runs, &r.confirmation_runs})
+      for (const RunRecord& run : *runs)
+        if (const double v = MetricValue(run, resp); std::isfinite(v)) values.push_back(v);
+    const double measured = target.mean.at(resp.column);
+    const fit::MeanInterval m = fit::ComputeMeanInterval(values, 0.95);
+    e.push_back((m.mean - measured) / measured);
+    se.push_back(m.n > 1 && std::isfinite(m.sd) ? m.sd / std::sqrt(m.n) / std::abs(measured)
+                                                : std::numeric_limits<double>::infinity());
+  }
+  return {Eigen::Map<Eigen::VectorXd>(e.data(), static_cast<Eigen::Index>(e.size())),
+          Eigen::Map<Eigen::VectorXd>(se.data(), static_cast<Eigen::Index>(se.size()))};
+}
+
+// Slopes of the matched responses' surfaces at coded `x`, relative to the targets (central
+// differences of the quadratic, exact up to round-off).
+Eigen::MatrixXd SurfaceJacobian(const std::vector<fit::FitReport>& models, const CampaignPlan& plan,
+                                const MeasuredRow& target, const Eigen::VectorXd& x) {
+  constexpr double h = 1e-3;
+  std::vector<Eigen::RowVectorXd> rows;
+  for (std::size_t k = 0; k < plan.responses.size(); ++k) {
+    if (!plan.responses[k].matched()) continue;
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(x.size());
+    const double measured = target.mean.at(plan.responses[k].column);
+    for (Eigen::Index j = 0; j < x.size(); ++j) {
+      Eigen::VectorXd up = x, down = x;
+      up[j] += h;
+      down[j] -= h;
+      row[j] = (models[k].model.Predict(up) - models[k].model.Predict(down)) / (2.0 * h) / measured;
+    }
+    rows.push_back(row);
+  }
+  Eigen::MatrixXd b(static_cast<Eigen::Index>(rows.size()), x.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) b.row(static_cast<Eigen::Index>(i)) = rows[i];
+  return b;
+}
+
+// A round of the secant refinement: the step from the last point, in the first round's coding.
+void PlanSecantRound(const CampaignPlan& plan, const MeasuredRow& target, const RoundResult& first,
+                     const RoundResult& previous, const Eigen::MatrixXd& jacobian, const PointDeltas& at_previous,
+                     double alpha, RoundResult& rr) {
+  rr.secant = true;
+  rr.levels = first.levels;
+  rr.coded.resize(0, kNumFactors);
+  rr.pooled_coded.resize(0, kNumFactors);
+  rr.models = first.models;
+  const Eigen::VectorXd& from = previous.search.best.x;
+  const SecantStep step = SecantStepFrom(jacobian, from, at_previous.e, alpha);
+  const Eigen::VectorXd linear = at_previous.e + jacobian * (step.x - from);
+  optimize::SearchResult& search = rr.search;
+  search.status = step.fraction >= 1.0 - 1e-12 ? optimize::SearchStatus::kMatched : optimize::SearchStatus::kUnreachable;
+  search.best.x = step.x;
+  search.best.norm = step.x.norm();
+  search.selection_rule =
+      "secant: the minimum-norm step B s = -e from round " + std::to_string(previous.round) +
+      "'s point on the relative deltas e of its pellets, B the first round's surface slopes there corrected by "
+      "Broyden's update from each observed change of the means";
+  std::string text = "secant step from round " + std::to_string(previous.round) + "'s point (X =";
+  for (Eigen::Index j = 0; j < from.size(); ++j) text += " " + base::SignificantNumber(from[j], 4);
+  text += ") to X =";
+  for (Eigen::Index j = 0; j < step.x.size(); ++j) text += " " + base::SignificantNumber(step.x[j], 4);
+  text += step.fraction < 1.0 ? " (" + base::SignificantNumber(100.0 * step.fraction, 3) +
+                                    " % of the step: the region's edge; the linearised targets lie outside)"
+                              : "";
+  text += "; linearised deltas there:";
+  Eigen::Index i = 0;
+  for (const ResponseMapping& resp : plan.responses) {
+    if (!resp.matched()) continue;
+    const double measured = target.mean.at(resp.column);
+    search.best.predicted.push_back(measured * (1.0 + linear[i]));
+    search.best.relative_error.push_back(std::abs(linear[i]));
+    text += " " + resp.column + " " + base::SignificantNumber(100.0 * linear[i], 3) + " % (from " +
+            base::SignificantNumber(100.0 * at_previous.e[i], 3) + " %)";
+    ++i;
+  }
+  search.message = text;
+  search.best.matches = search.status == optimize::SearchStatus::kMatched;
+  (void)plan;
+}
+
 MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& target, RunExecutor& executor,
                                  int runs_per_round) {
   const int moisture = target.moisture_pct;
@@ -251,90 +342,98 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
   DesignLevels levels = plan.LevelsFor(moisture);
   double best_score = std::numeric_limits<double>::infinity();
   std::vector<EarlierRun> earlier;  // every finished run of this moisture content
+  Eigen::MatrixXd jacobian;         // secant refinement: d(relative delta) / d(coded factor)
+  PointDeltas last_deltas;          // at the last round's point
   for (int round = 1; round <= plan.max_rounds; ++round) {
-    if (round > 1) executor.ExpectRuns(runs_per_round);
+    const bool secant = round > 1 && plan.refine == RefineMethod::kSecant;
+    if (round > 1) executor.ExpectRuns(secant ? plan.replicates : runs_per_round);
     RoundResult rr;
     rr.round = round;
     rr.levels = levels;
-    const doe::Design design = MakeRoundDesign(plan, levels);
-    CheckPositive(design, moisture, plan.source);
-    rr.coded = design.coded;
-
-    // 1-2. The design runs: each with its own packing seed, or (common packings) every
-    // distinct design point on the same k packings of this round, seeds of their own kind so
-    // they never coincide with a verification or confirmation pellet.
-    std::vector<PlannedRun> batch;
-    std::vector<FactorValues> design_actual;
-    rr.common_packings = plan.common_packings;
-    if (rr.common_packings > 0) {
-      rr.design_points = DistinctDesignPoints(design.coded);
-      rr.coded.resize(rr.design_points.rows() * rr.common_packings, kNumFactors);
-      for (Eigen::Index p = 0; p < rr.design_points.rows(); ++p)
-        for (int s = 0; s < rr.common_packings; ++s) {
-          rr.coded.row(p * rr.common_packings + s) = rr.design_points.row(p);
-          design_actual.push_back(ToActual(design.factors, rr.design_points.row(p).transpose()));
-          batch.push_back(MakeRun(plan, CommonPackingRunKey(moisture, round, static_cast<int>(p + 1), s + 1),
-                                  design_actual.back(), RunSeed(plan.seed, moisture, round, kCommonPackingSeedKind, s)));
-        }
+    const doe::Design design = MakeRoundDesign(plan, secant ? mr.rounds.front().levels : levels);
+    if (secant) {
+      PlanSecantRound(plan, target, mr.rounds.front(), mr.rounds.back(), jacobian, last_deltas, design.alpha, rr);
+      rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
     } else {
-      for (Eigen::Index r = 0; r < design.coded.rows(); ++r) {
-        design_actual.push_back(ToActual(design.factors, design.coded.row(r).transpose()));
-        batch.push_back(MakeRun(plan, DesignRunKey(moisture, round, static_cast<int>(r + 1)),
-                                design_actual.back(), RunSeed(plan.seed, moisture, round, 0, static_cast<int>(r))));
-      }
-    }
-    rr.design_runs = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
-    RequireOk(rr.design_runs, moisture);
+      CheckPositive(design, moisture, plan.source);
+      rr.coded = design.coded;
 
-    // Earlier runs inside this round's design sphere are more observations of the same
-    // response there: the previous verification pellets sit exactly at the new centre, so
-    // pooling them pins the surface down where the search will look (the packing scatter of
-    // a coarse pellet makes single runs noisy). With common packings, raw earlier runs
-    // would bring packings of their own into a fit whose shape rests on sharing them: only
-    // the earlier pellets at the centre enter, and only the surface's level.
-    std::vector<RunRecord> centre_runs;
-    if (plan.pool_earlier_runs) {
-      PooledRuns pooled = PoolEarlierRuns(earlier, design, plan.responses);
+      // 1-2. The design runs: each with its own packing seed, or (common packings) every
+      // distinct design point on the same k packings of this round, seeds of their own kind so
+      // they never coincide with a verification or confirmation pellet.
+      std::vector<PlannedRun> batch;
+      std::vector<FactorValues> design_actual;
+      rr.common_packings = plan.common_packings;
       if (rr.common_packings > 0) {
-        for (Eigen::Index i = 0; i < pooled.coded.rows(); ++i)
-          if (pooled.coded.row(i).norm() <= 1e-9) centre_runs.push_back(pooled.runs[static_cast<std::size_t>(i)]);
-        rr.pooled_coded.resize(0, kNumFactors);
+        rr.design_points = DistinctDesignPoints(design.coded);
+        rr.coded.resize(rr.design_points.rows() * rr.common_packings, kNumFactors);
+        for (Eigen::Index p = 0; p < rr.design_points.rows(); ++p)
+          for (int s = 0; s < rr.common_packings; ++s) {
+            rr.coded.row(p * rr.common_packings + s) = rr.design_points.row(p);
+            design_actual.push_back(ToActual(design.factors, rr.design_points.row(p).transpose()));
+            batch.push_back(MakeRun(plan, CommonPackingRunKey(moisture, round, static_cast<int>(p + 1), s + 1),
+                                    design_actual.back(), RunSeed(plan.seed, moisture, round, kCommonPackingSeedKind, s)));
+          }
       } else {
-        rr.pooled_runs = std::move(pooled.runs);
-        rr.pooled_coded = std::move(pooled.coded);
+        for (Eigen::Index r = 0; r < design.coded.rows(); ++r) {
+          design_actual.push_back(ToActual(design.factors, design.coded.row(r).transpose()));
+          batch.push_back(MakeRun(plan, DesignRunKey(moisture, round, static_cast<int>(r + 1)),
+                                  design_actual.back(), RunSeed(plan.seed, moisture, round, 0, static_cast<int>(r))));
+        }
       }
-    } else {
-      rr.pooled_coded.resize(0, kNumFactors);
-    }
-    // A round without earlier pellets at its centre (round 1; every round without pooling)
-    // would rest its surfaces' level on the k common packings alone, so fresh pellets there
-    // set it (plan.level_pellets).
-    if (rr.common_packings > 0 && centre_runs.empty() && plan.level_pellets > 0) {
-      const FactorValues centre = ToActual(design.factors, Eigen::VectorXd::Zero(kNumFactors));
-      std::vector<PlannedRun> level_batch;
-      for (int i = 0; i < plan.level_pellets; ++i)
-        level_batch.push_back(MakeRun(plan, LevelRunKey(moisture, round, i + 1), centre,
-                                      RunSeed(plan.seed, moisture, round, kLevelPelletSeedKind, i)));
-      if (round > 1) executor.ExpectRuns(plan.level_pellets);
-      rr.level_runs = RunQuasiStatic(plan, executor, std::move(level_batch), &rr.quasi_static_reruns);
-      RequireOk(rr.level_runs, moisture);
-      centre_runs = rr.level_runs;
-      for (const RunRecord& run : rr.level_runs) earlier.push_back({centre, run});
-    }
-    for (std::size_t r = 0; r < design_actual.size(); ++r) earlier.push_back({design_actual[r], rr.design_runs[r]});
+      rr.design_runs = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
+      RequireOk(rr.design_runs, moisture);
 
-    // 3. Response surfaces; 4. target search inside the design region.
-    std::vector<optimize::NamedResponse> surfaces;
-    std::vector<optimize::Target> targets;
-    rr.models = FitRoundModels(rr, plan, target, moisture, centre_runs, &surfaces, &targets);
-    optimize::SearchOptions search;
-    search.alpha = design.alpha;
-    search.region = plan.region;
-    search.seed = plan.seed;
-    rr.search = optimize::FindTargetSettings(surfaces, targets, search);
-    if (rr.search.status == optimize::SearchStatus::kInvalidInput || rr.search.status == optimize::SearchStatus::kFailure)
-      throw std::runtime_error("moisture " + std::to_string(moisture) + " %: target search failed: " + rr.search.message);
-    rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
+      // Earlier runs inside this round's design sphere are more observations of the same
+      // response there: the previous verification pellets sit exactly at the new centre, so
+      // pooling them pins the surface down where the search will look (the packing scatter of
+      // a coarse pellet makes single runs noisy). With common packings, raw earlier runs
+      // would bring packings of their own into a fit whose shape rests on sharing them: only
+      // the earlier pellets at the centre enter, and only the surface's level.
+      std::vector<RunRecord> centre_runs;
+      if (plan.pool_earlier_runs) {
+        PooledRuns pooled = PoolEarlierRuns(earlier, design, plan.responses);
+        if (rr.common_packings > 0) {
+          for (Eigen::Index i = 0; i < pooled.coded.rows(); ++i)
+            if (pooled.coded.row(i).norm() <= 1e-9) centre_runs.push_back(pooled.runs[static_cast<std::size_t>(i)]);
+          rr.pooled_coded.resize(0, kNumFactors);
+        } else {
+          rr.pooled_runs = std::move(pooled.runs);
+          rr.pooled_coded = std::move(pooled.coded);
+        }
+      } else {
+        rr.pooled_coded.resize(0, kNumFactors);
+      }
+      // A round without earlier pellets at its centre (round 1; every round without pooling)
+      // would rest its surfaces' level on the k common packings alone, so fresh pellets there
+      // set it (plan.level_pellets).
+      if (rr.common_packings > 0 && centre_runs.empty() && plan.level_pellets > 0) {
+        const FactorValues centre = ToActual(design.factors, Eigen::VectorXd::Zero(kNumFactors));
+        std::vector<PlannedRun> level_batch;
+        for (int i = 0; i < plan.level_pellets; ++i)
+          level_batch.push_back(MakeRun(plan, LevelRunKey(moisture, round, i + 1), centre,
+                                        RunSeed(plan.seed, moisture, round, kLevelPelletSeedKind, i)));
+        if (round > 1) executor.ExpectRuns(plan.level_pellets);
+        rr.level_runs = RunQuasiStatic(plan, executor, std::move(level_batch), &rr.quasi_static_reruns);
+        RequireOk(rr.level_runs, moisture);
+        centre_runs = rr.level_runs;
+        for (const RunRecord& run : rr.level_runs) earlier.push_back({centre, run});
+      }
+      for (std::size_t r = 0; r < design_actual.size(); ++r) earlier.push_back({design_actual[r], rr.design_runs[r]});
+
+      // 3. Response surfaces; 4. target search inside the design region.
+      std::vector<optimize::NamedResponse> surfaces;
+      std::vector<optimize::Target> targets;
+      rr.models = FitRoundModels(rr, plan, target, moisture, centre_runs, &surfaces, &targets);
+      optimize::SearchOptions search;
+      search.alpha = design.alpha;
+      search.region = plan.region;
+      search.seed = plan.seed;
+      rr.search = optimize::FindTargetSettings(surfaces, targets, search);
+      if (rr.search.status == optimize::SearchStatus::kInvalidInput || rr.search.status == optimize::SearchStatus::kFailure)
+        throw std::runtime_error("moisture " + std::to_string(moisture) + " %: target search failed: " + rr.search.message);
+      rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
+    }  // design round
 
     // 5. Verification with replicate pellets, added until the intervals decide.
     VerifySequentially(plan, target, rr, 1, executor, &rr.verification_runs, &rr.verification);
@@ -370,6 +469,18 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     }
     if (rr.verified()) mr.chosen_round = static_cast<int>(mr.rounds.size());
     if (rr.decision.continues()) levels = rr.decision.next_levels;
+    // The secant refinement's state: the deltas at this round's point and the slopes, from the
+    // first round's surfaces, corrected from the second round on by the change the means show.
+    if (plan.refine == RefineMethod::kSecant) {
+      const PointDeltas here = DeltasAt(rr, plan, target);
+      if (round == 1) {
+        jacobian = SurfaceJacobian(rr.models, plan, target, rr.search.best.x);
+      } else {
+        const Eigen::VectorXd se = (here.se.array().square() + last_deltas.se.array().square()).sqrt();
+        jacobian = BroydenUpdate(jacobian, rr.search.best.x - mr.rounds.back().search.best.x, here.e - last_deltas.e, se);
+      }
+      last_deltas = here;
+    }
     mr.runs += static_cast<int>(rr.design_runs.size() + rr.level_runs.size() + rr.verification_runs.size() +
                                 rr.confirmation_runs.size());
     mr.rounds.push_back(std::move(rr));
@@ -486,6 +597,36 @@ PackingBlocks BlockScatter(const Eigen::MatrixXd& y) {
   b.block_sd = std::sqrt(std::max(0.0, (ms_packing - ms_residual) / static_cast<double>(y.rows())));
   b.residual_sd = std::sqrt(ms_residual);
   return b;
+}
+
+Eigen::MatrixXd BroydenUpdate(const Eigen::MatrixXd& b, const Eigen::VectorXd& dx, const Eigen::VectorXd& de,
+                              const Eigen::VectorXd& de_se, std::vector<bool>* updated) {
+  Eigen::MatrixXd out = b;
+  if (updated) updated->assign(static_cast<std::size_t>(b.rows()), false);
+  const double step2 = dx.squaredNorm();
+  if (!(step2 > 0.0)) return out;
+  for (Eigen::Index i = 0; i < b.rows(); ++i) {
+    if (!(std::abs(de[i]) > 2.0 * de_se[i])) continue;  // lost in the noise (or undefined)
+    out.row(i) += (de[i] - b.row(i).dot(dx)) / step2 * dx.transpose();
+    if (updated) (*updated)[static_cast<std::size_t>(i)] = true;
+  }
+  return out;
+}
+
+SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha) {
+  // Minimum-norm solution of the underdetermined b s = -e (2 targets, 3 factors: a line of
+  // solutions; the shortest step stays where the slopes were measured).
+  const Eigen::VectorXd full = b.completeOrthogonalDecomposition().solve(-e);
+  SecantStep step;
+  step.x = x;
+  double t = 1.0;
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    if (full[j] > 0.0 && x[j] + full[j] > alpha) t = std::min(t, (alpha - x[j]) / full[j]);
+    if (full[j] < 0.0 && x[j] + full[j] < -alpha) t = std::min(t, (-alpha - x[j]) / full[j]);
+  }
+  step.fraction = std::max(0.0, t);
+  step.x = x + step.fraction * full;
+  return step;
 }
 
 bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence, double tolerance_percent) {

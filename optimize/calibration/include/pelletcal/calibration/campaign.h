@@ -145,6 +145,23 @@ struct RoundDecision {
 // moisture content when none is left).
 RoundDecision NextRound(const RoundState& state);
 
+// ---- Secant refinement (CampaignPlan::refine = kSecant) ---------------------------------------
+
+// Broyden's rank-one update of the Jacobian `b` (responses x factors) after a step `dx` changed
+// the relative deltas by `de`: row i becomes b_i + (de_i - b_i dx) dx^T / (dx^T dx). A row is
+// updated only where |de_i| exceeds twice its standard error `de_se_i` (a change lost in the
+// pellets' noise says nothing about the slope); `updated` (optional) says which rows were.
+Eigen::MatrixXd BroydenUpdate(const Eigen::MatrixXd& b, const Eigen::VectorXd& dx, const Eigen::VectorXd& de,
+                              const Eigen::VectorXd& de_se, std::vector<bool>* updated = nullptr);
+
+struct SecantStep {
+  Eigen::VectorXd x;      // the new point, coded
+  double fraction = 1.0;  // of the full step taken: < 1 where the region's box |x_i| <= alpha cut it
+};
+// The minimum-norm step s with b s = -e from `x` (pseudo-inverse), shortened to stay in the
+// box |x_i| <= alpha.
+SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha);
+
 // ---- Results --------------------------------------------------------------------------------
 
 // The packing as a block in one response's surface, for a round whose distinct design points
@@ -210,6 +227,9 @@ struct RoundResult {
   // because even the cap's pellets could not certify it (CampaignPlan::futility_stop); "" when
   // the batch ran until it decided or reached the cap.
   std::string verification_futile, confirmation_futile;
+  // A round of CampaignPlan::refine = kSecant: no design runs; `models` are the first round's
+  // (for the report), `search.best.x` is the secant step's point in the first round's coding.
+  bool secant = false;
   // The statistics the decision rests on: the confirmation when there is one.
   std::vector<ResponseStats> responses;
   // Runs of this round repeated at a lower plate speed because they failed the quasi-static

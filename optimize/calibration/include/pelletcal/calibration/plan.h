@@ -33,6 +33,17 @@ struct ResponseMapping {
   bool matched() const { return weight > 0.0; }
 };
 
+// How a round after the first picks its point.
+enum class RefineMethod {
+  // A new design around the previous chosen point (step x shrink), new surfaces, a new search.
+  kDesign,
+  // No new design: a quasi-Newton step on the verification means. The relative deltas e at the
+  // last point and a Jacobian B (round 1's surfaces' slopes there, then corrected by Broyden's
+  // update from each observed change of the means) give the minimum-norm step B s = -e. The
+  // means of 30+ pellets are far more precise than slopes fitted on k common packings.
+  kSecant,
+};
+
 struct CampaignPlan {
   std::string source;                        // the campaign file, for messages
   core::SimulationConfig simulation;         // base run; factors and packing seed vary per run
@@ -70,6 +81,7 @@ struct CampaignPlan {
   int quasi_static_reruns = 1;
   int max_rounds = 3;                        // design rounds per moisture content, >= 1
   double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
+  RefineMethod refine = RefineMethod::kDesign;
   bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
   // Common random numbers for the design runs: 0 gives every design run a packing of its own
   // (the packing scatter of a pellet is in every design point). k >= 1 simulates each distinct
