@@ -330,7 +330,6 @@ void PlanSecantRound(const CampaignPlan& plan, const MeasuredRow& target, const 
   }
   search.message = text;
   search.best.matches = search.status == optimize::SearchStatus::kMatched;
-  (void)plan;
 }
 
 MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& target, RunExecutor& executor,
