@@ -308,7 +308,10 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
     case RoundOutcome::kRefine:
       return std::string(round.decision.quasi_static_failed
                              ? "pellets of the verdict failed the quasi-static check"
-                         : round.decision.undecided ? "verification undecided (an interval straddles the tolerance)"
+                         : round.decision.undecided
+                             ? (round.confirmation_runs.empty()
+                                    ? "verification undecided (an interval straddles the tolerance)"
+                                    : "verification passed, confirmation on fresh pellets undecided (an interval straddles the tolerance)")
                          : !round.confirmation_runs.empty() ? "confirmation on fresh pellets missed the tolerance"
                                                             : "verification missed the tolerance") +
              delta +
@@ -322,7 +325,8 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
       return "target outside what the design reached" + delta + " and no rounds are left";
     case RoundOutcome::kStop:
       return std::string(round.decision.quasi_static_failed ? "pellets of the verdict failed the quasi-static check"
-                         : round.decision.undecided     ? "verification undecided"
+                         : round.decision.undecided     ? (round.confirmation_runs.empty() ? "verification undecided"
+                                                                                           : "confirmation on fresh pellets undecided")
                                                         : "verification missed the tolerance") +
              delta + " and no rounds are left";
   }
