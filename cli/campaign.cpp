@@ -474,8 +474,16 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
     case calibration::MoistureStatus::kUnreachable:
       return "the targets lie outside what the designs reached; the closest point is reported, not confirmed";
     case calibration::MoistureStatus::kUndecided:
+    {
+      const RoundResult& r = m.Chosen();
+      const std::string& futile = r.confirmation_futile.empty() ? r.verification_futile : r.confirmation_futile;
       return "undecided: the best round's intervals straddle the " + FormatNumber(plan.tolerance_percent) +
-             " % tolerance (more pellets needed: raise max_replicates); reported, not confirmed";
+             " % tolerance (" +
+             (futile.empty() ? std::string("more pellets needed: raise max_replicates")
+                             : "stopped early: even " + std::to_string(std::max(plan.replicates, plan.max_replicates)) +
+                                   " pellets could not bring " + futile + " inside") +
+             "); reported, not confirmed";
+    }
     case calibration::MoistureStatus::kNotVerified:
       if (m.Chosen().decision.quasi_static_failed)
         return "the best round's pellets failed the quasi-static check (docs/dem.md): slow the plate or lower "
