@@ -455,7 +455,7 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
   auto futile = [&](const std::string& column, const char* what, std::size_t pellets) {
     if (column.empty()) return;
     text += "; " + std::string(what) + " stopped after " + std::to_string(pellets) + " pellets: even " +
-            std::to_string(std::max(plan.replicates, plan.max_replicates)) + " could not bring " + column +
+            std::to_string(plan.PelletCap()) + " could not bring " + column +
             " inside the tolerance (futility_stop)";
   };
   futile(round.verification_futile, "verification", round.verification_runs.size());
@@ -480,7 +480,7 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
       return "undecided: the best round's intervals straddle the " + FormatNumber(plan.tolerance_percent) +
              " % tolerance (" +
              (futile.empty() ? std::string("more pellets needed: raise max_replicates")
-                             : "stopped early: even " + std::to_string(std::max(plan.replicates, plan.max_replicates)) +
+                             : "stopped early: even " + std::to_string(plan.PelletCap()) +
                                    " pellets could not bring " + futile + " inside") +
              "); reported, not confirmed";
     }

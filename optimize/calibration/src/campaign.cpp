@@ -212,7 +212,7 @@ std::vector<ResponseStats> Matched(const std::vector<ResponseStats>& stats, cons
 void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, RoundResult& rr, int kind,
                         RunExecutor& executor, std::vector<RunRecord>* runs, std::vector<ResponseStats>* stats) {
   const int moisture = target.moisture_pct;
-  const int cap = std::max(plan.replicates, plan.max_replicates);
+  const int cap = plan.PelletCap();
   for (;;) {
     std::vector<PlannedRun> batch;
     const int first = static_cast<int>(runs->size());
@@ -231,13 +231,9 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     for (const ResponseStats& r : Matched(*stats, plan)) decided = decided && r.verdict != Verdict::kUndecided;
     if (decided || static_cast<int>(runs->size()) >= cap) return;
     if (plan.futility_stop) {
-      const std::vector<ResponseStats> matched = Matched(*stats, plan);
-      std::vector<std::string> columns;
-      for (const ResponseMapping& resp : plan.responses)
-        if (resp.matched()) columns.push_back(resp.column);
-      for (std::size_t m = 0; m < matched.size(); ++m)
-        if (CannotBeCertified(matched[m], cap, confidence, plan.tolerance_percent)) {
-          (kind == 2 ? rr.confirmation_futile : rr.verification_futile) = columns[m];
+      for (std::size_t k = 0; k < plan.responses.size(); ++k)
+        if (plan.responses[k].matched() && CannotBeCertified((*stats)[k], cap, confidence, plan.tolerance_percent)) {
+          (kind == 2 ? rr.confirmation_futile : rr.verification_futile) = plan.responses[k].column;
           return;
         }
     }

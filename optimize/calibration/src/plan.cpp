@@ -11,10 +11,11 @@ DesignLevels CampaignPlan::LevelsFor(int moisture_pct) const {
   return it == levels_by_moisture.end() ? default_levels : it->second;
 }
 
+int CampaignPlan::PelletCap() const { return std::max(replicates, max_replicates); }
+
 int CampaignPlan::SequentialLooks() const {
   const int batch = std::max(1, replicates);
-  const int cap = std::max(batch, max_replicates);
-  return (cap + batch - 1) / batch;
+  return (std::max(batch, PelletCap()) + batch - 1) / batch;
 }
 
 double CampaignPlan::LookConfidence(bool confirmation) const {

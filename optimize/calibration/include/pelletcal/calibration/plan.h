@@ -101,7 +101,9 @@ struct CampaignPlan {
   std::uint64_t seed = 1;                    // root of every packing seed
 
   DesignLevels LevelsFor(int moisture_pct) const;
-  // Looks of a sequential batch: ceil(cap / replicates) with cap = max(replicates, max_replicates).
+  // The most pellets one verdict may rest on: max(replicates, max_replicates).
+  int PelletCap() const;
+  // Looks of a sequential batch: ceil(PelletCap() / replicates).
   int SequentialLooks() const;
   // Confidence of each look: `confidence`, or for the confirmation with
   // correct_confirmation_looks the Bonferroni share 1 - (1 - confidence) / SequentialLooks().
