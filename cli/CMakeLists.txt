@@ -11,7 +11,7 @@ list(FILTER PELLETCAL_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(pelletcal_cli OBJECT ${PELLETCAL_CLI_SOURCES})
 target_compile_definitions(pelletcal_cli PUBLIC PELLETCAL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(pelletcal_cli PUBLIC pelletcal_calibration pelletcal_base pelletcal_core pelletcal_doe pelletcal_fit pelletcal_optimize
-  nlohmann_json::nlohmann_json HDF5::HDF5 Threads::Threads)
+  nlohmann_json::nlohmann_json HDF5::HDF5 ZLIB::ZLIB Threads::Threads)
 target_link_libraries(pelletcal_cli PRIVATE pelletcal_warnings)
 if(TARGET tomlplusplus::tomlplusplus)
   target_link_libraries(pelletcal_cli PUBLIC tomlplusplus::tomlplusplus)

@@ -11,6 +11,7 @@
 
 #include "common.h"
 #include "hdf5_output.h"
+#include "hdf5_stamp.h"
 
 namespace pelletcal::cli {
 namespace {
@@ -187,6 +188,9 @@ bool LoadRun(const std::string& path, const std::string& key, const core::QuasiS
              RunRecord* record) {
   std::lock_guard<std::mutex> lock(HdfMutex());
   QuietHdf5 quiet;  // an unreadable file is reported by the return value
+  // A run file whose stamp does not match (or has none) never reaches libhdf5: it is
+  // unreadable, and the campaign simulates the run again.
+  if (CheckHdf5Stamp(path) != StampState::kValid) return false;
   bool ok = false;
   {
     Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -237,7 +241,14 @@ namespace {
 Hdf5FileRole ClassifyLocked(const std::string& path) {
   QuietHdf5 quiet;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec) || H5Fis_hdf5(path.c_str()) <= 0) return Hdf5FileRole::kNotHdf5;
+  if (!std::filesystem::is_regular_file(path, ec)) return Hdf5FileRole::kNotHdf5;
+  switch (CheckHdf5Stamp(path)) {
+    case StampState::kMismatch: return Hdf5FileRole::kCorruptStamped;
+    case StampState::kMissing:
+      // Only the signature is looked for: the library never parses an unstamped file.
+      return H5Fis_hdf5(path.c_str()) > 0 ? Hdf5FileRole::kForeignHdf5 : Hdf5FileRole::kNotHdf5;
+    case StampState::kValid: break;
+  }
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) return Hdf5FileRole::kNotHdf5;
   auto has_attribute = [&](const char* name) { return H5Aexists(file.get(), name) > 0; };
@@ -277,7 +288,8 @@ void WriteArchive(const std::string& path, const ArchiveContents& contents) {
   const std::string tmp = TemporaryPathFor(path);
   try {
     {
-      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+      Handle fcpl(StampedFileCreationProperties(), H5Pclose);
+      Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), H5Fclose);
       if (!file.valid()) throw std::runtime_error("cannot create '" + tmp + "'");
       WriteStringAttribute(file.get(), "program_version", kProgramVersion);
       WriteStringAttribute(file.get(), "campaign_toml", contents.campaign_toml);
@@ -312,6 +324,7 @@ void WriteArchive(const std::string& path, const ArchiveContents& contents) {
       TestStopPoint("archive");
       H5Fflush(file.get(), H5F_SCOPE_GLOBAL);
     }
+    StampHdf5File(tmp);
     if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename archive to '" + path + "'");
   } catch (...) {
     std::remove(tmp.c_str());

@@ -52,8 +52,10 @@ struct ArchiveContents {
 // holds the root attributes program_version, campaign_toml and decisions_json and a group
 // /runs; a run file (`simulate -o`, the journal) the root attributes program_version and
 // config_toml and a group /summary. Any other HDF5 file (h5py, h5mkgrp, another program's) is
-// kForeignHdf5; a file HDF5 cannot open (text, truncated or corrupt) is kNotHdf5.
-enum class Hdf5FileRole { kNotHdf5, kForeignHdf5, kRunFile, kCampaignArchive };
+// kForeignHdf5, and so is an HDF5 file without the program's stamp (cli/hdf5_stamp.h: only
+// stamped files are opened); a stamped file whose checksum or length no longer matches is
+// kCorruptStamped; anything else (text, an unstamped file that is not HDF5) is kNotHdf5.
+enum class Hdf5FileRole { kNotHdf5, kForeignHdf5, kCorruptStamped, kRunFile, kCampaignArchive };
 Hdf5FileRole ClassifyHdf5File(const std::string& path);
 
 // Rebuilds `path` atomically from `contents`. Runs of an existing archive at `path` whose keys

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <thread>
 
+#include "calibrate_html.h"
 #include "campaign.h"
 #include "campaign_archive.h"
 #include "commands.h"
@@ -50,7 +51,7 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
     header->push_back(r.column + " simulated mean");
     header->push_back(r.column + " simulated sd");
     header->push_back(r.column + " pellets");
-    header->push_back(r.column + " delta_percent");
+    header->push_back(r.column + " delta_signed_percent");
     header->push_back(r.column + " delta_low_percent");
     header->push_back(r.column + " delta_high_percent");
     header->push_back(r.column + " verdict");
@@ -69,7 +70,7 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
       row.push_back(Fmt(s.mean));
       row.push_back(Fmt(s.sd, 2));
       row.push_back(std::to_string(s.n));
-      row.push_back(Fmt(s.delta_percent, 3));
+      row.push_back(Fmt(s.delta_signed_percent, 3));
       row.push_back(Fmt(s.delta_low_percent, 3));
       row.push_back(Fmt(s.delta_high_percent, 3));
       row.push_back(std::string(calibration::VerdictName(s.verdict)));
@@ -144,136 +145,6 @@ std::string Csv(const std::vector<std::string>& header, const std::vector<std::v
     out << "\n";
   }
   return out.str();
-}
-
-// Grouped bars: measured (with SD) and simulated (with SD) per moisture content.
-std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::string& name) {
-  const double w = 520, h = 280, left = 55, bottom = 40, top = 25;
-  double max_v = 0;
-  for (const auto& m : result.results) {
-    const auto& s = m.Chosen().responses[k];
-    for (double v : {s.measured + (std::isfinite(s.measured_sd) ? s.measured_sd : 0), s.mean + (std::isfinite(s.sd) ? s.sd : 0)})
-      if (std::isfinite(v)) max_v = std::max(max_v, v);  // a reported-only response may have no measured value
-  }
-  if (!(max_v > 0)) max_v = 1;
-  max_v *= 1.1;
-  const double plot_h = h - bottom - top, plot_w = w - left - 10;
-  const double group = plot_w / std::max<std::size_t>(1, result.results.size());
-  auto y = [&](double v) { return top + plot_h * (1 - v / max_v); };
-  std::ostringstream s;
-  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
-    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>" << XmlEscape(name)
-    << ": measured (grey) and simulated (blue), mean and SD</text>";
-  for (int t = 0; t <= 4; ++t) {
-    const double v = max_v * t / 4;
-    s << "<line x1='" << left << "' x2='" << w - 10 << "' y1='" << y(v) << "' y2='" << y(v) << "' stroke='#ddd'/>"
-      << "<text x='" << left - 4 << "' y='" << y(v) + 4 << "' text-anchor='end'>" << FormatNumber(v, 3) << "</text>";
-  }
-  for (std::size_t i = 0; i < result.results.size(); ++i) {
-    const auto& m = result.results[i];
-    const auto& st = m.Chosen().responses[k];
-    const double x0 = left + group * static_cast<double>(i) + group * 0.15, bw = group * 0.33;
-    const double values[2] = {st.measured, st.mean}, sds[2] = {st.measured_sd, st.sd};
-    const char* colours[2] = {"#999", "#3b6fb6"};
-    for (int b = 0; b < 2; ++b) {
-      if (!std::isfinite(values[b])) continue;
-      const double x = x0 + b * bw;
-      s << "<rect x='" << x << "' y='" << y(values[b]) << "' width='" << bw * 0.95 << "' height='"
-        << y(0) - y(values[b]) << "' fill='" << colours[b] << "'/>";
-      if (std::isfinite(sds[b]))
-        s << "<line x1='" << x + bw * 0.47 << "' x2='" << x + bw * 0.47 << "' y1='" << y(values[b] - sds[b])
-          << "' y2='" << y(values[b] + sds[b]) << "' stroke='black'/>";
-    }
-    s << "<text x='" << x0 + bw << "' y='" << h - bottom + 15 << "' text-anchor='middle'>" << m.moisture_pct
-      << " %</text>";
-  }
-  s << "<text x='" << left + plot_w / 2 << "' y='" << h - 5 << "' text-anchor='middle'>moisture content</text></svg>";
-  return s.str();
-}
-
-// Force-displacement curves of the verification runs of one moisture content.
-std::string CurvesSvg(const RoundResult& r, int moisture) {
-  const double w = 520, h = 300, left = 55, bottom = 40, top = 25;
-  double max_d = 0, max_f = 0;
-  for (const auto& run : r.verification_runs)
-    for (std::size_t i = 0; i < run.force_n.size(); ++i) {
-      max_d = std::max(max_d, run.displacement_m[i] * 1e3);
-      max_f = std::max(max_f, run.force_n[i]);
-    }
-  if (!(max_d > 0)) max_d = 1;
-  if (!(max_f > 0)) max_f = 1;
-  max_f *= 1.1;
-  const double pw = w - left - 10, ph = h - top - bottom;
-  auto px = [&](double d) { return left + pw * d / max_d; };
-  auto py = [&](double f) { return top + ph * (1 - f / max_f); };
-  const char* colours[] = {"#3b6fb6", "#d9534f", "#5cb85c", "#f0ad4e", "#8e44ad"};
-  std::ostringstream s;
-  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
-    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>moisture " << moisture
-    << " %: verification runs, force on the fixed plate</text>";
-  s << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='black'/>";
-  for (int t = 0; t <= 4; ++t) {
-    s << "<text x='" << px(max_d * t / 4) << "' y='" << h - bottom + 14 << "' text-anchor='middle'>"
-      << FormatNumber(max_d * t / 4, 3) << "</text><text x='" << left - 4 << "' y='" << py(max_f * t / 4) + 4
-      << "' text-anchor='end'>" << FormatNumber(max_f * t / 4, 3) << "</text>";
-  }
-  for (std::size_t c = 0; c < r.verification_runs.size(); ++c) {
-    const auto& run = r.verification_runs[c];
-    s << "<polyline fill='none' stroke-width='1' stroke='" << colours[c % 5] << "' points='";
-    for (std::size_t i = 0; i < run.force_n.size(); ++i)
-      s << FormatNumber(px(run.displacement_m[i] * 1e3), 5) << "," << FormatNumber(py(run.force_n[i]), 5) << " ";
-    s << "'/>";
-  }
-  s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
-    << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
-  return s.str();
-}
-
-std::string HtmlReport(const CampaignResult& result, const CampaignPlan& plan, const std::vector<std::string>& header,
-                       const std::vector<std::vector<std::string>>& rows, const std::string& inputs) {
-  std::ostringstream b;
-  b << "<details><summary>Inputs</summary><pre>" << XmlEscape(inputs) << "</pre></details>";
-  b << "<h2>Calibrated parameters</h2>" << HtmlTable(header, rows);
-  b << "<h2>Decisions</h2><ul>";
-  for (const auto& m : result.results) {
-    b << "<li>moisture " << m.moisture_pct << " %: " << XmlEscape(MoistureMessage(m, plan)) << "<ol>";
-    for (const auto& r : m.rounds)
-      b << "<li>" << (r.secant ? std::string("secant step (no design runs)") : std::to_string(r.design_runs.size()) + " design runs")
-        << (r.common_packings > 0 ? " (" + std::to_string(r.design_points.rows()) + " points on " +
-                                        std::to_string(r.common_packings) + " common packings)"
-                                  : std::string())
-        << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
-        << (r.level_runs.empty() ? std::string() : ", " + std::to_string(r.level_runs.size()) + " level pellets at the centre")
-        << ", " << r.verification_runs.size() << " verification pellets"
-        << (r.confirmation_runs.empty() ? std::string()
-                                        : ", " + std::to_string(r.confirmation_runs.size()) + " confirmation pellets")
-        << ": " << XmlEscape(DecisionText(r, plan)) << "</li>";
-    b << "</ol></li>";
-  }
-  b << "</ul>";
-  b << "<h2>Measured and simulated responses</h2><div class='plots'>";
-  for (std::size_t k = 0; k < plan.responses.size(); ++k) b << BarsSvg(result, k, plan.responses[k].column);
-  b << "</div><h2>Force-displacement curves of the verification runs</h2><div class='plots'>";
-  for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct);
-  b << "</div>";
-  for (const auto& m : result.results) {
-    const RoundResult& chosen = m.Chosen();
-    // A secant round fits no surfaces of its own: it stepped on the first round's.
-    const RoundResult& r = chosen.secant ? m.rounds.front() : chosen;
-    b << "<h2>Moisture " << m.moisture_pct << " %: response surfaces of round " << r.round << " ("
-      << XmlEscape(std::string(calibration::MoistureStatusName(m.status)))
-      << (chosen.secant ? "; reported round " + std::to_string(chosen.round) + " is a secant step from them" : std::string())
-      << ")</h2><p>" << XmlEscape(chosen.search.selection_rule) << "</p>";
-    ActualCoding coding;
-    for (std::size_t f = 0; f < FactorTable().size(); ++f) {
-      coding.centre.push_back(r.levels[f].centre);
-      coding.step.push_back(r.levels[f].step);
-      coding.names.emplace_back(FactorTable()[f].report_name);
-    }
-    const double alpha = r.coded.size() > 0 ? r.coded.cwiseAbs().maxCoeff() : 1.0;
-    for (const auto& model : r.models) b << FitReportHtmlSection(model, coding, alpha);
-  }
-  return HtmlPage("Calibration per moisture content", b.str());
 }
 
 int RunCalibrate(const CalibrateOptions& o) {
@@ -416,10 +287,7 @@ int RunCalibrate(const CalibrateOptions& o) {
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
     text = out.str();
   }
-  if (!o.html.empty()) {
-    const auto html_rows = SummaryRows(result, plan, &header, false);
-    WriteOutput(o.html, HtmlReport(result, plan, header, html_rows, o.command_line));
-  }
+  if (!o.html.empty()) WriteOutput(o.html, CalibrationHtmlReport(result, plan, trends, run.resolution, o.command_line));
   if (o.format == Format::kCsv && !o.output.empty() && !IsStdStream(o.output)) text = CsvVersionLine(o.command_line) + text;
   WriteOutput(o.output, text);
   bool all_verified = true;

@@ -250,7 +250,10 @@ std::string FileHead(const std::string& path, std::size_t limit) {
   return head;
 }
 
-bool IsHdf5Head(const std::string& head) { return head.rfind("\x89HDF\r\n\x1a\n", 0) == 0; }
+// The HDF5 signature, or the stamp block the program puts before it (cli/hdf5_stamp.h).
+bool IsHdf5Head(const std::string& head) {
+  return head.rfind("\x89HDF\r\n\x1a\n", 0) == 0 || head.rfind("pelletcal-hdf5-stamp ", 0) == 0;
+}
 bool IsTextHead(const std::string& head) { return head.find('\0') == std::string::npos; }
 
 std::string LowerAscii(std::string text) {
@@ -345,8 +348,13 @@ void CheckOutputPaths(const std::vector<OutputPath>& outputs, const std::vector<
       if (role == (o.kind == OutputKind::kRunFile ? Hdf5FileRole::kRunFile : Hdf5FileRole::kCampaignArchive)) continue;
       if (role == Hdf5FileRole::kNotHdf5)
         throw UserError(what + " exists and is not an HDF5 file (" + KindName(o.kind) + "); use --force to replace it");
+      if (role == Hdf5FileRole::kCorruptStamped)
+        throw UserError(what + " exists and fails its pelletcal checksum (corrupt or truncated); " +
+                        (o.kind == OutputKind::kCampaignArchive
+                             ? "its runs are also in the journal '" + JournalDirFor(o.path) + "': use --force to rebuild it from them"
+                             : "use --force to replace it"));
       throw UserError(what + " exists and is an HDF5 file but not " + KindName(o.kind) +
-                      (role == Hdf5FileRole::kForeignHdf5       ? " (it lacks the program's marker attributes)"
+                      (role == Hdf5FileRole::kForeignHdf5       ? " (it lacks the program's checksum stamp and marker attributes)"
                        : role == Hdf5FileRole::kCampaignArchive ? " (it is a pelletcal campaign archive)"
                                                                 : " (it is a pelletcal run file)") +
                       "; use --force to replace it");

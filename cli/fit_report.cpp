@@ -414,19 +414,21 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
         << FormatNumber(kSize / kBands + 0.3, 4) << "' fill='" << Colour((s + 0.5) / kBands) << "'/>";
   svg << "<text x='388' y='" << kTop + 8 << "'>" << FormatNumber(hi, 4) << "</text>";
   svg << "<text x='388' y='" << kTop + kSize << "'>" << FormatNumber(lo, 4) << "</text>";
-  svg << "<text x='370' y='" << kTop - 6 << "'>" << XmlEscape(response_name) << "</text>";
+  // The response's name above the map, where a long name has room (beside the bar it was clipped).
+  svg << "<text x='" << kLeft << "' y='" << kTop - 6 << "'>" << XmlEscape(response_name) << "</text>";
   svg << "</svg>";
   return svg.str();
 }
 
-std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                      bool escape_cells) {
   std::ostringstream t;
   t << "<table><tr>";
   for (const auto& h : header) t << "<th>" << XmlEscape(h) << "</th>";
   t << "</tr>";
   for (const auto& row : rows) {
     t << "<tr>";
-    for (const auto& cell : row) t << "<td>" << XmlEscape(cell) << "</td>";
+    for (const auto& cell : row) t << "<td>" << (escape_cells ? XmlEscape(cell) : cell) << "</td>";
     t << "</tr>";
   }
   t << "</table>";

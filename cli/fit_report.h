@@ -52,7 +52,10 @@ std::string FitReportsToHtml(const std::vector<fit::FitReport>& reports, const A
 std::string MarkdownTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                           std::size_t left_columns = 1);
 // An HTML table with escaped cells.
-std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
+// escape_cells = false: the cells are HTML already (links, coloured verdicts); the caller escapes
+// their text.
+std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+                      bool escape_cells = true);
 // One response's tables, equations and contour maps as an HTML fragment.
 std::string FitReportHtmlSection(const fit::FitReport& report, const ActualCoding& coding, double extent);
 // A complete self-contained page around `body` (styles inline, no external resources).

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common.h"
+#include "hdf5_stamp.h"
 #include "xdmf.h"
 
 namespace pelletcal::cli {
@@ -348,7 +349,8 @@ bool WriteSimulationFile(const std::string& path, const SimulateInputs& inputs, 
     if (with_xdmf) std::remove(xmf_tmp.c_str());
   };
   try {
-    const hid_t file_id = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    Id fcpl(StampedFileCreationProperties(), H5Pclose, "create file properties");
+    const hid_t file_id = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
     if (file_id < 0) {
       const std::string parent = std::filesystem::path(path).parent_path().string();
       throw UserError("cannot create HDF5 file '" + path + "'" +
@@ -357,6 +359,7 @@ bool WriteSimulationFile(const std::string& path, const SimulateInputs& inputs, 
     Id file(file_id, H5Fclose, "create '" + path + "'");
     WriteSimulationGroup(file.get(), inputs, result);
     file.Close("write '" + path + "'");
+    StampHdf5File(tmp);
     FsyncPath(tmp);
     if (with_xdmf)
       WriteTextFile(xmf_tmp, SnapshotsXdmf(std::filesystem::path(path).filename().string(), "/", result));

@@ -4,12 +4,17 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
-  libeigen3-dev libnlopt-cxx-dev libgsl-dev libhdf5-dev
+  libeigen3-dev libnlopt-cxx-dev libgsl-dev libhdf5-dev zlib1g-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin hdf5-tools
   python3
 )
+# PELLETCAL_TEST_TOOLS=1 (CI) adds the programs some tests use and skip without: Chromium opens
+# the HTML reports headless (tests/cli/html_browser_test.cpp).
+if [ "${PELLETCAL_TEST_TOOLS:-0}" = 1 ]; then
+  packages+=(chromium)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

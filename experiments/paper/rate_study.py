@@ -13,12 +13,13 @@ its 95 % confidence interval (paired t), and how many runs pass each quasi-stati
 
 The effective speed of a run is v * sqrt(mass_scaling) (the inertial number is proportional to
 it, docs/model.md §3.4), so halving v or dividing the mass scaling by 4 are the two ways of
-halving it. Needs build/bin/pelletcal. Prints a table; `--json FILE` also writes every run.
+halving it. Needs build/bin/pelletcal (or $PELLETCAL_PROGRAM). Prints a table; `--json FILE` also writes every run.
 """
 import argparse
 import concurrent.futures
 import json
 import math
+import os
 import pathlib
 import statistics
 import subprocess
@@ -28,7 +29,8 @@ import tomllib
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-PROGRAM = ROOT / "build" / "bin" / "pelletcal"
+# PELLETCAL_PROGRAM picks another build (for example a copy that a rebuild cannot replace mid-run).
+PROGRAM = pathlib.Path(os.environ.get("PELLETCAL_PROGRAM", ROOT / "build" / "bin" / "pelletcal"))
 
 # Responses reported per run: (label, key in the run JSON's "tpa" table).
 RESPONSES = (("hardness_N", "hardness_N"), ("first_cycle_work_mJ", "area1_mJ"),

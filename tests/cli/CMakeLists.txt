@@ -5,7 +5,7 @@ if(NOT TARGET pelletcal OR NOT PELLETCAL_CLI_TEST_SOURCES)
   return()
 endif()
 pelletcal_add_test(cli_test SOURCES ${PELLETCAL_CLI_TEST_SOURCES} support/run_program.cpp
-  LIBS nlohmann_json::nlohmann_json HDF5::HDF5 LABELS cli)
+  LIBS nlohmann_json::nlohmann_json HDF5::HDF5 ZLIB::ZLIB LABELS cli)
 target_include_directories(cli_test PRIVATE support)
 add_dependencies(cli_test pelletcal)
 

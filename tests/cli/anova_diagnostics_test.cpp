@@ -108,7 +108,7 @@ TEST(AnovaDiagnostics, PaperNotesAndBoxCox) {
   EXPECT_NEAR(j["box_cox"]["lambda"].get<double>(), want["lambda"].get<double>(), 1e-5);
   EXPECT_NEAR(j["box_cox"]["ci_high"].get<double>(), want["ci_high"].get<double>(), 1e-9);
   EXPECT_EQ(j["box_cox"]["recommended_transform"], "none") << "the interval holds lambda = 1";
-  EXPECT_EQ(j["program_version"], "0.1.0");
+  EXPECT_EQ(j["program_version"], "0.2.0");
   const ProgramOutput table = RunPelletcal({"anova", kPaper, "--factors", "X1,X2,X3", "--response", "hardness_N"});
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("Ext. Stud. Resid."), std::string::npos);
@@ -152,7 +152,7 @@ TEST(AnovaDiagnostics, DiagnosticsCsvAndHtmlPlots) {
             "studentized_external,cooks_distance,dffits");
   int rows = 0;
   while (std::getline(csv, line)) {
-    EXPECT_EQ(line.rfind("0.1.0,", 0), 0u) << line;
+    EXPECT_EQ(line.rfind("0.2.0,", 0), 0u) << line;
     ++rows;
   }
   EXPECT_EQ(rows, 46) << "23 runs x 2 responses";

@@ -106,10 +106,14 @@ TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
       EXPECT_EQ(ci["verdict"], "inside");
     }
   }
-  // The self-contained report: the parameter table as HTML, the decisions, the plots.
+  // The self-contained report: the parameter table as HTML, every response's signed delta, each
+  // moisture content's decisions, the plots (tests/cli/html_browser_test.cpp opens it).
   const std::string html = ReadFile(dir.File("report.html"));
-  EXPECT_NE(html.find("<h2>Calibrated parameters</h2><table>"), std::string::npos);
-  EXPECT_NE(html.find("<h2>Decisions</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<h2 id='parameters'>Calibrated parameters</h2><table>"), std::string::npos);
+  EXPECT_NE(html.find("<h2 id='responses'>Every response, matched or not</h2>"), std::string::npos);
+  for (const auto& result : j["results"])
+    EXPECT_NE(html.find("<h2 id='m" + std::to_string(result["moisture_pct"].get<int>()) + "'>Moisture "),
+              std::string::npos);
   EXPECT_NE(html.find("--format json"), std::string::npos);  // the command line as typed
   EXPECT_EQ(html.find("| :---"), std::string::npos);         // no Markdown left in the page
   EXPECT_NE(html.find("<svg"), std::string::npos);

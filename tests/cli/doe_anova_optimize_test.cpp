@@ -29,7 +29,7 @@ TEST(DoeCommand, JsonCarriesActualValuesAndVersion) {
                                         "--format", "json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
-  EXPECT_EQ(j["program_version"], "0.1.0");
+  EXPECT_EQ(j["program_version"], "0.2.0");
   ASSERT_EQ(j["runs"].size(), 23u);
   // Every run's actual value follows x = centre + step * X.
   for (const auto& run : j["runs"]) {

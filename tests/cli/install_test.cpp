@@ -50,7 +50,7 @@ TEST(Install, ExternalProjectFindsThePackageAndLinksTheFitLibrary) {
 
   // The installed program runs and reports its version.
   ASSERT_EQ(Shell(Quote(prefix + "/bin/pelletcal") + " --version", &out), 0) << out;
-  EXPECT_NE(out.find("0.1.0"), std::string::npos) << out;
+  EXPECT_NE(out.find("0.2.0"), std::string::npos) << out;
 
   // An outside CMake project.
   const std::string consumer = SourcePath("tests/cli/install_consumer");
@@ -70,7 +70,7 @@ TEST(Install, ExternalProjectFindsThePackageAndLinksTheFitLibrary) {
   // The same program through pkg-config.
   const std::string pc = "PKG_CONFIG_PATH=" + Quote(prefix + "/lib/pkgconfig") + " pkg-config";
   ASSERT_EQ(Shell(pc + " --modversion pelletcal pelletcal-fit", &out), 0) << out;
-  EXPECT_NE(out.find("0.1.0"), std::string::npos);
+  EXPECT_NE(out.find("0.2.0"), std::string::npos);
   ASSERT_EQ(Shell("c++ -std=c++20 " + Quote(consumer + "/main.cpp") + " -o " + Quote(dir.File("consumer-pc")) +
                       " $(" + pc + " --cflags --libs pelletcal-fit)",
                   &out),

@@ -6,8 +6,12 @@
 // are in the corpus (tests/data/bad).
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 #include <vector>
@@ -56,9 +60,9 @@ TEST(ArchivePath, HdfFilesWithoutTheArchiveMarkersAreRefused) {
   TempDir dir;
   // Almost an archive: the version attribute, a decisions document and /runs, but no
   // campaign_toml.
-  WriteHdf5(dir.File("almost.h5"), {{"program_version", "0.1.0"}, {"decisions_json", "{}"}}, {"runs/d1-001"});
+  WriteHdf5(dir.File("almost.h5"), {{"program_version", "0.2.0"}, {"decisions_json", "{}"}}, {"runs/d1-001"});
   // The version attribute alone.
-  WriteHdf5(dir.File("versioned.h5"), {{"program_version", "0.1.0"}}, {"data"});
+  WriteHdf5(dir.File("versioned.h5"), {{"program_version", "0.2.0"}}, {"data"});
   for (const char* name : {"almost.h5", "versioned.h5"}) {
     const std::string before = ReadFile(dir.File(name));
     const ProgramOutput r = RunPelletcal(Calibrate(dir.File(name)));
@@ -84,12 +88,15 @@ TEST(ArchivePath, ARunFileIsNotAnArchiveNorAnArchiveARunFile) {
   // The run file is simulate's own output: rewritten without --force.
   EXPECT_EQ(RunPelletcal({"simulate", "--config", dir.File("c.toml"), "-o", dir.File("run.h5")}).exit_code, 0);
 
-  // An archive (its markers) at simulate -o is refused; a foreign HDF5 file too.
+  // A foreign HDF5 file at simulate -o is refused, and so is one with an archive's markers but
+  // without the program's checksum stamp (only stamped files are opened; a real archive there
+  // is refused in ArchivePath.StampedFiles...).
   WriteHdf5(dir.File("archive.h5"),
-            {{"program_version", "0.1.0"}, {"campaign_toml", "x"}, {"decisions_json", "{}"}}, {"runs"});
+            {{"program_version", "0.2.0"}, {"campaign_toml", "x"}, {"decisions_json", "{}"}}, {"runs"});
   WriteHdf5(dir.File("foreign.h5"), {}, {"measurements"});
-  for (const auto& [name, why] : {std::pair<std::string, std::string>{"archive.h5", "(it is a pelletcal campaign archive)"},
-                                  {"foreign.h5", "(it lacks the program's marker attributes)"}}) {
+  for (const auto& [name, why] :
+       {std::pair<std::string, std::string>{"archive.h5", "(it lacks the program's checksum stamp and marker attributes)"},
+        {"foreign.h5", "(it lacks the program's checksum stamp and marker attributes)"}}) {
     const std::string before = ReadFile(dir.File(name));
     const ProgramOutput s = RunPelletcal({"simulate", "--config", dir.File("c.toml"), "-o", dir.File(name)});
     ExpectOneLineError(s, "-o '" + dir.File(name) + "' exists and is an HDF5 file but not a pelletcal run file " + why);
@@ -107,7 +114,7 @@ TEST(ArchivePath, ForceReplacesAForeignArchiveWithoutCarryingItsGroupsOver) {
   // Looks like an archive to a careless reader (a /runs group with a run-like name and a
   // decisions document) but lacks campaign_toml: with --force it is replaced, and neither its
   // runs nor its decisions end up in the new archive.
-  WriteHdf5(dir.File("a.h5"), {{"program_version", "0.1.0"}, {"decisions_json", R"({"moisture_99": {"x": 1}})"}},
+  WriteHdf5(dir.File("a.h5"), {{"program_version", "0.2.0"}, {"decisions_json", R"({"moisture_99": {"x": 1}})"}},
             {"runs/foreign-run"});
   std::string config = ReadFile(kCampaign);
   config = std::regex_replace(config, std::regex("max_rounds = 3"), "max_rounds = 1");
@@ -126,6 +133,80 @@ TEST(ArchivePath, ForceReplacesAForeignArchiveWithoutCarryingItsGroupsOver) {
                                             "--archive", dir.File("a.h5"), "--jobs", "2", "--format", "json"});
   EXPECT_EQ(again.exit_code, r.exit_code) << again.err;
   EXPECT_NE(again.out.find("\"runs_simulated\": 0"), std::string::npos) << again.out.substr(0, 400);
+}
+
+// Flips one byte of the file at `offset` from its end.
+void FlipByteFromEnd(const std::string& path, std::size_t offset) {
+  std::string bytes = ReadFile(path);
+  ASSERT_GT(bytes.size(), offset);
+  bytes[bytes.size() - 1 - offset] = static_cast<char>(bytes[bytes.size() - 1 - offset] ^ 0x5a);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+TEST(ArchivePath, StampedFilesThatFailTheirChecksumAreNeverOpened) {
+  TempDir dir;
+  std::string config = ReadFile(kCampaign);
+  config = std::regex_replace(config, std::regex("max_rounds = 3"), "max_rounds = 1");
+  dir.Write("c.toml", config);
+  const std::vector<std::string> calibrate{"calibrate", "--config", dir.File("c.toml"), "--measurements", kMeasured,
+                                           "--archive", dir.File("a.h5"), "--jobs", "2", "--format", "json"};
+  const ProgramOutput first = RunPelletcal(calibrate);
+  ASSERT_TRUE(first.exit_code == 0 || first.exit_code == 4) << first.err;
+  // The stamp (docs/simulate.md): a 512-byte text block at the start, which HDF5 skips, with
+  // zlib's CRC-32 and the length of the rest, computed here independently of the program.
+  {
+    const std::string bytes = ReadFile(dir.File("a.h5"));
+    ASSERT_GT(bytes.size(), 512u);
+    unsigned long crc = 0, length = 0;
+    ASSERT_EQ(std::sscanf(bytes.c_str(), "pelletcal-hdf5-stamp 1\ncrc32 %8lx\nbytes %lu\n", &crc, &length), 2)
+        << bytes.substr(0, 80);
+    EXPECT_EQ(length, bytes.size() - 512);
+    EXPECT_EQ(crc, crc32(0L, reinterpret_cast<const Bytef*>(bytes.data() + 512), static_cast<uInt>(bytes.size() - 512)));
+    EXPECT_EQ(bytes.find_first_not_of('\0', bytes.find("\n", bytes.find("bytes ")) + 1), 512u) << "zero padding";
+    EXPECT_EQ(bytes.compare(512, 8, "\x89HDF\r\n\x1a\n"), 0) << "the HDF5 signature follows the block";
+  }
+
+  // A real archive at simulate -o is refused as an archive.
+  const std::string archive = ReadFile(dir.File("a.h5"));
+  dir.Write("run.toml",
+            "[pellet]\ndiameter_mm = 2.0\nheight_mm = 2.4\nparticle_radius_mm = 0.4\nsolid_fraction = 0.6\npacking = \"mould\"\nseed = 3\n\n"
+            "[tpa]\nstrain = 0.3\nplate_speed_m_s = 0.2\ntrigger_force_n = 0.01\n");
+  const ProgramOutput s = RunPelletcal({"simulate", "--config", dir.File("run.toml"), "-o", dir.File("a.h5")});
+  ExpectOneLineError(s, "is an HDF5 file but not a pelletcal run file (it is a pelletcal campaign archive)");
+  EXPECT_EQ(ReadFile(dir.File("a.h5")), archive);
+
+  // One journal file damaged near its end: that run, and only that one, is simulated again.
+  std::vector<std::string> journal;
+  for (const auto& e : fs::directory_iterator(dir.File("a.h5.runs"))) journal.push_back(e.path().string());
+  ASSERT_FALSE(journal.empty());
+  std::sort(journal.begin(), journal.end());
+  FlipByteFromEnd(journal.front(), 100);
+  const ProgramOutput resumed = RunPelletcal(calibrate);
+  EXPECT_EQ(resumed.exit_code, first.exit_code) << resumed.err;
+  EXPECT_TRUE(std::regex_search(resumed.out, std::regex("\"runs_simulated\": 1[^0-9]"))) << resumed.out.substr(0, 600);
+
+  // The archive damaged: refused with a one-line error that says how to rebuild it; --force
+  // rebuilds it from the journal without simulating anything.
+  FlipByteFromEnd(dir.File("a.h5"), 1000);
+  const std::string damaged = ReadFile(dir.File("a.h5"));
+  const ProgramOutput refused = RunPelletcal(calibrate);
+  EXPECT_EQ(refused.exit_code, 2);
+  ExpectOneLineError(refused, "--archive '" + dir.File("a.h5") +
+                                  "' exists and fails its pelletcal checksum (corrupt or truncated); its runs are also in "
+                                  "the journal '" + dir.File("a.h5.runs") + "': use --force to rebuild it from them");
+  EXPECT_EQ(ReadFile(dir.File("a.h5")), damaged);
+  std::vector<std::string> forced = calibrate;
+  forced.push_back("--force");
+  const ProgramOutput rebuilt = RunPelletcal(forced);
+  EXPECT_EQ(rebuilt.exit_code, first.exit_code) << rebuilt.err;
+  EXPECT_TRUE(std::regex_search(rebuilt.out, std::regex("\"runs_simulated\": 0[^0-9]"))) << rebuilt.out.substr(0, 600);
+  EXPECT_EQ(RunPelletcal(calibrate).exit_code, first.exit_code) << "the rebuilt archive is the campaign's own again";
+
+  // A truncated archive fails its length.
+  std::string cut = ReadFile(dir.File("a.h5"));
+  cut.resize(cut.size() / 2);
+  std::ofstream(dir.File("a.h5"), std::ios::binary | std::ios::trunc) << cut;
+  ExpectOneLineError(RunPelletcal(calibrate), "fails its pelletcal checksum (corrupt or truncated)");
 }
 
 TEST(TpaOutputs, OwnOutputsAreRewrittenForeignOnesNeedForceInputsNever) {

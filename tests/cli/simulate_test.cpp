@@ -105,7 +105,7 @@ TEST(SimulateCommand, JsonReportHasTheDocumentedKeys) {
     EXPECT_TRUE(j.contains(key)) << key;
   for (const char* key : {"hardness_N", "chewiness_mJ", "area1_mJ", "springiness_mm", "cohesiveness"})
     EXPECT_TRUE(j["tpa"].contains(key)) << key;
-  EXPECT_EQ(j["program_version"], "0.1.0");
+  EXPECT_EQ(j["program_version"], "0.2.0");
   EXPECT_EQ(j["status"], "completed");
   EXPECT_GT(j["particles"].get<int>(), 5);
   EXPECT_GT(j["steps"].get<long long>(), 0);
@@ -168,7 +168,7 @@ TEST(SimulateCommand, Hdf5ArchiveHoldsTheRunAndNoTemporaryFile) {
     }
     ASSERT_NEAR(z[i], h0 - gap[i], 1e-12) << i;
   }
-  EXPECT_EQ(h5.StringAttribute("/", "program_version"), "0.1.0");
+  EXPECT_EQ(h5.StringAttribute("/", "program_version"), "0.2.0");
   EXPECT_DOUBLE_EQ(h5.DoubleAttribute("/", "pellet.diameter_m"), 2.0e-3);
   EXPECT_DOUBLE_EQ(h5.DoubleAttribute("/", "tpa.strain"), 0.3);
   EXPECT_NE(h5.StringAttribute("/", "config_toml").find("diameter_m = 0.002"), std::string::npos);

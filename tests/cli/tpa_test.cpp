@@ -93,7 +93,7 @@ TEST(TpaCommand, ReferenceCurveMatchesClosedForm) {
   ExpectRel(j, "chewiness_mJ", e.hardness * a2 / a1 * e.d2);
   ExpectRel(j, "chewiness_ratio_N", e.hardness * a2 / a1 * e.d2 / e.d1);
   EXPECT_EQ(j["input"], kReference);
-  EXPECT_EQ(j["program_version"], "0.1.0");
+  EXPECT_EQ(j["program_version"], "0.2.0");
 }
 
 TEST(TpaCommand, DownstrokeConventionAndTriggerOption) {

@@ -18,8 +18,6 @@
 
 namespace pelletcal::core {
 
-inline constexpr const char* kVersion = "0.1.0";
-
 struct Material {
   double density_kg_m3 = 860.0;          // > 0
   double youngs_modulus_pa = 3e9;        // > 0

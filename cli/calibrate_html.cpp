@@ -1,0 +1,304 @@
+#include "calibrate_html.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "campaign.h"
+#include "common.h"
+#include "fit_report.h"
+
+namespace pelletcal::cli {
+namespace {
+
+using calibration::CampaignPlan;
+using calibration::CampaignResult;
+using calibration::FactorTable;
+using calibration::MoistureResult;
+using calibration::ResponseStats;
+using calibration::RoundResult;
+
+std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
+
+std::string Anchor(int moisture) { return "m" + std::to_string(moisture); }
+
+// Grouped bars: measured (with SD) and simulated (with SD) per moisture content.
+std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::string& name) {
+  const double w = 520, h = 280, left = 55, bottom = 40, top = 25;
+  double max_v = 0;
+  for (const auto& m : result.results) {
+    const auto& s = m.Chosen().responses[k];
+    for (double v : {s.measured + (std::isfinite(s.measured_sd) ? s.measured_sd : 0), s.mean + (std::isfinite(s.sd) ? s.sd : 0)})
+      if (std::isfinite(v)) max_v = std::max(max_v, v);  // a reported-only response may have no measured value
+  }
+  if (!(max_v > 0)) max_v = 1;
+  max_v *= 1.1;
+  const double plot_h = h - bottom - top, plot_w = w - left - 10;
+  const double group = plot_w / std::max<std::size_t>(1, result.results.size());
+  auto y = [&](double v) { return top + plot_h * (1 - v / max_v); };
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>" << XmlEscape(name)
+    << ": measured (grey) and simulated (blue), mean and SD</text>";
+  for (int t = 0; t <= 4; ++t) {
+    const double v = max_v * t / 4;
+    s << "<line x1='" << left << "' x2='" << w - 10 << "' y1='" << y(v) << "' y2='" << y(v) << "' stroke='#ddd'/>"
+      << "<text x='" << left - 4 << "' y='" << y(v) + 4 << "' text-anchor='end'>" << FormatNumber(v, 3) << "</text>";
+  }
+  for (std::size_t i = 0; i < result.results.size(); ++i) {
+    const auto& m = result.results[i];
+    const auto& st = m.Chosen().responses[k];
+    const double x0 = left + group * static_cast<double>(i) + group * 0.15, bw = group * 0.33;
+    const double values[2] = {st.measured, st.mean}, sds[2] = {st.measured_sd, st.sd};
+    const char* colours[2] = {"#999", "#3b6fb6"};
+    for (int b = 0; b < 2; ++b) {
+      if (!std::isfinite(values[b])) continue;
+      const double x = x0 + b * bw;
+      s << "<rect x='" << x << "' y='" << y(values[b]) << "' width='" << bw * 0.95 << "' height='"
+        << y(0) - y(values[b]) << "' fill='" << colours[b] << "'/>";
+      if (std::isfinite(sds[b]))
+        s << "<line x1='" << x + bw * 0.47 << "' x2='" << x + bw * 0.47 << "' y1='" << y(values[b] - sds[b])
+          << "' y2='" << y(values[b] + sds[b]) << "' stroke='black'/>";
+    }
+    s << "<text x='" << x0 + bw << "' y='" << h - bottom + 15 << "' text-anchor='middle'>" << m.moisture_pct
+      << " %</text>";
+  }
+  s << "<text x='" << left + plot_w / 2 << "' y='" << h - 5 << "' text-anchor='middle'>moisture content</text></svg>";
+  return s.str();
+}
+
+// Force-displacement curves of the verification runs of one moisture content.
+std::string CurvesSvg(const RoundResult& r, int moisture) {
+  const double w = 520, h = 300, left = 55, bottom = 40, top = 25;
+  double max_d = 0, max_f = 0;
+  for (const auto& run : r.verification_runs)
+    for (std::size_t i = 0; i < run.force_n.size(); ++i) {
+      max_d = std::max(max_d, run.displacement_m[i] * 1e3);
+      max_f = std::max(max_f, run.force_n[i]);
+    }
+  if (!(max_d > 0)) max_d = 1;
+  if (!(max_f > 0)) max_f = 1;
+  max_f *= 1.1;
+  const double pw = w - left - 10, ph = h - top - bottom;
+  auto px = [&](double d) { return left + pw * d / max_d; };
+  auto py = [&](double f) { return top + ph * (1 - f / max_f); };
+  const char* colours[] = {"#3b6fb6", "#d9534f", "#5cb85c", "#f0ad4e", "#8e44ad"};
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>moisture " << moisture
+    << " %: verification runs, force on the fixed plate</text>";
+  s << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='black'/>";
+  for (int t = 0; t <= 4; ++t) {
+    s << "<text x='" << px(max_d * t / 4) << "' y='" << h - bottom + 14 << "' text-anchor='middle'>"
+      << FormatNumber(max_d * t / 4, 3) << "</text><text x='" << left - 4 << "' y='" << py(max_f * t / 4) + 4
+      << "' text-anchor='end'>" << FormatNumber(max_f * t / 4, 3) << "</text>";
+  }
+  for (std::size_t c = 0; c < r.verification_runs.size(); ++c) {
+    const auto& run = r.verification_runs[c];
+    s << "<polyline fill='none' stroke-width='1' stroke='" << colours[c % 5] << "' points='";
+    for (std::size_t i = 0; i < run.force_n.size(); ++i)
+      s << FormatNumber(px(run.displacement_m[i] * 1e3), 5) << "," << FormatNumber(py(run.force_n[i]), 5) << " ";
+    s << "'/>";
+  }
+  s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
+    << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
+  return s.str();
+}
+
+// One factor against moisture: the reported value of each moisture content (filled when
+// verified, hollow otherwise) and the least-squares trend line over the verified ones.
+std::string ParameterSvg(const CampaignResult& result, const calibration::ParameterTrend* trend, std::size_t f) {
+  const double w = 420, h = 250, left = 70, right = 12, top = 28, bottom = 40;
+  const double pw = w - left - right, ph = h - top - bottom;
+  double x_lo = INFINITY, x_hi = -INFINITY, y_lo = INFINITY, y_hi = -INFINITY;
+  for (const MoistureResult& m : result.results) {
+    const double v = m.Chosen().chosen_actual[f];
+    if (!std::isfinite(v)) continue;
+    x_lo = std::min(x_lo, double(m.moisture_pct));
+    x_hi = std::max(x_hi, double(m.moisture_pct));
+    y_lo = std::min(y_lo, v);
+    y_hi = std::max(y_hi, v);
+  }
+  std::ostringstream s;
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>"
+    << XmlEscape(std::string(FactorTable()[f].report_name)) << " against moisture</text>";
+  if (!std::isfinite(x_lo)) return s.str() + "</svg>";
+  if (x_hi - x_lo < 1) { x_lo -= 1; x_hi += 1; }
+  const double pad = y_hi > y_lo ? 0.1 * (y_hi - y_lo) : 0.1 * std::max(std::abs(y_hi), 1e-30);
+  y_lo -= pad;
+  y_hi += pad;
+  auto px = [&](double x) { return left + pw * (x - x_lo) / (x_hi - x_lo); };
+  auto py = [&](double y) { return top + ph * (1 - (y - y_lo) / (y_hi - y_lo)); };
+  s << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph
+    << "' fill='none' stroke='#999'/>";
+  for (int t = 0; t <= 4; ++t) {
+    const double y = y_lo + (y_hi - y_lo) * t / 4;
+    s << "<text x='" << left - 4 << "' y='" << py(y) + 4 << "' text-anchor='end'>" << FormatNumber(y, 3) << "</text>";
+  }
+  for (const MoistureResult& m : result.results)
+    s << "<text x='" << px(m.moisture_pct) << "' y='" << top + ph + 14 << "' text-anchor='middle'>" << m.moisture_pct
+      << "</text>";
+  if (trend != nullptr && trend->line.ok() && trend->based_on_moisture_pct.size() >= 2)
+    s << "<line x1='" << px(x_lo) << "' y1='" << py(trend->line.At(x_lo)) << "' x2='" << px(x_hi) << "' y2='"
+      << py(trend->line.At(x_hi)) << "' stroke='#3b6fb6' stroke-dasharray='5,3'/><text x='" << left + pw
+      << "' y='" << top - 4 << "' text-anchor='end' fill='#3b6fb6'>trend of the verified, R\u00b2 "
+      << FormatNumber(trend->line.r2, 3) << "</text>";
+  for (const MoistureResult& m : result.results) {
+    const double v = m.Chosen().chosen_actual[f];
+    if (!std::isfinite(v)) continue;
+    s << "<circle cx='" << px(m.moisture_pct) << "' cy='" << py(v) << "' r='4.5' stroke='#3b6fb6' stroke-width='1.5' fill='"
+      << (m.verified() ? "#3b6fb6" : "white") << "'><title>" << m.moisture_pct << " %: " << FormatNumber(v, 5) << " ("
+      << calibration::MoistureStatusName(m.status) << ")</title></circle>";
+  }
+  s << "<text x='" << left + pw / 2 << "' y='" << h - 5
+    << "' text-anchor='middle'>moisture content (%); filled: verified, hollow: not verified</text></svg>";
+  return s.str();
+}
+
+std::string ParameterTable(const CampaignResult& result) {
+  std::vector<std::string> header{"moisture (%)", "status"};
+  for (const auto& f : FactorTable()) header.emplace_back(f.report_name);
+  for (const char* h : {"reported round", "rounds", "runs"}) header.emplace_back(h);
+  std::vector<std::vector<std::string>> rows;
+  for (const MoistureResult& m : result.results) {
+    const RoundResult& r = m.Chosen();
+    std::vector<std::string> row{"<a href='#" + Anchor(m.moisture_pct) + "'>" + std::to_string(m.moisture_pct) + "</a>",
+                                 std::string(calibration::MoistureStatusName(m.status))};
+    for (double v : r.chosen_actual) row.push_back(Fmt(v, 5));
+    row.push_back(std::to_string(r.round));
+    row.push_back(std::to_string(m.rounds.size()));
+    row.push_back(std::to_string(m.runs));
+    rows.push_back(row);
+  }
+  return HtmlTable(header, rows, /*escape_cells=*/false);
+}
+
+// One row per moisture content and response, matched or reported only, with the signed delta.
+std::string ResponseTable(const CampaignResult& result, const CampaignPlan& plan) {
+  const double confirmed = plan.LookConfidence(true);
+  const std::string ci = FormatNumber(100 * plan.confidence) + " % interval" +
+                         (confirmed != plan.confidence && plan.confirm_on_fresh_seeds
+                              ? " (confirmation: " + FormatNumber(100 * confirmed, 4) + " %)"
+                              : std::string());
+  const std::vector<std::string> header{"moisture (%)", "response", "what it is", "matched", "measured",
+                                        "surface prediction", "simulated mean \u00b1 SD", "pellets",
+                                        "\u03b4 (%) [" + ci + "]", "verdict"};
+  std::vector<std::vector<std::string>> rows;
+  for (const MoistureResult& m : result.results) {
+    const RoundResult& r = m.Chosen();
+    for (std::size_t k = 0; k < plan.responses.size(); ++k) {
+      const ResponseStats& st = r.responses[k];
+      const auto& response = plan.responses[k];
+      const std::string verdict(calibration::VerdictName(st.verdict));
+      const char* colour = verdict == "inside" ? "#2e7d32" : verdict == "outside" ? "#c62828" : "#8a6d00";
+      rows.push_back({std::to_string(m.moisture_pct), XmlEscape(response.column), XmlEscape(std::string(response.metric->label)),
+                      response.matched() ? "yes" : "reported", Fmt(st.measured), Fmt(st.predicted),
+                      Fmt(st.mean) + " \u00b1 " + Fmt(st.sd, 2), std::to_string(st.n),
+                      Fmt(st.delta_signed_percent, 3) + " [" + Fmt(st.delta_low_percent, 3) + ", " +
+                          Fmt(st.delta_high_percent, 3) + "]",
+                      std::string("<span style='color:") + colour + "'>" + XmlEscape(verdict) + "</span>"});
+    }
+  }
+  return HtmlTable(header, rows, /*escape_cells=*/false);
+}
+
+std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& checks, const CampaignPlan& plan) {
+  const std::vector<std::string> header{"moisture (%)", "sphere radius (mm)", "pellets", "solid fraction",
+                                        "bonds per sphere", "response", "mean", "shift vs calibration (%) [" +
+                                        FormatNumber(100 * plan.confidence) + " % Welch]", "\u03b4 vs measured (%)"};
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& check : checks)
+    for (const auto& level : check.levels)
+      for (std::size_t k = 0; k < plan.responses.size(); ++k) {
+        const ResponseStats& st = level.responses[k];
+        rows.push_back({std::to_string(check.moisture_pct), Fmt(level.particle_radius_m * 1e3, 3),
+                        std::to_string(level.runs.size()), Fmt(level.achieved.solid_fraction, 3),
+                        Fmt(level.achieved.bonds_per_particle, 3), XmlEscape(plan.responses[k].column), Fmt(st.mean),
+                        Fmt(level.shift_percent[k], 3) + " [" + Fmt(level.shift_low_percent[k], 3) + ", " +
+                            Fmt(level.shift_high_percent[k], 3) + "]",
+                        Fmt(st.delta_signed_percent, 3)});
+      }
+  return HtmlTable(header, rows, /*escape_cells=*/false);
+}
+
+std::string RoundsList(const MoistureResult& m, const CampaignPlan& plan) {
+  std::ostringstream b;
+  b << "<p>" << XmlEscape(MoistureMessage(m, plan)) << "</p><ol>";
+  for (const auto& r : m.rounds)
+    b << "<li>" << (r.secant ? std::string("secant step (no design runs)") : std::to_string(r.design_runs.size()) + " design runs")
+      << (r.common_packings > 0 ? " (" + std::to_string(r.design_points.rows()) + " points on " +
+                                      std::to_string(r.common_packings) + " common packings)"
+                                : std::string())
+      << (r.pooled_runs.empty() ? std::string() : " + " + std::to_string(r.pooled_runs.size()) + " pooled earlier runs")
+      << (r.level_runs.empty() ? std::string() : ", " + std::to_string(r.level_runs.size()) + " level pellets at the centre")
+      << ", " << r.verification_runs.size() << " verification pellets"
+      << (r.confirmation_runs.empty() ? std::string()
+                                      : ", " + std::to_string(r.confirmation_runs.size()) + " confirmation pellets")
+      << ": " << XmlEscape(DecisionText(r, plan)) << "</li>";
+  b << "</ol>";
+  return b.str();
+}
+
+}  // namespace
+
+std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPlan& plan,
+                                  const std::vector<calibration::ParameterTrend>& trends,
+                                  const std::vector<calibration::ResolutionCheck>& resolution,
+                                  const std::string& inputs) {
+  std::ostringstream b;
+  b << "<nav><b>Contents</b><ul><li><a href='#parameters'>Calibrated parameters</a></li>"
+    << "<li><a href='#responses'>Every response, matched or not</a></li>"
+    << "<li><a href='#trends'>Parameters against moisture</a></li>"
+    << "<li><a href='#plots'>Responses and curves</a></li>"
+    << (resolution.empty() ? "" : "<li><a href='#resolution'>Resolution check</a></li>") << "<li>Per moisture content:";
+  for (const MoistureResult& m : result.results)
+    b << " <a href='#" << Anchor(m.moisture_pct) << "'>" << m.moisture_pct << " %</a>";
+  b << "</li></ul></nav>";
+  b << "<details><summary>Inputs</summary><pre>" << XmlEscape(inputs) << "</pre></details>";
+  b << "<h2 id='parameters'>Calibrated parameters</h2>" << ParameterTable(result);
+  b << "<h2 id='responses'>Every response, matched or not</h2>"
+    << "<p>\u03b4 = (simulated mean \u2212 measured) / measured, with its interval from the pellets of the reported "
+       "round; a moisture content is verified only when every matched response's interval lies within \u00b1"
+    << FormatNumber(plan.tolerance_percent) << " %.</p>" << ResponseTable(result, plan);
+  b << "<h2 id='trends'>Parameters against moisture</h2><div class='plots'>";
+  for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+    const calibration::ParameterTrend* trend = nullptr;
+    for (const auto& t : trends)
+      if (t.parameter == FactorTable()[f].report_name) trend = &t;
+    b << ParameterSvg(result, trend, f);
+  }
+  b << "</div><h2 id='plots'>Measured and simulated responses</h2><div class='plots'>";
+  for (std::size_t k = 0; k < plan.responses.size(); ++k) b << BarsSvg(result, k, plan.responses[k].column);
+  b << "</div><h3>Force-displacement curves of the verification runs</h3><div class='plots'>";
+  for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct);
+  b << "</div>";
+  if (!resolution.empty())
+    b << "<h2 id='resolution'>Resolution check</h2><p>The reported parameters re-simulated with finer spheres on "
+         "packings matched in solid fraction and bonds per sphere; the shift is against the calibration pellets' "
+         "mean.</p>"
+      << ResolutionTable(resolution, plan);
+  for (const MoistureResult& m : result.results) {
+    const RoundResult& chosen = m.Chosen();
+    // A secant round fits no surfaces of its own: it stepped on the first round's.
+    const RoundResult& r = chosen.secant ? m.rounds.front() : chosen;
+    b << "<h2 id='" << Anchor(m.moisture_pct) << "'>Moisture " << m.moisture_pct << " % ("
+      << XmlEscape(std::string(calibration::MoistureStatusName(m.status))) << ")</h2>" << RoundsList(m, plan);
+    b << "<details><summary>Response surfaces of round " << r.round
+      << (chosen.secant ? " (the reported round " + std::to_string(chosen.round) + " is a secant step from them)"
+                        : std::string())
+      << ", ANOVA and diagnostics</summary><p>" << XmlEscape(chosen.search.selection_rule) << "</p>";
+    ActualCoding coding;
+    for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+      coding.centre.push_back(r.levels[f].centre);
+      coding.step.push_back(r.levels[f].step);
+      coding.names.emplace_back(FactorTable()[f].report_name);
+    }
+    const double alpha = r.coded.size() > 0 ? r.coded.cwiseAbs().maxCoeff() : 1.0;
+    for (const auto& model : r.models) b << FitReportHtmlSection(model, coding, alpha);
+    b << "</details>";
+  }
+  return HtmlPage("Calibration per moisture content", b.str());
+}
+
+}  // namespace pelletcal::cli
