@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <numbers>
 #include <sstream>
 
 #include "common.h"
@@ -420,6 +422,117 @@ std::string ContourSvg(const fit::ResponseSurface& model, int fi, int fj, double
   return svg.str();
 }
 
+namespace {
+
+// Predicted response with every factor at the centre but `f`, which is at coded `value`.
+double PredictAlong(const fit::ResponseSurface& model, int f, double value, int g = -1, double other = 0.0) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.factor_names.size()));
+  x[f] = value;
+  if (g >= 0) x[g] = other;
+  return model.Predict(x);
+}
+
+// Design-Expert's perturbation plot: the response along each factor through the design
+// centre (the reference point), the other factors held there; steep lines are strong factors,
+// curved ones quadratic.
+std::string PerturbationSvg(const fit::ResponseSurface& model, double extent, const std::string& response_name) {
+  static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  std::vector<PlotSeries> series;
+  for (std::size_t f = 0; f < model.factor_names.size(); ++f) {
+    PlotSeries s;
+    s.label = model.factor_names[f];
+    s.color = kColours[f % 6];
+    for (int i = 0; i <= 40; ++i) {
+      const double d = -extent + 2.0 * extent * i / 40.0;
+      s.x.push_back(d);
+      s.y.push_back(PredictAlong(model, static_cast<int>(f), d));
+    }
+    series.push_back(std::move(s));
+  }
+  PlotOptions o;
+  o.title = "Perturbation (reference: design centre)";
+  o.x_label = "deviation from the reference point, in design steps";
+  o.y_label = response_name;
+  o.width_px = 420;
+  o.height_px = 330;
+  o.standalone = false;
+  o.y_includes_zero = false;
+  return LinePlotSvg(series, {}, o);
+}
+
+// The surface over factors (fi, fj), the others at the centre, as a shaded height field seen
+// from 45 degrees azimuth and 30 degrees elevation (quads painted back to front).
+std::string Surface3dSvg(const fit::ResponseSurface& model, int fi, int fj, double extent,
+                         const std::string& response_name, const ActualCoding& coding) {
+  constexpr int kN = 24;
+  constexpr double kW = 420, kH = 330, kScale = 120, kHeight = 0.9;
+  const double az = 0.25 * std::numbers::pi, el = std::numbers::pi / 6.0;
+  std::vector<double> z((kN + 1) * (kN + 1));
+  double lo = 1e300, hi = -1e300;
+  for (int a = 0; a <= kN; ++a)
+    for (int b = 0; b <= kN; ++b) {
+      const double v = PredictAlong(model, fi, -extent + 2.0 * extent * a / kN, fj, -extent + 2.0 * extent * b / kN);
+      z[static_cast<std::size_t>(a * (kN + 1) + b)] = v;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  if (!(hi > lo)) hi = lo + 1.0;
+  struct Point { double x, y, depth; };
+  auto project = [&](double u, double v, double height) {  // u, v in [-1, 1], height in [0, 1]
+    const double x1 = u * std::cos(az) - v * std::sin(az), y1 = u * std::sin(az) + v * std::cos(az);
+    const double h = (height - 0.5) * kHeight;
+    return Point{kW / 2 + kScale * x1, kH / 2 + 20 - kScale * (h * std::cos(el) + y1 * std::sin(el)), y1};
+  };
+  auto node = [&](int a, int b) {
+    const double t = (z[static_cast<std::size_t>(a * (kN + 1) + b)] - lo) / (hi - lo);
+    return project(-1.0 + 2.0 * a / kN, -1.0 + 2.0 * b / kN, t);
+  };
+  struct Quad { double depth, level; Point p[4]; };
+  std::vector<Quad> quads;
+  for (int a = 0; a < kN; ++a)
+    for (int b = 0; b < kN; ++b) {
+      Quad q{0.0, 0.0, {node(a, b), node(a + 1, b), node(a + 1, b + 1), node(a, b + 1)}};
+      for (const Point& p : q.p) q.depth += p.depth / 4;
+      q.level = 0.25 * (z[static_cast<std::size_t>(a * (kN + 1) + b)] + z[static_cast<std::size_t>((a + 1) * (kN + 1) + b)] +
+                        z[static_cast<std::size_t>((a + 1) * (kN + 1) + b + 1)] + z[static_cast<std::size_t>(a * (kN + 1) + b + 1)]);
+      quads.push_back(q);
+    }
+  std::sort(quads.begin(), quads.end(), [](const Quad& l, const Quad& r) { return l.depth > r.depth; });
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kW << "' height='" << kH
+      << "' font-family='sans-serif' font-size='11'><text x='10' y='15'>" << XmlEscape(response_name)
+      << " over " << XmlEscape(model.factor_names[static_cast<std::size_t>(fi)]) << " and "
+      << XmlEscape(model.factor_names[static_cast<std::size_t>(fj)]) << " (3-D; colour and height: "
+      << FormatNumber(lo, 4) << " to " << FormatNumber(hi, 4) << ")</text>";
+  // The floor of the box, under the surface.
+  const Point c[4] = {project(-1, -1, 0), project(1, -1, 0), project(1, 1, 0), project(-1, 1, 0)};
+  svg << "<polygon points='";
+  for (const Point& p : c) svg << FormatNumber(p.x, 5) << "," << FormatNumber(p.y, 5) << " ";
+  svg << "' fill='#f4f4f4' stroke='#999'/>";
+  for (const Quad& q : quads) {
+    svg << "<polygon points='";
+    for (const Point& p : q.p) svg << FormatNumber(p.x, 5) << "," << FormatNumber(p.y, 5) << " ";
+    svg << "' fill='" << Colour((q.level - lo) / (hi - lo)) << "' stroke='#ffffff' stroke-width='0.3'/>";
+  }
+  // Axis names (and their range) at the middle of the two front edges of the floor.
+  auto axis = [&](int f) {
+    const auto i = static_cast<std::size_t>(f);
+    const bool actual = i < coding.names.size() && i < coding.centre.size() && i < coding.step.size();
+    if (!actual) return model.factor_names[i] + " (coded, " + FormatNumber(-extent, 4) + " to " + FormatNumber(extent, 4) + ")";
+    return coding.names[i] + " (" + FormatNumber(coding.centre[i] - extent * coding.step[i], 4) + " to " +
+           FormatNumber(coding.centre[i] + extent * coding.step[i], 4) + ")";
+  };
+  const Point ex = project(0, -1.25, 0), ey = project(1.25, 0, 0);
+  // Kept inside the picture: the left edge's name starts at its left border, the right one's
+  // ends at its right border.
+  svg << "<text x='5' y='" << FormatNumber(std::min(kH - 4, ex.y + 8), 5) << "'>" << XmlEscape(axis(fi))
+      << "</text><text x='" << kW - 5 << "' y='" << FormatNumber(std::min(kH - 4, ey.y + 22), 5)
+      << "' text-anchor='end'>" << XmlEscape(axis(fj)) << "</text></svg>";
+  return svg.str();
+}
+
+}  // namespace
+
 std::string HtmlTable(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                       bool escape_cells) {
   std::ostringstream t;
@@ -476,6 +589,23 @@ std::string FitReportHtmlSection(const fit::FitReport& r, const ActualCoding& co
   extras.coding = &coding;
   for (int i = 0; i < k; ++i)
     for (int j = i + 1; j < k; ++j) h << ContourSvg(r.model, i, j, extent, r.response_name, extras);
+  h << "</div><div class='plots'>" << PerturbationSvg(r.model, extent, r.response_name);
+  if (k >= 2) {
+    // The 3-D view of the two factors that move the response most along their own axis.
+    std::vector<std::pair<double, int>> reach;
+    for (int f = 0; f < k; ++f) {
+      double lo = 1e300, hi = -1e300;
+      for (int i = 0; i <= 20; ++i) {
+        const double v = PredictAlong(r.model, f, -extent + 2.0 * extent * i / 20.0);
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      reach.emplace_back(hi - lo, f);
+    }
+    std::sort(reach.begin(), reach.end(), std::greater<>());
+    h << Surface3dSvg(r.model, std::min(reach[0].second, reach[1].second), std::max(reach[0].second, reach[1].second),
+                      extent, r.response_name, coding);
+  }
   h << "</div>";
   h << "<h3>Diagnostics</h3><div class='plots diagnostics'>";
   std::vector<double> run, actual, predicted, external;

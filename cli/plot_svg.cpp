@@ -59,7 +59,7 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
     y_lo = 0.0;
     y_hi = 1.0;
   }
-  y_lo = std::min(y_lo, 0.0);  // force axes start at zero so adhesion dips show as negative
+  if (o.y_includes_zero) y_lo = std::min(y_lo, 0.0);
   if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
   if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
   // Headroom so that peaks, markers and the legend do not sit on the frame.
@@ -78,8 +78,8 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
   auto sy = [&](double y) { return top + (y_hi - y) / (y_hi - y_lo) * h; };
 
   std::ostringstream svg;
-  svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
+  if (o.standalone) svg << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
       << "\" viewBox=\"0 0 " << o.width_px << " " << o.height_px
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
@@ -131,8 +131,9 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
         << "<text x=\"" << Px(sx(m.x) + (left_of_point ? -8 : 8)) << "\" y=\"" << Px(sy(m.y) - 6) << "\" fill=\"#d62728\""
         << (left_of_point ? " text-anchor=\"end\"" : "") << ">" << XmlEscape(m.label) << "</text>\n";
   }
-  // Legend in the upper left corner, where a compression curve starts low; its width is
-  // estimated from the label lengths (about 7 px per character at 12 px).
+  // Legend: its size is estimated from the label lengths (about 7 px per character at 12 px).
+  // It goes to the first corner (upper left, where a compression curve starts low, then upper
+  // right, lower right, lower left) where it covers no marker nor the marker's label.
   std::size_t longest = 0, entries = 0;
   for (const PlotSeries& s : series) {
     if (s.label.empty()) continue;
@@ -140,9 +141,32 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector
     ++entries;
   }
   if (entries > 0) {
-    const double box_x = left + 10, box_y = top + 8, box_w = 45 + 7.0 * static_cast<double>(longest);
+    const double box_w = 45 + 7.0 * static_cast<double>(longest), box_h = 8 + 16.0 * static_cast<double>(entries);
+    auto covers_a_marker = [&](double bx, double by) {
+      for (const PlotMarker& m : markers) {
+        if (!std::isfinite(m.x) || !std::isfinite(m.y)) continue;
+        const bool left_of_point = sx(m.x) > left + 0.5 * w;
+        const double label_w = 7.0 * static_cast<double>(m.label.size());
+        const double x0 = left_of_point ? sx(m.x) - 8 - label_w : sx(m.x) - 5;
+        const double x1 = left_of_point ? sx(m.x) + 5 : sx(m.x) + 8 + label_w;
+        const double y0 = sy(m.y) - 20, y1 = sy(m.y) + 5;
+        if (x0 < bx + box_w && x1 > bx && y0 < by + box_h && y1 > by) return true;
+      }
+      return false;
+    };
+    const double corners[4][2] = {{left + 10, top + 8},
+                                  {left + w - 10 - box_w, top + 8},
+                                  {left + w - 10 - box_w, top + h - 8 - box_h},
+                                  {left + 10, top + h - 8 - box_h}};
+    double box_x = corners[0][0], box_y = corners[0][1];
+    for (const auto& c : corners)
+      if (!covers_a_marker(c[0], c[1])) {
+        box_x = c[0];
+        box_y = c[1];
+        break;
+      }
     svg << "<rect x=\"" << Px(box_x) << "\" y=\"" << Px(box_y) << "\" width=\"" << Px(box_w) << "\" height=\""
-        << Px(8 + 16.0 * static_cast<double>(entries)) << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#cccccc\"/>\n";
+        << Px(box_h) << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#cccccc\"/>\n";
     double legend_y = box_y + 18;
     for (const PlotSeries& s : series) {
       if (s.label.empty()) continue;

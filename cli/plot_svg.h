@@ -23,6 +23,8 @@ struct PlotOptions {
   std::string title;
   std::string x_label, y_label;
   int width_px = 800, height_px = 500;
+  bool standalone = true;       // an SVG file (XML prolog); false: inline in HTML
+  bool y_includes_zero = true;  // force curves: the axis starts at zero so adhesion dips show
 };
 
 std::string LinePlotSvg(const std::vector<PlotSeries>& series, const std::vector<PlotMarker>& markers,

@@ -106,7 +106,9 @@ TEST(AnovaCommand, HtmlReportIsSelfContainedWithPlots) {
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   std::size_t plots = 0;
   for (std::size_t pos = html.find("<svg"); pos != std::string::npos; pos = html.find("<svg", pos + 1)) ++plots;
-  EXPECT_EQ(plots, 16u);  // per response: three factor-pair contours, four residual plots, Box-Cox
+  // Per response: three factor-pair contours, the perturbation plot, the 3-D surface, four
+  // residual plots, Box-Cox.
+  EXPECT_EQ(plots, 20u);
 }
 
 TEST(AnovaCommand, BadInputGivesOneLineErrors) {

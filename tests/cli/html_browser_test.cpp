@@ -58,9 +58,9 @@ TEST_F(HtmlInBrowser, CalibrationReportFitsA1400PxWindowWithEveryPlot) {
   for (const char* part : {"<nav>", "id='parameters'", "id='responses'", "id='trends'", "against moisture</text>"})
     EXPECT_NE(html.find(part), std::string::npos) << part;
   // Three parameter plots, a bar chart for each of the 4 responses, the curves of the one
-  // moisture content, and each response's 3 contour maps and at least 4 diagnostic plots (the
-  // fifth, Box-Cox, only for a response that is positive in every run).
-  ExpectFitsTheWindow(Probe(dir_, dir_.File("report.html")), 3 + 4 + 1 + 4 * 7, 3);
+  // moisture content, and each response's 3 contour maps, perturbation plot, 3-D surface and at
+  // least 4 diagnostic plots (the fifth, Box-Cox, only for a response positive in every run).
+  ExpectFitsTheWindow(Probe(dir_, dir_.File("report.html")), 3 + 4 + 1 + 4 * 9, 3);
 }
 
 TEST_F(HtmlInBrowser, AnovaReportFitsA1400PxWindowWithEveryPlot) {
@@ -68,8 +68,11 @@ TEST_F(HtmlInBrowser, AnovaReportFitsA1400PxWindowWithEveryPlot) {
       RunPelletcal({"anova", SourcePath("experiments/paper/table4_doe_10pct.csv"), "--factors", "X1,X2,X3", "--response",
                     "hardness_N", "--recode-axial", "2=1.682", "--html", dir_.File("anova.html")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // Three contour maps and five diagnostic plots.
-  ExpectFitsTheWindow(Probe(dir_, dir_.File("anova.html")), 8, 3);
+  // Three contour maps, the perturbation plot, the 3-D surface and five diagnostic plots.
+  ExpectFitsTheWindow(Probe(dir_, dir_.File("anova.html")), 10, 3);
+  const std::string html = ReadFile(dir_.File("anova.html"));
+  EXPECT_NE(html.find("Perturbation (reference: design centre)"), std::string::npos);
+  EXPECT_NE(html.find("(3-D; colour and height:"), std::string::npos);
 }
 
 }  // namespace
