@@ -82,36 +82,8 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
   return rows;
 }
 
-// The terminal table: parameters, then per response "measured", "simulated mean +- sd" and
-// delta; responses that are not targets are marked with "(not matched)".
-std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan) {
-  std::vector<std::string> header{"moisture %", "status"};
-  for (const auto& f : FactorTable()) header.emplace_back(f.table_header);
-  for (const auto& r : plan.responses) {
-    header.push_back(r.column + (r.weight > 0 ? "" : " (not matched)"));
-    header.push_back("simulated");
-    // Confirmed rows rest on fresh pellets whose looks are Bonferroni-corrected.
-    const double confirmed = plan.LookConfidence(true);
-    header.push_back("delta % [" + FormatNumber(100 * plan.confidence) + " % CI" +
-                     (confirmed != plan.confidence && plan.confirm_on_fresh_seeds
-                          ? "; confirmed " + FormatNumber(100 * confirmed, 4) + " %"
-                          : std::string()) +
-                     "]");
-  }
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& m : result.results) {
-    const RoundResult& r = m.Chosen();
-    std::vector<std::string> row{std::to_string(m.moisture_pct), std::string(calibration::MoistureStatusName(m.status))};
-    for (double v : r.chosen_actual) row.push_back(Fmt(v, 4));
-    for (std::size_t k = 0; k < plan.responses.size(); ++k) {
-      const ResponseStats& st = r.responses[k];
-      row.push_back(Fmt(st.measured));
-      row.push_back(Fmt(st.mean) + " +- " + Fmt(st.sd, 2) + " (n " + std::to_string(st.n) + ")");
-      row.push_back(Fmt(st.delta_signed_percent, 3) + " [" + Fmt(st.delta_low_percent, 3) + ", " +
-                    Fmt(st.delta_high_percent, 3) + "]");
-    }
-    rows.push_back(row);
-  }
+// Right-aligned columns two spaces apart.
+std::string AlignedColumns(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
   std::vector<std::size_t> width(header.size());
   for (std::size_t c = 0; c < header.size(); ++c) {
     width[c] = header[c].size();
@@ -125,10 +97,52 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
   };
   line(header);
   for (const auto& row : rows) line(row);
-  out << "columns:";
-  for (std::size_t k = 0; k < plan.responses.size(); ++k)
-    out << (k ? ";" : "") << " " << plan.responses[k].column << " = " << plan.responses[k].metric->label;
-  out << "\n";
+  return out.str();
+}
+
+// The terminal tables, narrow enough for a terminal: the parameters, one line per moisture
+// content; then every response, matched or reported, one line per moisture content and
+// response with its signed delta and interval; then what each response column is.
+std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan) {
+  std::vector<std::string> header{"moisture %", "status"};
+  for (const auto& f : FactorTable()) header.emplace_back(f.table_header);
+  for (const char* h : {"rounds", "runs"}) header.emplace_back(h);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& m : result.results) {
+    std::vector<std::string> row{std::to_string(m.moisture_pct), std::string(calibration::MoistureStatusName(m.status))};
+    for (double v : m.Chosen().chosen_actual) row.push_back(Fmt(v, 4));
+    row.push_back(std::to_string(m.rounds.size()));
+    row.push_back(std::to_string(m.runs));
+    rows.push_back(row);
+  }
+  std::ostringstream out;
+  out << AlignedColumns(header, rows) << "\n";
+  // Confirmed rows rest on fresh pellets whose looks are Bonferroni-corrected.
+  const double confirmed = plan.LookConfidence(true);
+  const std::vector<std::string> response_header{
+      "moisture %", "response", "matched", "measured", "simulated (mean +- SD, pellets)",
+      "delta % [" + FormatNumber(100 * plan.confidence) + " % CI" +
+          (confirmed != plan.confidence && plan.confirm_on_fresh_seeds
+               ? "; confirmed " + FormatNumber(100 * confirmed, 4) + " %"
+               : std::string()) +
+          "]",
+      "verdict"};
+  std::vector<std::vector<std::string>> response_rows;
+  for (const auto& m : result.results) {
+    const RoundResult& r = m.Chosen();
+    for (std::size_t k = 0; k < plan.responses.size(); ++k) {
+      const ResponseStats& st = r.responses[k];
+      response_rows.push_back({std::to_string(m.moisture_pct), plan.responses[k].column,
+                               plan.responses[k].matched() ? "yes" : "reported", Fmt(st.measured),
+                               Fmt(st.mean) + " +- " + Fmt(st.sd, 2) + " (n " + std::to_string(st.n) + ")",
+                               Fmt(st.delta_signed_percent, 3) + " [" + Fmt(st.delta_low_percent, 3) + ", " +
+                                   Fmt(st.delta_high_percent, 3) + "]",
+                               std::string(calibration::VerdictName(st.verdict))});
+    }
+  }
+  out << AlignedColumns(response_header, response_rows);
+  out << "responses:\n";
+  for (const auto& response : plan.responses) out << "  " << response.column << " = " << response.metric->label << "\n";
   return out.str();
 }
 
