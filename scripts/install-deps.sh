@@ -12,9 +12,10 @@ packages=(
 )
 # PELLETCAL_TEST_TOOLS=1 (CI) adds the programs some tests use and skip without: Chromium opens
 # the HTML reports headless (tests/cli/html_browser_test.cpp); meshio (with h5py) reads the
-# snapshot time series back (tests/cli/paraview_test.cpp).
+# snapshot time series back and ParaView's pvbatch runs the documented recipe
+# (tests/cli/paraview_test.cpp).
 if [ "${PELLETCAL_TEST_TOOLS:-0}" = 1 ]; then
-  packages+=(chromium python3-meshio python3-h5py)
+  packages+=(chromium python3-meshio python3-h5py paraview python3-paraview)
 fi
 missing=()
 for p in "${packages[@]}"; do
