@@ -353,8 +353,10 @@ void CheckOutputPaths(const std::vector<OutputPath>& outputs, const std::vector<
                         (o.kind == OutputKind::kCampaignArchive
                              ? "its runs are also in the journal '" + JournalDirFor(o.path) + "': use --force to rebuild it from them"
                              : "use --force to replace it"));
+      // Unstamped files are never opened, so an older pelletcal's file cannot be told apart.
+      const char* foreign = " (it has no pelletcal checksum stamp: another program's file, or one from before pelletcal 0.2)";
       throw UserError(what + " exists and is an HDF5 file but not " + KindName(o.kind) +
-                      (role == Hdf5FileRole::kForeignHdf5       ? " (it lacks the program's checksum stamp and marker attributes)"
+                      (role == Hdf5FileRole::kForeignHdf5       ? foreign
                        : role == Hdf5FileRole::kCampaignArchive ? " (it is a pelletcal campaign archive)"
                                                                 : " (it is a pelletcal run file)") +
                       "; use --force to replace it");

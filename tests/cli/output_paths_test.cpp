@@ -95,8 +95,8 @@ TEST(ArchivePath, ARunFileIsNotAnArchiveNorAnArchiveARunFile) {
             {{"program_version", "0.2.0"}, {"campaign_toml", "x"}, {"decisions_json", "{}"}}, {"runs"});
   WriteHdf5(dir.File("foreign.h5"), {}, {"measurements"});
   for (const auto& [name, why] :
-       {std::pair<std::string, std::string>{"archive.h5", "(it lacks the program's checksum stamp and marker attributes)"},
-        {"foreign.h5", "(it lacks the program's checksum stamp and marker attributes)"}}) {
+       {std::pair<std::string, std::string>{"archive.h5", "(it has no pelletcal checksum stamp: another program's file, or one from before pelletcal 0.2)"},
+        {"foreign.h5", "(it has no pelletcal checksum stamp: another program's file, or one from before pelletcal 0.2)"}}) {
     const std::string before = ReadFile(dir.File(name));
     const ProgramOutput s = RunPelletcal({"simulate", "--config", dir.File("c.toml"), "-o", dir.File(name)});
     ExpectOneLineError(s, "-o '" + dir.File(name) + "' exists and is an HDF5 file but not a pelletcal run file " + why);
