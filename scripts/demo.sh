@@ -9,10 +9,12 @@ scripts/install-deps.sh
 scripts/build.sh
 mkdir -p out
 echo "== calibration at 10 % moisture (built-in coarse example) =="
+# out/ is the demo's scratch space: --force lets it replace an archive an older pelletcal wrote
+# there (files without the 0.2 checksum stamp are refused otherwise); its own archive resumes.
 status=0
 build/bin/pelletcal calibrate --config experiments/demo/campaign.toml \
   --measurements experiments/paper/table1_tpa_measured.csv --moisture 10 --jobs "$(nproc)" \
-  --archive out/demo_campaign.h5 --html out/demo_calibration.html || status=$?
+  --archive out/demo_campaign.h5 --html out/demo_calibration.html --force || status=$?
 echo
 echo "== ANOVA of the paper's Table 4 (hardness, axial level coded 1.682) =="
 build/bin/pelletcal anova experiments/paper/table4_doe_10pct.csv --factors X1,X2,X3 \
