@@ -18,8 +18,6 @@ using calibration::MoistureResult;
 using calibration::ResponseStats;
 using calibration::RoundResult;
 
-std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
-
 std::string Anchor(int moisture) { return "m" + std::to_string(moisture); }
 
 // Grouped bars: measured (with SD) and simulated (with SD) per moisture content.
@@ -165,7 +163,7 @@ std::string ParameterTable(const CampaignResult& result) {
     const RoundResult& r = m.Chosen();
     std::vector<std::string> row{"<a href='#" + Anchor(m.moisture_pct) + "'>" + std::to_string(m.moisture_pct) + "</a>",
                                  std::string(calibration::MoistureStatusName(m.status))};
-    for (double v : r.chosen_actual) row.push_back(Fmt(v, 5));
+    for (double v : r.chosen_actual) row.push_back(FormatOrDash(v, 5));
     row.push_back(std::to_string(r.round));
     row.push_back(std::to_string(m.rounds.size()));
     row.push_back(std::to_string(m.runs));
@@ -193,10 +191,9 @@ std::string ResponseTable(const CampaignResult& result, const CampaignPlan& plan
       const std::string verdict(calibration::VerdictName(st.verdict));
       const char* colour = verdict == "inside" ? "#2e7d32" : verdict == "outside" ? "#c62828" : "#8a6d00";
       rows.push_back({std::to_string(m.moisture_pct), XmlEscape(response.column), XmlEscape(std::string(response.metric->label)),
-                      response.matched() ? "yes" : "reported", Fmt(st.measured), Fmt(st.predicted),
-                      Fmt(st.mean) + " \u00b1 " + Fmt(st.sd, 2), std::to_string(st.n),
-                      Fmt(st.delta_signed_percent, 3) + " [" + Fmt(st.delta_low_percent, 3) + ", " +
-                          Fmt(st.delta_high_percent, 3) + "]",
+                      response.matched() ? "yes" : "reported", FormatOrDash(st.measured), FormatOrDash(st.predicted),
+                      FormatOrDash(st.mean) + " \u00b1 " + FormatOrDash(st.sd, 2), std::to_string(st.n),
+                      FormatWithInterval(st.delta_signed_percent, st.delta_low_percent, st.delta_high_percent),
                       std::string("<span style='color:") + colour + "'>" + XmlEscape(verdict) + "</span>"});
     }
   }
@@ -212,12 +209,11 @@ std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& che
     for (const auto& level : check.levels)
       for (std::size_t k = 0; k < plan.responses.size(); ++k) {
         const ResponseStats& st = level.responses[k];
-        rows.push_back({std::to_string(check.moisture_pct), Fmt(level.particle_radius_m * 1e3, 3),
-                        std::to_string(level.runs.size()), Fmt(level.achieved.solid_fraction, 3),
-                        Fmt(level.achieved.bonds_per_particle, 3), XmlEscape(plan.responses[k].column), Fmt(st.mean),
-                        Fmt(level.shift_percent[k], 3) + " [" + Fmt(level.shift_low_percent[k], 3) + ", " +
-                            Fmt(level.shift_high_percent[k], 3) + "]",
-                        Fmt(st.delta_signed_percent, 3)});
+        rows.push_back({std::to_string(check.moisture_pct), FormatOrDash(level.particle_radius_m * 1e3, 3),
+                        std::to_string(level.runs.size()), FormatOrDash(level.achieved.solid_fraction, 3),
+                        FormatOrDash(level.achieved.bonds_per_particle, 3), XmlEscape(plan.responses[k].column), FormatOrDash(st.mean),
+                        FormatWithInterval(level.shift_percent[k], level.shift_low_percent[k], level.shift_high_percent[k]),
+                        FormatOrDash(st.delta_signed_percent, 3)});
       }
   return HtmlTable(header, rows, /*escape_cells=*/false);
 }

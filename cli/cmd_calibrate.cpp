@@ -35,7 +35,7 @@ struct CalibrateOptions {
   bool force = false;
 };
 
-std::string Fmt(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
+std::string Fmt(double v, int digits = 4) { return FormatOrDash(v, digits); }
 
 // Rows of the final table: one per moisture content.
 std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, const CampaignPlan& plan,
@@ -135,8 +135,7 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
       response_rows.push_back({std::to_string(m.moisture_pct), plan.responses[k].column,
                                plan.responses[k].matched() ? "yes" : "reported", Fmt(st.measured),
                                Fmt(st.mean) + " +- " + Fmt(st.sd, 2) + " (n " + std::to_string(st.n) + ")",
-                               Fmt(st.delta_signed_percent, 3) + " [" + Fmt(st.delta_low_percent, 3) + ", " +
-                                   Fmt(st.delta_high_percent, 3) + "]",
+                               FormatWithInterval(st.delta_signed_percent, st.delta_low_percent, st.delta_high_percent),
                                std::string(calibration::VerdictName(st.verdict))});
     }
   }

@@ -518,6 +518,15 @@ std::string FormatNumber(double value, int significant) {
   return base::SignificantNumber(value, significant);
 }
 
+std::string FormatOrDash(double value, int significant) {
+  return std::isfinite(value) ? FormatNumber(value, significant) : "-";
+}
+
+std::string FormatWithInterval(double value, double low, double high, int significant) {
+  return FormatOrDash(value, significant) + " [" + FormatOrDash(low, significant) + ", " +
+         FormatOrDash(high, significant) + "]";
+}
+
 
 std::string XmlEscape(const std::string& text) {
   std::string out;

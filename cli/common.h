@@ -144,6 +144,10 @@ std::vector<std::string> SplitList(const std::string& text, const std::string& w
 // `significant` digits, printf "%g" style, non-finite values as NaN, Inf, -Inf (tables,
 // reports, messages) ...
 std::string FormatNumber(double value, int significant = 6);
+// FormatNumber, or "-" for a value that is not finite (an undefined cell of a report table).
+std::string FormatOrDash(double value, int significant = 4);
+// "value [low, high]" with FormatOrDash: a delta or shift with its confidence interval.
+std::string FormatWithInterval(double value, double low, double high, int significant = 3);
 // ... and the shortest text that reads back to the same double (CSV, TOML); "nan"/"inf" never
 // occur in callers' data except as missing values, which they write as empty cells.
 using base::ShortestNumber;
