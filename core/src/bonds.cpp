@@ -117,7 +117,7 @@ namespace {
 struct BondLoop {
   const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *radius;
   const std::int32_t *bi, *bj;
-  const double* length0;
+  double* length0;             // rest length, moved by yield (docs/model.md §2.13)
   const double *c_normal, *c_shear, *c_twist, *c_bend;
   double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
   double* force;               // PackedState force rows (stride kForceStride)
@@ -149,7 +149,8 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
   const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}};
   BondLoad load;
-  load.fn = -L.law->kn * s.area * (distance - b.length0[k]);
+  load.fn = std::clamp(-L.law->kn * s.area * (distance - b.length0[k]), -L.law->sigma_y * s.area,
+                       L.law->sigma_y * s.area);
   load.tension_excess = 0.0;  // a break was signalled: classify by the stress ratios
   const BondCheck check = ClassifyBond(load, state, s, *L.law);
   L.scratch->broken_index.push_back(static_cast<std::int32_t>(k));
@@ -201,7 +202,9 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
                       IO::Load(L.mn + k),
                       {IO::Load(L.mtx + k), IO::Load(L.mty + k), IO::Load(L.mtz + k)}};
   const BondStateT<T> old = state;
-  const BondLoadT<T> load = UpdateBond(kin, section, law, IO::Load(L.length0 + k), L.dt, &state);
+  const T old_rest = IO::Load(L.length0 + k);
+  T rest = old_rest;
+  const BondLoadT<T> load = UpdateBond(kin, section, law, &rest, L.dt, &state);
   if constexpr (kMode == BondMode::kInterior) {
     // Crossing bonds were advanced by their part's crossing pass: keep what it stored.
     const auto own = IO::Below(bj, L.hi);
@@ -210,7 +213,10 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
              Select(own, state.mn, old.mn),
              {Select(own, state.mt.x, old.mt.x), Select(own, state.mt.y, old.mt.y),
               Select(own, state.mt.z, old.mt.z)}};
+    rest = Select(own, rest, old_rest);
   }
+  // Elastic bonds never change their rest length: no store (a uniform branch per run).
+  if (law.Plastic()) IO::Store(L.length0 + k, rest);
   IO::Store(L.ftx + k, state.ft.x);
   IO::Store(L.fty + k, state.ft.y);
   IO::Store(L.ftz + k, state.ft.z);

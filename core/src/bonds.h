@@ -17,7 +17,7 @@ namespace pelletcal::core::dem {
 
 struct BondArrays {
   std::vector<std::int32_t> i, j;        // i < j, sorted by (i, j)
-  std::vector<double> length0;           // L_0, centre distance at creation, m
+  std::vector<double> length0;           // L_r, rest length: centre distance at creation, moved by yield (model.md §2.13), m
   std::vector<double> ftx, fty, ftz;     // shear force on j, N
   std::vector<double> mn;                // twisting moment on j along n, N m
   std::vector<double> mtx, mty, mtz;     // bending moment on j, N m

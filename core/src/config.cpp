@@ -144,6 +144,8 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("bond.creation_scale", bond.creation_scale, 1.0, 3.0, "is outside the range [1, 3]");
   r.Range("bond.coordination", bond.coordination, 0.0, 12.0, "is outside the range [0, 12] bonds per particle");
   r.Range("bond.damping_ratio", bond.damping_ratio, 0.0, 10.0, "is outside the range [0, 10]");
+  r.Range("bond.yield_stress_pa", bond.yield_stress_pa, 0.0, 1e12,
+          "is outside the range [0, 1e12] Pa (0: elastic bonds)");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);
   r.Positive("pellet.height_m", pellet.height_m);

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <type_traits>
 
@@ -226,6 +227,10 @@ struct BondLaw {
   double tau_c = 0.0;         // critical shear stress, Pa
   double disc_scale = 1.0;    // lambda_B
   double damping_ratio = 0.0; // zeta of the optional dashpot (docs/model.md §2.10)
+  // Yield stress sigma_y of the elastic-perfectly-plastic bond (docs/model.md §2.13): every
+  // spring is capped at the load that gives the stress sigma_y; infinity: elastic.
+  double sigma_y = std::numeric_limits<double>::infinity();
+  bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
 };
 
 // Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (docs/model.md §2.3).
@@ -281,21 +286,36 @@ struct BondLoadT {
 };
 using BondLoad = BondLoadT<double>;
 
+// Scales v back to magnitude cap if it is longer.
+template <class T>
+PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
+  const T length2 = Norm2(v);
+  const T one = T{} + 1.0;
+  return Select(length2 > cap * cap, cap / Sqrt(length2), one) * v;
+}
+
 // One bond step (docs/model.md §2.5, §2.8), after the stored vectors are carried into the current
 // frame:
-//   F_n = -k_n A (d - L_0)           total form, equivalent to sum of dF_n = -k_n A v_n dt
+//   F_n = -k_n A (d - L_r)           total form from the rest length L_r (= L_0 unless the
+//                                    bond yields), equivalent to the sum of dF_n = -k_n A v_n dt
 //                                    with the half-step velocities, without drift
 //   F_t += -k_t A v_t dt,  M_n += -k_t J w_n dt,  M_t += -k_n I w_t dt
 //   sigma = -F_n/A + |M_t| R_B/I,  tau = |F_t|/A + |M_n| R_B/J   (tension positive)
 // With R_B/I = 4/(A R_B) and R_B/J = 2/(A R_B), sigma >= sigma_c and tau >= tau_c become
 //   4 |M_t| >= a := (sigma_c A + F_n) R_B   and   |F_t| R_B >= b := tau_c A R_B - 2 |M_n|,
 // i.e. 16 |M_t|^2 - a |a| >= 0 and |F_t|^2 R_B^2 - b |b| >= 0 (a <= 0 or b <= 0: met
-// regardless of the moment): no division and no square root for an intact bond.
+// regardless of the moment): no division and no square root for an intact elastic bond.
+// Yield (docs/model.md §2.13), when law.sigma_y is finite: each spring is elastic-perfectly-
+// plastic, |F_n| <= sigma_y A, |F_t| <= sigma_y A, |M_t| <= sigma_y I / R_B and
+// |M_n| <= sigma_y J / R_B. The incremental springs are scaled back to their cap (as a sliding
+// contact's history is); the total-form normal spring moves its rest length instead,
+// L_r = d -+ sigma_y / k_n, so that it unloads elastically from a permanent set. Failure is
+// judged on the capped loads.
 // The stored state is updated even when the bond fails; the caller drops the bond and
 // applies no bond force in that step.
 template <class T>
 PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const BondSectionT<T>& s,
-                                         const BondLaw& law, T length0, double dt,
+                                         const BondLaw& law, T* rest_length, double dt,
                                          BondStateT<T>* state) {
   const T wn = Dot(k.w_rel, k.n);
   const Vec3T<T> wt = k.w_rel - wn * k.n;
@@ -305,10 +325,25 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   next.ft = RotateIntoPlane(state->ft, k.n, k.spin_angle) - (law.kt * dt * s.area) * vt;
   next.mt = RotateIntoPlane(state->mt, k.n, k.spin_angle) - (law.kn * dt * s.inertia) * wt;
   next.mn = state->mn - (law.kt * dt * s.polar) * wn;
-  *state = next;
 
   BondLoadT<T> load;
-  load.fn = -law.kn * s.area * (k.distance - length0);
+  load.fn = -law.kn * s.area * (k.distance - *rest_length);
+  if (law.Plastic()) {  // a uniform branch: one law for every bond of the run
+    const T yield_force = law.sigma_y * s.area;
+    const auto crushed = load.fn > yield_force;
+    const auto drawn = load.fn < -yield_force;
+    *rest_length = Select(crushed, k.distance + law.sigma_y / law.kn,
+                          Select(drawn, k.distance - law.sigma_y / law.kn, *rest_length));
+    load.fn = Select(crushed, yield_force, Select(drawn, -yield_force, load.fn));
+    const T bending_cap = 0.25 * yield_force * s.radius;  // sigma_y I / R_B
+    const T twisting_cap = 0.5 * yield_force * s.radius;  // sigma_y J / R_B
+    next.ft = CapMagnitude(next.ft, yield_force);
+    next.mt = CapMagnitude(next.mt, bending_cap);
+    next.mn = Select(next.mn > twisting_cap, twisting_cap,
+                     Select(next.mn < -twisting_cap, -twisting_cap, next.mn));
+  }
+  *state = next;
+
   load.ft = next.ft;
   load.couple = next.mn * k.n + next.mt;
   const T a = (law.sigma_c * s.area + load.fn) * s.radius;

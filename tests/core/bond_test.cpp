@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "contact_laws.h"
@@ -120,6 +121,20 @@ TEST(Bond, CompressionDoesNotCountAsTension) {
   EXPECT_NEAR(pair.world.particles().fx[1], 1e9 * pair.area * 19e-6, 1e-3 * 1e9 * pair.area * 19e-6);
 }
 
+// Without a yield stress the bond is elastic in compression: the rest length never moves.
+TEST(Bond, NoYieldStressKeepsTheRestLength) {
+  const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  ASSERT_FALSE(law.Plastic());
+  BondedPair pair = MakePair(law, 1e-7);
+  pair.world.particles().SetVelocity(1, {-0.01, 0, 0});
+  pair.world.Initialize(NoPlates());
+  for (int s = 0; s < 15000; ++s) pair.world.Step(NoPlates());
+  EXPECT_EQ(pair.world.bonds().length0[0], kLength);
+  pair.world.particles().SetVelocity(1, {0.01, 0, 0});
+  for (int s = 0; s < 15000; ++s) pair.world.Step(NoPlates());
+  EXPECT_NEAR(pair.world.particles().fx[1], 0.0, 1e-3 * 1e9 * pair.area * 1e-6);
+}
+
 TEST(Bond, ShearBreaksAtTauCA) {
   const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
   const double v = 0.01, dt = 1e-7;
@@ -148,6 +163,99 @@ TEST(Bond, ShearBreaksAtTauCA) {
 void CounterRotate(BondedPair& pair, Vec3 axis, double omega) {
   pair.world.particles().SetSpin(0, -0.5 * omega * axis);
   pair.world.particles().SetSpin(1, 0.5 * omega * axis);
+}
+
+// Elastic-perfectly-plastic normal spring (docs/model.md §2.13), a whole cycle against its
+// closed form: loading with slope k_n A to sigma_y A, a plateau, elastic unloading with the
+// same slope from the permanent set delta_max - sigma_y/k_n, tensile yield at -sigma_y A and
+// a tensile plateau (sigma_y < sigma_c: the bond does not break). The work done on the bond
+// from the start to the unloaded state is sigma_y A (delta_max - sigma_y/k_n).
+TEST(Bond, YieldingNormalSpringFollowsTheElasticPerfectlyPlasticLoop) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;                      // yields at 5 um
+  const double v = 0.01, dt = 1e-7;       // 1 nm per step
+  const double delta_max = 15e-6, stretch_end = 20e-6;
+  BondedPair pair = MakePair(law, dt);
+  const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  double work = 0.0, previous_x = pair.world.particles().x[1], previous_f = 0.0;
+  auto step = [&] {
+    pair.world.Step(NoPlates());
+    const double x = pair.world.particles().x[1];
+    const double f = pair.world.particles().fx[1];  // on j: compression positive
+    work += -0.5 * (f + previous_f) * (x - previous_x);  // work done on the bond
+    previous_x = x;
+    previous_f = f;
+    return std::pair{x, f};
+  };
+  const int load_steps = static_cast<int>(std::lround(delta_max / (v * dt)));
+  for (int s = 0; s < load_steps; ++s) {
+    const auto [x, f] = step();
+    ASSERT_NEAR(f, std::min(kA * (kLength - x), yield_force), 1e-6 * yield_force) << "loading, step " << s;
+  }
+  const double rest = pair.world.particles().x[1] + law.sigma_y / law.kn;  // rest length after loading
+  EXPECT_NEAR(pair.world.bonds().length0[0], rest, 1e-12);
+  EXPECT_NEAR(kLength - rest, delta_max - law.sigma_y / law.kn, 1e-9) << "permanent set";
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  double work_at_rest = 0.0;
+  bool passed_rest = false;
+  while (previous_x < rest + stretch_end) {
+    const auto [x, f] = step();
+    ASSERT_NEAR(f, std::max(kA * (rest - x), -yield_force), 1e-6 * yield_force) << "unloading, x = " << x;
+    if (!passed_rest && x >= rest) {
+      passed_rest = true;
+      work_at_rest = work;
+    }
+  }
+  EXPECT_NEAR(work_at_rest, yield_force * (delta_max - law.sigma_y / law.kn), 2e-3 * yield_force * delta_max);
+  EXPECT_TRUE(pair.world.breaks().empty()) << "sigma_y < sigma_c: a yielding bond does not break in tension";
+  EXPECT_NEAR(pair.world.bonds().length0[0], previous_x - law.sigma_y / law.kn, 1e-12);
+}
+
+// The bending spring of a yielding bond: M = k_n I theta up to sigma_y I / R_B, a plateau,
+// then elastic unloading with the same slope; turning back by theta_y leaves the bond unloaded
+// at a permanent rotation theta_max - theta_y. The shear spring caps at sigma_y A likewise.
+TEST(Bond, YieldingBendingAndShearSpringsCapAndUnloadElastically) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  const double omega = 2.0, dt = 1e-7;  // 2e-7 rad per step, theta_y = 1.1e-5 rad
+  {
+    BondedPair pair = MakePair(law, dt);
+    const double cap = law.sigma_y * pair.inertia / pair.bond_radius;
+    const double theta_y = law.sigma_y / (law.kn * pair.bond_radius);
+    const int steps_y = static_cast<int>(std::lround(theta_y / (omega * dt)));
+    CounterRotate(pair, {0, 0, 1}, omega);
+    pair.world.Initialize(NoPlates());
+    for (int s = 1; s <= 3 * steps_y; ++s) {
+      pair.world.Step(NoPlates());
+      const double theta = s * omega * dt;
+      ASSERT_NEAR(-pair.world.bonds().mtz[0], std::min(law.kn * pair.inertia * theta, cap), 1e-6 * cap);
+    }
+    CounterRotate(pair, {0, 0, 1}, -omega);
+    for (int s = 1; s <= steps_y; ++s) {
+      pair.world.Step(NoPlates());
+      ASSERT_NEAR(-pair.world.bonds().mtz[0], cap - law.kn * pair.inertia * s * omega * dt, 1e-6 * cap);
+    }
+    // Unloaded (within the rounding of theta_y to whole steps) at a permanent rotation of 2 theta_y.
+    EXPECT_LE(std::abs(pair.world.bonds().mtz[0]), law.kn * pair.inertia * omega * dt);
+    EXPECT_TRUE(pair.world.breaks().empty());
+  }
+  {
+    BondedPair pair = MakePair(law, dt);
+    const double cap = law.sigma_y * pair.area;
+    pair.world.particles().SetVelocity(1, {0, 0.01, 0});
+    pair.world.Initialize(NoPlates());
+    double shear = 0.0;
+    for (int s = 0; s < 15000; ++s) {  // 15 um of shear, three times the yield displacement
+      pair.world.Step(NoPlates());
+      const dem::BondArrays& b = pair.world.bonds();
+      shear = std::sqrt(b.ftx[0] * b.ftx[0] + b.fty[0] * b.fty[0] + b.ftz[0] * b.ftz[0]);
+      ASSERT_LE(shear, cap * (1.0 + 1e-12));
+    }
+    EXPECT_NEAR(shear, cap, 1e-9 * cap);
+    EXPECT_TRUE(pair.world.breaks().empty());
+  }
 }
 
 TEST(Bond, BendingMomentIsKnITheta) {

@@ -308,15 +308,20 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
       st.mn[l] = sts[l].mn;
       st.mt.x[l] = sts[l].mt.x, st.mt.y[l] = sts[l].mt.y, st.mt.z[l] = sts[l].mt.z;
     }
-    const auto section = dem::MakeBondSection(law.disc_scale * radius);
-    const auto load = dem::UpdateBond(k, section, law, length0, 1e-7, &st);
+    // Odd trials with a yield stress (docs/model.md §2.13) that some lanes' normal force
+    // (up to 13 kPa), shear force and moments exceed.
+    dem::BondLaw lane_law = law;
+    if (trial % 2 == 1) lane_law.sigma_y = 6e3;
+    const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
+    const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
     for (int l = 0; l < dem::kLanes; ++l) {
-      const auto s1 = dem::MakeBondSection(law.disc_scale * radius[l]);
-      const dem::BondLoad single = dem::UpdateBond(ks[l], s1, law, length0[l], 1e-7, &sts[l]);
-      const double a[9] = {single.fn, single.ft.x, single.couple.y, single.tension_excess,
-                           single.shear_excess, sts[l].mn, sts[l].mt.x, sts[l].mt.z, sts[l].ft.y};
-      const double b[9] = {load.fn[l], load.ft.x[l], load.couple.y[l], load.tension_excess[l],
-                           load.shear_excess[l], st.mn[l], st.mt.x[l], st.mt.z[l], st.ft.y[l]};
+      const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
+      double rest = 8e-4;
+      const dem::BondLoad single = dem::UpdateBond(ks[l], s1, lane_law, &rest, 1e-7, &sts[l]);
+      const double a[10] = {single.fn, single.ft.x, single.couple.y, single.tension_excess,
+                            single.shear_excess, sts[l].mn, sts[l].mt.x, sts[l].mt.z, sts[l].ft.y, rest};
+      const double b[10] = {load.fn[l], load.ft.x[l], load.couple.y[l], load.tension_excess[l],
+                            load.shear_excess[l], st.mn[l], st.mt.x[l], st.mt.z[l], st.ft.y[l], length0[l]};
       ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << "bond lane " << l << " trial " << trial;
     }
   }

@@ -40,6 +40,10 @@ struct BondParameters {
   // get the same coordination (docs/model.md §2.2); 0: every pair within creation_scale.
   double coordination = 0.0;
   double damping_ratio = 0.0;            // zeta of the optional bond dashpot, >= 0
+  // sigma_y > 0: the bond is elastic-perfectly-plastic, each of its springs yields at the load
+  // that gives this stress and unloads elastically from a permanent set (docs/model.md §2.13);
+  // 0: elastic up to failure (the EDEM bond).
+  double yield_stress_pa = 0.0;
 };
 
 // The three factors the calibration varies, in the units of the paper's Table 3 as
