@@ -548,6 +548,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                               {"low", FiniteOrNull(s.delta_low_percent)},
                               {"high", FiniteOrNull(s.delta_high_percent)},
                               {"verdict", std::string(calibration::VerdictName(s.verdict))},
+                              {"tolerance_percent", plan.responses[k].Tolerance(plan.tolerance_percent)},
                               {"matched", plan.responses[k].matched()}};
       measured[name] = {{"mean", FiniteOrNull(s.measured)}, {"sd", FiniteOrNull(s.measured_sd)}};
     }

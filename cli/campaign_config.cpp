@@ -290,7 +290,12 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         else if (f == "weight") {
           r.weight = Real(value, full + ".weight", path);
           if (r.weight < 0) throw UserError(Where(path, value) + ": " + full + ".weight = " + FormatNumber(r.weight) + " must be >= 0");
-        } else throw UserError(Where(path, value) + ": unknown key '" + full + "." + f + "' (expected metric, weight)");
+        } else if (f == "tolerance_percent") {
+          r.tolerance_percent = Real(value, full + ".tolerance_percent", path);
+          if (!(r.tolerance_percent > 0) || !std::isfinite(r.tolerance_percent))
+            throw UserError(Where(path, value) + ": " + full + ".tolerance_percent = " + FormatNumber(r.tolerance_percent) +
+                            " must be > 0");
+        } else throw UserError(Where(path, value) + ": unknown key '" + full + "." + f + "' (expected metric, weight, tolerance_percent)");
       }
     }
     r.metric = core::FindMetric(metric);

@@ -137,6 +137,8 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.coordination; }));
     d.push_back(RealKey("bond", "yield_stress", Dim::kStress,
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.yield_stress_pa; }));
+    d.push_back(RealKey("bond", "yield_ratio", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.bond.yield_ratio; }));
 
     d.push_back(RealKey("calibration", "bond_stiffness", Dim::kStiffnessPerArea,
                         [](SimulateInputs& s) -> double& { return s.calibration.bond_stiffness_n_m3; }));

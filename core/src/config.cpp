@@ -146,6 +146,9 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("bond.damping_ratio", bond.damping_ratio, 0.0, 10.0, "is outside the range [0, 10]");
   r.Range("bond.yield_stress_pa", bond.yield_stress_pa, 0.0, 1e12,
           "is outside the range [0, 1e12] Pa (0: elastic bonds)");
+  r.Range("bond.yield_ratio", bond.yield_ratio, 0.0, 10.0, "is outside the range [0, 10] (0: not used)");
+  r.Check(!(bond.yield_stress_pa > 0.0 && bond.yield_ratio > 0.0), "bond.yield_ratio", bond.yield_ratio,
+          "cannot be given with bond.yield_stress_pa (one yield stress)");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);
   r.Positive("pellet.height_m", pellet.height_m);

@@ -45,7 +45,7 @@ WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m
   params.bond.tau_c = config.bond.critical_shear_stress_pa;
   params.bond.disc_scale = config.bond.disc_scale;
   params.bond.damping_ratio = config.bond.damping_ratio;
-  if (config.bond.yield_stress_pa > 0.0) params.bond.sigma_y = config.bond.yield_stress_pa;
+  if (config.bond.YieldStress() > 0.0) params.bond.sigma_y = config.bond.YieldStress();
   params.gravity_m_s2 = config.numerics.gravity_m_s2;
   params.skin_m = config.numerics.skin_fraction * mean_radius_m;
   params.local_damping = config.numerics.local_damping;

@@ -224,21 +224,60 @@ TEST(Campaign, FutilityNeedsTheIntervalBeyondWhatTheCapCanCertify) {
   s.measured = 10.0;
   s.sd = 1.0;
   s.verdict = Verdict::kUndecided;
+  s.tolerance_percent = 5.0;
   s.delta_low_percent = -8.9;
   s.delta_high_percent = -band - 0.01;  // the bound nearest zero just beyond the band
-  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95, 5.0));
+  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95));
   s.delta_high_percent = -band + 0.01;  // just inside: more pellets might still certify it
-  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95, 5.0));
+  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95));
   s.delta_low_percent = band + 0.01;  // the same on the other side
   s.delta_high_percent = 9.0;
-  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95, 5.0));
+  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95));
   s.verdict = Verdict::kOutside;  // decided intervals are never futile
-  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95, 5.0));
+  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95));
   s.verdict = Verdict::kUndecided;
   s.sd = 10.0;  // 100 % scatter: no cap of 120 can certify +-5 %
   s.delta_low_percent = -1.0;
   s.delta_high_percent = 1.0;
-  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95, 5.0));
+  EXPECT_TRUE(CannotBeCertified(s, 120, 0.95));
+  s.tolerance_percent = 30.0;  // the same scatter within a response's own wider band
+  s.sd = 1.0;
+  s.delta_low_percent = -20.0;
+  s.delta_high_percent = -8.0;
+  EXPECT_FALSE(CannotBeCertified(s, 120, 0.95));
+}
+
+TEST(Campaign, EachResponseIsJudgedAgainstItsOwnTolerance) {
+  // A springiness 20 % [12, 28] off: outside a 5 % campaign band, inside its own 30 %.
+  MeasuredRow measured;
+  measured.mean["elasticity_mm"] = 0.05;
+  measured.mean["hardness_N"] = 10.0;
+  std::vector<ResponseMapping> responses(2);
+  responses[0].column = "hardness_N";
+  responses[0].metric = core::FindMetric("hardness");
+  responses[0].weight = 1.0;
+  responses[1].column = "elasticity_mm";
+  responses[1].metric = core::FindMetric("springiness");
+  responses[1].weight = 1.0;
+  responses[1].tolerance_percent = 30.0;
+  std::vector<RunRecord> runs;
+  for (double d : {-0.04, -0.02, 0.0, 0.02, 0.04}) {
+    RunRecord run;
+    run.ok = true;
+    run.metrics_si["hardness"] = 10.0 * (1.0 + 0.01 * d) / responses[0].metric->report_scale;
+    run.metrics_si["springiness"] = 0.05 * (1.2 + d) / responses[1].metric->report_scale;
+    runs.push_back(run);
+  }
+  const auto stats = SummarizeVerification(runs, responses, measured, {}, Eigen::VectorXd(), 0.95, 5.0);
+  ASSERT_EQ(stats.size(), 2u);
+  EXPECT_EQ(stats[0].tolerance_percent, 5.0);
+  EXPECT_EQ(stats[0].verdict, Verdict::kInside);
+  EXPECT_EQ(stats[1].tolerance_percent, 30.0);
+  EXPECT_NEAR(stats[1].delta_signed_percent, 20.0, 1e-9);
+  EXPECT_EQ(stats[1].verdict, Verdict::kInside);
+  responses[1].tolerance_percent = 0.0;  // the campaign's 5 %: the same pellets are outside
+  EXPECT_EQ(SummarizeVerification(runs, responses, measured, {}, Eigen::VectorXd(), 0.95, 5.0)[1].verdict,
+            Verdict::kOutside);
 }
 
 TEST(Campaign, ConfirmationLooksAreBonferroniCorrected) {

@@ -73,6 +73,12 @@ INSTANTIATE_TEST_SUITE_P(
         Rule{"bond.normal_stiffness_n_m3 = 0", [](SimulationConfig& c) { c.bond.normal_stiffness_n_m3 = 0.0; }},
         Rule{"bond.critical_shear_stress_pa = nan", [](SimulationConfig& c) { c.bond.critical_shear_stress_pa = kNaN; }},
         Rule{"bond.damping_ratio = -0.5", [](SimulationConfig& c) { c.bond.damping_ratio = -0.5; }},
+        Rule{"bond.yield_stress_pa = -1", [](SimulationConfig& c) { c.bond.yield_stress_pa = -1.0; }},
+        Rule{"bond.yield_ratio = nan", [](SimulationConfig& c) { c.bond.yield_ratio = kNaN; }},
+        Rule{"bond.yield_ratio = 0.2", [](SimulationConfig& c) {
+          c.bond.yield_ratio = 0.2;  // together with a yield stress: ambiguous
+          c.bond.yield_stress_pa = 1e5;
+        }},
         Rule{"pellet.solid_fraction = 0.8", [](SimulationConfig& c) { c.pellet.solid_fraction = 0.8; }},
         Rule{"pellet.radius_spread = 0.5", [](SimulationConfig& c) { c.pellet.radius_spread = 0.5; }},
         Rule{"pellet.particle_count = -3", [](SimulationConfig& c) { c.pellet.particle_count = -3; }},
@@ -83,6 +89,20 @@ INSTANTIATE_TEST_SUITE_P(
         Rule{"numerics.skin_fraction = 0", [](SimulationConfig& c) { c.numerics.skin_fraction = 0.0; }},
         Rule{"numerics.local_damping = 1", [](SimulationConfig& c) { c.numerics.local_damping = 1.0; }},
         Rule{"numerics.time_step_s = -1e-07", [](SimulationConfig& c) { c.numerics.time_step_s = -1e-7; }}));
+
+TEST(BondParameters, YieldStressIsGivenDirectlyOrAsARatioToTheCriticalStress) {
+  BondParameters b;
+  EXPECT_EQ(b.YieldStress(), 0.0) << "elastic by default";
+  b.critical_normal_stress_pa = 0.85e6;
+  b.yield_ratio = 0.2;
+  EXPECT_DOUBLE_EQ(b.YieldStress(), 0.17e6);
+  // A calibration's critical-stress factor moves the yield stress with it.
+  const BondParameters c = ToBondParameters({1.7e11, 1.0e6, 1.07}, b);
+  EXPECT_DOUBLE_EQ(c.YieldStress(), 0.2e6);
+  b.yield_ratio = 0.0;
+  b.yield_stress_pa = 1.5e5;
+  EXPECT_EQ(b.YieldStress(), 1.5e5);
+}
 
 TEST(CalibrationFactors, MapToOneStiffnessOneStressAndTheDiscScale) {
   BondParameters base;

@@ -232,7 +232,7 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     if (decided || static_cast<int>(runs->size()) >= cap) return;
     if (plan.futility_stop) {
       for (std::size_t k = 0; k < plan.responses.size(); ++k)
-        if (plan.responses[k].matched() && CannotBeCertified((*stats)[k], cap, confidence, plan.tolerance_percent)) {
+        if (plan.responses[k].matched() && CannotBeCertified((*stats)[k], cap, confidence)) {
           (kind == 2 ? rr.confirmation_futile : rr.verification_futile) = plan.responses[k].column;
           return;
         }
@@ -624,13 +624,13 @@ SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, co
   return step;
 }
 
-bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence, double tolerance_percent) {
+bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence) {
   if (stats.verdict != Verdict::kUndecided || cap < 2) return false;
   const double sd_percent = 100.0 * stats.sd / std::abs(stats.measured);
   if (!std::isfinite(sd_percent) || !std::isfinite(stats.delta_low_percent) || !std::isfinite(stats.delta_high_percent))
     return false;
   const double half = fit::StudentTQuantile(0.5 * (1.0 + confidence), cap - 1.0) * sd_percent / std::sqrt(cap);
-  const double band = tolerance_percent - half;
+  const double band = stats.tolerance_percent - half;
   if (band <= 0.0) return true;
   return stats.delta_low_percent > band || stats.delta_high_percent < -band;
 }
@@ -696,7 +696,8 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
     // Identical pellets (sd = 0) give a zero-width interval: decided by the mean alone.
     s.delta_low_percent = 100.0 * (interval.low() - s.measured) / s.measured;
     s.delta_high_percent = 100.0 * (interval.high() - s.measured) / s.measured;
-    s.verdict = std::isfinite(s.measured) ? JudgeInterval(s.delta_low_percent, s.delta_high_percent, tolerance_percent)
+    s.tolerance_percent = resp.Tolerance(tolerance_percent);
+    s.verdict = std::isfinite(s.measured) ? JudgeInterval(s.delta_low_percent, s.delta_high_percent, s.tolerance_percent)
                                           : Verdict::kNotMeasured;
     stats.push_back(s);
   }

@@ -50,7 +50,9 @@ RoundDecision NextRound(const RoundState& state) {
     const double delta = r.delta_percent;
     d.largest_delta_percent = std::isfinite(delta) ? std::max(d.largest_delta_percent, delta)
                                                    : std::numeric_limits<double>::infinity();
-    const Verdict v = JudgeInterval(r.delta_low_percent, r.delta_high_percent, state.tolerance_percent);
+    // Each response against its own band (ResponseStats::tolerance_percent), the round's when unset.
+    const double tolerance = std::isfinite(r.tolerance_percent) ? r.tolerance_percent : state.tolerance_percent;
+    const Verdict v = JudgeInterval(r.delta_low_percent, r.delta_high_percent, tolerance);
     within = within && v == Verdict::kInside;
     outside = outside || v == Verdict::kOutside;
   }

@@ -44,6 +44,13 @@ struct BondParameters {
   // that gives this stress and unloads elastically from a permanent set (docs/model.md §2.13);
   // 0: elastic up to failure (the EDEM bond).
   double yield_stress_pa = 0.0;
+  // > 0 (instead of yield_stress_pa): sigma_y = yield_ratio * sigma_c, so a calibration that
+  // varies the critical stress varies the yield stress with it; 0: not used.
+  double yield_ratio = 0.0;
+  // The yield stress in Pa; 0 when the bond is elastic.
+  double YieldStress() const {
+    return yield_stress_pa > 0.0 ? yield_stress_pa : yield_ratio * critical_normal_stress_pa;
+  }
 };
 
 // The three factors the calibration varies, in the units of the paper's Table 3 as

@@ -88,7 +88,8 @@ struct ResponseStats {
   // pellets' Student-t interval of the mean (the measured mean is taken as the target).
   double delta_signed_percent = fit::kNaN;
   double delta_low_percent = fit::kNaN, delta_high_percent = fit::kNaN;
-  Verdict verdict = Verdict::kUndecided;     // of the interval against the plan's tolerance
+  Verdict verdict = Verdict::kUndecided;     // of the interval against tolerance_percent
+  double tolerance_percent = fit::kNaN;      // the response's band (ResponseMapping::Tolerance)
 };
 // Verdict of [low, high] against [-tolerance, +tolerance]; NaN bounds are undecided.
 Verdict JudgeInterval(double low_percent, double high_percent, double tolerance_percent);
@@ -97,7 +98,7 @@ Verdict JudgeInterval(double low_percent, double high_percent, double tolerance_
 // that cap pellets of the same SD would give (Student t at `confidence`) leaves a certifiable
 // band |delta| <= tolerance - h, and the interval's bound nearest zero lies beyond it (or the
 // band is empty). Decided or undefined statistics are never futile.
-bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence, double tolerance_percent);
+bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence);
 
 // ---- The round decision -------------------------------------------------------------------
 

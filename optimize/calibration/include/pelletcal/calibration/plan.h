@@ -30,7 +30,14 @@ struct ResponseMapping {
   std::string column;                        // e.g. "chewiness_mJ" (report unit in the name)
   const core::MetricInfo* metric = nullptr;  // from core::TpaMetricTable()
   double weight = 0.0;                       // > 0: matched by the search; 0: fitted and reported only
+  // The band this response's delta interval must lie in, percent; 0: the campaign's
+  // tolerance_percent. A metric the model reproduces less closely (springiness of a 0.04 mm
+  // recovery) can be matched within a wider band without loosening the others.
+  double tolerance_percent = 0.0;
   bool matched() const { return weight > 0.0; }
+  double Tolerance(double campaign_tolerance_percent) const {
+    return tolerance_percent > 0.0 ? tolerance_percent : campaign_tolerance_percent;
+  }
 };
 
 // How a round after the first picks its point.
