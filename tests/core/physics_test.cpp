@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <string>
 
 #include "pelletcal/core/simulate.h"
@@ -104,8 +105,11 @@ TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
 // accumulated in the one-thread order, so any thread count gives the same bits. The run
 // exercises every law variant: rolling resistance, bond dashpot, local damping, gravity, and
 // enough strain for bonds to fail in tension and shear (break events compared too).
-TEST(TpaSimulation, ThreadCountDoesNotChangeABit) {
+// yield_ratio > 0: bonds that yield (their rest length is state the parts must also keep in
+// order) and, at 0.6 > 1/2, still break.
+void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_list<int> thread_counts) {
   SimulationConfig config = QuickTpa();
+  config.bond.yield_ratio = yield_ratio;
   config.tpa.strain = 0.25;
   config.tpa.plate_speed_m_s = 0.4;
   config.particle.friction_rolling = 0.05;
@@ -116,7 +120,7 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABit) {
   const SimulationResult one = RunTpaSimulation(config);
   ASSERT_EQ(one.status, RunStatus::kCompleted) << one.message;
   ASSERT_GT(one.breaks.size(), 10u) << "the comparison needs bonds that fail";
-  for (const int threads : {2, 3, 5}) {
+  for (const int threads : thread_counts) {
     SimulationConfig threaded = config;
     threaded.numerics.threads = threads;
     const SimulationResult r = RunTpaSimulation(threaded);
@@ -134,6 +138,12 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABit) {
     EXPECT_EQ(r.tpa.metrics.hardness_n, one.tpa.metrics.hardness_n);
     EXPECT_EQ(r.bonds_final, one.bonds_final);
   }
+}
+
+TEST(TpaSimulation, ThreadCountDoesNotChangeABit) { ExpectTheSameBitsAtEveryThreadCount(0.0, {2, 3, 5}); }
+
+TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingBonds) {
+  ExpectTheSameBitsAtEveryThreadCount(0.6, {2, 3});
 }
 
 // Switching the thread count between steps (one-thread stretches rebuild the contact list and
@@ -356,6 +366,33 @@ TEST(QuasiStaticRun, EvidenceCoversFailureAndTheSecondCompression) {
     EXPECT_LE(s.kinetic_to_work_mean, s.kinetic_to_work_max) << info.name;
   }
   RecordProperty("quasi_static_verdict", CheckQuasiStatic(q).reason);
+}
+
+// Elastic bonds give a crushed pellet its height back; yielding bonds keep it crushed
+// (docs/model.md §2.13). One packing, 30 % strain, gravity holding the pellet on the plate
+// during the wait: the elastic 8 % calibration of the paper campaign recovers most of its
+// 2 mm compression (D2 about 1.9 mm), the same pellet with bonds 100 times stiffer that yield
+// at 170 kPa recovers about 0.1 mm, at a hardness of the same size.
+TEST(TpaSimulation, YieldingBondsKeepTheCrushedPelletCrushed) {
+  SimulationConfig elastic;
+  elastic.pellet = SamplePelletPreset();
+  elastic.tpa.strain = 0.30;
+  elastic.tpa.plate_speed_m_s = 0.05;
+  elastic.numerics.mass_scaling = 100.0;
+  elastic.numerics.gravity_m_s2 = 9.81;
+  elastic.bond = ToBondParameters({1.74e9, 0.91e6, 1.07}, elastic.bond);
+  SimulationConfig plastic = elastic;
+  plastic.bond = ToBondParameters({1.74e11, 0.85e6, 1.07}, plastic.bond);
+  plastic.bond.yield_ratio = 0.2;
+  const SimulationResult e = RunTpaSimulation(elastic);
+  const SimulationResult p = RunTpaSimulation(plastic);
+  ASSERT_EQ(e.status, RunStatus::kCompleted) << e.message;
+  ASSERT_EQ(p.status, RunStatus::kCompleted) << p.message;
+  EXPECT_GT(e.tpa.metrics.springiness_m, 1.0e-3) << "elastic bonds spring back";
+  EXPECT_LT(p.tpa.metrics.springiness_m, 0.3e-3) << "yielding bonds keep the set";
+  EXPECT_LT(p.tpa.metrics.springiness_m, 0.15 * e.tpa.metrics.springiness_m);
+  EXPECT_GT(p.tpa.metrics.hardness_n, 0.5 * e.tpa.metrics.hardness_n);
+  EXPECT_EQ(p.bonds_final, p.bonds_initial) << "sigma_y = 0.2 sigma_c: bonds yield, none breaks";
 }
 
 }  // namespace
