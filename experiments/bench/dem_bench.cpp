@@ -1,6 +1,6 @@
 // DEM engine throughput on one core.
 //
-//   dem_bench [--no-full] [--max-scale K] [--skin F]
+//   dem_bench [--no-full] [--max-scale K] [--skin F] [--yield-ratio R] [--max-steps S]
 //
 // 1. The reference pellet (sample preset, default configuration) during the first
 //    compression with its bonds intact: particle-steps per second, particle, bond and
@@ -10,6 +10,10 @@
 //    particles (diameter and height scaled by K^(1/3)), to show the cost per particle-step
 //    does not grow with N.
 // Rates are given per CPU second of the process (single-threaded) and per wall second.
+// --yield-ratio R > 0 makes the bonds yield at R sigma_c (docs/model.md §2.13), to compare the
+// elastic-perfectly-plastic bond law with the elastic one on the same pellet and time step;
+// --max-steps S caps the measured steps (a yielding pellet does not break, so give it the
+// elastic run's count to compare the same stretch of the compression).
 #include <time.h>
 
 #include <chrono>
@@ -43,7 +47,7 @@ double WallSeconds() {
 // from the same state; the fastest repeat is reported (the others are disturbed by
 // whatever else runs on the machine).
 void MeasureCompression(const char* label, const SimulationConfig& config, double particle_steps,
-                        int repeats) {
+                        int repeats, long max_steps = 0) {
   const double gen_start = WallSeconds();
   std::string error;
   const std::unique_ptr<TpaScene> scene = TpaScene::Build(config, &error);
@@ -68,7 +72,7 @@ void MeasureCompression(const char* label, const SimulationConfig& config, doubl
   const TpaScene start = *scene;
 
   double best_cpu = 1e300, best_wall = 1e300;
-  long steps = budget;
+  long steps = max_steps > 0 ? std::min(budget, max_steps) : budget;
   int builds = 0, intact = 0, contacts = 0, listed = 0;
   for (int r = 0; r < repeats; ++r) {
     TpaScene world = start;
@@ -99,15 +103,21 @@ int main(int argc, char** argv) {
   bool full = true;
   int max_scale = 1000;
   double skin = 0.0;  // 0: default
+  double yield_ratio = 0.0;
+  long max_steps = 0;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--no-full") == 0) {
       full = false;
     } else if (std::strcmp(argv[a], "--skin") == 0 && a + 1 < argc) {
       skin = std::atof(argv[++a]);
+    } else if (std::strcmp(argv[a], "--max-steps") == 0 && a + 1 < argc) {
+      max_steps = std::atol(argv[++a]);
+    } else if (std::strcmp(argv[a], "--yield-ratio") == 0 && a + 1 < argc) {
+      yield_ratio = std::atof(argv[++a]);
     } else if (std::strcmp(argv[a], "--max-scale") == 0 && a + 1 < argc) {
       max_scale = std::atoi(argv[++a]);
     } else {
-      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K] [--skin F]\n");
+      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K] [--skin F] [--yield-ratio R] [--max-steps S]\n");
       return 2;
     }
   }
@@ -118,11 +128,12 @@ int main(int argc, char** argv) {
   // them); the engine's cost per particle-step hardly depends on how the packing was made.
   config.pellet.packing = pelletcal::core::PackingMethod::kMould;
   if (skin > 0.0) config.numerics.skin_fraction = skin;
-  std::printf("reference: sample pellet %.2f x %.2f mm, R %.2f mm, plate speed %.3g m/s, safety %.2f\n",
+  config.bond.yield_ratio = yield_ratio;
+  std::printf("reference: sample pellet %.2f x %.2f mm, R %.2f mm, plate speed %.3g m/s, safety %.2f, bonds %s\n",
               1e3 * config.pellet.diameter_m, 1e3 * config.pellet.height_m,
               1e3 * config.pellet.particle_radius_m, config.tpa.plate_speed_m_s,
-              config.numerics.safety_factor);
-  MeasureCompression("x1", config, 2e7, 5);
+              config.numerics.safety_factor, yield_ratio > 0.0 ? "yielding" : "elastic");
+  MeasureCompression("x1", config, 2e7, 5, max_steps);
 
   if (full) {
     const double cpu0 = CpuSeconds();
