@@ -258,7 +258,7 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
   b << "<h2 id='responses'>Every response, matched or not</h2>"
     << "<p>\u03b4 = (simulated mean \u2212 measured) / measured, with its interval from the pellets of the reported "
        "round; a moisture content is verified only when every matched response's interval lies within \u00b1"
-    << FormatNumber(plan.tolerance_percent) << " %.</p>" << ResponseTable(result, plan);
+    << XmlEscape(ToleranceText(plan)) << ".</p>" << ResponseTable(result, plan);
   b << "<h2 id='trends'>Parameters against moisture</h2><div class='plots'>";
   for (std::size_t f = 0; f < FactorTable().size(); ++f) {
     const calibration::ParameterTrend* trend = nullptr;

@@ -314,7 +314,7 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
     case RoundOutcome::kVerified:
       return "verified: every matched response's " +
              FormatNumber(100 * plan.LookConfidence(!round.confirmation_runs.empty()), 4) + " % interval within +-" +
-             FormatNumber(plan.tolerance_percent) + " %" +
+             ToleranceText(plan) +
              (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets");
     case RoundOutcome::kRefine:
       return std::string(round.decision.quasi_static_failed
@@ -489,8 +489,7 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
     {
       const RoundResult& r = m.Chosen();
       const std::string& futile = r.confirmation_futile.empty() ? r.verification_futile : r.confirmation_futile;
-      return "undecided: the best round's intervals straddle the " + FormatNumber(plan.tolerance_percent) +
-             " % tolerance (" +
+      return "undecided: the best round's intervals straddle the " + ToleranceText(plan) + " tolerance (" +
              (futile.empty() ? std::string("more pellets needed: raise max_replicates")
                              : "stopped early: even " + std::to_string(plan.PelletCap()) +
                                    " pellets could not bring " + futile + " inside") +
@@ -502,8 +501,16 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
                "the mass scaling; reported, not confirmed";
       break;
   }
-  return "no round met the " + FormatNumber(plan.tolerance_percent) +
-         " % tolerance; the round with the smallest delta is reported, not confirmed";
+  return "no round met the " + ToleranceText(plan) +
+         " tolerance; the round with the smallest delta is reported, not confirmed";
+}
+
+std::string ToleranceText(const calibration::CampaignPlan& plan) {
+  std::string own;
+  for (const auto& r : plan.responses)
+    if (r.matched() && r.tolerance_percent > 0.0 && r.tolerance_percent != plan.tolerance_percent)
+      own += (own.empty() ? "" : ", ") + r.column + " " + FormatNumber(r.tolerance_percent) + " %";
+  return FormatNumber(plan.tolerance_percent) + " %" + (own.empty() ? "" : " (" + own + ")");
 }
 
 namespace {

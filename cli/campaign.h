@@ -48,6 +48,9 @@ std::string DecisionText(const calibration::RoundResult& round, const calibratio
 // level correction) in words; "" for a round without.
 std::string PackingBlocksText(const calibration::RoundResult& round, const calibration::CampaignPlan& plan);
 std::string MoistureMessage(const calibration::MoistureResult& m, const calibration::CampaignPlan& plan);
+// The verification band in words: "5 %", or "5 % (elasticity_mm 30 %, tackiness_N 30 %)" when
+// matched responses carry their own tolerance_percent.
+std::string ToleranceText(const calibration::CampaignPlan& plan);
 
 // JSON document of one moisture content's decisions (stored in the archive and printed).
 nlohmann::json MoistureResultToJson(const calibration::MoistureResult& m, const calibration::CampaignPlan& plan,

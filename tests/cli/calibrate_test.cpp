@@ -57,6 +57,35 @@ int CountRunFiles(const std::string& journal) {
   return n;
 }
 
+// A response with its own tolerance_percent is judged against its band, the others against the
+// campaign's; the JSON and the decision text say which band each had.
+TEST(CalibrateCommand, AResponsesOwnToleranceIsItsBand) {
+  TempDir dir;
+  const std::string config = VariantConfig(
+      dir, "own_band.toml",
+      {{R"(elasticity_mm = \{ metric = "springiness", weight = 0\.0 \})",
+        R"(elasticity_mm = { metric = "springiness", weight = 1.0, tolerance_percent = 2000 })"},
+       {R"(max_rounds = 3)", "max_rounds = 1"}});
+  std::vector<std::string> args = CalibrateArgs(dir, config);
+  args.insert(args.end(), {"--html", dir.File("report.html")});
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json m = json::parse(r.out)["results"][0];
+  const json& band = m["delta_interval_percent"];
+  EXPECT_EQ(band["elasticity_mm"]["tolerance_percent"].get<double>(), 2000.0);
+  EXPECT_EQ(band["hardness_N"]["tolerance_percent"].get<double>(), 5.0);
+  EXPECT_EQ(band["tackiness_N"]["tolerance_percent"].get<double>(), 5.0) << "reported only: the campaign's band";
+  EXPECT_TRUE(band["elasticity_mm"]["matched"].get<bool>());
+  // The verdict follows the 2000 % band, not the campaign's 5 %.
+  const double low = band["elasticity_mm"]["low"], high = band["elasticity_mm"]["high"];
+  const std::string verdict = band["elasticity_mm"]["verdict"];
+  if (low >= -2000.0 && high <= 2000.0) EXPECT_EQ(verdict, "inside") << low << " .. " << high;
+  else if (low > 2000.0 || high < -2000.0) EXPECT_EQ(verdict, "outside") << low << " .. " << high;
+  else EXPECT_EQ(verdict, "undecided") << low << " .. " << high;
+  EXPECT_NE(ReadFile(dir.File("report.html")).find("5 % (elasticity_mm 2000 %)"), std::string::npos)
+      << "the report states each band";
+}
+
 TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
   TempDir dir;
   std::vector<std::string> args = CalibrateArgs(dir);
