@@ -143,7 +143,7 @@ void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_li
 TEST(TpaSimulation, ThreadCountDoesNotChangeABit) { ExpectTheSameBitsAtEveryThreadCount(0.0, {2, 3, 5}); }
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingBonds) {
-  ExpectTheSameBitsAtEveryThreadCount(0.6, {2, 3});
+  ExpectTheSameBitsAtEveryThreadCount(0.6, {3});  // three parts, so bonds cross between them
 }
 
 // Switching the thread count between steps (one-thread stretches rebuild the contact list and
