@@ -508,8 +508,8 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
 std::string ToleranceText(const calibration::CampaignPlan& plan) {
   std::string own;
   for (const auto& r : plan.responses)
-    if (r.matched() && r.tolerance_percent > 0.0 && r.tolerance_percent != plan.tolerance_percent)
-      own += (own.empty() ? "" : ", ") + r.column + " " + FormatNumber(r.tolerance_percent) + " %";
+    if (r.matched() && r.Tolerance(plan.tolerance_percent) != plan.tolerance_percent)
+      own += (own.empty() ? "" : ", ") + r.column + " " + FormatNumber(r.Tolerance(plan.tolerance_percent)) + " %";
   return FormatNumber(plan.tolerance_percent) + " %" + (own.empty() ? "" : " (" + own + ")");
 }
 
