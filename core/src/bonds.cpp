@@ -13,7 +13,7 @@ void BondArrays::Add(int a, int b, double distance_m) {
   i.push_back(a);
   j.push_back(b);
   length0.push_back(distance_m);
-  for (std::vector<double>* column : {&ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz}) {
+  for (std::vector<double>* column : {&ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz, &kappa}) {
     column->push_back(0.0);
   }
 }
@@ -32,6 +32,7 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
     mtx[out] = mtx[k];
     mty[out] = mty[k];
     mtz[out] = mtz[k];
+    kappa[out] = kappa[k];
     ++out;
   }
   if (!c_normal.empty()) {
@@ -47,7 +48,7 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
     for (std::vector<double>* column : {&c_normal, &c_shear, &c_twist, &c_bend}) column->resize(out);
   }
   for (std::vector<std::int32_t>* column : {&i, &j}) column->resize(out);
-  for (std::vector<double>* column : {&length0, &ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz}) {
+  for (std::vector<double>* column : {&length0, &ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz, &kappa}) {
     column->resize(out);
   }
 }
@@ -120,6 +121,7 @@ struct BondLoop {
   double* length0;             // rest length, moved by yield (docs/model.md §2.13)
   const double *c_normal, *c_shear, *c_twist, *c_bend;
   double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
+  double* kappa;               // accumulated plastic displacement (hardening bonds only)
   double* force;               // PackedState force rows (stride kForceStride)
   const ParticleArrays* p;
   const BondArrays* b;
@@ -147,10 +149,10 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   const double distance = Norm(d);
   const Vec3 n = (1.0 / distance) * d;
   const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
-  const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}};
+  const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}, b.kappa[k]};
+  const double yield_force = L.law->YieldStress(b.kappa[k]) * s.area;
   BondLoad load;
-  load.fn = std::clamp(-L.law->kn * s.area * (distance - b.length0[k]), -L.law->sigma_y * s.area,
-                       L.law->sigma_y * s.area);
+  load.fn = std::clamp(-L.law->kn * s.area * (distance - b.length0[k]), -yield_force, yield_force);
   load.tension_excess = 0.0;  // a break was signalled: classify by the stress ratios
   const BondCheck check = ClassifyBond(load, state, s, *L.law);
   L.scratch->broken_index.push_back(static_cast<std::int32_t>(k));
@@ -201,6 +203,7 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
   BondStateT<T> state{{IO::Load(L.ftx + k), IO::Load(L.fty + k), IO::Load(L.ftz + k)},
                       IO::Load(L.mn + k),
                       {IO::Load(L.mtx + k), IO::Load(L.mty + k), IO::Load(L.mtz + k)}};
+  if (law.Hardening()) state.kappa = IO::Load(L.kappa + k);  // otherwise zero and never stored
   const BondStateT<T> old = state;
   const T old_rest = IO::Load(L.length0 + k);
   T rest = old_rest;
@@ -212,7 +215,8 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
               Select(own, state.ft.z, old.ft.z)},
              Select(own, state.mn, old.mn),
              {Select(own, state.mt.x, old.mt.x), Select(own, state.mt.y, old.mt.y),
-              Select(own, state.mt.z, old.mt.z)}};
+              Select(own, state.mt.z, old.mt.z)},
+             Select(own, state.kappa, old.kappa)};
     rest = Select(own, rest, old_rest);
   }
   // Elastic bonds never change their rest length: no store (a uniform branch per run).
@@ -224,6 +228,7 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
   IO::Store(L.mtx + k, state.mt.x);
   IO::Store(L.mty + k, state.mt.y);
   IO::Store(L.mtz + k, state.mt.z);
+  if (law.Hardening()) IO::Store(L.kappa + k, state.kappa);
 
   Vec3T<T> force = load.fn * n + load.ft;
   Vec3T<T> couple = load.couple;
@@ -343,7 +348,7 @@ BondLoop MakeBondLoop(const BondPass& pass) {
                   bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
                   bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
                   bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
-                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), q.forces(), &p, &bonds, pass.law,
+                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), bonds.kappa.data(), q.forces(), &p, &bonds, pass.law,
                   pass.scratch, pass.breaks, pass.dt, pass.time_s};
 }
 

@@ -21,6 +21,7 @@ struct BondArrays {
   std::vector<double> ftx, fty, ftz;     // shear force on j, N
   std::vector<double> mn;                // twisting moment on j along n, N m
   std::vector<double> mtx, mty, mtz;     // bending moment on j, N m
+  std::vector<double> kappa;             // accumulated plastic displacement of a hardening bond (model.md §2.14), m
   // Dashpot coefficients (only when the bond law has damping; see MakeBondDashpot).
   std::vector<double> c_normal, c_shear, c_twist, c_bend;
 

@@ -230,7 +230,14 @@ struct BondLaw {
   // Yield stress sigma_y of the elastic-perfectly-plastic bond (docs/model.md §2.13): every
   // spring is capped at the load that gives the stress sigma_y; infinity: elastic.
   double sigma_y = std::numeric_limits<double>::infinity();
+  // Hardening ratio h of a yielding bond (docs/model.md §2.14): the yield stress grows with the
+  // bond's accumulated plastic displacement kappa as sigma_y + h k_n kappa; 0: perfectly plastic.
+  double hardening = 0.0;
   bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
+  bool Hardening() const { return Plastic() && hardening > 0.0; }
+  // The current yield stress of a bond with accumulated plastic displacement kappa (m).
+  template <class T>
+  T YieldStress(T kappa) const { return sigma_y + (hardening * kn) * kappa; }
 };
 
 // Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (docs/model.md §2.3).
@@ -269,6 +276,7 @@ struct BondStateT {
   Vec3T<T> ft;                // shear force on j, perpendicular to n
   T mn{};                     // twisting moment on j along n (scalar: (M_n . n_o) n)
   Vec3T<T> mt;                // bending moment on j, perpendicular to n
+  T kappa{};                  // accumulated plastic displacement of a hardening bond, m (§2.14)
 };
 using BondState = BondStateT<double>;
 
@@ -311,6 +319,12 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
 // contact's history is); the total-form normal spring moves its rest length instead,
 // L_r = d -+ sigma_y / k_n, so that it unloads elastically from a permanent set. Failure is
 // judged on the capped loads.
+// Hardening (docs/model.md §2.14), when law.hardening = h > 0: the caps use the current yield
+// stress sigma_y + h k_n kappa. Each spring's excess over the caps of the step's start, as a
+// displacement at the disc's edge (normal (|F_n| - cap)/(k_n A), shear (|F_t| - cap)/(k_t A),
+// bending (|M_t| - cap) R_B/(k_n I), twisting (|M_n| - cap) R_B/(k_t J)), is the trial plastic
+// displacement; with m springs yielding, kappa grows by their sum / (1 + m h), which is the exact
+// return of a bilinear spring (tangent stiffness k h / (1 + h)) when one spring yields.
 // The stored state is updated even when the bond fails; the caller drops the bond and
 // applies no bond force in that step.
 template <class T>
@@ -328,12 +342,29 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
 
   BondLoadT<T> load;
   load.fn = -law.kn * s.area * (k.distance - *rest_length);
+  next.kappa = state->kappa;
   if (law.Plastic()) {  // a uniform branch: one law for every bond of the run
-    const T yield_force = law.sigma_y * s.area;
+    T sigma_y = T{} + law.sigma_y;
+    if (law.Hardening()) {
+      const T zero{};
+      const T one = zero + 1.0;
+      const T start = law.YieldStress(state->kappa);
+      const T force_cap = start * s.area, edge = s.radius;
+      const T e_normal = Max(Abs(load.fn) - force_cap, zero) / (law.kn * s.area);
+      const T e_shear = Max(Sqrt(Norm2(next.ft)) - force_cap, zero) / (law.kt * s.area);
+      const T e_bend = Max(Sqrt(Norm2(next.mt)) - 0.25 * force_cap * edge, zero) * edge / (law.kn * s.inertia);
+      const T e_twist = Max(Abs(next.mn) - 0.5 * force_cap * edge, zero) * edge / (law.kt * s.polar);
+      const T yielding = Select(e_normal > zero, one, zero) + Select(e_shear > zero, one, zero) +
+                         Select(e_bend > zero, one, zero) + Select(e_twist > zero, one, zero);
+      const T growth = (e_normal + e_shear + e_bend + e_twist) / (one + law.hardening * yielding);
+      next.kappa = state->kappa + growth;
+      sigma_y = law.YieldStress(next.kappa);
+    }
+    const T yield_force = sigma_y * s.area;
     const auto crushed = load.fn > yield_force;
     const auto drawn = load.fn < -yield_force;
-    *rest_length = Select(crushed, k.distance + law.sigma_y / law.kn,
-                          Select(drawn, k.distance - law.sigma_y / law.kn, *rest_length));
+    *rest_length = Select(crushed, k.distance + sigma_y / law.kn,
+                          Select(drawn, k.distance - sigma_y / law.kn, *rest_length));
     load.fn = Select(crushed, yield_force, Select(drawn, -yield_force, load.fn));
     const T bending_cap = 0.25 * yield_force * s.radius;  // sigma_y I / R_B
     const T twisting_cap = 0.5 * yield_force * s.radius;  // sigma_y J / R_B

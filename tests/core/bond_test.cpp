@@ -258,6 +258,82 @@ TEST(Bond, YieldingBendingAndShearSpringsCapAndUnloadElastically) {
   }
 }
 
+// A hardening bond (docs/model.md §2.14) with ratio h: the normal spring is bilinear, slope
+// k_n A to the yield force, then k_n A h / (1 + h) with the accumulated plastic displacement
+// kappa = (delta - delta_y) / (1 + h); it unloads elastically from the peak and yields again in
+// tension at the grown yield stress sigma_y + h k_n kappa (isotropic hardening), where the
+// tensile flow hardens it further with the same slope.
+TEST(Bond, HardeningNormalSpringFollowsTheBilinearLoop) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;                      // yields at delta_y = 5 um
+  law.hardening = 0.5;
+  const double v = 0.01, dt = 1e-7;       // 1 nm per step
+  const double delta_max = 15e-6;
+  BondedPair pair = MakePair(law, dt);
+  const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
+  const double delta_y = law.sigma_y / law.kn, slope = kA * law.hardening / (1.0 + law.hardening);
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  const int load_steps = static_cast<int>(std::lround(delta_max / (v * dt)));
+  double peak = 0.0;
+  for (int s = 0; s < load_steps; ++s) {
+    pair.world.Step(NoPlates());
+    const double delta = kLength - pair.world.particles().x[1];
+    const double expected = delta <= delta_y ? kA * delta : yield_force + slope * (delta - delta_y);
+    peak = pair.world.particles().fx[1];
+    ASSERT_NEAR(peak, expected, 1e-6 * yield_force) << "loading, step " << s;
+  }
+  const double kappa = (delta_max - delta_y) / (1.0 + law.hardening);
+  EXPECT_NEAR(pair.world.bonds().kappa[0], kappa, 1e-12);
+  EXPECT_NEAR(peak, law.YieldStress(kappa) * pair.area, 1e-6 * yield_force) << "the cap is the grown yield stress";
+  EXPECT_GT(peak, 1.3 * yield_force);
+  // Unloading: slope k_n A from the peak down to the tensile cap -peak, then tensile flow.
+  const double x_peak = pair.world.particles().x[1];
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  const double x_tensile = x_peak + 2.0 * peak / kA;  // where the elastic branch meets -peak
+  while (pair.world.particles().x[1] < x_tensile + 5e-6) {
+    pair.world.Step(NoPlates());
+    const double x = pair.world.particles().x[1];
+    const double expected = x <= x_tensile ? peak - kA * (x - x_peak) : -peak - slope * (x - x_tensile);
+    ASSERT_NEAR(pair.world.particles().fx[1], expected, 1e-6 * yield_force) << "unloading, x = " << x;
+  }
+  EXPECT_TRUE(pair.world.breaks().empty()) << "sigma_y + h k_n kappa stays below sigma_c: no break";
+}
+
+// The bending spring hardens with the same ratio: M = k_n I theta up to sigma_y I / R_B, then
+// slope k_n I h / (1 + h); its plastic rotation counts in kappa as the displacement at the
+// disc's edge, (theta - theta_y) R_B / (1 + h). A ratio of 0 keeps the plateau.
+TEST(Bond, HardeningBendingSpringIsBilinearAndZeroRatioKeepsThePlateau) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  law.hardening = 0.25;
+  const double omega = 2.0, dt = 1e-7;  // 2e-7 rad per step
+  BondedPair pair = MakePair(law, dt);
+  const double kI = law.kn * pair.inertia, cap = law.sigma_y * pair.inertia / pair.bond_radius;
+  const double theta_y = law.sigma_y / (law.kn * pair.bond_radius);
+  const double slope = kI * law.hardening / (1.0 + law.hardening);
+  CounterRotate(pair, {0, 0, 1}, omega);
+  pair.world.Initialize(NoPlates());
+  const int steps = 3 * static_cast<int>(std::lround(theta_y / (omega * dt)));
+  for (int s = 1; s <= steps; ++s) {
+    pair.world.Step(NoPlates());
+    const double theta = s * omega * dt;
+    const double expected = theta <= theta_y ? kI * theta : cap + slope * (theta - theta_y);
+    ASSERT_NEAR(-pair.world.bonds().mtz[0], expected, 1e-6 * cap) << "step " << s;
+  }
+  EXPECT_NEAR(pair.world.bonds().kappa[0], (steps * omega * dt - theta_y) * pair.bond_radius / (1.0 + law.hardening),
+              1e-9 * pair.bond_radius * theta_y);
+
+  // Without hardening the plateau stays at the first cap and kappa is never accumulated.
+  law.hardening = 0.0;
+  BondedPair perfect = MakePair(law, dt);
+  CounterRotate(perfect, {0, 0, 1}, omega);
+  perfect.world.Initialize(NoPlates());
+  for (int s = 0; s < steps; ++s) perfect.world.Step(NoPlates());
+  EXPECT_NEAR(-perfect.world.bonds().mtz[0], cap, 1e-9 * cap);
+  EXPECT_EQ(perfect.world.bonds().kappa[0], 0.0);
+}
+
 TEST(Bond, BendingMomentIsKnITheta) {
   const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
   const double omega = 20.0, dt = 1e-7;  // 2e-6 rad per step

@@ -79,6 +79,11 @@ INSTANTIATE_TEST_SUITE_P(
           c.bond.yield_ratio = 0.2;  // together with a yield stress: ambiguous
           c.bond.yield_stress_pa = 1e5;
         }},
+        Rule{"bond.hardening_ratio = 0.1", [](SimulationConfig& c) { c.bond.hardening_ratio = 0.1; }},  // no yield stress
+        Rule{"bond.hardening_ratio = -0.1", [](SimulationConfig& c) {
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = -0.1;
+        }},
         Rule{"pellet.solid_fraction = 0.8", [](SimulationConfig& c) { c.pellet.solid_fraction = 0.8; }},
         Rule{"pellet.radius_spread = 0.5", [](SimulationConfig& c) { c.pellet.radius_spread = 0.5; }},
         Rule{"pellet.particle_count = -3", [](SimulationConfig& c) { c.pellet.particle_count = -3; }},

@@ -245,6 +245,7 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
   const dem::HertzMindlinParams hm =
       dem::MakeHertzMindlinParams(Feed(), Feed(), 0.5, 0.5, 0.0);
   const dem::BondLaw law = Bond(1.3e9, 0.9e9, 35e3, 45e3, 1.05);
+  int hardened_lanes = 0;  // lanes whose kappa grew: the hardening branch was exercised
   for (int trial = 0; trial < 200; ++trial) {
     dem::ContactGeometryT<dem::Pack> g;
     dem::HertzRootsT<dem::Pack> roots;
@@ -297,6 +298,7 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
       sts[l].ft = {rng.Uniform(-1e-2, 1e-2), rng.Uniform(-1e-2, 1e-2), rng.Uniform(-1e-2, 1e-2)};
       sts[l].mn = rng.Uniform(-1e-6, 1e-6);
       sts[l].mt = {rng.Uniform(-1e-6, 1e-6), rng.Uniform(-1e-6, 1e-6), rng.Uniform(-1e-6, 1e-6)};
+      sts[l].kappa = trial % 4 == 3 ? rng.Uniform(0.0, 2e-6) : 0.0;
       radius[l] = rng.Uniform(3.5e-4, 4.5e-4);
       length0[l] = 8e-4;
       k.n.x[l] = ks[l].n.x, k.n.y[l] = ks[l].n.y, k.n.z[l] = ks[l].n.z;
@@ -307,24 +309,32 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
       st.ft.x[l] = sts[l].ft.x, st.ft.y[l] = sts[l].ft.y, st.ft.z[l] = sts[l].ft.z;
       st.mn[l] = sts[l].mn;
       st.mt.x[l] = sts[l].mt.x, st.mt.y[l] = sts[l].mt.y, st.mt.z[l] = sts[l].mt.z;
+      st.kappa[l] = sts[l].kappa;
     }
     // Odd trials with a yield stress (docs/model.md §2.13) that some lanes' normal force
-    // (up to 13 kPa), shear force and moments exceed.
+    // (up to 13 kPa), shear force and moments exceed; every other of them hardening (§2.14)
+    // from an accumulated plastic displacement.
     dem::BondLaw lane_law = law;
     if (trial % 2 == 1) lane_law.sigma_y = 6e3;
+    if (trial % 4 == 3) lane_law.hardening = 0.3;
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
+    const dem::Pack kappa_before = st.kappa;
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
+    for (int l = 0; l < dem::kLanes; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
     for (int l = 0; l < dem::kLanes; ++l) {
       const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
       double rest = 8e-4;
       const dem::BondLoad single = dem::UpdateBond(ks[l], s1, lane_law, &rest, 1e-7, &sts[l]);
-      const double a[10] = {single.fn, single.ft.x, single.couple.y, single.tension_excess,
-                            single.shear_excess, sts[l].mn, sts[l].mt.x, sts[l].mt.z, sts[l].ft.y, rest};
-      const double b[10] = {load.fn[l], load.ft.x[l], load.couple.y[l], load.tension_excess[l],
-                            load.shear_excess[l], st.mn[l], st.mt.x[l], st.mt.z[l], st.ft.y[l], length0[l]};
+      const double a[11] = {single.fn, single.ft.x, single.couple.y, single.tension_excess,
+                            single.shear_excess, sts[l].mn, sts[l].mt.x, sts[l].mt.z, sts[l].ft.y, rest,
+                            sts[l].kappa};
+      const double b[11] = {load.fn[l], load.ft.x[l], load.couple.y[l], load.tension_excess[l],
+                            load.shear_excess[l], st.mn[l], st.mt.x[l], st.mt.z[l], st.ft.y[l], length0[l],
+                            st.kappa[l]};
       ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << "bond lane " << l << " trial " << trial;
     }
   }
+  EXPECT_GT(hardened_lanes, 20);
 }
 
 }  // namespace

@@ -106,10 +106,13 @@ TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
 // exercises every law variant: rolling resistance, bond dashpot, local damping, gravity, and
 // enough strain for bonds to fail in tension and shear (break events compared too).
 // yield_ratio > 0: bonds that yield (their rest length is state the parts must also keep in
-// order) and, at 0.6 > 1/2, still break.
-void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_list<int> thread_counts) {
+// order) and, at 0.6 > 1/2, still break; hardening_ratio > 0: their accumulated plastic
+// displacement is state too.
+void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_list<int> thread_counts,
+                                         double hardening_ratio = 0.0) {
   SimulationConfig config = QuickTpa();
   config.bond.yield_ratio = yield_ratio;
+  config.bond.hardening_ratio = hardening_ratio;
   config.tpa.strain = 0.25;
   config.tpa.plate_speed_m_s = 0.4;
   config.particle.friction_rolling = 0.05;
@@ -142,8 +145,8 @@ void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_li
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABit) { ExpectTheSameBitsAtEveryThreadCount(0.0, {2, 3, 5}); }
 
-TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingBonds) {
-  ExpectTheSameBitsAtEveryThreadCount(0.6, {3});  // three parts, so bonds cross between them
+TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingHardeningBonds) {
+  ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 0.2);  // three parts, so bonds cross between them
 }
 
 // Switching the thread count between steps (one-thread stretches rebuild the contact list and
