@@ -231,13 +231,19 @@ struct BondLaw {
   // spring is capped at the load that gives the stress sigma_y; infinity: elastic.
   double sigma_y = std::numeric_limits<double>::infinity();
   // Hardening ratio h of a yielding bond (docs/model.md §2.14): the yield stress grows with the
-  // bond's accumulated plastic displacement kappa as sigma_y + h k_n kappa; 0: perfectly plastic.
+  // bond's accumulated plastic displacement kappa as sigma_y (1 + h kappa / R_B), in proportion
+  // to sigma_y so that the critical stress scales a hardening pellet's curve without changing
+  // its shape; 0: perfectly plastic.
   double hardening = 0.0;
   bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
   bool Hardening() const { return Plastic() && hardening > 0.0; }
-  // The current yield stress of a bond with accumulated plastic displacement kappa (m).
-  template <class T>
-  T YieldStress(T kappa) const { return sigma_y + (hardening * kn) * kappa; }
+  // Hardening modulus d sigma_y / d kappa of a bond of radius R_B, Pa/m (UpdateBond spells the
+  // same expressions out for its lanes).
+  double HardeningModulus(double bond_radius) const { return (sigma_y * hardening) / bond_radius; }
+  // The current yield stress of a bond of radius R_B with accumulated plastic displacement kappa (m).
+  double YieldStress(double kappa, double bond_radius) const {
+    return sigma_y + HardeningModulus(bond_radius) * kappa;
+  }
 };
 
 // Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (docs/model.md §2.3).
@@ -320,11 +326,12 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
 // L_r = d -+ sigma_y / k_n, so that it unloads elastically from a permanent set. Failure is
 // judged on the capped loads.
 // Hardening (docs/model.md §2.14), when law.hardening = h > 0: the caps use the current yield
-// stress sigma_y + h k_n kappa. Each spring's excess over the caps of the step's start, as a
-// displacement at the disc's edge (normal (|F_n| - cap)/(k_n A), shear (|F_t| - cap)/(k_t A),
-// bending (|M_t| - cap) R_B/(k_n I), twisting (|M_n| - cap) R_B/(k_t J)), is the trial plastic
-// displacement; with m springs yielding, kappa grows by their sum / (1 + m h), which is the exact
-// return of a bilinear spring (tangent stiffness k h / (1 + h)) when one spring yields.
+// stress sigma_y + H kappa, H = h sigma_y / R_B. Each spring's excess over the caps of the step's
+// start, as a displacement at the disc's edge (normal (|F_n| - cap)/(k_n A), shear
+// (|F_t| - cap)/(k_t A), bending (|M_t| - cap) R_B/(k_n I), twisting (|M_n| - cap) R_B/(k_t J)),
+// is its trial plastic displacement e_i; kappa grows by sum e_i / (1 + H sum 1/k_i) over the
+// yielding springs, so that the springs' plastic displacements e_i - H dkappa / k_i add up to
+// dkappa: the exact return of a bilinear spring (tangent k H / (k + H)) when one spring yields.
 // The stored state is updated even when the bond fails; the caller drops the bond and
 // applies no bond force in that step.
 template <class T>
@@ -348,17 +355,17 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
     if (law.Hardening()) {
       const T zero{};
       const T one = zero + 1.0;
-      const T start = law.YieldStress(state->kappa);
-      const T force_cap = start * s.area, edge = s.radius;
+      const T edge = s.radius;
+      const T modulus = (law.sigma_y * law.hardening) / edge;  // BondLaw::HardeningModulus
+      const T force_cap = (law.sigma_y + modulus * state->kappa) * s.area;
       const T e_normal = Max(Abs(load.fn) - force_cap, zero) / (law.kn * s.area);
       const T e_shear = Max(Sqrt(Norm2(next.ft)) - force_cap, zero) / (law.kt * s.area);
       const T e_bend = Max(Sqrt(Norm2(next.mt)) - 0.25 * force_cap * edge, zero) * edge / (law.kn * s.inertia);
       const T e_twist = Max(Abs(next.mn) - 0.5 * force_cap * edge, zero) * edge / (law.kt * s.polar);
-      const T yielding = Select(e_normal > zero, one, zero) + Select(e_shear > zero, one, zero) +
-                         Select(e_bend > zero, one, zero) + Select(e_twist > zero, one, zero);
-      const T growth = (e_normal + e_shear + e_bend + e_twist) / (one + law.hardening * yielding);
-      next.kappa = state->kappa + growth;
-      sigma_y = law.YieldStress(next.kappa);
+      const T compliance = Select(e_normal > zero, one / law.kn, zero) + Select(e_shear > zero, one / law.kt, zero) +
+                           Select(e_bend > zero, one / law.kn, zero) + Select(e_twist > zero, one / law.kt, zero);
+      next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / (one + modulus * compliance);
+      sigma_y = law.sigma_y + modulus * next.kappa;  // BondLaw::YieldStress
     }
     const T yield_force = sigma_y * s.area;
     const auto crushed = load.fn > yield_force;

@@ -13,7 +13,7 @@ measured ratio (linear between the two scan points that bracket it):
     python3 experiments/paper/shape_study.py --key pellet.solid_fraction \
         --values 0.50 0.53 0.56 0.60 [--campaign experiments/paper/campaign_plastic.toml] \
         [--stiffness 2.413e11 --stress 0.955e6 --radius-scale 0.986] [--seeds 8001 ...] \
-        [--jobs 2] [--json out/shape_study.json]
+        [--set bond.yield_ratio=0.1 ...] [--jobs 2] [--json out/shape_study.json]
 
 PELLETCAL_PROGRAM selects the binary (default build/bin/pelletcal).
 """
@@ -42,9 +42,11 @@ def mean_ci(values):
     return mean, half
 
 
-def run_one(config, seed, key, value):
+def run_one(config, seed, key, value, fixed):
     command = [str(PROGRAM), "simulate", "--config", config, "--format", "json", "-q",
                "--set", f"pellet.seed={seed}", "--set", f"{key}={value!r}"]
+    for override in fixed:
+        command += ["--set", override]
     r = subprocess.run(command, capture_output=True, text=True)
     if r.returncode != 0:
         return None, r.stderr.strip().splitlines()[-1] if r.stderr.strip() else f"exit {r.returncode}"
@@ -60,6 +62,8 @@ def main():
     parser.add_argument("--key", default="pellet.solid_fraction", help="the simulate key to scan")
     parser.add_argument("--values", type=float, nargs="+", default=[0.50, 0.53, 0.56, 0.60])
     parser.add_argument("--seeds", type=int, nargs="+", default=[8001, 8002, 8003, 8004])
+    parser.add_argument("--set", dest="fixed", action="append", default=[], metavar="KEY=VALUE",
+                        help="a further simulate override held fixed over the scan (repeatable)")
     parser.add_argument("--loading", default="axial", choices=["axial", "radial"])
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--json", help="write every run's metrics here")
@@ -69,12 +73,13 @@ def main():
         rows = [r for r in csv.DictReader(f) if r["loading"] == args.loading]
 
     print(f"{args.key} scan, {args.loading}; k_n {args.stiffness:.4g} N/m^3, sigma_c {args.stress / 1e6:.4g} MPa, "
-          f"lambda_B {args.radius_scale:.4g}; packings {args.seeds}; mean [95 % CI]")
-    record = {"key": args.key, "seeds": args.seeds, "program": str(PROGRAM), "campaign": args.campaign,
+          f"lambda_B {args.radius_scale:.4g}; {' '.join(args.fixed) or 'no further overrides'}; "
+          f"packings {args.seeds}; mean [95 % CI]")
+    record = {"key": args.key, "fixed": args.fixed, "seeds": args.seeds, "program": str(PROGRAM), "campaign": args.campaign,
               "bond": {"stiffness_n_m3": args.stiffness, "critical_stress_pa": args.stress,
                        "radius_scale": args.radius_scale}, "points": []}
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [(v, [pool.submit(run_one, config, s, args.key, v) for s in args.seeds]) for v in args.values]
+        futures = [(v, [pool.submit(run_one, config, s, args.key, v, args.fixed) for s in args.seeds]) for v in args.values]
         for value, runs in futures:
             results = [f.result() for f in runs]
             for (_, err), seed in zip(results, args.seeds):

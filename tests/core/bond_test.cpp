@@ -258,20 +258,23 @@ TEST(Bond, YieldingBendingAndShearSpringsCapAndUnloadElastically) {
   }
 }
 
-// A hardening bond (docs/model.md §2.14) with ratio h: the normal spring is bilinear, slope
-// k_n A to the yield force, then k_n A h / (1 + h) with the accumulated plastic displacement
-// kappa = (delta - delta_y) / (1 + h); it unloads elastically from the peak and yields again in
-// tension at the grown yield stress sigma_y + h k_n kappa (isotropic hardening), where the
-// tensile flow hardens it further with the same slope.
+// A hardening bond (docs/model.md §2.14) with ratio h, hardening modulus H = h sigma_y / R_B:
+// the normal spring is bilinear, slope k_n A to the yield force, then k_n A H / (k_n + H), with
+// the accumulated plastic displacement kappa = (delta - delta_y) k_n / (k_n + H); it unloads
+// elastically from the peak and yields again in tension at the grown yield stress
+// sigma_y + H kappa (isotropic hardening), where the tensile flow hardens it further with the
+// same slope.
 TEST(Bond, HardeningNormalSpringFollowsTheBilinearLoop) {
   dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
   law.sigma_y = 5e3;                      // yields at delta_y = 5 um
-  law.hardening = 0.5;
+  law.hardening = 40.0;                   // H = 4.5e8 Pa/m: a post-yield slope of 0.31 k_n A
   const double v = 0.01, dt = 1e-7;       // 1 nm per step
   const double delta_max = 15e-6;
   BondedPair pair = MakePair(law, dt);
   const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
-  const double delta_y = law.sigma_y / law.kn, slope = kA * law.hardening / (1.0 + law.hardening);
+  const double modulus = law.sigma_y * law.hardening / pair.bond_radius;
+  EXPECT_DOUBLE_EQ(law.HardeningModulus(pair.bond_radius), modulus);
+  const double delta_y = law.sigma_y / law.kn, slope = kA * modulus / (law.kn + modulus);
   pair.world.particles().SetVelocity(1, {-v, 0, 0});
   pair.world.Initialize(NoPlates());
   const int load_steps = static_cast<int>(std::lround(delta_max / (v * dt)));
@@ -283,9 +286,10 @@ TEST(Bond, HardeningNormalSpringFollowsTheBilinearLoop) {
     peak = pair.world.particles().fx[1];
     ASSERT_NEAR(peak, expected, 1e-6 * yield_force) << "loading, step " << s;
   }
-  const double kappa = (delta_max - delta_y) / (1.0 + law.hardening);
+  const double kappa = (delta_max - delta_y) * law.kn / (law.kn + modulus);
   EXPECT_NEAR(pair.world.bonds().kappa[0], kappa, 1e-12);
-  EXPECT_NEAR(peak, law.YieldStress(kappa) * pair.area, 1e-6 * yield_force) << "the cap is the grown yield stress";
+  EXPECT_NEAR(peak, law.YieldStress(kappa, pair.bond_radius) * pair.area, 1e-6 * yield_force)
+      << "the cap is the grown yield stress";
   EXPECT_GT(peak, 1.3 * yield_force);
   // Unloading: slope k_n A from the peak down to the tensile cap -peak, then tensile flow.
   const double x_peak = pair.world.particles().x[1];
@@ -297,21 +301,22 @@ TEST(Bond, HardeningNormalSpringFollowsTheBilinearLoop) {
     const double expected = x <= x_tensile ? peak - kA * (x - x_peak) : -peak - slope * (x - x_tensile);
     ASSERT_NEAR(pair.world.particles().fx[1], expected, 1e-6 * yield_force) << "unloading, x = " << x;
   }
-  EXPECT_TRUE(pair.world.breaks().empty()) << "sigma_y + h k_n kappa stays below sigma_c: no break";
+  EXPECT_TRUE(pair.world.breaks().empty()) << "sigma_y + H kappa stays below sigma_c: no break";
 }
 
-// The bending spring hardens with the same ratio: M = k_n I theta up to sigma_y I / R_B, then
-// slope k_n I h / (1 + h); its plastic rotation counts in kappa as the displacement at the
-// disc's edge, (theta - theta_y) R_B / (1 + h). A ratio of 0 keeps the plateau.
+// The bending spring hardens with the same modulus: M = k_n I theta up to sigma_y I / R_B, then
+// slope k_n I H / (k_n + H); its plastic rotation counts in kappa as the displacement at the
+// disc's edge, (theta - theta_y) R_B k_n / (k_n + H). A ratio of 0 keeps the plateau.
 TEST(Bond, HardeningBendingSpringIsBilinearAndZeroRatioKeepsThePlateau) {
   dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
   law.sigma_y = 5e3;
-  law.hardening = 0.25;
+  law.hardening = 10.0;                 // H = 1.1e8 Pa/m
   const double omega = 2.0, dt = 1e-7;  // 2e-7 rad per step
   BondedPair pair = MakePair(law, dt);
   const double kI = law.kn * pair.inertia, cap = law.sigma_y * pair.inertia / pair.bond_radius;
   const double theta_y = law.sigma_y / (law.kn * pair.bond_radius);
-  const double slope = kI * law.hardening / (1.0 + law.hardening);
+  const double modulus = law.HardeningModulus(pair.bond_radius);
+  const double slope = kI * modulus / (law.kn + modulus);
   CounterRotate(pair, {0, 0, 1}, omega);
   pair.world.Initialize(NoPlates());
   const int steps = 3 * static_cast<int>(std::lround(theta_y / (omega * dt)));
@@ -321,7 +326,7 @@ TEST(Bond, HardeningBendingSpringIsBilinearAndZeroRatioKeepsThePlateau) {
     const double expected = theta <= theta_y ? kI * theta : cap + slope * (theta - theta_y);
     ASSERT_NEAR(-pair.world.bonds().mtz[0], expected, 1e-6 * cap) << "step " << s;
   }
-  EXPECT_NEAR(pair.world.bonds().kappa[0], (steps * omega * dt - theta_y) * pair.bond_radius / (1.0 + law.hardening),
+  EXPECT_NEAR(pair.world.bonds().kappa[0], (steps * omega * dt - theta_y) * pair.bond_radius * law.kn / (law.kn + modulus),
               1e-9 * pair.bond_radius * theta_y);
 
   // Without hardening the plateau stays at the first cap and kappa is never accumulated.

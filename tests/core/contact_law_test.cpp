@@ -316,7 +316,7 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
     // from an accumulated plastic displacement.
     dem::BondLaw lane_law = law;
     if (trial % 2 == 1) lane_law.sigma_y = 6e3;
-    if (trial % 4 == 3) lane_law.hardening = 0.3;
+    if (trial % 4 == 3) lane_law.hardening = 30.0;
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
     const dem::Pack kappa_before = st.kappa;
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);

@@ -146,7 +146,7 @@ void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_li
 TEST(TpaSimulation, ThreadCountDoesNotChangeABit) { ExpectTheSameBitsAtEveryThreadCount(0.0, {2, 3, 5}); }
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingHardeningBonds) {
-  ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 0.2);  // three parts, so bonds cross between them
+  ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 2.0);  // three parts, so bonds cross between them
 }
 
 // Switching the thread count between steps (one-thread stretches rebuild the contact list and

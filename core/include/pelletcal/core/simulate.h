@@ -48,8 +48,8 @@ struct BondParameters {
   // varies the critical stress varies the yield stress with it; 0: not used.
   double yield_ratio = 0.0;
   // >= 0, with a yield stress: the yield stress grows with the bond's accumulated plastic
-  // displacement kappa as sigma_y + hardening_ratio * k_n * kappa (docs/model.md §2.14), so the
-  // crushed pellet stiffens as it is crushed; 0: perfectly plastic.
+  // displacement kappa as sigma_y (1 + hardening_ratio * kappa / R_B) (docs/model.md §2.14), so
+  // the pellet stiffens as it is crushed; 0: perfectly plastic.
   double hardening_ratio = 0.0;
   // The yield stress in Pa; 0 when the bond is elastic.
   double YieldStress() const {
