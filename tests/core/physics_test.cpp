@@ -398,5 +398,30 @@ TEST(TpaSimulation, YieldingBondsKeepTheCrushedPelletCrushed) {
   EXPECT_EQ(p.bonds_final, p.bonds_initial) << "sigma_y = 0.2 sigma_c: bonds yield, none breaks";
 }
 
+// Hardening bonds (docs/model.md §2.14) make the crushed pellet's force keep rising: on the same
+// packing the first bite ends at a higher force for the work done (hardness / first-cycle work,
+// the curve's shape), and the pellet still keeps its set. A perfectly plastic pellet's force
+// levels off once its bonds yield (0.65-0.68 1/mm on fresh packings against the measured 0.73).
+TEST(TpaSimulation, HardeningBondsMakeTheFirstBiteRiseLater) {
+  SimulationConfig plastic;
+  plastic.pellet = SamplePelletPreset();
+  plastic.tpa.strain = 0.30;
+  plastic.tpa.plate_speed_m_s = 0.05;
+  plastic.numerics.mass_scaling = 100.0;
+  plastic.numerics.gravity_m_s2 = 9.81;
+  plastic.bond = ToBondParameters({1.74e11, 0.85e6, 1.07}, plastic.bond);
+  plastic.bond.yield_ratio = 0.2;
+  SimulationConfig hardening = plastic;
+  hardening.bond.hardening_ratio = 0.3;
+  const SimulationResult p = RunTpaSimulation(plastic);
+  const SimulationResult h = RunTpaSimulation(hardening);
+  ASSERT_EQ(p.status, RunStatus::kCompleted) << p.message;
+  ASSERT_EQ(h.status, RunStatus::kCompleted) << h.message;
+  const auto shape = [](const SimulationResult& r) { return r.tpa.metrics.hardness_n / r.tpa.metrics.area1_j; };
+  EXPECT_GT(shape(h), shape(p) + 0.03e3) << "H/W in 1/m: " << shape(p) << " -> " << shape(h);
+  EXPECT_GT(h.tpa.metrics.hardness_n, 1.1 * p.tpa.metrics.hardness_n) << "the caps grow as the bonds flow";
+  EXPECT_LT(h.tpa.metrics.springiness_m, 0.3e-3) << "a hardening bond still keeps its set";
+}
+
 }  // namespace
 }  // namespace pelletcal::core::testing
