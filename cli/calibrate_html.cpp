@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "campaign.h"
+#include "pelletcal/calibration/curve_band.h"
 #include "common.h"
 #include "fit_report.h"
 
@@ -66,38 +67,75 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
   return s.str();
 }
 
-// Force-displacement curves of the verification runs of one moisture content.
-std::string CurvesSvg(const RoundResult& r, int moisture) {
+// Force-displacement curves at the reported point of one moisture content: every verification
+// and confirmation run (thin), the mean of their first downstroke with its 95 % band, and the
+// measured hardness with its SD at the end of the stroke when hardness is a response.
+std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& plan) {
   const double w = 520, h = 300, left = 55, bottom = 40, top = 25;
+  std::vector<calibration::RunRecord> runs = r.verification_runs;
+  runs.insert(runs.end(), r.confirmation_runs.begin(), r.confirmation_runs.end());
+  const calibration::CurveBand band = calibration::FirstDownstrokeBand(runs);
+  double measured = std::numeric_limits<double>::quiet_NaN(), measured_sd = 0.0;
+  for (std::size_t k = 0; k < plan.responses.size() && k < r.responses.size(); ++k)
+    if (plan.responses[k].metric != nullptr && plan.responses[k].metric->name == "hardness") {
+      measured = r.responses[k].measured;
+      measured_sd = std::isfinite(r.responses[k].measured_sd) ? r.responses[k].measured_sd : 0.0;
+    }
   double max_d = 0, max_f = 0;
-  for (const auto& run : r.verification_runs)
+  for (const auto& run : runs)
     for (std::size_t i = 0; i < run.force_n.size(); ++i) {
       max_d = std::max(max_d, run.displacement_m[i] * 1e3);
       max_f = std::max(max_f, run.force_n[i]);
     }
+  if (std::isfinite(measured)) max_f = std::max(max_f, measured + measured_sd);
   if (!(max_d > 0)) max_d = 1;
   if (!(max_f > 0)) max_f = 1;
   max_f *= 1.1;
   const double pw = w - left - 10, ph = h - top - bottom;
   auto px = [&](double d) { return left + pw * d / max_d; };
   auto py = [&](double f) { return top + ph * (1 - f / max_f); };
-  const char* colours[] = {"#3b6fb6", "#d9534f", "#5cb85c", "#f0ad4e", "#8e44ad"};
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
     << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>moisture " << moisture
-    << " %: verification runs, force on the fixed plate</text>";
+    << " %: " << runs.size() << " runs at the reported point, force on the fixed plate</text>";
   s << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='black'/>";
   for (int t = 0; t <= 4; ++t) {
     s << "<text x='" << px(max_d * t / 4) << "' y='" << h - bottom + 14 << "' text-anchor='middle'>"
       << FormatNumber(max_d * t / 4, 3) << "</text><text x='" << left - 4 << "' y='" << py(max_f * t / 4) + 4
       << "' text-anchor='end'>" << FormatNumber(max_f * t / 4, 3) << "</text>";
   }
-  for (std::size_t c = 0; c < r.verification_runs.size(); ++c) {
-    const auto& run = r.verification_runs[c];
-    s << "<polyline fill='none' stroke-width='1' stroke='" << colours[c % 5] << "' points='";
+  for (const auto& run : runs) {
+    s << "<polyline fill='none' stroke-width='0.7' stroke='#3b6fb6' stroke-opacity='0.35' points='";
     for (std::size_t i = 0; i < run.force_n.size(); ++i)
       s << FormatNumber(px(run.displacement_m[i] * 1e3), 5) << "," << FormatNumber(py(run.force_n[i]), 5) << " ";
     s << "'/>";
+  }
+  if (band.runs >= 2) {  // the 95 % band of the mean first downstroke, then the mean on top
+    s << "<polygon class='band' fill='#f0ad4e' fill-opacity='0.45' stroke='none' points='";
+    for (std::size_t p = 0; p < band.displacement_m.size(); ++p)
+      s << FormatNumber(px(band.displacement_m[p] * 1e3), 5) << "," << FormatNumber(py(band.high_n[p]), 5) << " ";
+    for (std::size_t p = band.displacement_m.size(); p-- > 0;)
+      s << FormatNumber(px(band.displacement_m[p] * 1e3), 5) << "," << FormatNumber(py(band.low_n[p]), 5) << " ";
+    s << "'/>";
+  }
+  if (band.runs >= 1) {
+    s << "<polyline class='mean' fill='none' stroke-width='2' stroke='#c0392b' points='";
+    for (std::size_t p = 0; p < band.displacement_m.size(); ++p)
+      s << FormatNumber(px(band.displacement_m[p] * 1e3), 5) << "," << FormatNumber(py(band.mean_n[p]), 5) << " ";
+    s << "'/>";
+  }
+  int legend_y = top + 14;
+  const double legend_x = left + 8;
+  s << "<text x='" << legend_x << "' y='" << legend_y << "' fill='#c0392b'>mean first downstroke of " << band.runs
+    << " runs, 95 % band</text>";
+  if (std::isfinite(measured) && !band.displacement_m.empty()) {
+    const double x = px(band.displacement_m.back() * 1e3);
+    s << "<line x1='" << x << "' x2='" << x << "' y1='" << py(measured - measured_sd) << "' y2='"
+      << py(measured + measured_sd) << "' stroke='black' stroke-width='1.5'/><circle class='measured' cx='" << x
+      << "' cy='" << py(measured) << "' r='4' fill='black'/>";
+    legend_y += 14;
+    s << "<text x='" << legend_x << "' y='" << legend_y << "'>\u25cf measured hardness " << FormatNumber(measured, 4)
+      << " \u00b1 " << FormatNumber(measured_sd, 3) << " N (SD)</text>";
   }
   s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
     << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
@@ -268,8 +306,8 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
   }
   b << "</div><h2 id='plots'>Measured and simulated responses</h2><div class='plots'>";
   for (std::size_t k = 0; k < plan.responses.size(); ++k) b << BarsSvg(result, k, plan.responses[k].column);
-  b << "</div><h3>Force-displacement curves of the verification runs</h3><div class='plots'>";
-  for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct);
+  b << "</div><h3>Force-displacement curves at the reported point</h3><div class='plots'>";
+  for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct, plan);
   b << "</div>";
   if (!resolution.empty())
     b << "<h2 id='resolution'>Resolution check</h2><p>The reported parameters re-simulated with finer spheres on "

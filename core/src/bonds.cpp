@@ -150,9 +150,12 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   const Vec3 n = (1.0 / distance) * d;
   const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
   const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}, b.kappa[k]};
-  const double yield_force = L.law->YieldStress(b.kappa[k], s.radius) * s.area;
   BondLoad load;
-  load.fn = std::clamp(-L.law->kn * s.area * (distance - b.length0[k]), -yield_force, yield_force);
+  load.fn = -L.law->kn * s.area * (distance - b.length0[k]);
+  if (L.law->Plastic()) {
+    const double yield_force = L.law->YieldStress(b.kappa[k], s.radius) * s.area;
+    load.fn = std::clamp(load.fn, -yield_force, yield_force);
+  }
   load.tension_excess = 0.0;  // a break was signalled: classify by the stress ratios
   const BondCheck check = ClassifyBond(load, state, s, *L.law);
   L.scratch->broken_index.push_back(static_cast<std::int32_t>(k));

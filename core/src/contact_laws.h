@@ -330,8 +330,10 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
 // start, as a displacement at the disc's edge (normal (|F_n| - cap)/(k_n A), shear
 // (|F_t| - cap)/(k_t A), bending (|M_t| - cap) R_B/(k_n I), twisting (|M_n| - cap) R_B/(k_t J)),
 // is its trial plastic displacement e_i; kappa grows by sum e_i / (1 + H sum 1/k_i) over the
-// yielding springs, so that the springs' plastic displacements e_i - H dkappa / k_i add up to
+// springs with e_i > 0, so that their plastic displacements e_i - H dkappa / k_i add up to
 // dkappa: the exact return of a bilinear spring (tangent k H / (k + H)) when one spring yields.
+// In the step where a second spring starts to yield with e_i < H dkappa / k_i it ends below
+// the grown cap and kappa is that step's flow undercounted; later steps are exact again.
 // The stored state is updated even when the bond fails; the caller drops the bond and
 // applies no bond force in that step.
 template <class T>
@@ -358,12 +360,18 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       const T edge = s.radius;
       const T modulus = (law.sigma_y * law.hardening) / edge;  // BondLaw::HardeningModulus
       const T force_cap = (law.sigma_y + modulus * state->kappa) * s.area;
-      const T e_normal = Max(Abs(load.fn) - force_cap, zero) / (law.kn * s.area);
-      const T e_shear = Max(Sqrt(Norm2(next.ft)) - force_cap, zero) / (law.kt * s.area);
-      const T e_bend = Max(Sqrt(Norm2(next.mt)) - 0.25 * force_cap * edge, zero) * edge / (law.kn * s.inertia);
-      const T e_twist = Max(Abs(next.mn) - 0.5 * force_cap * edge, zero) * edge / (law.kt * s.polar);
-      const T compliance = Select(e_normal > zero, one / law.kn, zero) + Select(e_shear > zero, one / law.kt, zero) +
-                           Select(e_bend > zero, one / law.kn, zero) + Select(e_twist > zero, one / law.kt, zero);
+      // Excess loads first, divided only where positive: a spring that does not yield adds
+      // exactly 0 (no 0/0 for a zero stiffness, which configuration validation rejects anyway).
+      const T x_normal = Abs(load.fn) - force_cap;
+      const T x_shear = Sqrt(Norm2(next.ft)) - force_cap;
+      const T x_bend = Sqrt(Norm2(next.mt)) - 0.25 * force_cap * edge;
+      const T x_twist = Abs(next.mn) - 0.5 * force_cap * edge;
+      const T e_normal = Select(x_normal > zero, x_normal / (law.kn * s.area), zero);
+      const T e_shear = Select(x_shear > zero, x_shear / (law.kt * s.area), zero);
+      const T e_bend = Select(x_bend > zero, x_bend * edge / (law.kn * s.inertia), zero);
+      const T e_twist = Select(x_twist > zero, x_twist * edge / (law.kt * s.polar), zero);
+      const T compliance = Select(x_normal > zero, one / law.kn, zero) + Select(x_shear > zero, one / law.kt, zero) +
+                           Select(x_bend > zero, one / law.kn, zero) + Select(x_twist > zero, one / law.kt, zero);
       next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / (one + modulus * compliance);
       sigma_y = law.sigma_y + modulus * next.kappa;  // BondLaw::YieldStress
     }

@@ -90,7 +90,8 @@ def main():
                 continue
             point = {"value": value, "runs": [{"seed": s, "tpa": j["tpa"], "quasi_static_pass": j["quasi_static"]["pass"],
                                                "solid_fraction": j["solid_fraction"],
-                                               "bonds_per_particle": j["mean_bonds_per_particle"]}
+                                               "bonds_per_particle": j["mean_bonds_per_particle"],
+                                               "bonds_broken_fraction": 1.0 - j["bonds_final"] / j["bonds_initial"]}
                                               for s, j in ok], "summary": {}}
             line = [f"{args.key} = {value:g}:"]
             for _, key, unit in METRICS:
@@ -100,7 +101,11 @@ def main():
             m, h = mean_ci([j["tpa"]["hardness_N"] / j["tpa"]["area1_mJ"] for _, j in ok])
             point["summary"]["hardness_per_work_1_mm"] = {"mean": m, "ci95_half": h}
             passed = sum(j["quasi_static"]["pass"] for _, j in ok)
-            line.append(f"H/W {m:.3f} [{m - h:.3f}, {m + h:.3f}] 1/mm; quasi-static {passed}/{len(ok)}")
+            broken = statistics.mean(1.0 - j["bonds_final"] / j["bonds_initial"] for _, j in ok)
+            # A peak that is a fracture (the force falls after it) rather than the end of the stroke.
+            fractured = sum(j["tpa"].get("fracturability_N") == j["tpa"]["hardness_N"] for _, j in ok)
+            line.append(f"H/W {m:.3f} [{m - h:.3f}, {m + h:.3f}] 1/mm; quasi-static {passed}/{len(ok)}; "
+                        f"bonds broken {100 * broken:.1f} %; peak is a fracture in {fractured}/{len(ok)}")
             print("\n    ".join(line), flush=True)
             record["points"].append(point)
 

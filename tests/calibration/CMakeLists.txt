@@ -5,5 +5,6 @@ pelletcal_add_test(calibration_test
     factors_test.cpp
     round_decision_test.cpp
     campaign_test.cpp
+    curve_band_test.cpp
   LIBS pelletcal_calibration
   LABELS unit)

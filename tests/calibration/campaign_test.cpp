@@ -858,6 +858,28 @@ TEST(Secant, TheStepIsTheShortestSolutionInsideTheBox) {
   EXPECT_NEAR(cut.x.cwiseAbs().maxCoeff(), 1.682, 1e-12);
 }
 
+// A point on the box's face whose full step pushes further out: that factor is held on the
+// face and the others move, instead of a zero step that would re-verify the same point.
+TEST(Secant, AFactorOnTheFaceIsHeldAndTheOthersMove) {
+  Eigen::MatrixXd b(2, 3);
+  b << 0.3, 0.1, 0.05, 0.25, 0.12, -0.02;  // factor 0 dominates both targets
+  const Eigen::Vector3d x(1.682, 0.2, -0.3);
+  const Eigen::Vector2d e(-0.05, -0.04);     // both low: the full step raises factor 0 further
+  ASSERT_GT(b.completeOrthogonalDecomposition().solve(-e)[0], 0.0);
+  const SecantStep step = SecantStepFrom(b, x, e, 1.682);
+  EXPECT_DOUBLE_EQ(step.x[0], 1.682) << "held on its face";
+  EXPECT_GT((step.x - x).norm(), 0.05) << "the other factors move";
+  // In the held factor's absence the step solves the two targets with the other two factors.
+  Eigen::Vector2d linear = e + b * (step.x - x);
+  if (step.fraction >= 1.0) {
+    EXPECT_NEAR(linear.norm(), 0.0, 1e-12);
+  }
+  EXPECT_LT(linear.norm(), e.norm());
+  // Inside the box nothing is held: the same as before.
+  const SecantStep inside = SecantStepFrom(b, Eigen::Vector3d(0.0, 0.2, -0.3), e, 1.682);
+  EXPECT_NEAR((e + b * (inside.x - Eigen::Vector3d(0.0, 0.2, -0.3))).norm(), 0.0, 1e-12);
+}
+
 TEST(Secant, LaterRoundsStepOnThePelletsMeansWithoutNewDesigns) {
   CampaignPlan plan = Plan();
   plan.refine = RefineMethod::kSecant;

@@ -154,6 +154,14 @@ TEST(CalibrateCommand, RunsEveryStageAndReportsVerifiedParameters) {
   EXPECT_NE(html.find("--format json"), std::string::npos);  // the command line as typed
   EXPECT_EQ(html.find("| :---"), std::string::npos);         // no Markdown left in the page
   EXPECT_NE(html.find("<svg"), std::string::npos);
+  // The curves at the reported point: the mean first downstroke of its pellets (verification
+  // and confirmation) with the 95 % band, and the measured hardness with its SD at the end of
+  // the stroke.
+  EXPECT_NE(html.find("<polygon class='band'"), std::string::npos);
+  EXPECT_NE(html.find("<polyline class='mean'"), std::string::npos);
+  EXPECT_TRUE(std::regex_search(html, std::regex("mean first downstroke of [36] runs, 95 % band")));
+  EXPECT_NE(html.find("<circle class='measured'"), std::string::npos);
+  EXPECT_NE(html.find("measured hardness 14.02"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);  // self-contained: no external resources
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));
   EXPECT_GT(m["wall_s"].get<double>(), 0.0);

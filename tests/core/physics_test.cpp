@@ -145,6 +145,10 @@ void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_li
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABit) { ExpectTheSameBitsAtEveryThreadCount(0.0, {2, 3, 5}); }
 
+TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingBonds) {
+  ExpectTheSameBitsAtEveryThreadCount(0.6, {3});  // three parts, so bonds cross between them
+}
+
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingHardeningBonds) {
   ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 2.0);  // three parts, so bonds cross between them
 }

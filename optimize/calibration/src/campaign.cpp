@@ -609,9 +609,31 @@ Eigen::MatrixXd BroydenUpdate(const Eigen::MatrixXd& b, const Eigen::VectorXd& d
 }
 
 SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha) {
-  // Minimum-norm solution of the underdetermined b s = -e (2 targets, 3 factors: a line of
-  // solutions; the shortest step stays where the slopes were measured).
-  const Eigen::VectorXd full = b.completeOrthogonalDecomposition().solve(-e);
+  // Minimum-norm solution of b s = -e (2 targets, 3 factors: a line of solutions; the shortest
+  // step stays where the slopes were measured). A factor already on the box's face whose step
+  // would push it further out is held there and the step solved in the others: otherwise the
+  // cut below shortens the whole step to nothing and the next round re-verifies the same point.
+  const Eigen::Index k = x.size();
+  std::vector<bool> held(static_cast<std::size_t>(k), false);
+  Eigen::VectorXd full = Eigen::VectorXd::Zero(k);
+  for (Eigen::Index pass = 0; pass <= k; ++pass) {
+    std::vector<Eigen::Index> free;
+    for (Eigen::Index j = 0; j < k; ++j)
+      if (!held[static_cast<std::size_t>(j)]) free.push_back(j);
+    full.setZero();
+    if (free.empty()) break;
+    Eigen::MatrixXd sub(b.rows(), static_cast<Eigen::Index>(free.size()));
+    for (std::size_t c = 0; c < free.size(); ++c) sub.col(static_cast<Eigen::Index>(c)) = b.col(free[c]);
+    const Eigen::VectorXd part = sub.completeOrthogonalDecomposition().solve(-e);
+    for (std::size_t c = 0; c < free.size(); ++c) full[free[c]] = part[static_cast<Eigen::Index>(c)];
+    bool newly_held = false;
+    for (const Eigen::Index j : free) {
+      const bool on_upper = x[j] >= alpha * (1.0 - 1e-9) && full[j] > 0.0;
+      const bool on_lower = x[j] <= -alpha * (1.0 - 1e-9) && full[j] < 0.0;
+      if (on_upper || on_lower) held[static_cast<std::size_t>(j)] = newly_held = true;
+    }
+    if (!newly_held) break;
+  }
   SecantStep step;
   step.x = x;
   double t = 1.0;

@@ -160,7 +160,8 @@ struct SecantStep {
   double fraction = 1.0;  // of the full step taken: < 1 where the region's box |x_i| <= alpha cut it
 };
 // The minimum-norm step s with b s = -e from `x` (pseudo-inverse), shortened to stay in the
-// box |x_i| <= alpha.
+// box |x_i| <= alpha. A factor on the box's face that the step would push further out is held
+// on the face and the step solved in the other factors (the shortest least-squares step there).
 SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha);
 
 // ---- Results --------------------------------------------------------------------------------
