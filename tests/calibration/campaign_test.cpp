@@ -880,6 +880,25 @@ TEST(Secant, AFactorOnTheFaceIsHeldAndTheOthersMove) {
   EXPECT_NEAR((e + b * (inside.x - Eigen::Vector3d(0.0, 0.2, -0.3))).norm(), 0.0, 1e-12);
 }
 
+// More targets than factors: the step is a least-squares compromise, and the weights (the
+// campaign's 1 / tolerance) decide it. Two targets 5 % low within a 5 % band and one 30 % high
+// within a 30 % band, one factor raising all three: unweighted, the wide-band target wins and
+// the step goes down; weighted by the bands, the two narrow ones win and it goes up.
+TEST(Secant, TheCompromiseWeighsEachDeltaInItsOwnBand) {
+  Eigen::MatrixXd b(3, 1);
+  b << 0.1, 0.1, 0.1;
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(1);
+  const Eigen::Vector3d e(-0.05, -0.05, 0.30);
+  const SecantStep plain = SecantStepFrom(b, x, e, 1.682);
+  EXPECT_LT(plain.x[0], 0.0);
+  const SecantStep banded = SecantStepFrom(b, x, e, 1.682, Eigen::Vector3d(1.0 / 5, 1.0 / 5, 1.0 / 30));
+  // Weighted least squares: s = -sum(w^2 b e) / sum(w^2 b^2).
+  const double w5 = 1.0 / 25, w30 = 1.0 / 900;
+  EXPECT_NEAR(banded.x[0], -(w5 * 0.1 * -0.05 * 2 + w30 * 0.1 * 0.30) / ((2 * w5 + w30) * 0.01), 1e-12);
+  EXPECT_GT(banded.x[0], 0.0);
+  EXPECT_THROW(SecantStepFrom(b, x, e, 1.682, Eigen::Vector2d(1.0, 1.0)), std::invalid_argument);
+}
+
 TEST(Secant, LaterRoundsStepOnThePelletsMeansWithoutNewDesigns) {
   CampaignPlan plan = Plan();
   plan.refine = RefineMethod::kSecant;

@@ -296,7 +296,15 @@ void PlanSecantRound(const CampaignPlan& plan, const MeasuredRow& target, const 
   rr.pooled_coded.resize(0, kNumFactors);
   rr.models = first.models;
   const Eigen::VectorXd& from = previous.search.best.x;
-  const SecantStep step = SecantStepFrom(jacobian, from, at_previous.e, alpha);
+  // Each matched delta in units of its own band: with more targets than factors the step is a
+  // least-squares compromise, and a response judged within 30 % must not outweigh one within 5 %.
+  Eigen::VectorXd band_weight(at_previous.e.size());
+  {
+    Eigen::Index r = 0;
+    for (const ResponseMapping& resp : plan.responses)
+      if (resp.matched()) band_weight[r++] = 1.0 / resp.Tolerance(plan.tolerance_percent);
+  }
+  const SecantStep step = SecantStepFrom(jacobian, from, at_previous.e, alpha, band_weight);
   const Eigen::VectorXd linear = at_previous.e + jacobian * (step.x - from);
   optimize::SearchResult& search = rr.search;
   search.status = step.fraction >= 1.0 - 1e-12 ? optimize::SearchStatus::kMatched : optimize::SearchStatus::kUnreachable;
@@ -608,7 +616,13 @@ Eigen::MatrixXd BroydenUpdate(const Eigen::MatrixXd& b, const Eigen::VectorXd& d
   return out;
 }
 
-SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha) {
+SecantStep SecantStepFrom(const Eigen::MatrixXd& b_unweighted, const Eigen::VectorXd& x, const Eigen::VectorXd& e_unweighted,
+                          double alpha, const Eigen::VectorXd& weights) {
+  const bool weighted = weights.size() > 0;
+  if (weighted && weights.size() != e_unweighted.size())
+    throw std::invalid_argument("SecantStepFrom: one weight per target");
+  const Eigen::MatrixXd b = weighted ? Eigen::MatrixXd(weights.asDiagonal() * b_unweighted) : b_unweighted;
+  const Eigen::VectorXd e = weighted ? Eigen::VectorXd(weights.asDiagonal() * e_unweighted) : e_unweighted;
   // Minimum-norm solution of b s = -e (2 targets, 3 factors: a line of solutions; the shortest
   // step stays where the slopes were measured). A factor already on the box's face whose step
   // would push it further out is held there and the step solved in the others: otherwise the

@@ -162,7 +162,11 @@ struct SecantStep {
 // The minimum-norm step s with b s = -e from `x` (pseudo-inverse), shortened to stay in the
 // box |x_i| <= alpha. A factor on the box's face that the step would push further out is held
 // on the face and the step solved in the other factors (the shortest least-squares step there).
-SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha);
+// `weights` (one per target, optional) scale the rows of b s = -e: with more targets than
+// factors the least-squares compromise then weighs each delta in those units (the campaign
+// passes 1 / each response's tolerance).
+SecantStep SecantStepFrom(const Eigen::MatrixXd& b, const Eigen::VectorXd& x, const Eigen::VectorXd& e, double alpha,
+                          const Eigen::VectorXd& weights = {});
 
 // ---- Results --------------------------------------------------------------------------------
 
