@@ -380,14 +380,20 @@ TEST(QuasiStaticRun, EvidenceCoversFailureAndTheSecondCompression) {
 // during the wait: the elastic 8 % calibration of the paper campaign recovers most of its
 // 2 mm compression (D2 about 1.9 mm), the same pellet with bonds 100 times stiffer that yield
 // at 170 kPa recovers about 0.1 mm, at a hardness of the same size.
+// The sample pellet crushed by 30 %, with gravity holding it on the plate during the wait.
+SimulationConfig CrushingTpa(const CalibrationFactors& bond) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.tpa.strain = 0.30;
+  config.tpa.plate_speed_m_s = 0.05;
+  config.numerics.mass_scaling = 100.0;
+  config.numerics.gravity_m_s2 = 9.81;
+  config.bond = ToBondParameters(bond, config.bond);
+  return config;
+}
+
 TEST(TpaSimulation, YieldingBondsKeepTheCrushedPelletCrushed) {
-  SimulationConfig elastic;
-  elastic.pellet = SamplePelletPreset();
-  elastic.tpa.strain = 0.30;
-  elastic.tpa.plate_speed_m_s = 0.05;
-  elastic.numerics.mass_scaling = 100.0;
-  elastic.numerics.gravity_m_s2 = 9.81;
-  elastic.bond = ToBondParameters({1.74e9, 0.91e6, 1.07}, elastic.bond);
+  const SimulationConfig elastic = CrushingTpa({1.74e9, 0.91e6, 1.07});
   SimulationConfig plastic = elastic;
   plastic.bond = ToBondParameters({1.74e11, 0.85e6, 1.07}, plastic.bond);
   plastic.bond.yield_ratio = 0.2;
@@ -407,13 +413,7 @@ TEST(TpaSimulation, YieldingBondsKeepTheCrushedPelletCrushed) {
 // the curve's shape), and the pellet still keeps its set. A perfectly plastic pellet's force
 // levels off once its bonds yield (0.65-0.68 1/mm on fresh packings against the measured 0.73).
 TEST(TpaSimulation, HardeningBondsMakeTheFirstBiteRiseLater) {
-  SimulationConfig plastic;
-  plastic.pellet = SamplePelletPreset();
-  plastic.tpa.strain = 0.30;
-  plastic.tpa.plate_speed_m_s = 0.05;
-  plastic.numerics.mass_scaling = 100.0;
-  plastic.numerics.gravity_m_s2 = 9.81;
-  plastic.bond = ToBondParameters({1.74e11, 0.85e6, 1.07}, plastic.bond);
+  SimulationConfig plastic = CrushingTpa({1.74e11, 0.85e6, 1.07});
   plastic.bond.yield_ratio = 0.2;
   SimulationConfig hardening = plastic;
   hardening.bond.hardening_ratio = 0.3;
