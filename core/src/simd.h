@@ -63,8 +63,6 @@ inline Pack Sqrt(Pack v) {
 #endif
 inline double Min(double a, double b) { return b < a ? b : a; }
 inline Pack Min(Pack a, Pack b) { return b < a ? b : a; }
-inline double Max(double a, double b) { return b > a ? b : a; }
-inline Pack Max(Pack a, Pack b) { return b > a ? b : a; }
 
 // Loads and stores for the two instantiations of a kernel block: one item (double) or
 // kLanes consecutive items (Pack).
