@@ -315,7 +315,10 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
       return "verified: every matched response's " +
              FormatNumber(100 * plan.LookConfidence(!round.confirmation_runs.empty()), 4) + " % interval within +-" +
              ToleranceText(plan) +
-             (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets");
+             (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets") +
+             (round.search.status == optimize::SearchStatus::kUnreachable
+                  ? " (the point is on the design region's edge, where the search read the targets outside it)"
+                  : "");
     case RoundOutcome::kRefine:
       return std::string(round.decision.quasi_static_failed
                              ? "pellets of the verdict failed the quasi-static check"

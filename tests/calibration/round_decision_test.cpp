@@ -98,8 +98,23 @@ TEST(NextRound, UnreachableTargetMovesTheRegionAtTheSameSize) {
     EXPECT_EQ(d.next_levels[f].centre, s.chosen[f]);
     EXPECT_EQ(d.next_levels[f].step, s.levels[f].step);
   }
-  // Even deltas inside the tolerance do not verify a point the search did not match.
-  s.matched = {Delta(0.1), Delta(0.2)};
+  // An interval straddling the band does not pass either.
+  s.matched = {Delta(0.1), Delta(-4.0, 2.0)};
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kRecentre);
+}
+
+TEST(NextRound, ThePelletsDecideEvenWhereTheSearchReadTheTargetsOutside) {
+  // A step cut at the design's face reads "unreachable", yet its pellets may land inside every
+  // band: the point passes on them (and goes on to the confirmation on fresh pellets).
+  RoundState s = Missed();
+  s.search_status = optimize::SearchStatus::kUnreachable;
+  s.matched = {Delta(0.1, 1.0), Delta(-2.0, 2.5)};
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kVerified);
+  s.round = s.max_rounds;
+  EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kVerified);
+  // ... but not with a pellet of the verdict outside the quasi-static criteria.
+  s.round = 1;
+  s.quasi_static_failures = 1;
   EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kRecentre);
 }
 

@@ -60,7 +60,11 @@ RoundDecision NextRound(const RoundState& state) {
   d.quasi_static_failed = state.quasi_static_failures > 0;
   within = within && !d.quasi_static_failed;
   const bool unreachable = state.search_status == optimize::SearchStatus::kUnreachable;
-  if (state.search_status == optimize::SearchStatus::kMatched && within) {
+  // The pellets decide, not the surfaces: a point whose every matched interval lies inside its
+  // band passes even when the search read the targets outside what the design reached (the
+  // surfaces' prediction there is off by their own error; a secant step cut at the region's
+  // face reads so too). The confirmation on fresh pellets still decides a pass alone.
+  if (within) {
     d.outcome = RoundOutcome::kVerified;
     return d;
   }

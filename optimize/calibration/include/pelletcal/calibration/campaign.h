@@ -103,7 +103,7 @@ bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence);
 // ---- The round decision -------------------------------------------------------------------
 
 enum class RoundOutcome {
-  kVerified,     // the search matched and every matched |delta| is within the tolerance
+  kVerified,     // every matched response's interval is inside its band (whatever the search read)
   kRefine,       // verification missed: re-centre on the chosen point, step x shrink
   kRecentre,     // the targets lay outside the design's reach: re-centre, same step
   kUnreachable,  // outside the reach and no rounds left
@@ -141,9 +141,10 @@ struct RoundDecision {
   bool continues() const { return outcome == RoundOutcome::kRefine || outcome == RoundOutcome::kRecentre; }
 };
 
-// Pure: what to do after a round. Verified means the search matched and every matched
-// response's interval is inside the band; anything else starts the next round (or ends the
-// moisture content when none is left).
+// Pure: what to do after a round. Verified means every matched response's interval is inside
+// its band and every pellet of the verdict was quasi-static, whether or not the search matched
+// (the pellets measure the point; the surfaces only predicted it); anything else starts the
+// next round (or ends the moisture content when none is left).
 RoundDecision NextRound(const RoundState& state);
 
 // ---- Secant refinement (CampaignPlan::refine = kSecant) ---------------------------------------
