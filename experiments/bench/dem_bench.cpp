@@ -1,6 +1,7 @@
 // DEM engine throughput on one core.
 //
-//   dem_bench [--no-full] [--max-scale K] [--skin F] [--yield-ratio R] [--max-steps S]
+//   dem_bench [--no-full] [--max-scale K] [--skin F] [--yield-ratio R] [--hardening-ratio H]
+//             [--max-steps S]
 //
 // 1. The reference pellet (sample preset, default configuration) during the first
 //    compression with its bonds intact: particle-steps per second, particle, bond and
@@ -12,6 +13,8 @@
 // Rates are given per CPU second of the process (single-threaded) and per wall second.
 // --yield-ratio R > 0 makes the bonds yield at R sigma_c (docs/model.md §2.13), to compare the
 // elastic-perfectly-plastic bond law with the elastic one on the same pellet and time step;
+// --hardening-ratio H > 0 (with --yield-ratio) makes the yield stress grow with the bond's
+// plastic displacement (docs/model.md §2.14), which adds the return mapping's work per bond;
 // --max-steps S caps the measured steps (a yielding pellet does not break, so give it the
 // elastic run's count to compare the same stretch of the compression).
 #include <time.h>
@@ -104,6 +107,7 @@ int main(int argc, char** argv) {
   int max_scale = 1000;
   double skin = 0.0;  // 0: default
   double yield_ratio = 0.0;
+  double hardening_ratio = 0.0;
   long max_steps = 0;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--no-full") == 0) {
@@ -114,12 +118,18 @@ int main(int argc, char** argv) {
       max_steps = std::atol(argv[++a]);
     } else if (std::strcmp(argv[a], "--yield-ratio") == 0 && a + 1 < argc) {
       yield_ratio = std::atof(argv[++a]);
+    } else if (std::strcmp(argv[a], "--hardening-ratio") == 0 && a + 1 < argc) {
+      hardening_ratio = std::atof(argv[++a]);
     } else if (std::strcmp(argv[a], "--max-scale") == 0 && a + 1 < argc) {
       max_scale = std::atoi(argv[++a]);
     } else {
-      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K] [--skin F] [--yield-ratio R] [--max-steps S]\n");
+      std::fprintf(stderr, "usage: dem_bench [--no-full] [--max-scale K] [--skin F] [--yield-ratio R] [--hardening-ratio H] [--max-steps S]\n");
       return 2;
     }
+  }
+  if (hardening_ratio > 0.0 && !(yield_ratio > 0.0)) {
+    std::fprintf(stderr, "dem_bench: --hardening-ratio %g needs --yield-ratio (a hardening bond must yield)\n", hardening_ratio);
+    return 2;
   }
 
   SimulationConfig config;
@@ -129,10 +139,12 @@ int main(int argc, char** argv) {
   config.pellet.packing = pelletcal::core::PackingMethod::kMould;
   if (skin > 0.0) config.numerics.skin_fraction = skin;
   config.bond.yield_ratio = yield_ratio;
+  config.bond.hardening_ratio = hardening_ratio;
   std::printf("reference: sample pellet %.2f x %.2f mm, R %.2f mm, plate speed %.3g m/s, safety %.2f, bonds %s\n",
               1e3 * config.pellet.diameter_m, 1e3 * config.pellet.height_m,
               1e3 * config.pellet.particle_radius_m, config.tpa.plate_speed_m_s,
-              config.numerics.safety_factor, yield_ratio > 0.0 ? "yielding" : "elastic");
+              config.numerics.safety_factor,
+              hardening_ratio > 0.0 ? "yielding and hardening" : yield_ratio > 0.0 ? "yielding" : "elastic");
   MeasureCompression("x1", config, 2e7, 5, max_steps);
 
   if (full) {

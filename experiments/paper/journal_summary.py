@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""Every group of runs in a campaign's journal, against Table 1: mean delta [95 % interval].
+
+A campaign keeps each finished run as one HDF5 file in `<archive>.runs/` (docs/calibrate.md,
+"Journal"), named `<key>-<hash>.h5` with keys such as `m08-r2-verify-17`, `m08-r1-design-04-p2`
+or `m08-r2-confirm-3-slow1` (a repeat at a lower plate speed, which replaces its run). This
+script groups the runs by moisture content, round, kind (design, level, verify, confirm) and
+bond parameters, keeps the last repeat of each run, and prints for every group and every
+measured metric of Table 1 the mean relative delta (mean - measured) / measured with its 95 %
+Student-t interval over the pellets, plus how many runs passed the quasi-static check:
+
+    python3 experiments/paper/journal_summary.py out/hardening8/campaign.h5.runs \
+        [--measurements experiments/paper/table1_tpa_measured.csv] [--kind confirm] [--json out.json]
+
+It reads only the run files (h5py), so it also summarises an interrupted campaign.
+"""
+import argparse
+import collections
+import csv
+import json
+import math
+import pathlib
+import re
+import statistics
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from rate_study import t95  # noqa: E402
+
+HERE = pathlib.Path(__file__).resolve().parent
+# Table 1 column -> (run file attribute of /tpa, factor to Table 1's unit, label).
+METRICS = [("hardness_N", "hardness_N", 1.0, "hardness"), ("chewiness_mJ", "area1_J", 1e3, "first-cycle work"),
+           ("elasticity_mm", "springiness_m", 1e3, "springiness"), ("tackiness_N", "gumminess_N", 1.0, "gumminess")]
+KEY = re.compile(r"^m(?P<moisture>\d+(?:\.\d+)?)-r(?P<round>\d+)-(?P<kind>[a-z]+)-(?P<rest>.+?)(?:-slow(?P<slow>\d+))?$")
+
+
+def read_runs(directory):
+    import h5py  # only needed here; the module imports without it
+
+    latest = {}
+    for path in sorted(pathlib.Path(directory).glob("*.h5")):
+        stem, _, _ = path.stem.rpartition("-")  # drop the run hash
+        m = KEY.match(stem)
+        if not m:
+            continue
+        with h5py.File(path, "r") as f:
+            if "tpa" not in f or not f["tpa"].attrs.get("ok", 0):
+                continue
+            point = tuple(float(f.attrs.get(f"calibration.{k}", math.nan))
+                          for k in ("bond_stiffness_n_m3", "critical_stress_pa", "bond_radius_scale"))
+            run = {"moisture": float(m["moisture"]), "round": int(m["round"]), "kind": m["kind"], "point": point,
+                   "seed": int(f.attrs["pellet.seed"]), "slow": int(m["slow"] or 0),
+                   "quasi_static": bool(f["quasi_static"].attrs.get("pass", 0)) if "quasi_static" in f else False,
+                   "tpa": {a: float(f["tpa"].attrs[a]) for a in ("hardness_N", "area1_J", "springiness_m", "gumminess_N")}}
+        # One run per packing and point: a slower repeat replaces the run it repeats.
+        base = (m["moisture"], m["round"], m["kind"], m["rest"], point)
+        if base not in latest or latest[base]["slow"] < run["slow"]:
+            latest[base] = run
+    return list(latest.values())
+
+
+def delta_interval(values, measured):
+    deltas = [100.0 * (v - measured) / measured for v in values]
+    mean = statistics.mean(deltas)
+    half = t95(len(deltas) - 1) * statistics.stdev(deltas) / math.sqrt(len(deltas)) if len(deltas) > 1 else math.nan
+    return mean, mean - half, mean + half
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", help="the campaign journal directory (<archive>.runs)")
+    parser.add_argument("--measurements", default=str(HERE / "table1_tpa_measured.csv"))
+    parser.add_argument("--loading", default="axial", choices=["axial", "radial"])
+    parser.add_argument("--kind", help="only this kind of run (design, level, verify, confirm)")
+    parser.add_argument("--json", help="write the groups' figures here")
+    args = parser.parse_args()
+    if not pathlib.Path(args.runs).is_dir():
+        sys.exit(f"journal_summary: runs directory '{args.runs}' does not exist")
+    with open(args.measurements, newline="") as f:
+        table = {float(r["moisture_pct"]): r for r in csv.DictReader(f) if r["loading"] == args.loading}
+
+    groups = collections.defaultdict(list)
+    for run in read_runs(args.runs):
+        if args.kind and run["kind"] != args.kind:
+            continue
+        groups[(run["moisture"], run["round"], run["kind"], run["point"])].append(run)
+    if not groups:
+        sys.exit(f"journal_summary: no finished runs in '{args.runs}'" + (f" of kind '{args.kind}'" if args.kind else ""))
+
+    record = []
+    for (moisture, rnd, kind, point), runs in sorted(groups.items()):
+        row = table.get(moisture)
+        passed = sum(r["quasi_static"] for r in runs)
+        print(f"{moisture:g} %, round {rnd}, {kind}: {len(runs)} pellets, k_n {point[0]:.4g} N/m^3, "
+              f"sigma_c {point[1] / 1e6:.4g} MPa, lambda_B {point[2]:.4g}; quasi-static {passed}/{len(runs)}")
+        entry = {"moisture_pct": moisture, "round": rnd, "kind": kind, "pellets": len(runs), "quasi_static_pass": passed,
+                 "bond_stiffness_n_m3": point[0], "critical_stress_pa": point[1], "bond_radius_scale": point[2],
+                 "seeds": sorted(r["seed"] for r in runs), "metrics": {}}
+        for column, attribute, scale, label in METRICS:
+            values = [scale * r["tpa"][attribute] for r in runs]
+            if row is None:
+                continue
+            measured = float(row[column])
+            mean, low, high = delta_interval(values, measured)
+            entry["metrics"][column] = {"mean": statistics.mean(values), "measured": measured, "delta_percent": mean,
+                                        "delta_low_percent": low, "delta_high_percent": high}
+            print(f"    {label:17s} {statistics.mean(values):9.4g} (measured {measured:g}): "
+                  f"delta {mean:+6.1f} % [{low:+6.1f}, {high:+6.1f}]")
+        record.append(entry)
+    if args.json:
+        path = pathlib.Path(args.json)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(path.suffix + ".tmp")
+        tmp.write_text(json.dumps({"runs_directory": args.runs, "loading": args.loading, "groups": record}, indent=1))
+        tmp.replace(path)
+
+
+if __name__ == "__main__":
+    main()
