@@ -308,8 +308,21 @@ CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<c
 }
 
 namespace {
+// Why a round did not verify, in the order the rule checks it.
+std::string WhyNotVerified(const RoundResult& round) {
+  if (round.decision.quasi_static_failed) return "pellets of the verdict failed the quasi-static check";
+  const bool confirmed = !round.confirmation_runs.empty();
+  if (round.decision.undecided)
+    return confirmed ? "verification passed, confirmation on fresh pellets undecided (an interval straddles the tolerance)"
+                     : "verification undecided (an interval straddles the tolerance)";
+  return confirmed ? "verification passed, confirmation on fresh pellets missed the tolerance"
+                   : "verification missed the tolerance";
+}
+
 std::string OutcomeText(const RoundResult& round, const calibration::CampaignPlan& plan) {
-  const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %)";
+  const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %, " +
+                            FormatNumber(round.decision.largest_band_fraction, 3) + " of its band)";
+  const bool secant = plan.refine == calibration::RefineMethod::kSecant;
   switch (round.decision.outcome) {
     case RoundOutcome::kVerified:
       return "verified: every matched response's " +
@@ -320,29 +333,17 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
                   ? " (the point is on the design region's edge, where the search read the targets outside it)"
                   : "");
     case RoundOutcome::kRefine:
-      return std::string(round.decision.quasi_static_failed
-                             ? "pellets of the verdict failed the quasi-static check"
-                         : round.decision.undecided
-                             ? (round.confirmation_runs.empty()
-                                    ? "verification undecided (an interval straddles the tolerance)"
-                                    : "verification passed, confirmation on fresh pellets undecided (an interval straddles the tolerance)")
-                         : !round.confirmation_runs.empty() ? "confirmation on fresh pellets missed the tolerance"
-                                                            : "verification missed the tolerance") +
-             delta +
-             (plan.refine == calibration::RefineMethod::kSecant
-                  ? std::string(": next round a secant step from this point on its pellets' means")
-                  : ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink));
+      return WhyNotVerified(round) + delta +
+             (secant ? std::string(": next round a secant step from this point on its pellets' means")
+                     : ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink));
     case RoundOutcome::kRecentre:
-      return "target outside what the design reached" + delta +
-             ": next round re-centred on the chosen point with the same step";
+      return WhyNotVerified(round) + delta + "; the target lies outside what the design reached" +
+             (secant ? ": next round a secant step from the region's edge"
+                     : ": next round re-centred on the chosen point with the same step");
     case RoundOutcome::kUnreachable:
-      return "target outside what the design reached" + delta + " and no rounds are left";
+      return WhyNotVerified(round) + delta + "; the target lies outside what the design reached and no rounds are left";
     case RoundOutcome::kStop:
-      return std::string(round.decision.quasi_static_failed ? "pellets of the verdict failed the quasi-static check"
-                         : round.decision.undecided     ? (round.confirmation_runs.empty() ? "verification undecided"
-                                                                                           : "confirmation on fresh pellets undecided")
-                                                        : "verification missed the tolerance") +
-             delta + " and no rounds are left";
+      return WhyNotVerified(round) + delta + " and no rounds are left";
   }
   return "";
 }

@@ -43,6 +43,26 @@ TEST(NextRound, EveryMatchedDeltaWithinToleranceIsVerified) {
   EXPECT_FALSE(d.undecided);
 }
 
+TEST(NextRound, RoundsAreScoredInUnitsOfEachResponsesBand) {
+  // Hardness -6.7 % in the round's 5 % band against gumminess +25 % in its own 30 % band: the
+  // largest delta is gumminess's, the worst miss is hardness's (a 5 % band overrun by a third).
+  RoundState s = Missed();
+  ResponseStats hardness = Delta(-6.7, 3.0);
+  ResponseStats gumminess = Delta(25.0, 7.0);
+  gumminess.tolerance_percent = 30.0;
+  s.matched = {hardness, gumminess};
+  const RoundDecision d = NextRound(s);
+  EXPECT_EQ(d.largest_delta_percent, 25.0);
+  EXPECT_DOUBLE_EQ(d.largest_band_fraction, 6.7 / 5.0);
+  // A round with hardness -1.2 % and gumminess +24.7 % scores better although its largest
+  // delta is larger than 11 %.
+  s.matched = {Delta(-1.2, 2.0), gumminess};
+  s.matched[1].delta_percent = 24.7;
+  EXPECT_DOUBLE_EQ(NextRound(s).largest_band_fraction, 24.7 / 30.0);
+  s.matched[0].delta_percent = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isinf(NextRound(s).largest_band_fraction));
+}
+
 TEST(NextRound, APointInsideWithAnIntervalAcrossTheEdgeIsUndecided) {
   RoundState s = Missed();
   s.matched = {Delta(1.0, 0.5), Delta(-4.0, 2.0)};  // -6 .. -2: straddles -5

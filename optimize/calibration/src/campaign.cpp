@@ -466,8 +466,8 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.confirmation_runs) : 0;
       rr.decision = NextRound(state);
     }
-    if (rr.decision.largest_delta_percent < best_score) {
-      best_score = rr.decision.largest_delta_percent;
+    if (rr.decision.largest_band_fraction < best_score) {
+      best_score = rr.decision.largest_band_fraction;
       mr.chosen_round = static_cast<int>(mr.rounds.size());
     }
     if (rr.verified()) mr.chosen_round = static_cast<int>(mr.rounds.size());

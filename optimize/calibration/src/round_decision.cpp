@@ -48,10 +48,11 @@ RoundDecision NextRound(const RoundState& state) {
   bool within = true, outside = false;
   for (const ResponseStats& r : state.matched) {
     const double delta = r.delta_percent;
-    d.largest_delta_percent = std::isfinite(delta) ? std::max(d.largest_delta_percent, delta)
-                                                   : std::numeric_limits<double>::infinity();
     // Each response against its own band (ResponseStats::tolerance_percent), the round's when unset.
     const double tolerance = std::isfinite(r.tolerance_percent) ? r.tolerance_percent : state.tolerance_percent;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    d.largest_delta_percent = std::isfinite(delta) ? std::max(d.largest_delta_percent, delta) : kInf;
+    d.largest_band_fraction = std::isfinite(delta) ? std::max(d.largest_band_fraction, delta / tolerance) : kInf;
     const Verdict v = JudgeInterval(r.delta_low_percent, r.delta_high_percent, tolerance);
     within = within && v == Verdict::kInside;
     outside = outside || v == Verdict::kOutside;

@@ -128,8 +128,11 @@ struct RoundState {
 
 struct RoundDecision {
   RoundOutcome outcome = RoundOutcome::kStop;
-  // Largest matched |delta| (+inf when one is undefined): the score rounds are ranked by.
+  // Largest matched |delta| (+inf when one is undefined), as reported.
   double largest_delta_percent = 0.0;
+  // Largest matched |delta| / its own tolerance (+inf when one is undefined): the score rounds
+  // are ranked by, so that -6 % in a 5 % band counts as worse than +25 % in a 30 % band.
+  double largest_band_fraction = 0.0;
   // No matched interval lies wholly outside the band, but one straddles it: the round was
   // neither verified nor shown to miss (the verification pellets ran out first).
   bool undecided = false;
@@ -253,7 +256,8 @@ std::string_view MoistureStatusName(MoistureStatus status);
 struct MoistureResult {
   int moisture_pct = 0;
   std::vector<RoundResult> rounds;
-  // The reported round: the verified one, else the one with the smallest largest |delta|.
+  // The reported round: the verified one, else the one whose largest |delta| is the smallest
+  // fraction of its band (RoundDecision::largest_band_fraction).
   int chosen_round = -1;
   MoistureStatus status = MoistureStatus::kNotVerified;
   int runs = 0;                  // design, level, verification and confirmation runs of every round
