@@ -713,6 +713,26 @@ double DemWorld::KineticEnergy() const {
   return e;
 }
 
+double DemWorld::SpecimenKineticEnergy() const {
+  std::vector<char> in_specimen(static_cast<std::size_t>(p_.size()), 0);
+  for (int b = 0; b < bonds_.size(); ++b) {
+    in_specimen[static_cast<std::size_t>(bonds_.i[static_cast<std::size_t>(b)])] = 1;
+    in_specimen[static_cast<std::size_t>(bonds_.j[static_cast<std::size_t>(b)])] = 1;
+  }
+  for (int k = 0; k < contacts_.size(); ++k) {
+    const auto i = static_cast<std::size_t>(contacts_.i[static_cast<std::size_t>(k)]);
+    const auto j = static_cast<std::size_t>(contacts_.j[static_cast<std::size_t>(k)]);
+    const double gap = Norm(p_.Position(static_cast<int>(j)) - p_.Position(static_cast<int>(i))) - p_.radius[i] - p_.radius[j];
+    if (gap < 0.0) in_specimen[i] = in_specimen[j] = 1;
+  }
+  double e = 0.0;
+  for (int k = 0; k < p_.size(); ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    if (in_specimen[u]) e += 0.5 * p_.mass[u] * Norm2(p_.Velocity(k)) + 0.5 * p_.inertia[u] * Norm2(p_.Spin(k));
+  }
+  return e;
+}
+
 double DemWorld::HertzElasticEnergy() const {
   // U = integral of (4/3) E* sqrt(R*) d^1.5 dd = (8/15) E* sqrt(R*) d^2.5.
   double e = 0.0;

@@ -97,6 +97,9 @@ class DemWorld {
   const std::vector<BreakEvent>& breaks() const { return breaks_; }
 
   double KineticEnergy() const;
+  // Kinetic energy of the particles that are bonded or touch another particle (the specimen
+  // without its debris; CurveSample::specimen_kinetic_energy_j).
+  double SpecimenKineticEnergy() const;
   // Elastic energy of the Hertz contacts, (8/15) E* sqrt(R*) d^2.5 per contact (pairs and
   // plates; tangential springs and bonds not included).
   double HertzElasticEnergy() const;

@@ -35,12 +35,14 @@ QuasiStaticSegment EvaluateSegment(const std::vector<CurveSample>& curve, std::s
     peak = std::max(peak, c.force_fixed_n);
     imbalance = std::max(imbalance, std::abs(c.force_moving_n - c.force_fixed_n) / reference_force);
     if (k < kinetic_from) continue;
-    // Kinetic energy without work done by the stroke (debris moving when the plate has not
-    // pushed yet) is infinitely far from quasi-static.
+    // The specimen's kinetic energy, without debris (CurveSample::specimen_kinetic_energy_j):
+    // a loose grain rolling on a plate at constant speed does not load it. Kinetic energy
+    // without work done by the stroke is infinitely far from quasi-static.
     const double work = c.external_work_j - work_at_stroke_start;
-    const double ratio = work > 0.0                  ? c.kinetic_energy_j / work
-                         : c.kinetic_energy_j > 0.0 ? std::numeric_limits<double>::infinity()
-                                                    : 0.0;
+    const double kinetic = c.specimen_kinetic_energy_j;
+    const double ratio = work > 0.0      ? kinetic / work
+                         : kinetic > 0.0 ? std::numeric_limits<double>::infinity()
+                                         : 0.0;
     kinetic_max = std::max(kinetic_max, ratio);
     kinetic_sum += ratio;
     ++kinetic_count;

@@ -117,6 +117,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
     s.force_fixed_n = f_fixed;
     s.intact_bonds = world.bonds().size();
     s.kinetic_energy_j = world.KineticEnergy();
+    s.specimen_kinetic_energy_j = world.SpecimenKineticEnergy();
     s.external_work_j = work;
     result.curve.push_back(s);
   };

@@ -163,8 +163,12 @@ TEST(SimulateCommand, Hdf5ArchiveHoldsTheRunAndNoTemporaryFile) {
   EXPECT_EQ(dims[0], j["curve_samples"].get<hsize_t>());
   EXPECT_GT(dims[0], 100u);
   for (const char* name : {"/curve/gap_m", "/curve/displacement_m", "/curve/force_moving_N", "/curve/force_fixed_N",
-                           "/curve/intact_bonds", "/curve/kinetic_energy_J", "/curve/external_work_J"})
+                           "/curve/intact_bonds", "/curve/kinetic_energy_J", "/curve/specimen_kinetic_energy_J",
+                           "/curve/external_work_J"})
     EXPECT_EQ(h5.Dims(name), dims) << name;
+  // The specimen's kinetic energy is a part of every particle's.
+  const std::vector<double> ke = h5.Doubles("/curve/kinetic_energy_J"), ke_specimen = h5.Doubles("/curve/specimen_kinetic_energy_J");
+  for (std::size_t k = 0; k < ke.size(); ++k) EXPECT_LE(ke_specimen[k], ke[k]) << k;
   // Samples are in time order and displacement = h0 - gap.
   const std::vector<double> t = h5.Doubles("/curve/time_s"), gap = h5.Doubles("/curve/gap_m"),
                             z = h5.Doubles("/curve/displacement_m");

@@ -226,6 +226,39 @@ TEST(Integration, UndampedFrictionlessEnergyIsConserved) {
   EXPECT_LT(max_drift, 1e-3);
 }
 
+// The quasi-static check weighs the specimen's kinetic energy: particles bonded or touching
+// another particle. A lone grain (debris knocked loose at a fracture) does not count.
+TEST(Integration, DebrisIsNotPartOfTheSpecimensKineticEnergy) {
+  const double z = 10.0 * kRadius;
+  auto kinetic = [](const dem::ParticleArrays& p, int k) { return 0.5 * p.mass[static_cast<std::size_t>(k)] * Norm2(p.Velocity(k)); };
+  auto moving = [&](std::vector<Vec3> centres) {
+    dem::ParticleArrays p = Spheres(centres, kRadius);
+    for (int k = 0; k < p.size(); ++k) p.SetVelocity(k, {0.0, 0.1 * (k + 1), 0.0});
+    return p;
+  };
+  // A touching pair and a lone grain.
+  dem::DemWorld touching(moving({{0, 0, z}, {2.0 * kRadius - 2e-6, 0, z}, {0, 30 * kRadius, z}}),
+                         Params(Feed(1.0), Steel(0.5), 1e-8));
+  touching.Initialize(BottomPlate());
+  const dem::ParticleArrays& a = touching.particles();
+  EXPECT_GT(kinetic(a, 2), 0.0);
+  EXPECT_DOUBLE_EQ(touching.KineticEnergy(), kinetic(a, 0) + kinetic(a, 1) + kinetic(a, 2));
+  EXPECT_DOUBLE_EQ(touching.SpecimenKineticEnergy(), kinetic(a, 0) + kinetic(a, 1));
+  // A pair 2 % apart is debris until it is bonded.
+  const std::vector<Vec3> apart = {{0, 0, z}, {2.04 * kRadius, 0, z}};
+  dem::DemWorld loose(moving(apart), Params(Feed(1.0), Steel(0.5), 1e-8));
+  loose.Initialize(BottomPlate());
+  EXPECT_GT(loose.KineticEnergy(), 0.0);
+  EXPECT_EQ(loose.SpecimenKineticEnergy(), 0.0);
+  dem::WorldParams strong = Params(Feed(1.0), Steel(0.5), 1e-8);
+  strong.bond = Bond();  // the pair is at its rest length: no load, no break
+  dem::DemWorld bonded(moving(apart), strong);
+  bonded.CreateBonds(1.05);
+  bonded.Initialize(BottomPlate());
+  ASSERT_EQ(bonded.bonds().size(), 1);
+  EXPECT_DOUBLE_EQ(bonded.SpecimenKineticEnergy(), bonded.KineticEnergy());
+}
+
 TEST(Integration, ParticleRestingOnPlateCarriesItsWeight) {
   const double g = 9.81;
   dem::ParticleArrays p = Spheres({{0, 0, kRadius}}, kRadius);

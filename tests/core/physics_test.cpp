@@ -73,6 +73,7 @@ void ExpectSameSample(const CurveSample& a, const CurveSample& b, std::size_t k)
   EXPECT_EQ(a.force_fixed_n, b.force_fixed_n) << k;
   EXPECT_EQ(a.intact_bonds, b.intact_bonds) << k;
   EXPECT_EQ(a.kinetic_energy_j, b.kinetic_energy_j) << k;
+  EXPECT_EQ(a.specimen_kinetic_energy_j, b.specimen_kinetic_energy_j) << k;
   EXPECT_EQ(a.external_work_j, b.external_work_j) << k;
 }
 

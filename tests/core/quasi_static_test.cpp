@@ -71,6 +71,7 @@ std::vector<CurveSample> SyntheticCurve() {
     s.force_moving_n = r.f_moving;
     s.force_fixed_n = r.f_fixed;
     s.kinetic_energy_j = r.ke;
+    s.specimen_kinetic_energy_j = r.ke;
     s.external_work_j = r.work;
     curve.push_back(s);
   }
@@ -108,6 +109,20 @@ TEST(QuasiStaticEvidence, SegmentsTakeTheDocumentedSamples) {
   EXPECT_NEAR(e.kinetic_to_work_max, 0.04, 1e-12);
   EXPECT_NEAR(e.force_imbalance_max, 0.08, 1e-12);
   EXPECT_NEAR(e.inertial_number_max, ExpectedInertialNumber(0.4), 1e-15);
+}
+
+TEST(QuasiStaticEvidence, DebrisKineticEnergyIsNotJudged) {
+  // The same curve with a loose grain's energy (1 J, far above any work) added to the total
+  // kinetic energy only: the specimen's is what the ratio takes.
+  std::vector<CurveSample> curve = SyntheticCurve();
+  for (CurveSample& s : curve) s.kinetic_energy_j += 1.0;
+  const QuasiStaticEvidence with_debris = EvaluateQuasiStatic(curve, SyntheticInputs());
+  const QuasiStaticEvidence clean = EvaluateQuasiStatic(SyntheticCurve(), SyntheticInputs());
+  EXPECT_EQ(with_debris.before_peak.kinetic_to_work_max, clean.before_peak.kinetic_to_work_max);
+  EXPECT_EQ(with_debris.second_compression.kinetic_to_work_mean, clean.second_compression.kinetic_to_work_mean);
+  // ... and the specimen's own energy is.
+  for (CurveSample& s : curve) s.specimen_kinetic_energy_j += 1.0;
+  EXPECT_GT(EvaluateQuasiStatic(curve, SyntheticInputs()).before_peak.kinetic_to_work_max, 1.0);
 }
 
 TEST(QuasiStaticEvidence, SamplesBeforeTheTriggerAreNotMeasured) {

@@ -176,8 +176,13 @@ struct CurveSample {
   double force_moving_n;         // on the moving plate, compression positive
   double force_fixed_n;          // on the stationary plate (the measured force)
   int intact_bonds;
-  double kinetic_energy_j;
+  double kinetic_energy_j;       // of every particle
   double external_work_j;        // work done by the moving plate so far
+  // Kinetic energy of the particles that belong to the specimen: bonded, or touching another
+  // particle. A grain knocked loose (no bond, no particle contact) is debris: it may roll on a
+  // plate for the rest of the test without resistance, and no plate force feels it. The
+  // quasi-static check compares this one with the work (docs/dem.md).
+  double specimen_kinetic_energy_j = 0.0;
 };
 
 enum class BreakMode { kTension, kShear };
