@@ -310,8 +310,10 @@ CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<c
 namespace {
 // Why a round did not verify, in the order the rule checks it.
 std::string WhyNotVerified(const RoundResult& round) {
-  if (round.decision.quasi_static_failed) return "pellets of the verdict failed the quasi-static check";
   const bool confirmed = !round.confirmation_runs.empty();
+  if (round.decision.quasi_static_failed)
+    return confirmed ? "verification passed, pellets of the confirmation failed the quasi-static check"
+                     : "pellets of the verdict failed the quasi-static check";
   if (round.decision.undecided)
     return confirmed ? "verification passed, confirmation on fresh pellets undecided (an interval straddles the tolerance)"
                      : "verification undecided (an interval straddles the tolerance)";
@@ -320,8 +322,9 @@ std::string WhyNotVerified(const RoundResult& round) {
 }
 
 std::string OutcomeText(const RoundResult& round, const calibration::CampaignPlan& plan) {
-  const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) + " %, " +
-                            FormatNumber(round.decision.largest_band_fraction, 3) + " of its band)";
+  const std::string delta = " (largest delta " + FormatNumber(round.decision.largest_delta_percent, 3) +
+                            " %; the worst miss " + FormatNumber(round.decision.largest_band_fraction, 3) +
+                            " x its own band)";
   const bool secant = plan.refine == calibration::RefineMethod::kSecant;
   switch (round.decision.outcome) {
     case RoundOutcome::kVerified:
@@ -330,7 +333,7 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
              ToleranceText(plan) +
              (round.confirmation_runs.empty() ? "" : " on " + std::to_string(round.confirmation_runs.size()) + " fresh pellets") +
              (round.search.status == optimize::SearchStatus::kUnreachable
-                  ? " (the point is on the design region's edge, where the search read the targets outside it)"
+                  ? " (the search had read the targets outside what the design reached)"
                   : "");
     case RoundOutcome::kRefine:
       return WhyNotVerified(round) + delta +
@@ -338,7 +341,7 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
                      : ": next round re-centred on the chosen point, step x " + FormatNumber(plan.shrink));
     case RoundOutcome::kRecentre:
       return WhyNotVerified(round) + delta + "; the target lies outside what the design reached" +
-             (secant ? ": next round a secant step from the region's edge"
+             (secant ? ": next round a secant step from this point"
                      : ": next round re-centred on the chosen point with the same step");
     case RoundOutcome::kUnreachable:
       return WhyNotVerified(round) + delta + "; the target lies outside what the design reached and no rounds are left";
@@ -506,7 +509,7 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
       break;
   }
   return "no round met the " + ToleranceText(plan) +
-         " tolerance; the round with the smallest delta is reported, not confirmed";
+         " tolerance; the round whose worst delta is the smallest fraction of its band is reported, not confirmed";
 }
 
 std::string ToleranceText(const calibration::CampaignPlan& plan) {

@@ -22,7 +22,7 @@ namespace pelletcal::cli {
 //               (before_peak, after_peak, second_compression) with attributes description,
 //               samples and QuasiStaticSegmentValueTable
 //   curve/      time_s, gap_m, displacement_m, force_moving_N, force_fixed_N, intact_bonds,
-//               kinetic_energy_J, external_work_J (one value per sample)
+//               kinetic_energy_J, specimen_kinetic_energy_J, external_work_J (one value per sample)
 //   tpa/        attributes: ok, message, analysis options, metrics in SI (hardness_N, area1_J, ...)
 //   bonds/      attributes bonds_initial, bonds_final, broken_tension, broken_shear;
 //               history (samples x 2: time_s, intact_bonds)

@@ -34,27 +34,52 @@ METRICS = [("hardness_N", "hardness_N", 1.0, "hardness"), ("chewiness_mJ", "area
 KEY = re.compile(r"^m(?P<moisture>\d+(?:\.\d+)?)-r(?P<round>\d+)-(?P<kind>[a-z]+)-(?P<rest>.+?)(?:-slow(?P<slow>\d+))?$")
 
 
-def read_runs(directory):
-    import h5py  # only needed here; the module imports without it
+def fail(message):
+    sys.exit(f"journal_summary: {message}")
 
-    latest = {}
+
+def read_run(path, h5py):
+    """One run file's record, or None when the run did not finish its TPA analysis."""
+    try:
+        with h5py.File(path, "r") as f:
+            if "tpa" not in f or not f["tpa"].attrs.get("ok", 0):
+                return None
+            return {"point": tuple(float(f.attrs.get(f"calibration.{k}", math.nan))
+                                   for k in ("bond_stiffness_n_m3", "critical_stress_pa", "bond_radius_scale")),
+                    "seed": int(f.attrs["pellet.seed"]),
+                    "loading": str(f.attrs.get("pellet.loading", "axial")),
+                    "quasi_static": bool(f["quasi_static"].attrs.get("pass", 0)) if "quasi_static" in f else False,
+                    "tpa": {a: float(f["tpa"].attrs[a]) for a in ("hardness_N", "area1_J", "springiness_m", "gumminess_N")}}
+    except (OSError, KeyError, ValueError) as e:
+        fail(f"{path}: not a readable run file ({e})")
+
+
+def read_runs(directory):
+    try:
+        import h5py  # only needed here; the module imports without it
+    except ImportError:
+        fail("needs the h5py module (Debian: python3-h5py)")
+    # A journal keeps the files of every build that ran into it: per run key and bond point the
+    # newest file counts, and a slower repeat replaces its run only if it is newer still (an
+    # older build's repeat must not replace a newer build's run that passed).
+    newest = {}
     for path in sorted(pathlib.Path(directory).glob("*.h5")):
         stem, _, _ = path.stem.rpartition("-")  # drop the run hash
         m = KEY.match(stem)
         if not m:
             continue
-        with h5py.File(path, "r") as f:
-            if "tpa" not in f or not f["tpa"].attrs.get("ok", 0):
-                continue
-            point = tuple(float(f.attrs.get(f"calibration.{k}", math.nan))
-                          for k in ("bond_stiffness_n_m3", "critical_stress_pa", "bond_radius_scale"))
-            run = {"moisture": float(m["moisture"]), "round": int(m["round"]), "kind": m["kind"], "point": point,
-                   "seed": int(f.attrs["pellet.seed"]), "slow": int(m["slow"] or 0),
-                   "quasi_static": bool(f["quasi_static"].attrs.get("pass", 0)) if "quasi_static" in f else False,
-                   "tpa": {a: float(f["tpa"].attrs[a]) for a in ("hardness_N", "area1_J", "springiness_m", "gumminess_N")}}
-        # One run per packing and point: a slower repeat replaces the run it repeats.
-        base = (m["moisture"], m["round"], m["kind"], m["rest"], point)
-        if base not in latest or latest[base]["slow"] < run["slow"]:
+        run = read_run(path, h5py)
+        if run is None:
+            continue
+        run.update(moisture=float(m["moisture"]), round=int(m["round"]), kind=m["kind"], slow=int(m["slow"] or 0),
+                   mtime=path.stat().st_mtime)
+        key = (m["moisture"], m["round"], m["kind"], m["rest"], run["point"], run["slow"])
+        if key not in newest or newest[key]["mtime"] < run["mtime"]:
+            newest[key] = run
+    latest = {}
+    for key in sorted(newest, key=lambda k: k[-1]):  # base runs first, then slow1, slow2
+        run, base = newest[key], key[:-1]
+        if base not in latest or (run["slow"] > latest[base]["slow"] and run["mtime"] >= latest[base]["mtime"]):
             latest[base] = run
     return list(latest.values())
 
@@ -76,20 +101,27 @@ def main():
     args = parser.parse_args()
     if not pathlib.Path(args.runs).is_dir():
         sys.exit(f"journal_summary: runs directory '{args.runs}' does not exist")
-    with open(args.measurements, newline="") as f:
-        table = {float(r["moisture_pct"]): r for r in csv.DictReader(f) if r["loading"] == args.loading}
+    try:
+        with open(args.measurements, newline="") as f:
+            table = {float(r["moisture_pct"]): r for r in csv.DictReader(f) if r["loading"] == args.loading}
+    except (OSError, KeyError, ValueError) as e:
+        fail(f"measurements '{args.measurements}': {e}")
 
     groups = collections.defaultdict(list)
     for run in read_runs(args.runs):
         if args.kind and run["kind"] != args.kind:
             continue
+        if run["loading"] != args.loading:
+            fail(f"the runs are loaded '{run['loading']}', not '{args.loading}' (--loading)")
+        if run["moisture"] not in table:
+            fail(f"no {args.loading} row for moisture {run['moisture']:g} % in '{args.measurements}'")
         groups[(run["moisture"], run["round"], run["kind"], run["point"])].append(run)
     if not groups:
         sys.exit(f"journal_summary: no finished runs in '{args.runs}'" + (f" of kind '{args.kind}'" if args.kind else ""))
 
     record = []
     for (moisture, rnd, kind, point), runs in sorted(groups.items()):
-        row = table.get(moisture)
+        row = table[moisture]
         passed = sum(r["quasi_static"] for r in runs)
         print(f"{moisture:g} %, round {rnd}, {kind}: {len(runs)} pellets, k_n {point[0]:.4g} N/m^3, "
               f"sigma_c {point[1] / 1e6:.4g} MPa, lambda_B {point[2]:.4g}; quasi-static {passed}/{len(runs)}")
@@ -98,8 +130,6 @@ def main():
                  "seeds": sorted(r["seed"] for r in runs), "metrics": {}}
         for column, attribute, scale, label in METRICS:
             values = [scale * r["tpa"][attribute] for r in runs]
-            if row is None:
-                continue
             measured = float(row[column])
             mean, low, high = delta_interval(values, measured)
             entry["metrics"][column] = {"mean": statistics.mean(values), "measured": measured, "delta_percent": mean,
@@ -111,7 +141,12 @@ def main():
         path = pathlib.Path(args.json)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(json.dumps({"runs_directory": args.runs, "loading": args.loading, "groups": record}, indent=1))
+        finite = lambda v: v if not isinstance(v, float) or math.isfinite(v) else None  # noqa: E731
+        for entry in record:
+            for figures in entry["metrics"].values():
+                figures.update({k: finite(v) for k, v in figures.items()})
+        tmp.write_text(json.dumps({"runs_directory": args.runs, "loading": args.loading, "groups": record}, indent=1,
+                                  allow_nan=False))
         tmp.replace(path)
 
 

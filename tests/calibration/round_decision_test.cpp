@@ -54,8 +54,8 @@ TEST(NextRound, RoundsAreScoredInUnitsOfEachResponsesBand) {
   const RoundDecision d = NextRound(s);
   EXPECT_EQ(d.largest_delta_percent, 25.0);
   EXPECT_DOUBLE_EQ(d.largest_band_fraction, 6.7 / 5.0);
-  // A round with hardness -1.2 % and gumminess +24.7 % scores better although its largest
-  // delta is larger than 11 %.
+  // A round with hardness -1.2 % and gumminess +24.7 % scores 0.82: better than the 1.34
+  // above, although its largest delta (24.7 %) is the larger of the two rounds'.
   s.matched = {Delta(-1.2, 2.0), gumminess};
   s.matched[1].delta_percent = 24.7;
   EXPECT_DOUBLE_EQ(NextRound(s).largest_band_fraction, 24.7 / 30.0);
@@ -132,10 +132,19 @@ TEST(NextRound, ThePelletsDecideEvenWhereTheSearchReadTheTargetsOutside) {
   EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kVerified);
   s.round = s.max_rounds;
   EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kVerified);
-  // ... but not with a pellet of the verdict outside the quasi-static criteria.
+  // ... but not with a pellet of the verdict outside the quasi-static criteria,
   s.round = 1;
   s.quasi_static_failures = 1;
   EXPECT_EQ(NextRound(s).outcome, RoundOutcome::kRecentre);
+  EXPECT_TRUE(NextRound(s).inside);
+  EXPECT_TRUE(NextRound(s).quasi_static_failed);
+  // nor without a search that gave a point, nor without a matched response.
+  s.quasi_static_failures = 0;
+  s.search_status = optimize::SearchStatus::kFailure;
+  EXPECT_NE(NextRound(s).outcome, RoundOutcome::kVerified);
+  s.search_status = optimize::SearchStatus::kMatched;
+  s.matched.clear();
+  EXPECT_NE(NextRound(s).outcome, RoundOutcome::kVerified);
 }
 
 TEST(NextRound, LastRoundStopsOrReportsUnreachable) {

@@ -137,8 +137,8 @@ TEST(QuasiStaticEvidence, SamplesBeforeTheTriggerAreNotMeasured) {
 }
 
 TEST(QuasiStaticEvidence, SecondStrokeBelowTheTriggerIsNotEvaluated) {
-  // Debris rattling on the stationary plate while the moving plate never meets the pellet
-  // again: AnalyzeTpa reports no second contact, and there is no segment to judge.
+  // A crushed pellet pressing lightly on the stationary plate while the moving plate never
+  // meets it again: AnalyzeTpa reports no second contact, and there is no segment to judge.
   std::vector<CurveSample> curve = SyntheticCurve();
   for (CurveSample& s : curve) {
     if (s.time_s > 0.25 && s.time_s <= 0.35) {
@@ -152,7 +152,8 @@ TEST(QuasiStaticEvidence, SecondStrokeBelowTheTriggerIsNotEvaluated) {
   EXPECT_TRUE(std::isnan(e.second_compression.inertial_number));
   EXPECT_GT(e.before_peak.samples, 0);
 
-  // The same debris above the trigger: measured, no work done by the stroke: KE/W = inf.
+  // The same pellet above the trigger, its particles moving (they still touch one another, so
+  // their energy is the specimen's): measured, no work done by the stroke: KE/W = inf.
   for (CurveSample& s : curve) {
     if (s.time_s > 0.25 && s.time_s <= 0.35 && s.force_fixed_n > 0.0) s.force_fixed_n *= 10.0;
   }

@@ -489,9 +489,12 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     mr.rounds.push_back(std::move(rr));
     if (mr.chosen_round < 0) mr.chosen_round = static_cast<int>(mr.rounds.size()) - 1;  // every delta undefined
     const RoundResult& chosen = mr.Chosen();
+    // A round whose pellets put every interval inside but failed the quasi-static check is not
+    // called unreachable because its search read the targets outside: the pellets reached them.
     mr.status = chosen.verified() ? MoistureStatus::kVerified
+                : chosen.decision.inside && chosen.decision.quasi_static_failed ? MoistureStatus::kNotVerified
                 : chosen.search.status == optimize::SearchStatus::kUnreachable ? MoistureStatus::kUnreachable
-                : chosen.decision.undecided                                    ? MoistureStatus::kUndecided
+                : chosen.decision.undecided                                     ? MoistureStatus::kUndecided
                                                                                : MoistureStatus::kNotVerified;
     mr.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
     if (!mr.rounds.back().decision.continues()) break;

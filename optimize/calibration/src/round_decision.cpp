@@ -58,14 +58,19 @@ RoundDecision NextRound(const RoundState& state) {
     outside = outside || v == Verdict::kOutside;
   }
   d.undecided = !within && !outside;
+  d.inside = within && !state.matched.empty();
   d.quasi_static_failed = state.quasi_static_failures > 0;
   within = within && !d.quasi_static_failed;
   const bool unreachable = state.search_status == optimize::SearchStatus::kUnreachable;
   // The pellets decide, not the surfaces: a point whose every matched interval lies inside its
   // band passes even when the search read the targets outside what the design reached (the
   // surfaces' prediction there is off by their own error; a secant step cut at the region's
-  // face reads so too). The confirmation on fresh pellets still decides a pass alone.
-  if (within) {
+  // face reads so too). With confirm_on_fresh_seeds (the default) the confirmation on fresh
+  // pellets then decides the pass alone.
+  // Only a search that ran to an answer (matched, or the closest point) and at least one matched
+  // response can pass.
+  const bool searched = state.search_status == optimize::SearchStatus::kMatched || unreachable;
+  if (within && searched && !state.matched.empty()) {
     d.outcome = RoundOutcome::kVerified;
     return d;
   }

@@ -136,6 +136,8 @@ struct RoundDecision {
   // No matched interval lies wholly outside the band, but one straddles it: the round was
   // neither verified nor shown to miss (the verification pellets ran out first).
   bool undecided = false;
+  // Every matched interval lies inside its band (whatever the quasi-static check said).
+  bool inside = false;
   // The intervals may pass, but a pellet they rest on was not quasi-static.
   bool quasi_static_failed = false;
   // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept
