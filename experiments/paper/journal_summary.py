@@ -103,8 +103,19 @@ def main():
         sys.exit(f"journal_summary: runs directory '{args.runs}' does not exist")
     try:
         with open(args.measurements, newline="") as f:
-            table = {float(r["moisture_pct"]): r for r in csv.DictReader(f) if r["loading"] == args.loading}
-    except (OSError, KeyError, ValueError) as e:
+            reader = csv.DictReader(f)
+            needed = ["loading", "moisture_pct"] + [column for column, _, _, _ in METRICS]
+            missing = [c for c in needed if c not in (reader.fieldnames or [])]
+            if missing:
+                fail(f"measurements '{args.measurements}': missing column '{missing[0]}'")
+            table = {float(r["moisture_pct"]): r for r in reader if r["loading"] == args.loading}
+            for row in table.values():
+                for column, _, _, _ in METRICS:
+                    if not math.isfinite(float(row[column])) or float(row[column]) == 0.0:
+                        fail(f"measurements '{args.measurements}': {column} = '{row[column]}' is not a non-zero number")
+    except OSError as e:
+        fail(f"measurements '{args.measurements}': {e.strerror}")
+    except ValueError as e:
         fail(f"measurements '{args.measurements}': {e}")
 
     groups = collections.defaultdict(list)
