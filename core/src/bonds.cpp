@@ -7,6 +7,8 @@
 #include <initializer_list>
 #include <type_traits>
 
+#include "force_rows.h"
+
 namespace pelletcal::core::dem {
 
 void BondArrays::Add(int a, int b, double distance_m) {
@@ -265,16 +267,11 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
     out.tjz[slot] = torque_j.z;
     return;
   }
-  if constexpr (std::is_same_v<T, Pack>) {
-    // Each lane's force row {F, M_x | M_y, M_z, 0, 0} added as two 4-wide additions per
-    // particle; i receives -F (x - y and x + (-y) are the same IEEE result).
-    const Pack zero{};
-    Pack j_lo[kLanes], j_hi[kLanes], i_lo[kLanes], i_hi[kLanes];
-    Transpose4(force.x, force.y, force.z, torque_j.x, j_lo);
-    Transpose4(torque_j.y, torque_j.z, zero, zero, j_hi);
-    Transpose4(-force.x, -force.y, -force.z, torque_i.x, i_lo);
-    Transpose4(torque_i.y, torque_i.z, zero, zero, i_hi);
-    for (int l = 0; l < kLanes; ++l) {
+  if constexpr (IO::kWidth > 1) {
+    LaneForceRows<T> rows;
+    MakeLaneForceRows(force, torque_i, torque_j, &rows);
+    ForceRowRun run;
+    for (int l = 0; l < IO::kWidth; ++l) {
       if constexpr (kMode == BondMode::kInterior) {
         if (bj[l] >= L.hi) continue;
       }
@@ -282,13 +279,10 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
         RecordBreak(L, k + static_cast<std::size_t>(l));
         continue;
       }
-      double* fi = L.force + static_cast<std::size_t>(bi[l]) * kForceStride;
-      double* fj = L.force + static_cast<std::size_t>(bj[l]) * kForceStride;
-      AddToRow(fj, j_lo[l]);
-      AddToRow(fj + 4, j_hi[l]);
-      AddToRow(fi, i_lo[l]);
-      AddToRow(fi + 4, i_hi[l]);
+      run.AddJ(L.force + static_cast<std::size_t>(bj[l]) * kForceStride, rows.j_lo[l], rows.j_hi[l]);
+      run.AddI(L.force + static_cast<std::size_t>(bi[l]) * kForceStride, rows.i_lo[l], rows.i_hi[l]);
     }
+    run.Flush();
     return;
   }
   for (int l = 0; l < IO::kWidth; ++l) {
@@ -316,30 +310,50 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
   }
 }
 
-// Bonds [begin, end): kLanes at a time, the remainder one by one. Compiled for AVX2 and for
-// the baseline ISA, chosen at load time; the lanes compute exactly what the scalar
-// instantiation computes, so both clones give identical results.
-template <bool kDamped, BondMode kMode>
+// Bonds [begin, end): a pack of P's width at a time, the remainder one by one. The lanes
+// compute exactly what the scalar instantiation computes, so every width gives identical
+// results.
+template <class P, bool kDamped, BondMode kMode>
 PELLETCAL_KERNEL void BondRange(BondLoop& L, std::size_t begin, std::size_t end) {
+  constexpr std::size_t kWidth = Lanes<P>::kWidth;
   std::size_t k = begin;
-  for (; k + kLanes <= end; k += kLanes) BondBlock<Pack, kDamped, kMode>(L, k);
+  for (; k + kWidth <= end; k += kWidth) BondBlock<P, kDamped, kMode>(L, k);
   for (; k < end; ++k) BondBlock<double, kDamped, kMode>(L, k);
 }
 
-__attribute__((target_clones("avx2", "default"))) void RunBondLaw(BondLoop& L, std::size_t begin,
-                                                                  std::size_t end, bool damped,
-                                                                  bool masked) {
-  // The law variants are chosen once per call, never per bond.
+// The law variants are chosen once per call, never per bond.
+template <class P>
+PELLETCAL_KERNEL void BondRangeOf(BondLoop& L, std::size_t begin, std::size_t end, bool damped,
+                                  bool masked) {
   if (damped) {
     if (masked) {
-      BondRange<true, BondMode::kInterior>(L, begin, end);
+      BondRange<P, true, BondMode::kInterior>(L, begin, end);
     } else {
-      BondRange<true, BondMode::kAll>(L, begin, end);
+      BondRange<P, true, BondMode::kAll>(L, begin, end);
     }
   } else if (masked) {
-    BondRange<false, BondMode::kInterior>(L, begin, end);
+    BondRange<P, false, BondMode::kInterior>(L, begin, end);
   } else {
-    BondRange<false, BondMode::kAll>(L, begin, end);
+    BondRange<P, false, BondMode::kAll>(L, begin, end);
+  }
+}
+
+// Eight lanes where the processor has AVX-512 (simd.h, UseWideLanes); four, compiled for
+// AVX2 and for the baseline ISA and chosen at load time, elsewhere.
+__attribute__((target("arch=x86-64-v4"))) void RunBondLawWide(BondLoop& L, std::size_t begin,
+                                                              std::size_t end, bool damped, bool masked) {
+  BondRangeOf<WidePack>(L, begin, end, damped, masked);
+}
+__attribute__((target_clones("avx2", "default"))) void RunBondLawNarrow(BondLoop& L, std::size_t begin,
+                                                                        std::size_t end, bool damped,
+                                                                        bool masked) {
+  BondRangeOf<Pack>(L, begin, end, damped, masked);
+}
+void RunBondLaw(BondLoop& L, std::size_t begin, std::size_t end, bool damped, bool masked) {
+  if (UseWideLanes()) {
+    RunBondLawWide(L, begin, end, damped, masked);
+  } else {
+    RunBondLawNarrow(L, begin, end, damped, masked);
   }
 }
 

@@ -332,8 +332,11 @@ using BondLoad = BondLoadT<double>;
 template <class T>
 PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
   const T length2 = Norm2(v);
+  const auto longer = length2 > cap * cap;
+  // 1 x v is v exactly: with no lane over its cap the square root and division are skipped.
+  if (!Any(longer)) return v;
   const T one = T{} + 1.0;
-  return Select(length2 > cap * cap, cap / Sqrt(length2), one) * v;
+  return Select(longer, cap / Sqrt(length2), one) * v;
 }
 
 // One bond step (docs/model.md §2.5, §2.8), after the stored vectors are carried into the current
@@ -394,21 +397,30 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       const T x_shear = Sqrt(Norm2(next.ft)) - force_cap;
       const T x_bend = Sqrt(Norm2(next.mt)) - 0.25 * force_cap * edge;
       const T x_twist = Abs(next.mn) - 0.5 * force_cap * edge;
-      const T e_normal = Select(x_normal > zero, x_normal / (law.kn * s.area), zero);
-      const T e_shear = Select(x_shear > zero, x_shear / (law.kt * s.area), zero);
-      const T e_bend = Select(x_bend > zero, x_bend * edge / (law.kn * s.inertia), zero);
-      const T e_twist = Select(x_twist > zero, x_twist * edge / (law.kt * s.polar), zero);
-      const T compliance = Select(x_normal > zero, one / law.kn, zero) + Select(x_shear > zero, one / law.kt, zero) +
-                           Select(x_bend > zero, one / law.kn, zero) + Select(x_twist > zero, one / law.kt, zero);
-      next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / (one + modulus * compliance);
+      // With no spring of any lane past its cap kappa grows by 0 / 1 = 0: the divisions are
+      // skipped, which is most blocks of most steps.
+      if (Any((x_normal > zero) | (x_shear > zero) | (x_bend > zero) | (x_twist > zero))) {
+        const T e_normal = Select(x_normal > zero, x_normal / (law.kn * s.area), zero);
+        const T e_shear = Select(x_shear > zero, x_shear / (law.kt * s.area), zero);
+        const T e_bend = Select(x_bend > zero, x_bend * edge / (law.kn * s.inertia), zero);
+        const T e_twist = Select(x_twist > zero, x_twist * edge / (law.kt * s.polar), zero);
+        const T normal_compliance = zero + 1.0 / law.kn, shear_compliance = zero + 1.0 / law.kt;
+        const T compliance = Select(x_normal > zero, normal_compliance, zero) +
+                             Select(x_shear > zero, shear_compliance, zero) +
+                             Select(x_bend > zero, normal_compliance, zero) +
+                             Select(x_twist > zero, shear_compliance, zero);
+        next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / (one + modulus * compliance);
+      }
       sigma_y = law.sigma_y + modulus * next.kappa;  // BondLaw::YieldStress
     }
     const T yield_force = sigma_y * s.area;
     const auto crushed = load.fn > yield_force;
     const auto drawn = load.fn < -yield_force;
-    *rest_length = Select(crushed, k.distance + sigma_y / law.kn,
-                          Select(drawn, k.distance - sigma_y / law.kn, *rest_length));
-    load.fn = Select(crushed, yield_force, Select(drawn, -yield_force, load.fn));
+    if (Any(crushed | drawn)) {
+      const T set = sigma_y / law.kn;
+      *rest_length = Select(crushed, k.distance + set, Select(drawn, k.distance - set, *rest_length));
+      load.fn = Select(crushed, yield_force, Select(drawn, -yield_force, load.fn));
+    }
     const T bending_cap = 0.25 * yield_force * s.radius;  // sigma_y I / R_B
     const T twisting_cap = 0.5 * yield_force * s.radius;  // sigma_y J / R_B
     next.ft = CapMagnitude(next.ft, yield_force);

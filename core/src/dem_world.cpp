@@ -9,6 +9,8 @@
 
 #include <omp.h>
 
+#include "force_rows.h"
+
 namespace pelletcal::core::dem {
 
 static_assert(kForceRowStride == static_cast<std::size_t>(kForceStride));
@@ -430,6 +432,22 @@ PELLETCAL_KERNEL void PairBlock(PairLoop& L, int t) {
     torque_j += roll;
     torque_i -= roll;
   }
+  if constexpr (IO::kWidth > 1 && !kToBuffer) {
+    LaneForceRows<T> rows;
+    MakeLaneForceRows(cf.force, torque_i, torque_j, &rows);
+    ForceRowRun run;
+    double* force = &L.packed->force.data()->fx;
+    for (int l = 0; l < IO::kWidth; ++l) {
+      const auto k = static_cast<std::size_t>(kk[l]);
+      c.hx[k] = IO::Lane(h.x, l);
+      c.hy[k] = IO::Lane(h.y, l);
+      c.hz[k] = IO::Lane(h.z, l);
+      run.AddJ(force + static_cast<std::size_t>(jj[l]) * kForceStride, rows.j_lo[l], rows.j_hi[l]);
+      run.AddI(force + static_cast<std::size_t>(ii[l]) * kForceStride, rows.i_lo[l], rows.i_hi[l]);
+    }
+    run.Flush();
+    return;
+  }
   for (int l = 0; l < IO::kWidth; ++l) {
     const auto k = static_cast<std::size_t>(kk[l]);
     const auto i = static_cast<std::size_t>(ii[l]), j = static_cast<std::size_t>(jj[l]);
@@ -506,7 +524,12 @@ PELLETCAL_KERNEL double TouchingGeometryBlock(const PairGeometry& G, int t) {
   return max_overlap;
 }
 
-__attribute__((target_clones("avx2", "default"))) double TouchingGeometry(const PairGeometry& G, int m) {
+// Four contacts at a time, the remainder one by one; compiled for AVX-512, AVX2 and the
+// baseline ISA, chosen at load time (identical results, see simd.h). Eight lanes are slower
+// here than four (the pair law gathers its history and radii lane by lane); the bond law
+// uses them (bonds.cpp).
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) double TouchingGeometry(const PairGeometry& G,
+                                                                                             int m) {
   double max_overlap = 0.0;
   int t = 0;
   for (; t + kLanes <= m; t += kLanes) max_overlap = std::max(max_overlap, TouchingGeometryBlock<Pack>(G, t));
@@ -514,9 +537,7 @@ __attribute__((target_clones("avx2", "default"))) double TouchingGeometry(const 
   return max_overlap;
 }
 
-// kLanes contacts at a time, the remainder one by one; compiled for AVX2 and the baseline
-// ISA (identical results, see simd.h).
-__attribute__((target_clones("avx2", "default"))) void UnrolledPairLaw(PairLoop& L, int m) {
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void UnrolledPairLaw(PairLoop& L, int m) {
   int t = 0;
   for (; t + kLanes <= m; t += kLanes) PairBlock<Pack, false>(L, t);
   for (; t < m; ++t) PairBlock<double, false>(L, t);
@@ -560,10 +581,14 @@ double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& 
     touching_i[m] = ci[k];
     touching_j[m] = cj[k];
     m += (in_contact && own) ? 1 : 0;
-    const double keep = (in_contact || !own) ? 1.0 : 0.0;
-    hx[k] *= keep;
-    hy[k] *= keep;
-    hz[k] *= keep;
+    // An open contact's history is multiplied by 0 (as before: -0 stays -0 for a negative
+    // component) only where it is open; a contact seldom changes state, so the branch is
+    // predicted, and the touching ones are not rewritten every step.
+    if (!in_contact && own) {
+      hx[k] *= 0.0;
+      hy[k] *= 0.0;
+      hz[k] *= 0.0;
+    }
   }
   return TouchingPairLaw<kRolling>(dt, m, s, nullptr);
 }

@@ -23,9 +23,22 @@
 
 namespace pelletcal::core::dem {
 
+// Whether the kernels run eight lanes (WidePack, compiled for AVX-512, x86-64-v4) or four
+// (Pack, AVX2 or the baseline ISA). Every width gives the same bits, so this is a speed
+// choice: eight lanes where the processor has AVX-512. SetWideLanes(false) forces four lanes
+// (tests and benchmarks compare the two on one machine); true is honoured only on a
+// processor that has AVX-512. Returns the previous setting.
+bool UseWideLanes();
+bool SetWideLanes(bool wide);
+
 inline constexpr int kLanes = 4;
 typedef double Pack __attribute__((vector_size(8 * kLanes)));
 typedef std::int64_t PackMask __attribute__((vector_size(8 * kLanes)));
+// Eight lanes, for the kernels' AVX-512 builds (one zmm register). Compiled for a narrower
+// ISA the same type is split into halves, with the same per-lane results.
+inline constexpr int kWideLanes = 8;
+typedef double WidePack __attribute__((vector_size(8 * kWideLanes)));
+typedef std::int64_t WidePackMask __attribute__((vector_size(8 * kWideLanes)));
 
 // Lanes i0..i3 of the eight lanes of a then b (one shuffle instruction): GCC spells it
 // __builtin_shuffle, clang __builtin_shufflevector.
@@ -42,27 +55,41 @@ inline double Abs(double v) { return std::abs(v); }
 inline Pack Abs(Pack v) {
   return std::bit_cast<Pack>(std::bit_cast<PackMask>(v) & (PackMask{} + 0x7fffffffffffffffLL));
 }
+inline WidePack Abs(WidePack v) {
+  return std::bit_cast<WidePack>(std::bit_cast<WidePackMask>(v) & (WidePackMask{} + 0x7fffffffffffffffLL));
+}
 // Square roots for the hot loops. std::sqrt must set errno for negative arguments (GCC's
 // default -fmath-errno), which costs a compare and branch around every call; the SSE2
-// instructions are the same correctly rounded IEEE square root without it, so results are
+// instruction is the same correctly rounded IEEE square root without it, so results are
 // bit-identical to std::sqrt. SSE2 is part of x86-64; other targets use std::sqrt.
 #if defined(__SSE2__)
 inline double Sqrt(double v) { return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_set_sd(v), _mm_set_sd(v))); }
-inline Pack Sqrt(Pack v) {
-  const __m128d lo = _mm_sqrt_pd(__m128d{v[0], v[1]});
-  const __m128d hi = _mm_sqrt_pd(__m128d{v[2], v[3]});
-  return Pack{lo[0], lo[1], hi[0], hi[1]};
-}
 #else
 inline double Sqrt(double v) { return std::sqrt(v); }
+#endif
+// core/ compiles with -fno-math-errno, so GCC turns this lane loop into one vector square
+// root of the width the calling kernel is compiled for (vsqrtpd ymm in the AVX2 clone, two
+// sqrtpd in the baseline one); correctly rounded in every lane either way.
 inline Pack Sqrt(Pack v) {
   Pack r;
-  for (int l = 0; l < kLanes; ++l) r[l] = std::sqrt(v[l]);
+  for (int l = 0; l < kLanes; ++l) r[l] = __builtin_sqrt(v[l]);
   return r;
 }
-#endif
+inline WidePack Sqrt(WidePack v) {
+  WidePack r;
+  for (int l = 0; l < kWideLanes; ++l) r[l] = __builtin_sqrt(v[l]);
+  return r;
+}
 inline double Min(double a, double b) { return b < a ? b : a; }
 inline Pack Min(Pack a, Pack b) { return b < a ? b : a; }
+inline WidePack Min(WidePack a, WidePack b) { return b < a ? b : a; }
+
+// The lanes 0-3 and 4-7 of a wide pack, and the wide pack of two packs: one shuffle each
+// (GCC 12 and clang take __builtin_shufflevector of another length). Through memory they
+// would stall on store forwarding at every block.
+inline Pack LowHalf(WidePack v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); }
+inline Pack HighHalf(WidePack v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); }
+inline WidePack Join(Pack lo, Pack hi) { return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7); }
 
 // Loads and stores for the two instantiations of a kernel block: one item (double) or
 // kLanes consecutive items (Pack).
@@ -150,12 +177,75 @@ inline void Transpose4(Pack a, Pack b, Pack c, Pack d, Pack rows[4]) {
   rows[2] = Shuffle<2, 3, 6, 7>(t0, t2);
   rows[3] = Shuffle<2, 3, 6, 7>(t1, t3);
 }
+// The same for eight lanes: rows[0..7], each half transposed on its own.
+inline void Transpose4(WidePack a, WidePack b, WidePack c, WidePack d, Pack rows[8]) {
+  Transpose4(LowHalf(a), LowHalf(b), LowHalf(c), LowHalf(d), rows);
+  Transpose4(HighHalf(a), HighHalf(b), HighHalf(c), HighHalf(d), rows + 4);
+}
+
+template <>
+struct Lanes<WidePack> {
+  static constexpr int kWidth = kWideLanes;
+  static WidePack Gather(const double* a, const std::int32_t* index) {
+    return WidePack{a[index[0]], a[index[1]], a[index[2]], a[index[3]],
+                    a[index[4]], a[index[5]], a[index[6]], a[index[7]]};
+  }
+  template <int kStride>
+  static WidePack Gather(const double* a, const std::int32_t* index) {
+    auto at = [&](int l) { return a[static_cast<std::size_t>(index[l]) * kStride]; };
+    return WidePack{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7)};
+  }
+  static WidePack Load(const double* a) {
+    WidePack p;
+    std::memcpy(&p, a, sizeof p);
+    return p;
+  }
+  static void Store(double* a, WidePack v) { std::memcpy(a, &v, sizeof v); }
+  static double Lane(WidePack v, int l) { return v[l]; }
+  // Two four-row transpositions (Lanes<Pack>::GatherRow4), joined.
+  template <int kStride>
+  static void GatherRow4(const double* a, const std::int32_t* index, WidePack* c0, WidePack* c1,
+                         WidePack* c2, WidePack* c3) {
+    Pack lo[4], hi[4];
+    Lanes<Pack>::GatherRow4<kStride>(a, index, &lo[0], &lo[1], &lo[2], &lo[3]);
+    Lanes<Pack>::GatherRow4<kStride>(a, index + 4, &hi[0], &hi[1], &hi[2], &hi[3]);
+    *c0 = Join(lo[0], hi[0]);
+    *c1 = Join(lo[1], hi[1]);
+    *c2 = Join(lo[2], hi[2]);
+    *c3 = Join(lo[3], hi[3]);
+  }
+  static WidePackMask Below(const std::int32_t* index, std::int32_t limit) {
+    WidePackMask m;
+    for (int l = 0; l < kWideLanes; ++l) m[l] = index[l] < limit ? -1 : 0;
+    return m;
+  }
+};
 
 // row[0..3] += v, one IEEE addition per element.
 inline void AddToRow(double* row, Pack v) { Lanes<Pack>::Store(row, Lanes<Pack>::Load(row) + v); }
 
+// Whether any lane of a comparison holds: lets a kernel skip work whose every lane would
+// leave its input unchanged (the result is the same either way).
+inline bool Any(bool mask) { return mask; }
+inline bool Any(PackMask mask) {
+  // Folded in registers (two lane swaps and ors); a lane-by-lane loop goes through memory.
+  static_assert(kLanes == 4);
+#if defined(__clang__)
+  mask |= __builtin_shufflevector(mask, mask, 2, 3, 0, 1);
+  mask |= __builtin_shufflevector(mask, mask, 1, 0, 3, 2);
+#else
+  mask |= __builtin_shuffle(mask, PackMask{2, 3, 0, 1});
+  mask |= __builtin_shuffle(mask, PackMask{1, 0, 3, 2});
+#endif
+  return mask[0] != 0;
+}
+inline bool Any(WidePackMask mask) {
+  return Any(__builtin_shufflevector(mask, mask, 0, 1, 2, 3) | __builtin_shufflevector(mask, mask, 4, 5, 6, 7));
+}
+
 // Per-lane choice: a where the mask is set, b elsewhere.
 inline double Select(bool mask, double a, double b) { return mask ? a : b; }
 inline Pack Select(PackMask mask, Pack a, Pack b) { return mask ? a : b; }
+inline WidePack Select(WidePackMask mask, WidePack a, WidePack b) { return mask ? a : b; }
 
 }  // namespace pelletcal::core::dem

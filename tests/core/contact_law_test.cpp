@@ -272,21 +272,24 @@ TEST(Integration, ParticleRestingOnPlateCarriesItsWeight) {
   EXPECT_LT(std::abs(world.particles().vz[0]), 1e-9);
 }
 
-// The multi-lane instantiations compute exactly what the scalar ones compute (bitwise).
-TEST(Kernels, PackLanesMatchScalarBitForBit) {
+// The multi-lane instantiations (P = Pack, four lanes, or WidePack, eight) compute exactly
+// what the scalar ones compute (bitwise).
+template <class P>
+void ExpectLanesMatchScalarBitForBit() {
+  constexpr int kWidth = dem::Lanes<P>::kWidth;
   base::Xoshiro256StarStar rng(11);
   const dem::HertzMindlinParams hm =
       dem::MakeHertzMindlinParams(Feed(), Feed(), 0.5, 0.5, 0.0);
   const dem::BondLaw law = Bond(1.3e9, 0.9e9, 35e3, 45e3, 1.05);
   int hardened_lanes = 0;  // lanes whose kappa grew: the hardening branch was exercised
   for (int trial = 0; trial < 200; ++trial) {
-    dem::ContactGeometryT<dem::Pack> g;
-    dem::HertzRootsT<dem::Pack> roots;
-    dem::Vec3T<dem::Pack> h;
-    dem::ContactGeometry gs[dem::kLanes];
-    dem::HertzRoots rs[dem::kLanes];
-    dem::Vec3 hs[dem::kLanes];
-    for (int l = 0; l < dem::kLanes; ++l) {
+    dem::ContactGeometryT<P> g;
+    dem::HertzRootsT<P> roots;
+    dem::Vec3T<P> h;
+    dem::ContactGeometry gs[kWidth];
+    dem::HertzRoots rs[kWidth];
+    dem::Vec3 hs[kWidth];
+    for (int l = 0; l < kWidth; ++l) {
       Vec3 n{rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)};
       n = (1.0 / dem::Norm(n)) * n;
       gs[l].overlap = rng.Uniform(0, 1e-5);
@@ -310,19 +313,19 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
       h.x[l] = hs[l].x, h.y[l] = hs[l].y, h.z[l] = hs[l].z;
     }
     const auto packed = dem::HertzMindlin(g, roots, hm, 1e-7, &h);
-    for (int l = 0; l < dem::kLanes; ++l) {
+    for (int l = 0; l < kWidth; ++l) {
       const dem::ContactForce single = dem::HertzMindlin(gs[l], rs[l], hm, 1e-7, &hs[l]);
       const double a[6] = {single.force.x, single.force.y, single.force.z, hs[l].x, hs[l].y, hs[l].z};
       const double b[6] = {packed.force.x[l], packed.force.y[l], packed.force.z[l], h.x[l], h.y[l], h.z[l]};
       ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << "contact lane " << l << " trial " << trial;
     }
 
-    dem::BondKinematicsT<dem::Pack> k;
-    dem::BondStateT<dem::Pack> st;
-    dem::Pack radius, length0;
-    dem::BondKinematics ks[dem::kLanes];
-    dem::BondState sts[dem::kLanes];
-    for (int l = 0; l < dem::kLanes; ++l) {
+    dem::BondKinematicsT<P> k;
+    dem::BondStateT<P> st;
+    P radius, length0;
+    dem::BondKinematics ks[kWidth];
+    dem::BondState sts[kWidth];
+    for (int l = 0; l < kWidth; ++l) {
       ks[l].n = gs[l].n;
       ks[l].distance = rng.Uniform(7.9e-4, 8.1e-4);
       ks[l].v_rel = gs[l].v_rel;
@@ -351,10 +354,10 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
     if (trial % 2 == 1) lane_law.sigma_y = 6e3;
     if (trial % 4 == 3) lane_law.hardening = 30.0;
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
-    const dem::Pack kappa_before = st.kappa;
+    const P kappa_before = st.kappa;
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
-    for (int l = 0; l < dem::kLanes; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
-    for (int l = 0; l < dem::kLanes; ++l) {
+    for (int l = 0; l < kWidth; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
+    for (int l = 0; l < kWidth; ++l) {
       const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
       double rest = 8e-4;
       const dem::BondLoad single = dem::UpdateBond(ks[l], s1, lane_law, &rest, 1e-7, &sts[l]);
@@ -367,7 +370,32 @@ TEST(Kernels, PackLanesMatchScalarBitForBit) {
       ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << "bond lane " << l << " trial " << trial;
     }
   }
-  EXPECT_GT(hardened_lanes, 20);
+  EXPECT_GT(hardened_lanes, 5 * kWidth);
+}
+
+TEST(Kernels, PackLanesMatchScalarBitForBit) { ExpectLanesMatchScalarBitForBit<dem::Pack>(); }
+TEST(Kernels, WidePackLanesMatchScalarBitForBit) { ExpectLanesMatchScalarBitForBit<dem::WidePack>(); }
+
+// A hardening bond whose every spring is inside its grown cap keeps its plastic displacement
+// and rest length bit for bit (the kernel skips the flow rule's divisions in that case, which
+// must be the same as adding the rule's 0 / 1).
+TEST(Kernels, HardeningBondBelowItsCapKeepsItsStateExactly) {
+  dem::BondLaw law = Bond(1.3e9, 0.9e9, 35e3, 45e3, 1.05);
+  law.sigma_y = 6e3;
+  law.hardening = 30.0;
+  dem::BondKinematics k;
+  k.n = {0.0, 0.0, 1.0};
+  k.distance = 8e-4 - 1e-9;  // a 1 nm squeeze: |F_n| = k_n A 1e-9, far below sigma_y A
+  k.v_rel = {1e-6, 0.0, 0.0};
+  k.w_rel = {0.0, 1e-3, 0.0};
+  dem::BondState state;
+  state.kappa = 1.5e-6;
+  const auto section = dem::MakeBondSection(law.disc_scale * 4e-4);
+  double rest = 8e-4;
+  const dem::BondLoad load = dem::UpdateBond(k, section, law, &rest, 1e-7, &state);
+  EXPECT_EQ(state.kappa, 1.5e-6);
+  EXPECT_EQ(rest, 8e-4);
+  EXPECT_EQ(load.fn, -law.kn * section.area * (k.distance - 8e-4));
 }
 
 }  // namespace

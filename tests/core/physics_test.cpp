@@ -8,6 +8,7 @@
 #include <string>
 
 #include "pelletcal/core/simulate.h"
+#include "simd.h"
 #include "tpa_setup.h"
 
 namespace pelletcal::core::testing {
@@ -162,6 +163,36 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingHardeningBonds) {
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithPlateLiquidBridges) {
   ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 0.0, 10.0);
+}
+
+// The bond law runs eight lanes on a processor with AVX-512 and four elsewhere (simd.h); both
+// must give the one-lane bits, so a run is the same on every machine. Yielding, hardening
+// bonds that break (the kernel skips the flow rule in blocks where no lane yields) and three
+// threads (the interior bond blocks mask the lanes that cross to another part).
+TEST(TpaSimulation, LaneWidthDoesNotChangeABit) {
+  if (!dem::UseWideLanes()) GTEST_SKIP() << "this processor has no AVX-512: the kernels run four lanes only";
+  SimulationConfig config = QuickTpa();
+  config.bond.yield_ratio = 0.6;
+  config.bond.hardening_ratio = 2.0;
+  config.tpa.strain = 0.25;
+  config.tpa.plate_speed_m_s = 0.4;
+  config.numerics.gravity_m_s2 = 9.81;
+  for (const int threads : {1, 3}) {
+    config.numerics.threads = threads;
+    const SimulationResult wide = RunTpaSimulation(config);
+    dem::SetWideLanes(false);
+    const SimulationResult narrow = RunTpaSimulation(config);
+    dem::SetWideLanes(true);
+    ASSERT_EQ(wide.status, RunStatus::kCompleted) << wide.message;
+    ASSERT_EQ(narrow.status, RunStatus::kCompleted) << narrow.message;
+    ASSERT_GT(wide.breaks.size(), 10u) << "the comparison needs bonds that fail";
+    ASSERT_EQ(wide.curve.size(), narrow.curve.size());
+    for (std::size_t k = 0; k < wide.curve.size(); ++k) ExpectSameSample(wide.curve[k], narrow.curve[k], k);
+    ASSERT_EQ(wide.breaks.size(), narrow.breaks.size());
+    for (std::size_t k = 0; k < wide.breaks.size(); ++k) EXPECT_EQ(wide.breaks[k].time_s, narrow.breaks[k].time_s) << k;
+    EXPECT_EQ(wide.tpa.metrics.hardness_n, narrow.tpa.metrics.hardness_n);
+  }
+  EXPECT_TRUE(dem::UseWideLanes());
 }
 
 // Switching the thread count between steps (one-thread stretches rebuild the contact list and
