@@ -168,7 +168,7 @@ void RecordBreak(BondLoop& L, std::size_t k) {
                        b.i[k], b.j[k]});
 }
 
-// The bond law for bonds k .. k + width - 1 (width 1 for T = double, kLanes for Pack), then
+// The bond law for bonds k .. k + width - 1 (1 for double, 4 for Pack, 8 for WidePack), then
 // the scatter of their forces and torques lane by lane, i.e. in bond order whatever the
 // blocking. kDamped adds the optional dashpot.
 template <class T, bool kDamped, BondMode kMode = BondMode::kAll>
@@ -340,7 +340,7 @@ PELLETCAL_KERNEL void BondRangeOf(BondLoop& L, std::size_t begin, std::size_t en
 
 // Eight lanes where the processor has AVX-512 (simd.h, UseWideLanes); four, compiled for
 // AVX2 and for the baseline ISA and chosen at load time, elsewhere.
-__attribute__((target("arch=x86-64-v4"))) void RunBondLawWide(BondLoop& L, std::size_t begin,
+PELLETCAL_WIDE_TARGET void RunBondLawWide(BondLoop& L, std::size_t begin,
                                                               std::size_t end, bool damped, bool masked) {
   BondRangeOf<WidePack>(L, begin, end, damped, masked);
 }

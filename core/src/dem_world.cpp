@@ -528,7 +528,7 @@ PELLETCAL_KERNEL double TouchingGeometryBlock(const PairGeometry& G, int t) {
 // baseline ISA, chosen at load time (identical results, see simd.h). Eight lanes are slower
 // here than four (the pair law gathers its history and radii lane by lane); the bond law
 // uses them (bonds.cpp).
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) double TouchingGeometry(const PairGeometry& G,
+PELLETCAL_CLONES double TouchingGeometry(const PairGeometry& G,
                                                                                              int m) {
   double max_overlap = 0.0;
   int t = 0;
@@ -537,7 +537,7 @@ __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) double Touch
   return max_overlap;
 }
 
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void UnrolledPairLaw(PairLoop& L, int m) {
+PELLETCAL_CLONES void UnrolledPairLaw(PairLoop& L, int m) {
   int t = 0;
   for (; t + kLanes <= m; t += kLanes) PairBlock<Pack, false>(L, t);
   for (; t < m; ++t) PairBlock<double, false>(L, t);

@@ -10,8 +10,9 @@
 
 namespace pelletcal::core::dem {
 
-// Each lane's row halves for j (+F, M_j) and for i (-F, M_i): x - y and x + (-y) are the
-// same IEEE result, so adding -F equals subtracting F.
+// Each lane's row halves for j (+F, M_j) and for i (-F, M_i): for every non-NaN value x - y
+// and x + (-y) are the same IEEE result, so adding -F equals subtracting F (a NaN, which
+// only a diverged run has, may come out with the other sign).
 template <class T>
 struct LaneForceRows {
   static constexpr int kWidth = Lanes<T>::kWidth;
@@ -28,15 +29,20 @@ PELLETCAL_KERNEL void MakeLaneForceRows(const Vec3T<T>& force, const Vec3T<T>& t
   Transpose4(torque_i.y, torque_i.z, zero, zero, rows->i_hi);
 }
 
-// Pairs are sorted by i, so consecutive lanes of a block mostly share their i: that row is
-// kept in registers while they do and stored once. Its additions stay the same and in the
-// same order, provided the caller adds lanes in pair order and nothing else touches the row
-// in between (true within a block: every j > i, and a run ends where i changes), so the sums
-// are bit-identical to adding through memory lane by lane, minus a store-to-load round trip
-// per lane.
+// Pairs are sorted by (i, j), so consecutive lanes of a block mostly share their i: that row
+// is kept in registers while they do and stored once. The caller adds the lanes in pair
+// order, j before i as before; an addition to the held row (a j equal to the run's i, which
+// sorted pairs with i < j never give) goes to the registers too. So every row receives the
+// same additions in the same order as through memory lane by lane, bit for bit, whatever
+// the pair order, minus a store-to-load round trip per lane.
 class ForceRowRun {
  public:
   PELLETCAL_KERNEL void AddJ(double* row_j, Pack lo, Pack hi) {
+    if (row_j == row_) [[unlikely]] {
+      lo_ += lo;
+      hi_ += hi;
+      return;
+    }
     AddToRow(row_j, lo);
     AddToRow(row_j + 4, hi);
   }

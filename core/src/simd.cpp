@@ -8,11 +8,15 @@ namespace pelletcal::core::dem {
 namespace {
 
 bool ProcessorHasWideLanes() {
-  // x86-64-v4: the AVX-512 subsets the compiler may use for target("arch=x86-64-v4").
+#if defined(__x86_64__)
+  // x86-64-v4: the AVX-512 subsets the compiler may use for PELLETCAL_WIDE_TARGET.
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
          __builtin_cpu_supports("avx512cd");
+#else
+  return false;
+#endif
 }
 
 // PELLETCAL_VECTOR_LANES=4 keeps the four-lane kernels on a processor with AVX-512, so that

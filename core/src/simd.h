@@ -21,6 +21,22 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
+// The helpers below are always inlined: a kernel compiled for AVX-512 or AVX2 must not call
+// an out-of-line copy compiled for the baseline ISA, which would take its vector arguments by
+// another convention (an unoptimised build does not inline plain `inline` functions).
+#define PELLETCAL_SIMD inline __attribute__((always_inline))
+
+// The targets of the kernels' builds. Clang before 18 mishandles target_clones with an
+// "arch=" entry, so it gets the AVX2 and baseline clones only and the explicit AVX-512 feature
+// list for the eight-lane build.
+#if defined(__clang__)
+#define PELLETCAL_CLONES __attribute__((target_clones("avx2", "default")))
+#define PELLETCAL_WIDE_TARGET __attribute__((target("avx2,avx512f,avx512vl,avx512dq,avx512bw,avx512cd")))
+#else
+#define PELLETCAL_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#define PELLETCAL_WIDE_TARGET __attribute__((target("arch=x86-64-v4")))
+#endif
+
 namespace pelletcal::core::dem {
 
 // Whether the kernels run eight lanes (WidePack, compiled for AVX-512, x86-64-v4) or four
@@ -35,15 +51,14 @@ inline constexpr int kLanes = 4;
 typedef double Pack __attribute__((vector_size(8 * kLanes)));
 typedef std::int64_t PackMask __attribute__((vector_size(8 * kLanes)));
 // Eight lanes, for the kernels' AVX-512 builds (one zmm register). Compiled for a narrower
-// ISA the same type is split into halves, with the same per-lane results.
+// ISA the same type is split into two or four registers, with the same per-lane results.
 inline constexpr int kWideLanes = 8;
 typedef double WidePack __attribute__((vector_size(8 * kWideLanes)));
 typedef std::int64_t WidePackMask __attribute__((vector_size(8 * kWideLanes)));
 
-// Lanes i0..i3 of the eight lanes of a then b (one shuffle instruction): GCC spells it
-// __builtin_shuffle, clang __builtin_shufflevector.
+// Lanes i0..i3 of the eight lanes of a then b (one shuffle instruction).
 template <int i0, int i1, int i2, int i3>
-inline Pack Shuffle(Pack a, Pack b) {
+PELLETCAL_SIMD Pack Shuffle(Pack a, Pack b) {
 #if defined(__clang__)
   return __builtin_shufflevector(a, b, i0, i1, i2, i3);
 #else
@@ -52,10 +67,10 @@ inline Pack Shuffle(Pack a, Pack b) {
 }
 
 inline double Abs(double v) { return std::abs(v); }
-inline Pack Abs(Pack v) {
+PELLETCAL_SIMD Pack Abs(Pack v) {
   return std::bit_cast<Pack>(std::bit_cast<PackMask>(v) & (PackMask{} + 0x7fffffffffffffffLL));
 }
-inline WidePack Abs(WidePack v) {
+PELLETCAL_SIMD WidePack Abs(WidePack v) {
   return std::bit_cast<WidePack>(std::bit_cast<WidePackMask>(v) & (WidePackMask{} + 0x7fffffffffffffffLL));
 }
 // Square roots for the hot loops. std::sqrt must set errno for negative arguments (GCC's
@@ -70,29 +85,29 @@ inline double Sqrt(double v) { return std::sqrt(v); }
 // core/ compiles with -fno-math-errno, so GCC turns this lane loop into one vector square
 // root of the width the calling kernel is compiled for (vsqrtpd ymm in the AVX2 clone, two
 // sqrtpd in the baseline one); correctly rounded in every lane either way.
-inline Pack Sqrt(Pack v) {
+PELLETCAL_SIMD Pack Sqrt(Pack v) {
   Pack r;
   for (int l = 0; l < kLanes; ++l) r[l] = __builtin_sqrt(v[l]);
   return r;
 }
-inline WidePack Sqrt(WidePack v) {
+PELLETCAL_SIMD WidePack Sqrt(WidePack v) {
   WidePack r;
   for (int l = 0; l < kWideLanes; ++l) r[l] = __builtin_sqrt(v[l]);
   return r;
 }
 inline double Min(double a, double b) { return b < a ? b : a; }
-inline Pack Min(Pack a, Pack b) { return b < a ? b : a; }
-inline WidePack Min(WidePack a, WidePack b) { return b < a ? b : a; }
+PELLETCAL_SIMD Pack Min(Pack a, Pack b) { return b < a ? b : a; }
+PELLETCAL_SIMD WidePack Min(WidePack a, WidePack b) { return b < a ? b : a; }
 
 // The lanes 0-3 and 4-7 of a wide pack, and the wide pack of two packs: one shuffle each
 // (GCC 12 and clang take __builtin_shufflevector of another length). Through memory they
 // would stall on store forwarding at every block.
-inline Pack LowHalf(WidePack v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); }
-inline Pack HighHalf(WidePack v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); }
-inline WidePack Join(Pack lo, Pack hi) { return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7); }
+PELLETCAL_SIMD Pack LowHalf(WidePack v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); }
+PELLETCAL_SIMD Pack HighHalf(WidePack v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); }
+PELLETCAL_SIMD WidePack Join(Pack lo, Pack hi) { return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7); }
 
-// Loads and stores for the two instantiations of a kernel block: one item (double) or
-// kLanes consecutive items (Pack).
+// Loads and stores for the instantiations of a kernel block: one item (double), kLanes
+// consecutive items (Pack) or kWideLanes (WidePack).
 template <class T>
 struct Lanes;
 
@@ -127,7 +142,7 @@ struct Lanes<Pack> {
   // Built in registers: element-wise insertion through memory would stall on store
   // forwarding when the pack is read back whole.
   static_assert(kLanes == 4);
-  static Pack Gather(const double* a, const std::int32_t* index) {
+  PELLETCAL_SIMD static Pack Gather(const double* a, const std::int32_t* index) {
     return Pack{a[index[0]], a[index[1]], a[index[2]], a[index[3]]};
   }
   template <int kStride>
@@ -167,7 +182,7 @@ struct Lanes<Pack> {
 
 // rows[l] = {a[l], b[l], c[l], d[l]}: the lanes of four packs as four rows (the inverse of
 // GatherRow4's transposition), for adding a block's results to row-wise particle data.
-inline void Transpose4(Pack a, Pack b, Pack c, Pack d, Pack rows[4]) {
+PELLETCAL_SIMD void Transpose4(Pack a, Pack b, Pack c, Pack d, Pack rows[4]) {
   const Pack t0 = Shuffle<0, 4, 2, 6>(a, b);
   const Pack t1 = Shuffle<1, 5, 3, 7>(a, b);
   const Pack t2 = Shuffle<0, 4, 2, 6>(c, d);
@@ -178,7 +193,7 @@ inline void Transpose4(Pack a, Pack b, Pack c, Pack d, Pack rows[4]) {
   rows[3] = Shuffle<2, 3, 6, 7>(t1, t3);
 }
 // The same for eight lanes: rows[0..7], each half transposed on its own.
-inline void Transpose4(WidePack a, WidePack b, WidePack c, WidePack d, Pack rows[8]) {
+PELLETCAL_SIMD void Transpose4(WidePack a, WidePack b, WidePack c, WidePack d, Pack rows[8]) {
   Transpose4(LowHalf(a), LowHalf(b), LowHalf(c), LowHalf(d), rows);
   Transpose4(HighHalf(a), HighHalf(b), HighHalf(c), HighHalf(d), rows + 4);
 }
@@ -186,7 +201,7 @@ inline void Transpose4(WidePack a, WidePack b, WidePack c, WidePack d, Pack rows
 template <>
 struct Lanes<WidePack> {
   static constexpr int kWidth = kWideLanes;
-  static WidePack Gather(const double* a, const std::int32_t* index) {
+  PELLETCAL_SIMD static WidePack Gather(const double* a, const std::int32_t* index) {
     return WidePack{a[index[0]], a[index[1]], a[index[2]], a[index[3]],
                     a[index[4]], a[index[5]], a[index[6]], a[index[7]]};
   }
@@ -222,30 +237,25 @@ struct Lanes<WidePack> {
 };
 
 // row[0..3] += v, one IEEE addition per element.
-inline void AddToRow(double* row, Pack v) { Lanes<Pack>::Store(row, Lanes<Pack>::Load(row) + v); }
+PELLETCAL_SIMD void AddToRow(double* row, Pack v) { Lanes<Pack>::Store(row, Lanes<Pack>::Load(row) + v); }
 
 // Whether any lane of a comparison holds: lets a kernel skip work whose every lane would
 // leave its input unchanged (the result is the same either way).
 inline bool Any(bool mask) { return mask; }
-inline bool Any(PackMask mask) {
+PELLETCAL_SIMD bool Any(PackMask mask) {
   // Folded in registers (two lane swaps and ors); a lane-by-lane loop goes through memory.
   static_assert(kLanes == 4);
-#if defined(__clang__)
   mask |= __builtin_shufflevector(mask, mask, 2, 3, 0, 1);
   mask |= __builtin_shufflevector(mask, mask, 1, 0, 3, 2);
-#else
-  mask |= __builtin_shuffle(mask, PackMask{2, 3, 0, 1});
-  mask |= __builtin_shuffle(mask, PackMask{1, 0, 3, 2});
-#endif
   return mask[0] != 0;
 }
-inline bool Any(WidePackMask mask) {
+PELLETCAL_SIMD bool Any(WidePackMask mask) {
   return Any(__builtin_shufflevector(mask, mask, 0, 1, 2, 3) | __builtin_shufflevector(mask, mask, 4, 5, 6, 7));
 }
 
 // Per-lane choice: a where the mask is set, b elsewhere.
 inline double Select(bool mask, double a, double b) { return mask ? a : b; }
-inline Pack Select(PackMask mask, Pack a, Pack b) { return mask ? a : b; }
-inline WidePack Select(WidePackMask mask, WidePack a, WidePack b) { return mask ? a : b; }
+PELLETCAL_SIMD Pack Select(PackMask mask, Pack a, Pack b) { return mask ? a : b; }
+PELLETCAL_SIMD WidePack Select(WidePackMask mask, WidePack a, WidePack b) { return mask ? a : b; }
 
 }  // namespace pelletcal::core::dem

@@ -79,6 +79,42 @@ class H5File {
   hid_t id_;
 };
 
+// Speed work on the engine must not change a bit of what it computes: a full TPA of the
+// sample pellet with yielding, hardening bonds that break, gravity and mass scaling gives
+// exactly the numbers the engine of commit d7a5506 gave (before the eight-lane bond law,
+// the vector square roots, the skipped flow rule and the register-held force rows), on a
+// processor with AVX-512 (eight lanes) as on one without (four).
+TEST(SimulateCommand, AFullRunGivesThePreviousEnginesNumbersBitForBit) {
+  const TempDir dir;
+  dir.Write("pellet.toml", R"([pellet]
+preset = "sample"
+seed = 8001
+[particle]
+youngs_modulus_gpa = 9.0
+[bond]
+yield_ratio = 0.22
+hardening_ratio = 0.35
+[tpa]
+strain = 0.3
+plate_speed_mm_s = 100.0
+[numerics]
+gravity_m_s2 = 9.81
+mass_scaling = 100.0
+[calibration]
+bond_stiffness_n_m3 = 2.4e11
+critical_stress_pa = 0.73e6
+bond_radius_scale = 0.92
+)");
+  const ProgramOutput r = RunPelletcal({"simulate", "--config", dir.File("pellet.toml"), "--format", "json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json report = json::parse(r.out);
+  EXPECT_EQ(report["steps"].get<long>(), 108647);
+  EXPECT_EQ(report["bonds_final"].get<int>(), 350);
+  EXPECT_EQ(report["tpa"]["hardness_N"].get<double>(), 15.154801283484668);
+  EXPECT_EQ(report["tpa"]["area1_mJ"].get<double>(), 22.89413163346636);
+  EXPECT_EQ(report["tpa"]["gumminess_N"].get<double>(), 0.3271528761066343);
+}
+
 TEST(SimulateCommand, JsonReportHasTheDocumentedKeys) {
   TempDir dir;
   dir.Write("tiny.toml", kTinyPelletToml);

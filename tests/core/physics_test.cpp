@@ -177,19 +177,31 @@ TEST(TpaSimulation, LaneWidthDoesNotChangeABit) {
   config.tpa.strain = 0.25;
   config.tpa.plate_speed_m_s = 0.4;
   config.numerics.gravity_m_s2 = 9.81;
+  struct FourLanes {  // restores eight lanes however the block is left
+    FourLanes() { dem::SetWideLanes(false); }
+    ~FourLanes() { dem::SetWideLanes(true); }
+  };
   for (const int threads : {1, 3}) {
     config.numerics.threads = threads;
     const SimulationResult wide = RunTpaSimulation(config);
-    dem::SetWideLanes(false);
-    const SimulationResult narrow = RunTpaSimulation(config);
-    dem::SetWideLanes(true);
+    SimulationResult narrow;
+    {
+      const FourLanes four;
+      ASSERT_FALSE(dem::UseWideLanes());
+      narrow = RunTpaSimulation(config);
+    }
     ASSERT_EQ(wide.status, RunStatus::kCompleted) << wide.message;
     ASSERT_EQ(narrow.status, RunStatus::kCompleted) << narrow.message;
     ASSERT_GT(wide.breaks.size(), 10u) << "the comparison needs bonds that fail";
     ASSERT_EQ(wide.curve.size(), narrow.curve.size());
     for (std::size_t k = 0; k < wide.curve.size(); ++k) ExpectSameSample(wide.curve[k], narrow.curve[k], k);
     ASSERT_EQ(wide.breaks.size(), narrow.breaks.size());
-    for (std::size_t k = 0; k < wide.breaks.size(); ++k) EXPECT_EQ(wide.breaks[k].time_s, narrow.breaks[k].time_s) << k;
+    for (std::size_t k = 0; k < wide.breaks.size(); ++k) {
+      EXPECT_EQ(wide.breaks[k].time_s, narrow.breaks[k].time_s) << k;
+      EXPECT_EQ(wide.breaks[k].particle_a, narrow.breaks[k].particle_a) << k;
+      EXPECT_EQ(wide.breaks[k].particle_b, narrow.breaks[k].particle_b) << k;
+      EXPECT_EQ(wide.breaks[k].x_m, narrow.breaks[k].x_m) << k;
+    }
     EXPECT_EQ(wide.tpa.metrics.hardness_n, narrow.tpa.metrics.hardness_n);
   }
   EXPECT_TRUE(dem::UseWideLanes());
