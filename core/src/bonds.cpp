@@ -340,8 +340,8 @@ PELLETCAL_KERNEL void BondRangeOf(BondLoop& L, std::size_t begin, std::size_t en
 
 // Eight lanes where the processor has AVX-512 (simd.h, UseWideLanes); four, compiled for
 // AVX2 and for the baseline ISA and chosen at load time, elsewhere.
-PELLETCAL_WIDE_TARGET void RunBondLawWide(BondLoop& L, std::size_t begin,
-                                                              std::size_t end, bool damped, bool masked) {
+PELLETCAL_WIDE_TARGET void RunBondLawWide(BondLoop& L, std::size_t begin, std::size_t end, bool damped,
+                                          bool masked) {
   BondRangeOf<WidePack>(L, begin, end, damped, masked);
 }
 __attribute__((target_clones("avx2", "default"))) void RunBondLawNarrow(BondLoop& L, std::size_t begin,

@@ -528,8 +528,7 @@ PELLETCAL_KERNEL double TouchingGeometryBlock(const PairGeometry& G, int t) {
 // baseline ISA, chosen at load time (identical results, see simd.h). Eight lanes are slower
 // here than four (the pair law gathers its history and radii lane by lane); the bond law
 // uses them (bonds.cpp).
-PELLETCAL_CLONES double TouchingGeometry(const PairGeometry& G,
-                                                                                             int m) {
+PELLETCAL_CLONES double TouchingGeometry(const PairGeometry& G, int m) {
   double max_overlap = 0.0;
   int t = 0;
   for (; t + kLanes <= m; t += kLanes) max_overlap = std::max(max_overlap, TouchingGeometryBlock<Pack>(G, t));
