@@ -580,9 +580,10 @@ double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& 
     touching_i[m] = ci[k];
     touching_j[m] = cj[k];
     m += (in_contact && own) ? 1 : 0;
-    // An open contact's history is multiplied by 0 (as before: -0 stays -0 for a negative
-    // component) only where it is open; a contact seldom changes state, so the branch is
-    // predicted, and the touching ones are not rewritten every step.
+    // Only an open contact's history is multiplied by 0 (the old branch-free form multiplied
+    // every listed pair by 1 or 0; a negative component still becomes -0, as it did). A
+    // contact seldom changes state, so the branch is predicted, and the touching ones are
+    // not rewritten every step.
     if (!in_contact && own) {
       hx[k] *= 0.0;
       hy[k] *= 0.0;
