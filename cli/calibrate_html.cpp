@@ -15,7 +15,6 @@ namespace {
 
 using calibration::CampaignPlan;
 using calibration::CampaignResult;
-using calibration::FactorTable;
 using calibration::MoistureResult;
 using calibration::ResponseStats;
 using calibration::RoundResult;
@@ -144,7 +143,8 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
 
 // One factor against moisture: the reported value of each moisture content (filled when
 // verified, hollow otherwise) and the least-squares trend line over the verified ones.
-std::string ParameterSvg(const CampaignResult& result, const calibration::ParameterTrend* trend, std::size_t f) {
+std::string ParameterSvg(const CampaignResult& result, const calibration::ParameterTrend* trend, std::size_t f,
+                         const calibration::CampaignPlan& plan) {
   const double w = 420, h = 250, left = 70, right = 12, top = 28, bottom = 40;
   const double pw = w - left - right, ph = h - top - bottom;
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -160,7 +160,7 @@ std::string ParameterSvg(const CampaignResult& result, const calibration::Parame
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
     << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>"
-    << XmlEscape(std::string(FactorTable()[f].report_name)) << " against moisture</text>";
+    << XmlEscape(std::string(plan.factors[f]->report_name)) << " against moisture</text>";
   if (!std::isfinite(x_lo)) return s.str() + "</svg>";
   if (x_hi - x_lo < 1) { x_lo -= 1; x_hi += 1; }
   const double pad = y_hi > y_lo ? 0.1 * (y_hi - y_lo) : 0.1 * std::max(std::abs(y_hi), 1e-30);
@@ -194,9 +194,9 @@ std::string ParameterSvg(const CampaignResult& result, const calibration::Parame
   return s.str();
 }
 
-std::string ParameterTable(const CampaignResult& result) {
+std::string ParameterTable(const CampaignResult& result, const calibration::CampaignPlan& plan) {
   std::vector<std::string> header{"moisture (%)", "status"};
-  for (const auto& f : FactorTable()) header.emplace_back(f.report_name);
+  for (const calibration::CalibrationFactor* f : plan.factors) header.emplace_back(f->report_name);
   for (const char* h : {"reported round", "rounds", "runs"}) header.emplace_back(h);
   std::vector<std::vector<std::string>> rows;
   for (const MoistureResult& m : result.results) {
@@ -292,17 +292,17 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
     b << " <a href='#" << Anchor(m.moisture_pct) << "'>" << m.moisture_pct << " %</a>";
   b << "</li></ul></nav>";
   b << "<details><summary>Inputs</summary><pre>" << XmlEscape(inputs) << "</pre></details>";
-  b << "<h2 id='parameters'>Calibrated parameters</h2>" << ParameterTable(result);
+  b << "<h2 id='parameters'>Calibrated parameters</h2>" << ParameterTable(result, plan);
   b << "<h2 id='responses'>Every response, matched or not</h2>"
     << "<p>\u03b4 = (simulated mean \u2212 measured) / measured, with its interval from the pellets of the reported "
        "round; a moisture content is verified only when every matched response's interval lies within \u00b1"
     << XmlEscape(ToleranceText(plan)) << ".</p>" << ResponseTable(result, plan);
   b << "<h2 id='trends'>Parameters against moisture</h2><div class='plots'>";
-  for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+  for (std::size_t f = 0; f < plan.factors.size(); ++f) {
     const calibration::ParameterTrend* trend = nullptr;
     for (const auto& t : trends)
-      if (t.parameter == FactorTable()[f].report_name) trend = &t;
-    b << ParameterSvg(result, trend, f);
+      if (t.parameter == plan.factors[f]->report_name) trend = &t;
+    b << ParameterSvg(result, trend, f, plan);
   }
   b << "</div><h2 id='plots'>Measured and simulated responses</h2><div class='plots'>";
   for (std::size_t k = 0; k < plan.responses.size(); ++k) b << BarsSvg(result, k, plan.responses[k].column);
@@ -325,10 +325,10 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
                         : std::string())
       << ", ANOVA and diagnostics</summary><p>" << XmlEscape(chosen.search.selection_rule) << "</p>";
     ActualCoding coding;
-    for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+    for (std::size_t f = 0; f < plan.factors.size(); ++f) {
       coding.centre.push_back(r.levels[f].centre);
       coding.step.push_back(r.levels[f].step);
-      coding.names.emplace_back(FactorTable()[f].report_name);
+      coding.names.emplace_back(plan.factors[f]->report_name);
     }
     const double alpha = r.coded.size() > 0 ? r.coded.cwiseAbs().maxCoeff() : 1.0;
     for (const auto& model : r.models) b << FitReportHtmlSection(model, coding, alpha);

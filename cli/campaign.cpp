@@ -22,7 +22,6 @@
 namespace pelletcal::cli {
 namespace {
 
-using calibration::FactorTable;
 using calibration::MoistureResult;
 using calibration::PlannedRun;
 using calibration::RoundOutcome;
@@ -195,7 +194,7 @@ class JournalExecutor : public calibration::RunExecutor {
     SimulateInputs inputs = config_.simulation;
     inputs.simulation = run.config;
     inputs.calibration_given = true;
-    inputs.calibration = calibration::ToCalibrationFactors(run.factors);
+    inputs.calibration = calibration::ToCalibrationFactors(config_.plan.factors, run.factors);
     return inputs;
   }
 
@@ -548,9 +547,9 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
   if (m.chosen_round >= 0) {
     const RoundResult& r = m.Chosen();
     nlohmann::json params, coded, predicted, verified, delta, delta_interval, measured;
-    for (std::size_t f = 0; f < FactorTable().size(); ++f) {
-      params[std::string(FactorTable()[f].report_name)] = r.chosen_actual[f];
-      coded[std::string(FactorTable()[f].coded_name)] = r.search.best.x[static_cast<Eigen::Index>(f)];
+    for (std::size_t f = 0; f < plan.factors.size(); ++f) {
+      params[std::string(plan.factors[f]->report_name)] = r.chosen_actual[f];
+      coded[calibration::CodedName(f)] = r.search.best.x[static_cast<Eigen::Index>(f)];
     }
     for (std::size_t k = 0; k < plan.responses.size(); ++k) {
       const auto& name = plan.responses[k].column;
@@ -613,8 +612,8 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
       nlohmann::json rj;
       rj["round"] = r.round;
       nlohmann::json levels = nlohmann::json::object();
-      for (std::size_t f = 0; f < FactorTable().size(); ++f)
-        levels[std::string(FactorTable()[f].report_name)] = {{"centre", r.levels[f].centre}, {"step", r.levels[f].step}};
+      for (std::size_t f = 0; f < plan.factors.size(); ++f)
+        levels[std::string(plan.factors[f]->report_name)] = {{"centre", r.levels[f].centre}, {"step", r.levels[f].step}};
       rj["levels"] = levels;
       rj["design_runs"] = RunsToJson(r.design_runs, &r.coded, plan);
       rj["pooled_runs"] = RunsToJson(r.pooled_runs, &r.pooled_coded, plan);

@@ -13,12 +13,10 @@ namespace pelletcal::cli {
 namespace {
 
 using calibration::DesignLevels;
-using calibration::FactorTable;
-using calibration::kNumFactors;
 
 std::string FactorList() {
   std::string list;
-  for (const auto& f : FactorTable()) list += (list.empty() ? "" : ", ") + std::string(f.key);
+  for (const auto& f : calibration::FactorCatalogue()) list += (list.empty() ? "" : ", ") + std::string(f.key);
   return list;
 }
 
@@ -81,20 +79,41 @@ const toml::table& AsTable(const toml::node& node, const std::string& key, const
   throw UserError(Where(source, node) + ": [" + key + "] must be a table");
 }
 
+// The campaign's factors: the three bond factors and every sub-model factor [factors] names.
+calibration::FactorSet ReadFactorSet(const toml::table& table, const std::string& source) {
+  std::vector<std::string> extra;
+  for (const auto& [key, node] : table) {
+    const std::string name(key.str());
+    const calibration::CalibrationFactor* factor = calibration::FindFactor(name);
+    if (factor == nullptr)
+      throw UserError(Where(source, node) + ": unknown factor 'factors." + name + "' (factors: " + FactorList() + ")");
+    if (!factor->required()) extra.push_back(name);
+  }
+  if (extra.size() > 3)
+    throw UserError(source + ": [factors] names " + std::to_string(extra.size()) +
+                    " sub-model factors; a design takes at most 3 besides the bond factors (k <= 6)");
+  return calibration::MakeFactorSet(extra);
+}
+
 // [factors] or [moisture.N.factors]: bond_stiffness = {centre_n_m3, step_n_m3}, ... in any
 // unit of the factor's dimension (critical_stress: centre_pa, centre_kpa, centre_mpa, ...).
+// `levels` has one entry per factor of `set`; [moisture.N.factors] may only re-level them.
 void ReadFactorLevels(const toml::table& table, const std::string& prefix, const std::string& source,
-                      DesignLevels& levels, bool require_all) {
+                      const calibration::FactorSet& set, DesignLevels& levels, bool require_all) {
   std::set<std::string> seen;
   for (const auto& [key, node] : table) {
     const std::string name(key.str());
     int index = -1;
-    for (int f = 0; f < kNumFactors; ++f)
-      if (name == FactorTable()[static_cast<std::size_t>(f)].key) index = f;
-    if (index < 0)
+    for (std::size_t f = 0; f < set.size(); ++f)
+      if (name == set[f]->key) index = static_cast<int>(f);
+    if (index < 0) {
+      if (calibration::FindFactor(name) != nullptr)
+        throw UserError(Where(source, node) + ": '" + prefix + name + "' is not a factor of this campaign; add [factors." +
+                        name + "] to vary it at every moisture content");
       throw UserError(Where(source, node) + ": unknown factor '" + prefix + name + "' (factors: " + FactorList() + ")");
+    }
     seen.insert(name);
-    const base::Dimension dimension = FactorTable()[static_cast<std::size_t>(index)].dimension;
+    const base::Dimension dimension = set[static_cast<std::size_t>(index)]->dimension;
     const std::string suffixes = SuffixList(dimension);
     bool have_centre = false, have_step = false;
     for (const auto& [field, value] : AsTable(node, prefix + name, source)) {
@@ -119,12 +138,33 @@ void ReadFactorLevels(const toml::table& table, const std::string& prefix, const
       throw UserError(source + ": " + prefix + name + " needs both centre" + suffix + " and step" + suffix);
   }
   if (require_all)
-    for (const auto& f : FactorTable())
-      if (!seen.count(std::string(f.key))) {
-        const std::string suffix = SiSuffix(f.dimension);
-        throw UserError(source + ": [factors." + std::string(f.key) + "] is missing (centre" + suffix + ", step" +
+    for (const calibration::CalibrationFactor* f : set)
+      if (!seen.count(std::string(f->key))) {
+        const std::string suffix = SiSuffix(f->dimension);
+        throw UserError(source + ": [factors." + std::string(f->key) + "] is missing (centre" + suffix + ", step" +
                         suffix + ")");
       }
+}
+
+// A sub-model factor's `simulate` key given a value in a [simulation] table would be silently
+// replaced by the design: refuse it ("particle.friction_sliding", also with a unit suffix).
+void RefuseFactorKeys(const toml::table& simulation, const std::string& where, const calibration::FactorSet& set,
+                      const std::string& source) {
+  for (const calibration::CalibrationFactor* f : set) {
+    if (f->simulation_key.empty()) continue;
+    const std::string key(f->simulation_key);
+    const std::string section = key.substr(0, key.find('.'));
+    const std::string stem = key.substr(key.find('.') + 1);
+    const toml::table* table = simulation[section].as_table();
+    if (table == nullptr) continue;
+    for (const auto& [given, node] : *table) {
+      double to_si = 1.0;
+      if (MatchUnitKey(std::string(given.str()), stem, f->dimension, &to_si))
+        throw UserError(Where(source, node) + ": " + where + "." + section + "." + std::string(given.str()) +
+                        " is the design factor " + std::string(f->key) + " of this campaign; remove it (the design sets it, [factors." +
+                        std::string(f->key) + "])");
+    }
+  }
 }
 
 }  // namespace
@@ -147,7 +187,6 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   CampaignConfig c;
   calibration::CampaignPlan& plan = c.plan;
   plan.source = path;
-  plan.design.num_factors = kNumFactors;
   core::Loading loading = core::Loading::kAxial;
   static const std::set<std::string> kSections{"campaign", "simulation", "factors", "moisture", "responses"};
   for (const auto& [key, node] : root) {
@@ -253,7 +292,12 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
 
   const toml::node_view<toml::node> factors = root["factors"];
   if (!factors) throw UserError(path + ": [factors] is missing (" + FactorList() + ")");
-  ReadFactorLevels(AsTable(*factors.node(), "factors", path), "factors.", path, plan.default_levels, true);
+  const toml::table& factor_table = AsTable(*factors.node(), "factors", path);
+  plan.factors = ReadFactorSet(factor_table, path);
+  plan.design.num_factors = static_cast<int>(plan.factors.size());
+  plan.default_levels.assign(plan.factors.size(), {});
+  ReadFactorLevels(factor_table, "factors.", path, plan.factors, plan.default_levels, true);
+  RefuseFactorKeys(simulation_unresolved, "simulation", plan.factors, path);
   std::map<int, bool> moisture_judge_second_given;
   if (const auto* moisture = root["moisture"].as_table()) {
     for (const auto& [key, node] : *moisture) {
@@ -269,7 +313,8 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       DesignLevels levels = plan.default_levels;
       for (const auto& [sub, subnode] : AsTable(node, "moisture." + m, path)) {
         if (sub.str() == "factors") {
-          ReadFactorLevels(AsTable(subnode, "moisture." + m + ".factors", path), "moisture." + m + ".factors.", path, levels, false);
+          ReadFactorLevels(AsTable(subnode, "moisture." + m + ".factors", path), "moisture." + m + ".factors.", path,
+                           plan.factors, levels, false);
         } else if (sub.str() == "simulation") {
           // The moisture content's material: its keys replace [simulation]'s, the rest is shared.
           const toml::table& over = AsTable(subnode, "moisture." + m + ".simulation", path);
@@ -284,6 +329,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
                 if (std::string(bond_key.str()).rfind(stem, 0) == 0)
                   throw UserError(Where(path, subnode) + ": moisture." + m + ".simulation.bond." + std::string(bond_key.str()) +
                                   " is set by the design's factors; use [moisture." + m + ".factors.*] instead");
+          RefuseFactorKeys(over, "moisture." + m + ".simulation", plan.factors, path);
           toml::table merged = simulation_unresolved;
           MergeSimulateTable(merged, over);
           SimulateInputs inputs = ResolveSimulateTable(merged, path + " [moisture." + m + ".simulation]");

@@ -19,7 +19,6 @@ namespace {
 
 using calibration::CampaignPlan;
 using calibration::CampaignResult;
-using calibration::FactorTable;
 using calibration::ResponseStats;
 using calibration::RoundResult;
 
@@ -45,7 +44,7 @@ std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, 
     return std::isfinite(v) ? FormatNumber(v, full_precision ? 17 : digits) : std::string("-");
   };
   *header = {"moisture_pct", "status"};
-  for (const auto& f : FactorTable()) header->emplace_back(f.report_name);
+  for (const calibration::CalibrationFactor* f : plan.factors) header->emplace_back(f->report_name);
   for (const auto& r : plan.responses) {
     header->push_back(r.column + " measured");
     header->push_back(r.column + " predicted");
@@ -106,7 +105,7 @@ std::string AlignedColumns(const std::vector<std::string>& header, const std::ve
 // response with its signed delta and interval; then what each response column is.
 std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan) {
   std::vector<std::string> header{"moisture %", "status"};
-  for (const auto& f : FactorTable()) header.emplace_back(f.table_header);
+  for (const calibration::CalibrationFactor* f : plan.factors) header.emplace_back(f->table_header);
   for (const char* h : {"rounds", "runs"}) header.emplace_back(h);
   std::vector<std::vector<std::string>> rows;
   for (const auto& m : result.results) {
@@ -240,7 +239,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   const CampaignRun run = RunCampaignFromCli(config, measured, options);
   const CampaignResult& result = run.result;
   const CampaignPlan& plan = config.plan;
-  const std::vector<calibration::ParameterTrend> trends = calibration::FitParameterTrends(result, &plan);
+  const std::vector<calibration::ParameterTrend> trends = calibration::FitParameterTrends(result, plan);
 
   std::vector<std::string> header;
   const auto rows = SummaryRows(result, plan, &header, o.format == Format::kCsv);

@@ -117,8 +117,8 @@ class FakeExecutor : public RunExecutor {
 CampaignPlan Plan() {
   CampaignPlan plan;
   plan.source = "test.toml";
-  plan.design.num_factors = kNumFactors;
-  plan.default_levels = {{{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}}};
+  plan.design.num_factors = 3;
+  plan.default_levels = {{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}};
   plan.responses = {{"hardness_N", core::FindMetric("hardness"), 1.0},
                     {"chewiness_mJ", core::FindMetric("paper_chewiness"), 1.0},
                     {"springiness_mm", core::FindMetric("springiness"), 0.0}};
@@ -982,7 +982,7 @@ TEST(ParameterTrends, FitOnlyVerifiedMoistureContents) {
   add(10, false, {9e9, 9e6, 9.0});  // not verified: must not pull the line
   add(12, true, {2e9, 0.6e6, 1.1});
   add(16, true, {1e9, 0.2e6, 1.1});
-  const std::vector<ParameterTrend> trends = FitParameterTrends(result);
+  const std::vector<ParameterTrend> trends = FitParameterTrends(result, CampaignPlan{});
   ASSERT_EQ(trends.size(), 3u);
   EXPECT_EQ(trends[0].parameter, "bond_stiffness_N_m3");
   EXPECT_EQ(trends[0].based_on_moisture_pct, (std::vector<int>{8, 12, 16}));

@@ -26,7 +26,7 @@ RoundState Missed() {
   s.tolerance_percent = 5.0;
   s.shrink = 0.5;
   s.alpha = 1.682;
-  s.levels = {{{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}}};
+  s.levels = {{2e9, 0.5e9}, {0.75e6, 0.15e6}, {1.1, 0.05}};
   s.search_status = optimize::SearchStatus::kMatched;
   s.chosen = {2.3e9, 0.7e6, 1.12};
   s.matched = {Delta(1.0, 0.5), Delta(-7.5, 1.0)};

@@ -22,20 +22,35 @@ const MeasuredRow& Measured(const std::vector<MeasuredRow>& rows, int moisture) 
   throw PlanError("no measurements for moisture " + std::to_string(moisture) + " %");
 }
 
-void CheckPositive(const doe::Design& design, int moisture, const std::string& source) {
+// Every design point physical before anything runs: each factor inside its range
+// (CalibrationFactor::Physical), and the run's whole configuration valid with them (a
+// sub-model factor may be bound by other settings).
+void CheckPhysical(const CampaignPlan& plan, const doe::Design& design, int moisture) {
   const Eigen::MatrixXd actual = design.Actual();
-  for (Eigen::Index r = 0; r < actual.rows(); ++r)
-    for (Eigen::Index f = 0; f < actual.cols(); ++f)
-      if (!(actual(r, f) > 0.0))
-        throw PlanError(source + ": moisture " + std::to_string(moisture) + " %: factor " +
-                        std::string(FactorTable()[static_cast<std::size_t>(f)].report_name) + " = " +
-                        base::SignificantNumber(actual(r, f)) + " at design point " + std::to_string(r + 1) + " (" +
-                        std::string(FactorTable()[static_cast<std::size_t>(f)].coded_name) + " = " +
-                        base::SignificantNumber(design.coded(r, f), 4) + ") must be > 0; reduce the step or raise the centre");
+  auto where = [&](Eigen::Index r) {
+    return plan.source + ": moisture " + std::to_string(moisture) + " %: design point " + std::to_string(r + 1);
+  };
+  for (Eigen::Index r = 0; r < actual.rows(); ++r) {
+    FactorValues values(static_cast<std::size_t>(actual.cols()));
+    for (Eigen::Index f = 0; f < actual.cols(); ++f) {
+      const CalibrationFactor& factor = *plan.factors.at(static_cast<std::size_t>(f));
+      values[static_cast<std::size_t>(f)] = actual(r, f);
+      if (!factor.Physical(actual(r, f)))
+        throw PlanError(plan.source + ": moisture " + std::to_string(moisture) + " %: factor " +
+                        std::string(factor.report_name) + " = " + base::SignificantNumber(actual(r, f)) +
+                        " at design point " + std::to_string(r + 1) + " (" + CodedName(static_cast<std::size_t>(f)) +
+                        " = " + base::SignificantNumber(design.coded(r, f), 4) + ") must be " +
+                        (factor.minimum_allowed ? ">= " : "> ") + base::SignificantNumber(factor.minimum) +
+                        "; reduce the step or raise the centre");
+    }
+    std::string error;
+    if (!WithFactors(plan.factors, plan.SimulationFor(moisture), values).IsValid(&error))
+      throw PlanError(where(r) + ": " + error + "; reduce the step or move the centre");
+  }
 }
 
 PlannedRun MakeRun(const CampaignPlan& plan, int moisture, std::string key, const FactorValues& actual, std::uint64_t seed) {
-  PlannedRun run{std::move(key), actual, WithFactors(plan.SimulationFor(moisture), actual)};
+  PlannedRun run{std::move(key), actual, WithFactors(plan.factors, plan.SimulationFor(moisture), actual)};
   run.config.pellet.seed = seed;
   return run;
 }
@@ -106,7 +121,7 @@ fit::FitReport FitOnCommonPackings(const RoundResult& rr, const ResponseMapping&
     if (finite) complete.push_back(p);
   }
   const auto n = static_cast<Eigen::Index>(complete.size());
-  Eigen::MatrixXd y(n, k), x(n * k, kNumFactors);
+  Eigen::MatrixXd y(n, k), x(n * k, rr.design_points.cols());
   for (Eigen::Index i = 0; i < n; ++i)
     for (int s = 0; s < k; ++s) {
       x.row(i * k + s) = rr.design_points.row(complete[static_cast<std::size_t>(i)]);
@@ -122,7 +137,7 @@ fit::FitReport FitOnCommonPackings(const RoundResult& rr, const ResponseMapping&
   fit::FitOptions options;
   options.absorbed_df = k - 1;
   fit::FitReport report = fit::FitResponseSurface(x, adjusted, coded_names, resp.column, options);
-  if (report.ok()) blocks->fitted_centre = report.model.Predict(Eigen::VectorXd::Zero(kNumFactors));
+  if (report.ok()) blocks->fitted_centre = report.model.Predict(Eigen::VectorXd::Zero(rr.design_points.cols()));
   return report;
 }
 
@@ -135,7 +150,7 @@ fit::FitReport FitOnOwnPackings(const RoundResult& rr, const ResponseMapping& re
     if (std::isfinite(MetricValue(rr.pooled_runs[r], resp))) pooled_rows.push_back(static_cast<Eigen::Index>(r));
   const Eigen::Index n_design = rr.coded.rows();
   const Eigen::Index n_fit = n_design + static_cast<Eigen::Index>(pooled_rows.size());
-  Eigen::MatrixXd fit_coded(n_fit, kNumFactors);
+  Eigen::MatrixXd fit_coded(n_fit, rr.coded.cols());
   Eigen::VectorXd y(n_fit);
   fit_coded.topRows(n_design) = rr.coded;
   for (Eigen::Index r = 0; r < n_design; ++r) y[r] = MetricValue(rr.design_runs[static_cast<std::size_t>(r)], resp);
@@ -156,7 +171,7 @@ std::vector<fit::FitReport> FitRoundModels(RoundResult& rr, const CampaignPlan& 
                                            std::vector<optimize::NamedResponse>* surfaces,
                                            std::vector<optimize::Target>* targets) {
   std::vector<std::string> coded_names;
-  for (const auto& f : FactorTable()) coded_names.emplace_back(f.coded_name);
+  for (std::size_t f = 0; f < plan.factors.size(); ++f) coded_names.push_back(CodedName(f));
   std::vector<fit::FitReport> models;
   rr.blocks.clear();
   for (const auto& resp : plan.responses) {
@@ -292,8 +307,8 @@ void PlanSecantRound(const CampaignPlan& plan, const MeasuredRow& target, const 
                      double alpha, RoundResult& rr) {
   rr.secant = true;
   rr.levels = first.levels;
-  rr.coded.resize(0, kNumFactors);
-  rr.pooled_coded.resize(0, kNumFactors);
+  rr.coded.resize(0, static_cast<Eigen::Index>(plan.factors.size()));
+  rr.pooled_coded.resize(0, static_cast<Eigen::Index>(plan.factors.size()));
   rr.models = first.models;
   const Eigen::VectorXd& from = previous.search.best.x;
   // Each matched delta in units of its own band: with more targets than factors the step is a
@@ -358,7 +373,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       PlanSecantRound(plan, target, mr.rounds.front(), mr.rounds.back(), jacobian, last_deltas, design.alpha, rr);
       rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
     } else {
-      CheckPositive(design, moisture, plan.source);
+      CheckPhysical(plan, design, moisture);
       rr.coded = design.coded;
 
       // 1-2. The design runs: each with its own packing seed, or (common packings) every
@@ -369,7 +384,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       rr.common_packings = plan.common_packings;
       if (rr.common_packings > 0) {
         rr.design_points = DistinctDesignPoints(design.coded);
-        rr.coded.resize(rr.design_points.rows() * rr.common_packings, kNumFactors);
+        rr.coded.resize(rr.design_points.rows() * rr.common_packings, design.coded.cols());
         for (Eigen::Index p = 0; p < rr.design_points.rows(); ++p)
           for (int s = 0; s < rr.common_packings; ++s) {
             rr.coded.row(p * rr.common_packings + s) = rr.design_points.row(p);
@@ -399,19 +414,19 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
         if (rr.common_packings > 0) {
           for (Eigen::Index i = 0; i < pooled.coded.rows(); ++i)
             if (pooled.coded.row(i).norm() <= 1e-9) centre_runs.push_back(pooled.runs[static_cast<std::size_t>(i)]);
-          rr.pooled_coded.resize(0, kNumFactors);
+          rr.pooled_coded.resize(0, design.coded.cols());
         } else {
           rr.pooled_runs = std::move(pooled.runs);
           rr.pooled_coded = std::move(pooled.coded);
         }
       } else {
-        rr.pooled_coded.resize(0, kNumFactors);
+        rr.pooled_coded.resize(0, design.coded.cols());
       }
       // A round without earlier pellets at its centre (round 1; every round without pooling)
       // would rest its surfaces' level on the k common packings alone, so fresh pellets there
       // set it (plan.level_pellets).
       if (rr.common_packings > 0 && centre_runs.empty() && plan.level_pellets > 0) {
-        const FactorValues centre = ToActual(design.factors, Eigen::VectorXd::Zero(kNumFactors));
+        const FactorValues centre = ToActual(design.factors, Eigen::VectorXd::Zero(design.coded.cols()));
         std::vector<PlannedRun> level_batch;
         for (int i = 0; i < plan.level_pellets; ++i)
           level_batch.push_back(MakeRun(plan, moisture, LevelRunKey(moisture, round, i + 1), centre,
@@ -453,6 +468,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     state.levels = levels;
     state.search_status = rr.search.status;
     state.chosen = rr.chosen_actual;
+    for (const CalibrationFactor* f : plan.factors) state.minimum.push_back(f->minimum);
     state.matched = Matched(rr.responses, plan);
     state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.verification_runs) : 0;
     rr.decision = NextRound(state);
@@ -559,7 +575,7 @@ std::uint64_t RunSeed(std::uint64_t campaign_seed, int moisture, int round, int 
 
 doe::Design MakeRoundDesign(const CampaignPlan& plan, const DesignLevels& levels) {
   doe::CcdOptions ccd = plan.design;
-  ccd.num_factors = kNumFactors;
+  ccd.num_factors = static_cast<int>(plan.factors.size());
   std::string error;
   if (!ccd.IsValid(&error)) throw PlanError(plan.source + ": " + error);
   return doe::MakeCentralComposite(ccd, DesignFactors(levels));
@@ -693,9 +709,10 @@ PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::De
     for (const auto& resp : responses)
       if (resp.matched()) finite = finite && std::isfinite(MetricValue(e.run, resp));
     if (!finite) continue;
-    Eigen::VectorXd x(kNumFactors);
+    const auto k = static_cast<Eigen::Index>(design.factors.size());
+    Eigen::VectorXd x(k);
     double norm2 = 0.0;
-    for (std::size_t f = 0; f < e.actual.size(); ++f) {
+    for (std::size_t f = 0; f < design.factors.size(); ++f) {
       x[static_cast<Eigen::Index>(f)] = design.factors[f].ToCoded(e.actual[f]);
       norm2 += x[static_cast<Eigen::Index>(f)] * x[static_cast<Eigen::Index>(f)];
     }
@@ -704,7 +721,7 @@ PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::De
       pooled.runs.push_back(e.run);
     }
   }
-  pooled.coded.resize(static_cast<Eigen::Index>(points.size()), kNumFactors);
+  pooled.coded.resize(static_cast<Eigen::Index>(points.size()), static_cast<Eigen::Index>(design.factors.size()));
   for (std::size_t i = 0; i < points.size(); ++i) pooled.coded.row(static_cast<Eigen::Index>(i)) = points[i].transpose();
   return pooled;
 }
@@ -749,7 +766,7 @@ void ValidateCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& 
   if (!plan.IsValid(&error)) throw PlanError(plan.source + ": " + error);
   for (int m : moistures) {
     Measured(measured, m);
-    CheckPositive(MakeRoundDesign(plan, plan.LevelsFor(m)), m, plan.source);
+    CheckPhysical(plan, MakeRoundDesign(plan, plan.LevelsFor(m)), m);
   }
 }
 
@@ -773,19 +790,19 @@ CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredR
   return result;
 }
 
-std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result, const CampaignPlan* plan) {
+std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result, const CampaignPlan& plan) {
   std::vector<double> moisture;
   std::vector<FactorValues> values;
   for (const auto& r : result.results) {
     if (r.chosen_round < 0 || !r.verified()) continue;  // only confirmed calibrations make a trend
-    if (plan != nullptr && plan->simulation_by_moisture.count(r.moisture_pct)) continue;  // another material
+    if (plan.simulation_by_moisture.count(r.moisture_pct)) continue;  // another material
     moisture.push_back(r.moisture_pct);
     values.push_back(r.Chosen().chosen_actual);
   }
   std::vector<ParameterTrend> trends;
-  for (std::size_t f = 0; f < FactorTable().size(); ++f) {
+  for (std::size_t f = 0; f < plan.factors.size(); ++f) {
     ParameterTrend t;
-    t.parameter = FactorTable()[f].report_name;
+    t.parameter = plan.factors[f]->report_name;
     std::vector<double> y;
     for (const auto& v : values) y.push_back(v[f]);
     for (double m : moisture) t.based_on_moisture_pct.push_back(static_cast<int>(m));

@@ -1,41 +1,87 @@
 #include "pelletcal/calibration/factors.h"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace pelletcal::calibration {
 
-const std::array<CalibrationFactor, kNumFactors>& FactorTable() {
-  static const std::array<CalibrationFactor, kNumFactors> table{{
-      {"bond_stiffness", base::Dimension::kStiffnessPerArea, "bond_stiffness_N_m3", "k_n N/m^3", "X1",
-       &core::CalibrationFactors::bond_stiffness_n_m3},
-      {"critical_stress", base::Dimension::kStress, "critical_stress_Pa", "sigma_c Pa", "X2",
-       &core::CalibrationFactors::critical_stress_pa},
-      {"bond_radius_scale", base::Dimension::kNone, "bond_radius_scale", "lambda_B", "X3",
-       &core::CalibrationFactors::bond_radius_scale},
-  }};
-  return table;
+const std::vector<CalibrationFactor>& FactorCatalogue() {
+  using base::Dimension;
+  using core::CalibrationFactors;
+  using core::SimulationConfig;
+  static const std::vector<CalibrationFactor> catalogue{
+      {"bond_stiffness", Dimension::kStiffnessPerArea, "bond_stiffness_N_m3", "k_n N/m^3",
+       &CalibrationFactors::bond_stiffness_n_m3},
+      {"critical_stress", Dimension::kStress, "critical_stress_Pa", "sigma_c Pa", &CalibrationFactors::critical_stress_pa},
+      {"bond_radius_scale", Dimension::kNone, "bond_radius_scale", "lambda_B", &CalibrationFactors::bond_radius_scale},
+      // Sub-model factors (issue of the whole TPA profile: the bond parameters alone couple the
+      // first bite's shape to the second bite's strength; docs/calibrate.md "Further factors").
+      {"grain_friction", Dimension::kNone, "grain_friction", "mu", nullptr, "particle.friction_sliding",
+       [](SimulationConfig& c) -> double& { return c.particle.friction_sliding; }, 0.0, true},
+      {"grain_rolling_friction", Dimension::kNone, "grain_rolling_friction", "mu_r", nullptr,
+       "particle.friction_rolling", [](SimulationConfig& c) -> double& { return c.particle.friction_rolling; }, 0.0,
+       true},
+      {"grain_youngs_modulus", Dimension::kStress, "grain_youngs_modulus_Pa", "E Pa", nullptr, "particle.youngs_modulus",
+       [](SimulationConfig& c) -> double& { return c.particle.youngs_modulus_pa; }, 0.0, false},
+      {"bond_yield_ratio", Dimension::kNone, "bond_yield_ratio", "sigma_y/sigma_c", nullptr, "bond.yield_ratio",
+       [](SimulationConfig& c) -> double& { return c.bond.yield_ratio; }, 0.0, false},
+      {"bond_hardening_ratio", Dimension::kNone, "bond_hardening_ratio", "h", nullptr, "bond.hardening_ratio",
+       [](SimulationConfig& c) -> double& { return c.bond.hardening_ratio; }, 0.0, true},
+      {"plate_liquid_bridge_tension", Dimension::kSurfaceTension, "plate_liquid_bridge_tension_N_m", "gamma N/m",
+       nullptr, "plate.liquid_bridge_tension",
+       [](SimulationConfig& c) -> double& { return c.plate_bridge.surface_tension_n_m; }, 0.0, true},
+  };
+  return catalogue;
 }
+
+const CalibrationFactor* FindFactor(std::string_view key) {
+  for (const CalibrationFactor& f : FactorCatalogue())
+    if (f.key == key) return &f;
+  return nullptr;
+}
+
+FactorSet BondFactors() {
+  FactorSet set;
+  for (const CalibrationFactor& f : FactorCatalogue())
+    if (f.required()) set.push_back(&f);
+  return set;
+}
+
+FactorSet MakeFactorSet(const std::vector<std::string>& extra_keys) {
+  for (const std::string& key : extra_keys)
+    if (FindFactor(key) == nullptr) throw std::invalid_argument("unknown factor '" + key + "'");
+  FactorSet set;
+  for (const CalibrationFactor& f : FactorCatalogue())
+    if (f.required() || std::find(extra_keys.begin(), extra_keys.end(), f.key) != extra_keys.end()) set.push_back(&f);
+  return set;
+}
+
+std::string CodedName(std::size_t index) { return "X" + std::to_string(index + 1); }
 
 std::vector<doe::Factor> DesignFactors(const DesignLevels& levels) {
   std::vector<doe::Factor> factors;
   for (std::size_t f = 0; f < levels.size(); ++f)
-    factors.push_back(doe::FactorFromCentreStep(std::string(FactorTable()[f].coded_name), "", levels[f].centre,
-                                                levels[f].step));
+    factors.push_back(doe::FactorFromCentreStep(CodedName(f), "", levels[f].centre, levels[f].step));
   return factors;
 }
 
 FactorValues ToActual(const std::vector<doe::Factor>& factors, const Eigen::VectorXd& coded) {
-  FactorValues actual{};
-  for (std::size_t f = 0; f < actual.size(); ++f) actual[f] = factors.at(f).ToActual(coded[static_cast<Eigen::Index>(f)]);
+  FactorValues actual(factors.size());
+  for (std::size_t f = 0; f < actual.size(); ++f) actual[f] = factors[f].ToActual(coded[static_cast<Eigen::Index>(f)]);
   return actual;
 }
 
-core::CalibrationFactors ToCalibrationFactors(const FactorValues& actual) {
+core::CalibrationFactors ToCalibrationFactors(const FactorSet& set, const FactorValues& actual) {
   core::CalibrationFactors factors;
-  for (std::size_t f = 0; f < actual.size(); ++f) factors.*(FactorTable()[f].field) = actual[f];
+  for (std::size_t f = 0; f < set.size() && f < actual.size(); ++f)
+    if (set[f]->bond_field != nullptr) factors.*(set[f]->bond_field) = actual[f];
   return factors;
 }
 
-core::SimulationConfig WithFactors(core::SimulationConfig base, const FactorValues& actual) {
-  base.bond = core::ToBondParameters(ToCalibrationFactors(actual), base.bond);
+core::SimulationConfig WithFactors(const FactorSet& set, core::SimulationConfig base, const FactorValues& actual) {
+  base.bond = core::ToBondParameters(ToCalibrationFactors(set, actual), base.bond);
+  for (std::size_t f = 0; f < set.size() && f < actual.size(); ++f)
+    if (set[f]->setting != nullptr) set[f]->setting(base) = actual[f];
   return base;
 }
 

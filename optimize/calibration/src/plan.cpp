@@ -43,7 +43,24 @@ bool CampaignPlan::IsValid(std::string* error) const {
     if (error) *error = "simulation." + message;
     return false;
   }
-  if (design.num_factors != kNumFactors) return fail("design.num_factors", design.num_factors, "must be " + std::to_string(kNumFactors));
+  if (factors.size() < 3 || factors.size() > 6)
+    return fail("factors", static_cast<double>(factors.size()), "must be 3..6 (the three bond factors and up to three more)");
+  for (std::size_t f = 0; f < factors.size(); ++f)
+    if (factors[f] == nullptr || (f < 3) != factors[f]->required())
+      return fail("factors", static_cast<double>(f), "must list the three bond factors first");
+  if (design.num_factors != static_cast<int>(factors.size()))
+    return fail("design.num_factors", design.num_factors, "must be " + std::to_string(factors.size()) + " (one per factor)");
+  // A yield-ratio factor would be silently ignored where a yield stress is given (it wins).
+  for (const CalibrationFactor* f : factors)
+    if (f->key == "bond_yield_ratio") {
+      if (simulation.bond.yield_stress_pa > 0.0)
+        return fail("simulation.bond.yield_stress_pa", simulation.bond.yield_stress_pa,
+                    "must be 0 with the factor bond_yield_ratio (a yield stress overrides the ratio)");
+      for (const auto& [moisture, sim] : simulation_by_moisture)
+        if (sim.bond.yield_stress_pa > 0.0)
+          return fail("moisture." + std::to_string(moisture) + ".simulation.bond.yield_stress_pa", sim.bond.yield_stress_pa,
+                      "must be 0 with the factor bond_yield_ratio (a yield stress overrides the ratio)");
+    }
   if (!design.IsValid(&message)) {
     if (error) *error = message;
     return false;
@@ -75,8 +92,10 @@ bool CampaignPlan::IsValid(std::string* error) const {
                 "needs common_packings >= 1 (without common packings every design run has its own packing and the centre runs set the level)");
   if (!(shrink > 0.0 && shrink <= 1.0)) return fail("shrink", shrink, "must be in (0, 1]");
   auto check_levels = [&](const DesignLevels& levels, const std::string& where) {
+    if (levels.size() != factors.size())
+      return fail(where + "*", static_cast<double>(levels.size()), "levels given; need one per factor (" + std::to_string(factors.size()) + ")");
     for (std::size_t f = 0; f < levels.size(); ++f) {
-      const std::string name = where + std::string(FactorTable()[f].key);
+      const std::string name = where + std::string(factors[f]->key);
       if (!std::isfinite(levels[f].centre)) return fail(name + ".centre", levels[f].centre, "must be finite");
       if (!std::isfinite(levels[f].step) || levels[f].step == 0.0) return fail(name + ".step", levels[f].step, "must be finite and non-zero");
     }

@@ -86,7 +86,7 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     ResolutionLevel out;
     out.particle_radius_m = options.particle_radii_m[level];
     out.requested = check.base;
-    core::SimulationConfig config = WithFactors(plan.SimulationFor(result.moisture_pct), chosen.chosen_actual);
+    core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(result.moisture_pct), chosen.chosen_actual);
     config.pellet.particle_radius_m = out.particle_radius_m;
     config.pellet.particle_count = 0;  // from the solid fraction
     if (std::isfinite(check.base.solid_fraction)) config.pellet.solid_fraction = check.base.solid_fraction;

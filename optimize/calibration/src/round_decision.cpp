@@ -87,9 +87,13 @@ RoundDecision NextRound(const RoundState& state) {
     FactorLevels& l = d.next_levels[f];
     l.centre = state.chosen[f];
     if (!unreachable) l.step *= state.shrink;
-    // Keep every design point positive: alpha * |step| < centre.
-    const double limit = 0.9 * l.centre / state.alpha;
-    if (std::abs(l.step) > limit) l.step = std::copysign(limit, l.step);
+    // Keep every design point inside the factor's range: alpha * |step| < centre - minimum.
+    const double minimum = f < state.minimum.size() ? state.minimum[f] : 0.0;
+    const double limit = 0.9 * (l.centre - minimum) / state.alpha;
+    if (limit > 0.0 && std::abs(l.step) > limit) l.step = std::copysign(limit, l.step);
+    // A point on the range's edge (a friction of 0 is allowed) cannot centre a design that
+    // keeps its step: the centre moves inwards by the design's reach instead.
+    if (!(limit > 0.0)) l.centre = minimum + state.alpha * std::abs(l.step) / 0.9;
   }
   return d;
 }

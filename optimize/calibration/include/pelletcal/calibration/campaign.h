@@ -120,6 +120,8 @@ struct RoundState {
   DesignLevels levels{};                      // this round's centre and step
   optimize::SearchStatus search_status = optimize::SearchStatus::kMatched;
   FactorValues chosen{};                      // the verified point, actual units
+  // Each factor's lower bound (CalibrationFactor::minimum; empty: 0): the next design stays above it.
+  std::vector<double> minimum;
   // Every matched response's statistics at the chosen point (delta and its interval).
   std::vector<ResponseStats> matched;
   // Pellets of that verdict that failed (or lack) the quasi-static check, when required.
@@ -141,7 +143,7 @@ struct RoundDecision {
   // The intervals may pass, but a pellet they rest on was not quasi-static.
   bool quasi_static_failed = false;
   // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept
-  // below 0.9 centre / alpha so the next design stays positive.
+  // below 0.9 (centre - minimum) / alpha so the next design stays inside the factors' ranges.
   DesignLevels next_levels{};
   bool continues() const { return outcome == RoundOutcome::kRefine || outcome == RoundOutcome::kRecentre; }
 };
@@ -215,7 +217,7 @@ struct RoundResult {
   Eigen::MatrixXd coded;                   // coded point of every design run, N x k
   std::vector<RunRecord> design_runs;
   // With common packings (k = CampaignPlan::common_packings >= 1): the distinct design points
-  // (P x 3); design run p * k + s is point p on packing s. Empty otherwise.
+  // (P x k factors); design run p * k + s is point p on packing s. Empty otherwise.
   int common_packings = 0;
   Eigen::MatrixXd design_points;
   // One per response (plan order) with common packings; empty otherwise.
@@ -324,13 +326,13 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
 // ---- Trends against moisture ----------------------------------------------------------------
 
 // Least-squares line of one calibrated factor against moisture content, over the verified
-// moisture contents only; with `plan`, over those that share its [simulation] material (a
+// moisture contents that share the plan's [simulation] material (a
 // moisture content with its own, plan.simulation_by_moisture, calibrates other bonds).
 struct ParameterTrend {
-  std::string_view parameter;            // FactorTable()[f].report_name
+  std::string_view parameter;            // plan.factors[f]->report_name
   fit::LineFit line;                     // x = moisture in %, y = factor value (SI)
   std::vector<int> based_on_moisture_pct;
 };
-std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result, const CampaignPlan* plan = nullptr);
+std::vector<ParameterTrend> FitParameterTrends(const CampaignResult& result, const CampaignPlan& plan);
 
 }  // namespace pelletcal::calibration

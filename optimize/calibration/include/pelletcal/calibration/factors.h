@@ -1,14 +1,17 @@
-// The calibration factors: one table says what each factor is (its configuration key, unit,
-// report name) and where it goes in the simulation configuration. The loader, the designs,
-// the reports and the parameter trends all read this table; nothing else spells a factor
-// out.
+// The calibration factors: one catalogue says what each factor can be (its configuration key,
+// unit, report name, physical range) and where it goes in the simulation configuration. The
+// loader, the designs, the reports and the parameter trends all read it; nothing else spells
+// a factor out.
 //
-// The three factors are the paper's Table 3 bond parameters as docs/model.md §2.11-2.12
+// Every campaign varies the paper's three Table 3 bond parameters as docs/model.md §2.11-2.12
 // reads them: bond stiffness k_n = k_t (N/m^3), critical stress sigma_c = tau_c (Pa) and the
-// bond-disc radius scale lambda_B (-).
+// bond-disc radius scale lambda_B (-). A campaign may add sub-model settings as further
+// factors (grain friction, grain modulus, the bond's yield ratio, ...: k = 4..6), which the
+// design then varies with the bond parameters. A campaign's factors are a FactorSet: the three
+// bond factors first, then its extra ones in catalogue order, coded X1..Xk in that order.
 #pragma once
 
-#include <array>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -25,30 +28,55 @@ struct CalibrationFactor {
   base::Dimension dimension;       // unit family of centre and step (base/units.h)
   std::string_view report_name;    // JSON keys, CSV and HTML columns: "bond_stiffness_N_m3"
   std::string_view table_header;   // terminal table: "k_n N/m^3"
-  std::string_view coded_name;     // design and model column: "X1"
-  double core::CalibrationFactors::*field;  // where the value goes (core::ToBondParameters maps it)
+  // The three bond factors: where the value goes in core::CalibrationFactors (core::ToBondParameters
+  // maps it onto the bond); nullptr for a sub-model factor.
+  double core::CalibrationFactors::*bond_field = nullptr;
+  // A sub-model factor: the `simulate` key it replaces ("particle.friction_sliding", without
+  // the unit suffix) and the field it sets; a campaign may not also give that key a value.
+  std::string_view simulation_key;
+  double& (*setting)(core::SimulationConfig&) = nullptr;
+  // Physical range of a design point: value > minimum (>= with minimum_allowed).
+  double minimum = 0.0;
+  bool minimum_allowed = false;
+  bool required() const { return bond_field != nullptr; }
+  bool Physical(double value) const { return minimum_allowed ? value >= minimum : value > minimum; }
 };
 
-inline constexpr int kNumFactors = 3;
-const std::array<CalibrationFactor, kNumFactors>& FactorTable();
+// Every factor a campaign may have, the three required bond factors first.
+const std::vector<CalibrationFactor>& FactorCatalogue();
+// Catalogue entry by [factors] key; nullptr when there is none.
+const CalibrationFactor* FindFactor(std::string_view key);
 
-// Actual (SI) factor values in table order.
-using FactorValues = std::array<double, kNumFactors>;
+// The factors of one campaign, in design order (X1..Xk).
+using FactorSet = std::vector<const CalibrationFactor*>;
+// The three bond factors: the paper's campaign.
+FactorSet BondFactors();
+// The bond factors and the catalogue entries among `extra_keys`, in catalogue order. Throws
+// std::invalid_argument naming an unknown key.
+FactorSet MakeFactorSet(const std::vector<std::string>& extra_keys);
+// "X1", "X2", ...: the coded name of design column `index` (0-based).
+std::string CodedName(std::size_t index);
+
+// Actual (SI) factor values in the set's order.
+using FactorValues = std::vector<double>;
 
 // Coded mapping of one factor: x = centre + step * X (the paper's Table 3 convention).
 struct FactorLevels {
   double centre = 0.0;
   double step = 0.0;
 };
-using DesignLevels = std::array<FactorLevels, kNumFactors>;
+// One per factor of the set, in its order.
+using DesignLevels = std::vector<FactorLevels>;
 
 // The design factors X1..Xk of a round (doe::Factor carries the coded <-> actual mapping).
 std::vector<doe::Factor> DesignFactors(const DesignLevels& levels);
 // Actual values of a coded point through the design's factors.
 FactorValues ToActual(const std::vector<doe::Factor>& factors, const Eigen::VectorXd& coded);
 
-core::CalibrationFactors ToCalibrationFactors(const FactorValues& actual);
-// `base` with the factors applied to its bond parameters (the other bond fields are kept).
-core::SimulationConfig WithFactors(core::SimulationConfig base, const FactorValues& actual);
+// The bond factors among `actual` (a set without all three keeps core's defaults for the others).
+core::CalibrationFactors ToCalibrationFactors(const FactorSet& set, const FactorValues& actual);
+// `base` with the factors applied: the bond factors to its bond parameters (the other bond
+// fields are kept), every sub-model factor to its setting.
+core::SimulationConfig WithFactors(const FactorSet& set, core::SimulationConfig base, const FactorValues& actual);
 
 }  // namespace pelletcal::calibration

@@ -55,12 +55,14 @@ struct CampaignPlan {
   std::string source;                        // the campaign file, for messages
   core::SimulationConfig simulation;         // base run; factors and packing seed vary per run
   std::vector<ResponseMapping> responses;    // at least one matched
-  DesignLevels default_levels;
+  // The design's factors: the three bond factors and any sub-model ones ([factors.*]).
+  FactorSet factors = BondFactors();
+  DesignLevels default_levels;               // one per factor, in `factors`' order
   std::map<int, DesignLevels> levels_by_moisture;  // overrides per moisture content (%)
   // The base run of a moisture content whose material differs from `simulation` (moisture
   // softens the grains and plasticises the binder): [moisture.N.simulation] of the campaign file.
   std::map<int, core::SimulationConfig> simulation_by_moisture;
-  // The design of every round: k = kNumFactors; alpha rule, alpha and centre points from the file.
+  // The design of every round: k = factors.size(); alpha rule, alpha and centre points from the file.
   doe::CcdOptions design;
   optimize::Region region = optimize::Region::kBox;
   // Verification pellets are added `replicates` at a time until every matched delta's
