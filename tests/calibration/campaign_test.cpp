@@ -63,7 +63,9 @@ class FakeExecutor : public RunExecutor {
       EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun || common) << "seed used twice: " << run.key;
       if (rerun) rerun_speeds.push_back(run.config.tpa.plate_speed_m_s);
       if (rerun) rerun_windows.push_back(run.config.analysis.averaging_window_s);
+      for (std::size_t f = 3; f < run.factors.size(); ++f) sub_model_values[run.key].push_back(run.factors[f]);
       Responses r = model_(bond.normal_stiffness_n_m3, bond.critical_normal_stress_pa, bond.disc_scale);
+      if (sub_model) sub_model(run.config, r);
       // Finer spheres do 10 % more work per 0.1 mm of radius removed (a resolution effect).
       r.area1_j *= 1.0 + (0.4e-3 - run.config.pellet.particle_radius_m) / 1e-3;
       base::Xoshiro256StarStar rng(run.config.pellet.seed);
@@ -101,6 +103,9 @@ class FakeExecutor : public RunExecutor {
   std::set<std::uint64_t> seeds;
   std::map<std::string, std::uint64_t> seed_of;  // packing seed of every run, by key
   std::map<std::string, FactorValues> factors_of;  // actual factor values of every run, by key
+  // Responses of a sub-model setting (a fourth factor), applied after the bond model.
+  std::function<void(const core::SimulationConfig&, Responses&)> sub_model;
+  std::map<std::string, FactorValues> sub_model_values;  // factors X4.. of every run, by key
   std::map<std::uint64_t, std::array<double, 2>> offsets_of_seed;  // packing effect: hardness N, work mJ
   double packing_offset_n = 0.0, packing_offset_j = 0.0;  // SD of the additive packing effect
   double run_noise_n = 0.0, run_noise_j = 0.0;            // SD of each run's own noise
@@ -555,6 +560,82 @@ TEST(Campaign, BadDesignPointsStopBeforeAnyRun) {
   }
   EXPECT_TRUE(executor.keys.empty());
   EXPECT_THROW(RunCampaign(plan, {Target(10, Quadratic(2e9, 0.1e6, 1.1))}, {12}, executor), PlanError);  // no row for 12 %
+}
+
+// A fourth factor on a sub-model key: the grains' friction, which the fake model's hardness
+// and work depend on. The design is the k = 4 CCD, every run carries its friction in its
+// configuration, and the target, reachable only with the friction the bond factors cannot
+// mimic, is verified.
+TEST(Campaign, ASubModelFactorIsDesignedAppliedAndCalibrated) {
+  CampaignPlan plan = Plan();
+  plan.factors = MakeFactorSet({"grain_friction"});
+  plan.design.num_factors = 4;
+  plan.default_levels.push_back({0.35, 0.1});
+  FakeExecutor executor(Quadratic);
+  executor.sub_model = [](const core::SimulationConfig& c, Responses& r) {
+    const double mu = c.particle.friction_sliding;
+    r.hardness_n *= 1.0 + 0.8 * (mu - 0.35);
+    r.area1_j *= 1.0 - 1.5 * (mu - 0.35) + 2.0 * (mu - 0.35) * (mu - 0.35);
+  };
+  Responses truth = Quadratic(2.2e9, 0.8e6, 1.12);
+  core::SimulationConfig at_truth;
+  at_truth.particle.friction_sliding = 0.41;
+  executor.sub_model(at_truth, truth);
+  const CampaignResult result = RunCampaign(plan, {Target(10, truth)}, {}, executor);
+  const MoistureResult& m = result.results.at(0);
+  EXPECT_EQ(m.status, MoistureStatus::kVerified);
+  const RoundResult& r = m.Chosen();
+  const doe::Design design = MakeRoundDesign(plan, plan.default_levels);
+  EXPECT_EQ(design.coded.cols(), 4);
+  EXPECT_EQ(r.design_runs.size(), static_cast<std::size_t>(design.coded.rows()));
+  EXPECT_EQ(r.design_runs.size(), 36u);  // 16 factorial + 8 axial + 12 centre points (orthogonal rotatable, k = 4)
+  ASSERT_EQ(r.chosen_actual.size(), 4u);
+  // Every design run got its friction from the design: the coded X4 column, in actual units.
+  std::set<double> frictions;
+  for (Eigen::Index i = 0; i < design.coded.rows(); ++i) {
+    const std::string key = r.design_runs[static_cast<std::size_t>(i)].key;
+    ASSERT_EQ(executor.sub_model_values.at(key).size(), 1u);
+    EXPECT_DOUBLE_EQ(executor.sub_model_values.at(key)[0], 0.35 + 0.1 * design.coded(i, 3)) << key;
+    frictions.insert(executor.sub_model_values.at(key)[0]);
+  }
+  EXPECT_EQ(frictions.size(), 5u);  // -alpha, -1, 0, +1, +alpha
+  EXPECT_LT(r.decision.largest_delta_percent, plan.tolerance_percent);
+  for (const RunRecord& run : r.confirmation_runs)
+    EXPECT_EQ(executor.sub_model_values.at(run.key)[0], r.chosen_actual[3]);
+  // The trends name the fourth factor by its report name.
+  const std::vector<ParameterTrend> trends = FitParameterTrends(result, plan);
+  ASSERT_EQ(trends.size(), 4u);
+  EXPECT_EQ(trends[3].parameter, "grain_friction");
+}
+
+TEST(Campaign, ASubModelDesignPointOutsideItsRangeStopsBeforeAnyRun) {
+  CampaignPlan plan = Plan();
+  plan.factors = MakeFactorSet({"grain_friction"});
+  plan.design.num_factors = 4;
+  plan.default_levels.push_back({0.1, 0.1});  // friction 0.1 - 2 x 0.1 < 0 at the axial points
+  FakeExecutor executor(Quadratic);
+  try {
+    RunCampaign(plan, {Target(10, Quadratic(2e9, 0.75e6, 1.1))}, {}, executor);
+    FAIL() << "expected PlanError";
+  } catch (const PlanError& e) {
+    EXPECT_NE(std::string(e.what()).find("grain_friction"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("X4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(">= 0"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(executor.keys.empty());
+  // Levels that do not match the factors, and a yield ratio that a yield stress would override.
+  plan.default_levels.pop_back();
+  std::string error;
+  EXPECT_FALSE(plan.IsValid(&error));
+  EXPECT_NE(error.find("one per factor"), std::string::npos) << error;
+  plan = Plan();
+  plan.factors = MakeFactorSet({"bond_yield_ratio"});
+  plan.design.num_factors = 4;
+  plan.default_levels.push_back({0.2, 0.02});
+  EXPECT_TRUE(plan.IsValid(&error)) << error;
+  plan.simulation.bond.yield_stress_pa = 1e5;
+  EXPECT_FALSE(plan.IsValid(&error));
+  EXPECT_NE(error.find("bond_yield_ratio"), std::string::npos) << error;
 }
 
 TEST(RunSeed, IsStableAndDistinct) {

@@ -183,5 +183,31 @@ TEST(NextRound, OutcomeNamesAreDistinct) {
   EXPECT_EQ(RoundOutcomeName(RoundOutcome::kStop), "stop");
 }
 
+TEST(NextRound, TheNextDesignStaysAboveEachFactorsMinimum) {
+  // A fourth factor that may be 0 (the grains' friction): the step is kept below 0.9 of the
+  // distance to the minimum over alpha, and a chosen point on the minimum moves the centre in.
+  RoundState s = Missed();
+  s.levels.push_back({0.3, 0.1});
+  s.minimum = {0.0, 0.0, 0.0, 0.0};
+  s.chosen.push_back(0.12);
+  RoundDecision d = NextRound(s);
+  ASSERT_EQ(d.next_levels.size(), 4u);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].centre, 0.12);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.05);  // halved, and 1.682 x 0.05 < 0.9 x 0.12
+  s.chosen[3] = 0.05;
+  d = NextRound(s);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.9 * 0.05 / 1.682);
+  EXPECT_GT(d.next_levels[3].centre - s.alpha * d.next_levels[3].step, 0.0);
+  s.chosen[3] = 0.0;  // on the edge of its range
+  d = NextRound(s);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.05);
+  EXPECT_GT(d.next_levels[3].centre - s.alpha * d.next_levels[3].step, 0.0);
+  // A minimum other than 0 counts from the minimum.
+  s.minimum[3] = 0.04;
+  s.chosen[3] = 0.06;
+  d = NextRound(s);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.9 * 0.02 / 1.682);
+}
+
 }  // namespace
 }  // namespace pelletcal::calibration

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 #include <thread>
 
 #include "run_program.h"
@@ -459,6 +460,66 @@ TEST(CalibrateCommand, AMoistureContentsOwnMaterialIsUsedForItsRunsOnly) {
   bad("typo.toml", "\n[moisture.12.simulation.particle]\nyoungs_modulus_gp = 1.0\n", "youngs_modulus_gp");
   bad("preset.toml", "\n[moisture.12.simulation.pellet]\npreset = \"paper\"\n", "moisture.12.simulation");
   bad("section.toml", "\n[moisture.12.simulations.particle]\nyoungs_modulus_gpa = 1.0\n", "moisture.12.simulations");
+}
+
+// A fourth factor on a sub-model key ([factors.grain_friction]): the k = 4 design varies the
+// grains' friction in every run file, and the reports name it; its `simulate` key may then not
+// be given a value anywhere in the campaign.
+TEST(CalibrateCommand, ASubModelFactorReachesEveryRunAndEveryReport) {
+  TempDir dir;
+  const std::string four = VariantConfig(
+      dir, "four.toml",
+      {{"max_rounds = 3", "max_rounds = 1"},
+       {"friction_sliding = 0.5\n", "\n"},
+       {"\\[responses\\]", "[factors.grain_friction]\ncentre = 0.4\nstep = 0.1\n\n[responses]"}});
+  std::vector<std::string> args = CalibrateArgs(dir, four);
+  args.insert(args.end(), {"--html", dir.File("report.html")});
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json m = json::parse(r.out)["results"][0];
+  const double mu = m["parameters"]["grain_friction"].get<double>();
+  EXPECT_GE(mu, 0.4 - 2.0 * 0.1 - 1e-12);
+  EXPECT_LE(mu, 0.4 + 2.0 * 0.1 + 1e-12);
+  EXPECT_LE(std::abs(m["coded"]["X4"].get<double>()), 2.0 + 1e-9);
+  std::set<double> frictions;
+  int design = 0;
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs"))) {
+    const std::string name = e.path().filename().string();
+    const double f = RunFileSetting(e.path().string(), "particle.friction_sliding");
+    if (name.find("-design-") != std::string::npos) {
+      ++design;
+      frictions.insert(f);
+    } else {
+      EXPECT_DOUBLE_EQ(f, mu) << name;  // verification pellets at the chosen friction
+    }
+  }
+  EXPECT_EQ(design, 36);  // the orthogonal rotatable CCD for 4 factors
+  EXPECT_EQ(frictions.size(), 5u) << "-alpha, -1, 0, +1, +alpha";
+  EXPECT_NE(ReadFile(dir.File("report.html")).find("grain_friction"), std::string::npos);
+
+  const auto bad = [&](const std::string& name, const std::vector<std::pair<std::string, std::string>>& edits,
+                       const std::string& needle) {
+    TempDir clean;
+    ExpectCleanFailure(RunPelletcal(CalibrateArgs(clean, VariantConfig(clean, name, edits))), clean, needle);
+  };
+  // The factor's key given a value as well: the design would silently replace it.
+  bad("both.toml", {{"\\[responses\\]", "[factors.grain_friction]\ncentre = 0.4\nstep = 0.1\n\n[responses]"}},
+      "simulation.particle.friction_sliding is the design factor grain_friction");
+  bad("over.toml",
+      {{"friction_sliding = 0.5\n", "\n"},
+       {"\\[responses\\]", "[factors.grain_friction]\ncentre = 0.4\nstep = 0.1\n\n[responses]"},
+       {"$", "\n[moisture.10.simulation.particle]\nfriction_sliding = 0.3\n"}},
+      "moisture.10.simulation.particle.friction_sliding is the design factor grain_friction");
+  // A moisture content may re-level the campaign's factors, not add one of its own.
+  bad("extra.toml", {{"$", "\n[moisture.10.factors.grain_rolling_friction]\ncentre = 0.1\nstep = 0.02\n"}},
+      "'moisture.10.factors.grain_rolling_friction' is not a factor of this campaign");
+  bad("unknown.toml", {{"\\[responses\\]", "[factors.grain_frction]\ncentre = 0.4\nstep = 0.1\n\n[responses]"}},
+      "unknown factor 'factors.grain_frction'");
+  // Friction 0.1 - 2 x 0.1 < 0 at an axial point (alpha = 2 for k = 4).
+  bad("negative.toml",
+      {{"friction_sliding = 0.5\n", "\n"},
+       {"\\[responses\\]", "[factors.grain_friction]\ncentre = 0.1\nstep = 0.1\n\n[responses]"}},
+      "factor grain_friction = -0.1 at design point");
 }
 
 TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {
