@@ -69,7 +69,7 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
 // Force-displacement curves at the reported point of one moisture content: every verification
 // and confirmation run (thin), the mean of their first downstroke with its 95 % band, and the
 // measured hardness with its SD at the end of the stroke when hardness is a response.
-std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& plan) {
+std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& plan, const MeasuredCurveComparison* curve) {
   const double w = 520, h = 300, left = 55, bottom = 40, top = 25;
   std::vector<calibration::RunRecord> runs = r.verification_runs;
   runs.insert(runs.end(), r.confirmation_runs.begin(), r.confirmation_runs.end());
@@ -87,6 +87,8 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
       max_f = std::max(max_f, run.force_n[i]);
     }
   if (std::isfinite(measured)) max_f = std::max(max_f, measured + measured_sd);
+  if (curve != nullptr)
+    for (double f : curve->distance.measured_n) max_f = std::max(max_f, f);
   if (!(max_d > 0)) max_d = 1;
   if (!(max_f > 0)) max_f = 1;
   max_f *= 1.1;
@@ -135,6 +137,20 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
     legend_y += 14;
     s << "<text x='" << legend_x << "' y='" << legend_y << "'>\u25cf measured hardness " << FormatNumber(measured, 4)
       << " \u00b1 " << FormatNumber(measured_sd, 3) << " N (SD)</text>";
+  }
+  // The measured curve's first downstroke from its trigger, drawn on the pellets' stroke: the
+  // distance compares the two on the normalised stroke s = d / d_turn.
+  if (curve != nullptr && !band.displacement_m.empty()) {
+    const calibration::CurveDistance& d = curve->distance;
+    const double stroke_mm = band.displacement_m.back() * 1e3;
+    s << "<polyline class='measured-curve' fill='none' stroke-width='2' stroke='black' stroke-dasharray='5,3' points='";
+    for (std::size_t p = 0; p < d.stroke.size(); ++p)
+      s << FormatNumber(px(d.stroke[p] * stroke_mm), 5) << "," << FormatNumber(py(d.measured_n[p]), 5) << " ";
+    s << "'/>";
+    legend_y += 14;
+    s << "<text x='" << legend_x << "' y='" << legend_y << "'>- - measured curve " << XmlEscape(curve->file)
+      << " on the pellets' stroke: RMS distance of the mean " << FormatOrDash(d.relative_percent, 3) << " % of its peak ["
+      << FormatOrDash(d.low_percent, 3) << ", " << FormatOrDash(d.high_percent, 3) << "]</text>";
   }
   s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
     << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
@@ -281,7 +297,7 @@ std::string RoundsList(const MoistureResult& m, const CampaignPlan& plan) {
 std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPlan& plan,
                                   const std::vector<calibration::ParameterTrend>& trends,
                                   const std::vector<calibration::ResolutionCheck>& resolution,
-                                  const std::string& inputs) {
+                                  const std::string& inputs, const MeasuredCurves& curves) {
   std::ostringstream b;
   b << "<nav><b>Contents</b><ul><li><a href='#parameters'>Calibrated parameters</a></li>"
     << "<li><a href='#responses'>Every response, matched or not</a></li>"
@@ -307,7 +323,10 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
   b << "</div><h2 id='plots'>Measured and simulated responses</h2><div class='plots'>";
   for (std::size_t k = 0; k < plan.responses.size(); ++k) b << BarsSvg(result, k, plan.responses[k].column);
   b << "</div><h3>Force-displacement curves at the reported point</h3><div class='plots'>";
-  for (const auto& m : result.results) b << CurvesSvg(m.Chosen(), m.moisture_pct, plan);
+  for (const auto& m : result.results) {
+    const auto curve = curves.find(m.moisture_pct);
+    b << CurvesSvg(m.Chosen(), m.moisture_pct, plan, curve == curves.end() ? nullptr : &curve->second);
+  }
   b << "</div>";
   if (!resolution.empty())
     b << "<h2 id='resolution'>Resolution check</h2><p>The reported parameters re-simulated with finer spheres on "

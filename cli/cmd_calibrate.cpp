@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -13,6 +14,8 @@
 #include "commands.h"
 #include "common.h"
 #include "fit_report.h"
+#include "pelletcal/calibration/curve_band.h"
+#include "tpa_curve_file.h"
 
 namespace pelletcal::cli {
 namespace {
@@ -27,6 +30,7 @@ struct CalibrateOptions {
   std::vector<int> moistures;
   std::vector<double> predict_moisture;
   std::vector<double> resolution_mm;  // --resolution-check radii (mm)
+  std::vector<std::string> measured_curves;  // --measured-curve M=FILE
   int resolution_pellets = 0;         // --resolution-pellets (0: the campaign's replicates)
   int jobs = 1;
   Format format = Format::kTable;
@@ -170,13 +174,39 @@ int RunCalibrate(const CalibrateOptions& o) {
   if (o.jobs < 1) throw UserError("--jobs = " + std::to_string(o.jobs) + " must be >= 1");
   for (double m : o.predict_moisture)
     if (!(m > 0 && m < 100)) throw UserError("--predict-moisture = " + FormatNumber(m) + " must be in (0, 100)");
+  // --measured-curve M=FILE: read (and so checked) before anything runs.
+  std::map<int, std::pair<std::string, core::TpaCurve>> measured_curves;
+  for (const std::string& given : o.measured_curves) {
+    const auto eq = given.find('=');
+    int moisture = 0;
+    bool valid = eq != std::string::npos && eq > 0 && eq + 1 < given.size();
+    if (valid) {
+      try {
+        std::size_t used = 0;
+        moisture = std::stoi(given.substr(0, eq), &used);
+        valid = used == eq && moisture > 0 && moisture < 100;
+      } catch (const std::exception&) {
+        valid = false;
+      }
+    }
+    if (!valid) throw UserError("--measured-curve '" + given + "' must be MOISTURE=FILE, e.g. 8=curve_8pct.csv");
+    if (measured_curves.count(moisture))
+      throw UserError("--measured-curve gives moisture " + std::to_string(moisture) + " % twice");
+    const std::string file = given.substr(eq + 1);
+    measured_curves[moisture] = {file, ReadCurveFile(file, {}).curve};
+  }
   // Outputs are checked before hours of simulation, not after; none may be an input.
   const std::string archive_path =
       o.archive.empty() ? std::filesystem::path(o.config).stem().string() + ".h5" : o.archive;
   CheckOutputPaths({{"-o", o.output, OutputKindOf(o.format)},
                     {"--html", o.html, OutputKind::kHtml},
                     {"--archive", archive_path, OutputKind::kCampaignArchive}},
-                   {o.config, o.measurements}, o.force);
+                   [&] {
+                     std::vector<std::string> inputs{o.config, o.measurements};
+                     for (const auto& [moisture, curve] : measured_curves) inputs.push_back(curve.first);
+                     return inputs;
+                   }(),
+                   o.force);
   if (IsStdStream(o.html) && (o.output.empty() || IsStdStream(o.output)))
     throw UserError("--html - and the table both on standard output: give -o FILE for the table");
   {
@@ -196,6 +226,22 @@ int RunCalibrate(const CalibrateOptions& o) {
     bool found = false;
     for (const auto& r : measured) found |= r.moisture_pct == m;
     if (!found) throw UserError(o.measurements + ": no measurements for --moisture " + std::to_string(m));
+  }
+  for (const auto& [moisture, curve] : measured_curves) {
+    const bool calibrated = moistures.empty() ? std::any_of(measured.begin(), measured.end(),
+                                                            [&](const auto& r) { return r.moisture_pct == moisture; })
+                                              : std::find(moistures.begin(), moistures.end(), moisture) != moistures.end();
+    if (!calibrated)
+      throw UserError("--measured-curve " + std::to_string(moisture) + "=" + curve.first + ": moisture " +
+                      std::to_string(moisture) + " % is not calibrated by this command");
+    // The comparison needs a first downstroke above the trigger: say so now, not after the campaign.
+    try {
+      calibration::CurveDistanceOptions check;
+      check.trigger_force_n = config.plan.SimulationFor(moisture).tpa.trigger_force_n;
+      calibration::FirstDownstrokeDistance({}, curve.second.displacement_m, curve.second.force_n, check);
+    } catch (const std::invalid_argument& e) {
+      throw UserError("--measured-curve " + curve.first + ": " + e.what());
+    }
   }
   CampaignOptions options;
   options.moistures = moistures;
@@ -240,6 +286,29 @@ int RunCalibrate(const CalibrateOptions& o) {
   const CampaignResult& result = run.result;
   const CampaignPlan& plan = config.plan;
   const std::vector<calibration::ParameterTrend> trends = calibration::FitParameterTrends(result, plan);
+  // Each measured curve against the pellets of its moisture content's reported point.
+  MeasuredCurves curves;
+  for (const auto& m : result.results) {
+    const auto given = measured_curves.find(m.moisture_pct);
+    if (given == measured_curves.end() || m.chosen_round < 0) continue;
+    std::vector<calibration::RunRecord> pellets = m.Chosen().verification_runs;
+    pellets.insert(pellets.end(), m.Chosen().confirmation_runs.begin(), m.Chosen().confirmation_runs.end());
+    calibration::CurveDistanceOptions distance;
+    distance.trigger_force_n = plan.SimulationFor(m.moisture_pct).tpa.trigger_force_n;
+    distance.confidence = plan.confidence;
+    distance.seed = plan.seed;
+    curves[m.moisture_pct] = {given->second.first,
+                              calibration::FirstDownstrokeDistance(pellets, given->second.second.displacement_m,
+                                                                   given->second.second.force_n, distance)};
+  }
+  const auto curve_text = [&](int moisture, const MeasuredCurveComparison& c) {
+    const calibration::CurveDistance& d = c.distance;
+    return "moisture " + std::to_string(moisture) + " %: measured curve " + c.file +
+           ": first downstroke from the trigger on the normalised stroke, RMS distance of the mean of " +
+           std::to_string(d.runs) + " pellets " + Fmt(d.relative_percent, 3) + " % of the measured peak " +
+           Fmt(d.measured_peak_n, 4) + " N [" + Fmt(d.low_percent, 3) + ", " + Fmt(d.high_percent, 3) + "] (" +
+           FormatNumber(100 * d.confidence) + " % bootstrap; reported, not matched)\n";
+  };
 
   std::vector<std::string> header;
   const auto rows = SummaryRows(result, plan, &header, o.format == Format::kCsv);
@@ -247,7 +316,22 @@ int RunCalibrate(const CalibrateOptions& o) {
   if (o.format == Format::kJson) {
     nlohmann::json j;
     j["results"] = nlohmann::json::array();
-    for (const auto& m : result.results) j["results"].push_back(MoistureResultToJson(m, plan, false));
+    for (const auto& m : result.results) {
+      nlohmann::json mj = MoistureResultToJson(m, plan, false);
+      if (const auto c = curves.find(m.moisture_pct); c != curves.end()) {
+        const calibration::CurveDistance& d = c->second.distance;
+        mj["measured_curve"] = {{"file", c->second.file},
+                                {"part", "first downstroke from the trigger, normalised stroke"},
+                                {"pellets", d.runs},
+                                {"measured_peak_N", FiniteOrNull(d.measured_peak_n)},
+                                {"rms_distance_N", FiniteOrNull(d.rms_n)},
+                                {"rms_distance_percent_of_peak", FiniteOrNull(d.relative_percent)},
+                                {"interval_percent", {FiniteOrNull(d.low_percent), FiniteOrNull(d.high_percent)}},
+                                {"confidence", d.confidence},
+                                {"matched", false}};
+      }
+      j["results"].push_back(mj);
+    }
     j["wall_s"] = result.wall_s;
     j["common_packings"] = plan.common_packings;
     j["level_pellets"] = plan.level_pellets;
@@ -296,6 +380,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       out << "\n";
     }
     for (const auto& check : run.resolution) out << ResolutionCheckText(check, plan);
+    for (const auto& [moisture, c] : curves) out << curve_text(moisture, c);
     for (const auto& m : result.results)
       for (const auto& r : m.rounds)
         if (r.common_packings > 0)
@@ -307,7 +392,7 @@ int RunCalibrate(const CalibrateOptions& o) {
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
     text = out.str();
   }
-  if (!o.html.empty()) WriteOutput(o.html, CalibrationHtmlReport(result, plan, trends, run.resolution, o.command_line));
+  if (!o.html.empty()) WriteOutput(o.html, CalibrationHtmlReport(result, plan, trends, run.resolution, o.command_line, curves));
   WriteOutput(o.output, WithVersionRecord(o.format, o.output, o.command_line, text));
   bool all_verified = true;
   for (const auto& m : result.results) all_verified &= m.verified();
@@ -337,6 +422,9 @@ void AddCalibrateCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--resolution-pellets", o->resolution_pellets,
                   "Pellets per finer radius of --resolution-check (default: the campaign's replicates)");
+  cmd->add_option("--measured-curve", o->measured_curves,
+                  "MOISTURE=FILE: a measured TPA curve (any file `tpa` reads) to compare with the mean first downstroke "
+                  "of that moisture content's pellets (repeatable)");
   AddFormatOption(cmd, &o->format);
   cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically; - for standard output)");
   cmd->add_flag("--force", o->force, "Replace existing output files (or a foreign --archive) even when they are not of their kind");

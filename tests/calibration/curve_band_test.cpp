@@ -65,5 +65,85 @@ TEST(CurveBand, GridEndsAtTheShortestStrokeAndSkipsRunsWithoutACurve) {
   EXPECT_THROW(FirstDownstrokeBand(runs, 1), std::invalid_argument);
 }
 
+// sqrt(mean of s^2) over s = p / (P - 1), p = 0 .. P - 1: the RMS of a straight line F = c s
+// is c times this.
+double RmsOfUnitRamp(int points) { return std::sqrt((2.0 * points - 1.0) / (6.0 * (points - 1.0))); }
+
+TEST(CurveDistance, StraightLinesOnTheNormalisedStrokeGiveTheAnalyticDistance) {
+  // Pellets F = a_i d to a 2 mm stroke; a measured pellet slightly taller (2.1 mm stroke) with
+  // slope b. On s = d / stroke the mean simulated line is mean(a) 2 mm s, the measured one
+  // b 2.1 mm s, so the RMS is |mean(a) 2 - b 2.1| mm x RmsOfUnitRamp and the peak b 2.1 mm.
+  const std::vector<double> slopes = {9000.0, 10000.0, 11500.0, 12000.0};
+  std::vector<RunRecord> runs;
+  for (const double a : slopes) runs.push_back(TwoCycles(a, 2e-3));
+  const RunRecord measured = TwoCycles(9500.0, 2.1e-3, 80);
+  CurveDistanceOptions options;
+  options.trigger_force_n = 0.0;
+  options.points = 51;
+  const CurveDistance d = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
+  EXPECT_EQ(d.runs, 4);
+  const double mean_a = (9000.0 + 10000.0 + 11500.0 + 12000.0) / 4.0;
+  const double peak = 9500.0 * 2.1e-3;
+  EXPECT_NEAR(d.measured_peak_n, peak, 1e-12);
+  EXPECT_NEAR(d.rms_n, std::abs(mean_a * 2e-3 - peak) * RmsOfUnitRamp(51), 1e-12);
+  EXPECT_NEAR(d.relative_percent, 100.0 * d.rms_n / peak, 1e-12);
+  EXPECT_LE(d.low_percent, d.relative_percent);
+  EXPECT_GE(d.high_percent, d.relative_percent);
+  ASSERT_EQ(d.stroke.size(), 51u);
+  EXPECT_NEAR(d.mean_n.back(), mean_a * 2e-3, 1e-12);
+  EXPECT_NEAR(d.measured_n[25], 0.5 * peak, 1e-12);
+  // The same runs and seed give the same interval; the second cycle (10x the force) never enters.
+  const CurveDistance again = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
+  EXPECT_EQ(again.low_percent, d.low_percent);
+  EXPECT_EQ(again.high_percent, d.high_percent);
+  // A measured curve equal to every pellet's is at distance 0.
+  const CurveDistance same = FirstDownstrokeDistance({runs[1], runs[1]}, runs[1].displacement_m, runs[1].force_n, options);
+  EXPECT_EQ(same.rms_n, 0.0);
+  EXPECT_EQ(same.high_percent, 0.0);
+}
+
+TEST(CurveDistance, TheBootstrapIntervalHasTheWidthOfTheMeansStandardError) {
+  // 40 pellets whose slopes scatter by SD s: far from a zero distance the distance is linear in
+  // mean(a), so its interval is about +- 1.96 s / sqrt(40) in slope, i.e. that x stroke x
+  // RmsOfUnitRamp relative to the measured peak.
+  std::vector<double> slopes;
+  for (int i = 0; i < 40; ++i) slopes.push_back(10000.0 + 1500.0 * std::sin(1.7 * i + 0.3));
+  std::vector<RunRecord> runs;
+  for (const double a : slopes) runs.push_back(TwoCycles(a, 2e-3));
+  const RunRecord measured = TwoCycles(7000.0, 2e-3);
+  CurveDistanceOptions options;
+  options.trigger_force_n = 0.0;
+  options.resamples = 20000;
+  const CurveDistance d = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
+  const fit::MeanInterval m = fit::ComputeMeanInterval(slopes);
+  const double se_percent = m.sd / std::sqrt(40.0) * 2e-3 * RmsOfUnitRamp(options.points) / (7000.0 * 2e-3) * 100.0;
+  EXPECT_NEAR((d.high_percent - d.low_percent) / 2.0, 1.96 * se_percent, 0.12 * 1.96 * se_percent);
+  EXPECT_NEAR((d.high_percent + d.low_percent) / 2.0, d.relative_percent, 0.2 * se_percent);
+}
+
+TEST(CurveDistance, EachCurveStartsAtItsTrigger) {
+  // A measured curve that records 0.5 mm of approach before contact: cut at its trigger it is
+  // the pellets' line again, to within the sample where the trigger falls.
+  RunRecord measured;
+  for (int i = 0; i <= 400; ++i) {
+    const double d = 2.5e-3 * i / 400.0;
+    measured.displacement_m.push_back(d);
+    measured.force_n.push_back(d <= 0.5e-3 ? 0.0 : 10000.0 * (d - 0.5e-3));
+  }
+  const std::vector<RunRecord> runs = {TwoCycles(10000.0, 2e-3, 400), TwoCycles(10000.0, 2e-3, 400)};
+  CurveDistanceOptions options;
+  options.trigger_force_n = 0.2;
+  const CurveDistance d = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
+  EXPECT_LT(d.relative_percent, 0.5);
+  // Without the trigger the approach counts and the curves differ by a fifth of the stroke.
+  options.trigger_force_n = 0.0;
+  EXPECT_GT(FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options).relative_percent, 5.0);
+  // A measured curve that never reaches its trigger cannot be compared.
+  options.trigger_force_n = 1e3;
+  EXPECT_THROW(FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options), std::invalid_argument);
+  options.trigger_force_n = 0.2;
+  EXPECT_EQ(FirstDownstrokeDistance({}, measured.displacement_m, measured.force_n, options).runs, 0);
+}
+
 }  // namespace
 }  // namespace pelletcal::calibration

@@ -41,6 +41,11 @@ std::string VariantConfig(const TempDir& dir, const std::string& name,
   return dir.File(name);
 }
 
+std::vector<std::string> WithArgs(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
 // The results without the fields that legitimately differ between two runs.
 json Comparable(json j) {
   j.erase("wall_s");
@@ -520,6 +525,65 @@ TEST(CalibrateCommand, ASubModelFactorReachesEveryRunAndEveryReport) {
       {{"friction_sliding = 0.5\n", "\n"},
        {"\\[responses\\]", "[factors.grain_friction]\ncentre = 0.1\nstep = 0.1\n\n[responses]"}},
       "factor grain_friction = -0.1 at design point");
+}
+
+// --measured-curve M=FILE: the reference curve (tests/data/tpa, piecewise linear, its first
+// downstroke from the 0.2 N trigger at 0 mm to 15 N at 2 mm) against the reported point's
+// pellets: in every report, the same on a resumed run, and refused when it cannot be used.
+TEST(CalibrateCommand, AMeasuredCurveIsComparedWithTheReportedPellets) {
+  TempDir dir;
+  const std::string curve = DataPath("tpa/reference_curve_mm.csv");
+  const std::string one_round = VariantConfig(dir, "one.toml", {{"max_rounds = 3", "max_rounds = 1"}});
+  std::vector<std::string> args = CalibrateArgs(dir, one_round);
+  args.insert(args.end(), {"--measured-curve", "10=" + curve, "--html", dir.File("report.html")});
+  const ProgramOutput r = RunPelletcal(args);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json m = json::parse(r.out)["results"][0];
+  ASSERT_TRUE(m.contains("measured_curve")) << m.dump();
+  const json& c = m["measured_curve"];
+  EXPECT_EQ(c["file"], curve);
+  EXPECT_DOUBLE_EQ(c["measured_peak_N"].get<double>(), 15.0);
+  int pellets = 0;
+  for (const json& d : m["round_decisions"])
+    if (d["round"] == m["round"])
+      pellets = d["verification_run_count"].get<int>() + d["confirmation_run_count"].get<int>();
+  EXPECT_GT(pellets, 0);
+  EXPECT_EQ(c["pellets"].get<int>(), pellets);
+  const double d = c["rms_distance_percent_of_peak"].get<double>();
+  EXPECT_GT(d, 0.0);
+  EXPECT_LE(c["interval_percent"][0].get<double>(), d);
+  EXPECT_GE(c["interval_percent"][1].get<double>(), d);
+  EXPECT_EQ(c["matched"], false);
+  const std::string html = ReadFile(dir.File("report.html"));
+  EXPECT_NE(html.find("class='measured-curve'"), std::string::npos);
+  EXPECT_NE(html.find("RMS distance of the mean"), std::string::npos);
+  // Resumed from the journal: the same pellets, the same seeded bootstrap.
+  const ProgramOutput again = RunPelletcal(args);
+  EXPECT_EQ(json::parse(again.out)["results"][0]["measured_curve"], c);
+  // The terminal table says it too.
+  std::vector<std::string> table = args;
+  *std::find(table.begin(), table.end(), "json") = "table";
+  const ProgramOutput text = RunPelletcal(table);
+  EXPECT_NE(text.out.find("measured curve " + curve), std::string::npos) << text.out;
+
+  TempDir clean;  // nothing may be written by a refused command
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", curve})), clean,
+                     "must be MOISTURE=FILE");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "12=" + curve})), clean,
+                     "moisture 12 % is not calibrated");
+  ExpectCleanFailure(
+      RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=" + clean.File("none.csv")})), clean,
+      "none.csv");
+  clean.Write("flat.csv", "time [s],displacement [mm],force [N]\n0,0,0\n1,1,0.1\n2,2,0.1\n");
+  ExpectCleanFailure(
+      RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=" + clean.File("flat.csv")})), clean,
+      "trigger force");
+  // An output may not replace the curve it reads.
+  clean.Write("mine.csv", ReadFile(curve));
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round),
+                                           {"--measured-curve", "10=" + clean.File("mine.csv"), "-o", clean.File("mine.csv")})),
+                     clean, "mine.csv");
+  EXPECT_EQ(ReadFile(clean.File("mine.csv")), ReadFile(curve));
 }
 
 TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {

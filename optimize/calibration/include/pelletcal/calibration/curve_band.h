@@ -4,6 +4,7 @@
 // measurements.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "pelletcal/calibration/campaign.h"
@@ -22,5 +23,35 @@ struct CurveBand {
 // curve, or fewer than 2 samples before the turn, are left out. `points` >= 2 grid points;
 // force linear between samples.
 CurveBand FirstDownstrokeBand(const std::vector<RunRecord>& runs, int points = 60, double confidence = 0.95);
+
+// A measured force-displacement curve against the simulated pellets at one point: the first
+// downstroke of each curve from its trigger (the first sample at or above trigger_force_n, its
+// displacement taken as 0) to its turn, on the normalised stroke s = d / d_turn in [0, 1], so
+// the comparison is of the curve's shape and level, not of the specimen's height (a pellet of
+// 6.9 mm and one of 6.8 mm both travel 30 %). The distance is the RMS over s of the mean
+// simulated force minus the measured one, relative to the measured peak; its interval is a
+// percentile bootstrap over the pellets (seeded: the same runs give the same interval).
+struct CurveDistance {
+  int runs = 0;                          // simulated pellets with a usable first downstroke
+  double measured_peak_n = fit::kNaN;    // largest measured force of the first downstroke
+  double rms_n = fit::kNaN;              // RMS over s of mean simulated - measured
+  double relative_percent = fit::kNaN;   // rms_n / measured_peak_n * 100
+  double low_percent = fit::kNaN, high_percent = fit::kNaN;  // its interval (NaN below 2 pellets)
+  double confidence = 0.95;
+  std::vector<double> stroke;            // s, `points` values from 0 to 1
+  std::vector<double> measured_n;        // measured force at each s
+  std::vector<double> mean_n;            // mean simulated force at each s
+};
+struct CurveDistanceOptions {
+  int points = 101;                      // >= 2
+  double trigger_force_n = 0.2;          // >= 0: where each curve starts
+  double confidence = 0.95;              // in (0, 1)
+  int resamples = 2000;                  // bootstrap resamples, >= 100
+  std::uint64_t seed = 1;
+};
+// Throws std::invalid_argument when the measured curve has no first downstroke of at least two
+// samples above its trigger (the message says which); runs that have none are left out.
+CurveDistance FirstDownstrokeDistance(const std::vector<RunRecord>& runs, const std::vector<double>& measured_displacement_m,
+                                      const std::vector<double>& measured_force_n, const CurveDistanceOptions& options = {});
 
 }  // namespace pelletcal::calibration
