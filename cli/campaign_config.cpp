@@ -1,5 +1,6 @@
 #include "campaign_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -169,10 +170,37 @@ void RefuseFactorKeys(const toml::table& simulation, const std::string& where, c
 
 }  // namespace
 
-void SetLoading(CampaignConfig& config, core::Loading loading) {
+void SetLoadings(CampaignConfig& config, const std::vector<core::Loading>& loadings) {
+  if (loadings.empty()) throw UserError("no loading direction given");
+  const core::Loading loading = loadings.front();
   config.plan.simulation.pellet.loading = loading;
   config.simulation.simulation.pellet.loading = loading;
   for (auto& [moisture, simulation] : config.plan.simulation_by_moisture) simulation.pellet.loading = loading;
+  config.plan.responses = config.responses;
+  config.plan.loadings.clear();
+  if (loadings.size() > 1) {
+    try {
+      config.plan = calibration::WithJointLoadings(config.plan, loadings);
+    } catch (const calibration::PlanError& e) {
+      throw UserError(e.what());
+    }
+  }
+}
+
+std::vector<core::Loading> ParseLoadings(const std::string& text, const std::string& what) {
+  std::vector<core::Loading> loadings;
+  std::stringstream in(text);
+  std::string one;
+  while (std::getline(in, one, ',')) {
+    if (one != "axial" && one != "radial")
+      throw UserError(what + " = '" + text + "' must be axial, radial or axial,radial");
+    const core::Loading l = one == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+    if (std::find(loadings.begin(), loadings.end(), l) != loadings.end())
+      throw UserError(what + " = '" + text + "' names " + one + " twice");
+    loadings.push_back(l);
+  }
+  if (loadings.empty()) throw UserError(what + " = '" + text + "' must be axial, radial or axial,radial");
+  return loadings;
 }
 
 CampaignConfig LoadCampaignConfig(const std::string& path) {
@@ -187,7 +215,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   CampaignConfig c;
   calibration::CampaignPlan& plan = c.plan;
   plan.source = path;
-  core::Loading loading = core::Loading::kAxial;
+  std::vector<core::Loading> loadings{core::Loading::kAxial};
   static const std::set<std::string> kSections{"campaign", "simulation", "factors", "moisture", "responses"};
   for (const auto& [key, node] : root) {
     if (!kSections.count(std::string(key.str())))
@@ -200,9 +228,14 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
       const std::string k(key.str());
       const std::string full = "campaign." + k;
       if (k == "loading") {
-        const std::string v = String(node, full, path);
-        if (v != "axial" && v != "radial") throw UserError(Where(path, node) + ": " + full + " = '" + v + "' must be axial or radial");
-        loading = v == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+        // "axial", "radial", "axial,radial" or ["axial", "radial"] (both: calibrated jointly).
+        std::string v;
+        if (const toml::array* list = node.as_array()) {
+          for (const toml::node& item : *list) v += (v.empty() ? "" : ",") + String(item, full, path);
+        } else {
+          v = String(node, full, path);
+        }
+        loadings = ParseLoadings(v, Where(path, node) + ": " + full);
       } else if (k == "replicates") {
         const auto v = Integer(node, full, path);
         if (v < 1 || v > 100) throw UserError(Where(path, node) + ": " + full + " = " + std::to_string(v) + " must be in 1..100");
@@ -288,7 +321,9 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   const bool judge_second_given = static_cast<bool>(simulation["quasi_static"]["judge_second_compression"]);
   c.simulation = ResolveSimulateTable(simulation, path);
   plan.simulation = c.simulation.simulation;
-  SetLoading(c, loading);
+  const core::Loading loading = loadings.front();
+  plan.simulation.pellet.loading = loading;
+  c.simulation.simulation.pellet.loading = loading;
 
   const toml::node_view<toml::node> factors = root["factors"];
   if (!factors) throw UserError(path + ": [factors] is missing (" + FactorList() + ")");
@@ -399,71 +434,96 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   }
   for (auto& [moisture, moisture_simulation] : plan.simulation_by_moisture)
     if (!moisture_judge_second_given[moisture]) moisture_simulation.quasi_static.judge_second_compression = second_needed;
+  c.responses = plan.responses;
+  SetLoadings(c, loadings);
   std::string error;
   if (!plan.IsValid(&error)) throw UserError(path + ": " + error);
   return c;
 }
 
 std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, const calibration::CampaignPlan& plan) {
-  // First pass: the header, to learn which optional columns (loading, SDs) are present.
+  // First pass: the header, to learn which optional columns (loading, SDs) are present. A joint
+  // plan's responses share the file's columns: "radial_hardness_N" reads hardness_N of the
+  // radial rows.
   const cli::Table header = ReadCsvTable(path, {"moisture_pct"});
   std::vector<std::string> numeric{"moisture_pct"};
-  std::map<std::string, std::string> sd_column;
-  std::set<std::string> not_measured;  // reported-only responses without a measured column
+  std::map<std::string, std::string> sd_column;  // by measured column
+  std::set<std::string> not_measured;            // reported-only responses without a measured column
   for (const auto& r : plan.responses) {
-    if (header.ColumnIndex(r.column) < 0 && !r.matched()) {
-      not_measured.insert(r.column);
+    const std::string column = r.MeasuredColumn();
+    if (header.ColumnIndex(column) < 0 && !r.matched()) {
+      not_measured.insert(column);
       continue;
     }
-    if (header.ColumnIndex(r.column) < 0) header.Column(r.column);  // throws naming the column
-    numeric.push_back(r.column);
-    const auto underscore = r.column.rfind('_');
-    const std::string stem = underscore == std::string::npos ? r.column : r.column.substr(0, underscore);
-    for (const std::string& candidate : {r.column + "_sd", stem + "_sd"})
+    if (header.ColumnIndex(column) < 0) header.Column(column);  // throws naming the column
+    if (std::find(numeric.begin(), numeric.end(), column) != numeric.end()) continue;
+    numeric.push_back(column);
+    const auto underscore = column.rfind('_');
+    const std::string stem = underscore == std::string::npos ? column : column.substr(0, underscore);
+    for (const std::string& candidate : {column + "_sd", stem + "_sd"})
       if (header.ColumnIndex(candidate) >= 0) {
-        sd_column[r.column] = candidate;
+        sd_column[column] = candidate;
         numeric.push_back(candidate);
         break;
       }
   }
   const cli::Table table = ReadCsvTable(path, numeric);
   const bool has_loading = table.ColumnIndex("loading") >= 0;
-  const std::string wanted = plan.simulation.pellet.loading == core::Loading::kRadial ? "radial" : "axial";
-  std::vector<calibration::MeasuredRow> rows;
-  std::set<int> seen;
+  std::vector<core::Loading> wanted = plan.loadings;
+  if (wanted.empty()) wanted.push_back(plan.simulation.pellet.loading);
+  if (wanted.size() > 1 && !has_loading)
+    throw UserError(path + ": a joint calibration (loading " + std::string(calibration::LoadingName(wanted[0])) + "," +
+                    std::string(calibration::LoadingName(wanted[1])) + ") needs a 'loading' column");
+  std::string wanted_text;
+  for (core::Loading l : wanted) wanted_text += (wanted_text.empty() ? "" : " and ") + std::string(calibration::LoadingName(l));
+  std::map<int, calibration::MeasuredRow> by_moisture;
+  std::vector<int> order;                          // moisture contents in file order
+  std::map<int, std::set<std::string>> seen;       // moisture -> directions read
   const int moisture_col = table.ColumnIndex("moisture_pct");
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const std::string where = path + ":" + std::to_string(table.line_numbers[r]);
+    core::Loading loading = wanted.front();
     if (has_loading) {
-      const std::string loading = table.cells[r][static_cast<std::size_t>(table.ColumnIndex("loading"))];
-      if (loading != "axial" && loading != "radial")
-        throw UserError(where + ": column 'loading' value '" + loading + "' must be axial or radial");
-      if (loading != wanted) continue;
+      const std::string text = table.cells[r][static_cast<std::size_t>(table.ColumnIndex("loading"))];
+      if (text != "axial" && text != "radial")
+        throw UserError(where + ": column 'loading' value '" + text + "' must be axial or radial");
+      loading = text == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
+      if (std::find(wanted.begin(), wanted.end(), loading) == wanted.end()) continue;
     }
+    const std::string direction(calibration::LoadingName(loading));
     const double m = table.rows[r][static_cast<std::size_t>(moisture_col)];
     if (!(m > 0 && m < 100) || std::abs(m - std::round(m)) > 1e-9)
       throw UserError(where + ": moisture_pct = " + FormatNumber(m) + " must be a whole percentage in 1..99");
-    calibration::MeasuredRow row;
-    row.moisture_pct = static_cast<int>(std::lround(m));
-    if (!seen.insert(row.moisture_pct).second)
-      throw UserError(where + ": moisture_pct = " + std::to_string(row.moisture_pct) + " appears twice for " + wanted + " loading");
+    const int moisture = static_cast<int>(std::lround(m));
+    if (!seen[moisture].insert(direction).second)
+      throw UserError(where + ": moisture_pct = " + std::to_string(moisture) + " appears twice for " + direction + " loading");
+    if (!by_moisture.count(moisture)) order.push_back(moisture);
+    calibration::MeasuredRow& row = by_moisture[moisture];
+    row.moisture_pct = moisture;
     for (const auto& resp : plan.responses) {
-      if (not_measured.count(resp.column)) continue;
-      const double v = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(resp.column))];
+      if (resp.joint && resp.loading != loading) continue;
+      const std::string column = resp.MeasuredColumn();
+      if (not_measured.count(column)) continue;
+      const double v = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(column))];
       if (!(v > 0))
-        throw UserError(where + ": column '" + resp.column + "' = " + FormatNumber(v) + " must be > 0 (a measured target)");
+        throw UserError(where + ": column '" + column + "' = " + FormatNumber(v) + " must be > 0 (a measured target)");
       row.mean[resp.column] = v;
-      if (sd_column.count(resp.column)) {
-        const double sd = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(sd_column[resp.column]))];
+      if (sd_column.count(column)) {
+        const double sd = table.rows[r][static_cast<std::size_t>(table.ColumnIndex(sd_column[column]))];
         if (!(sd >= 0))
-          throw UserError(where + ": column '" + sd_column[resp.column] + "' = " + FormatNumber(sd) +
+          throw UserError(where + ": column '" + sd_column[column] + "' = " + FormatNumber(sd) +
                           " must be >= 0 (a standard deviation)");
         row.sd[resp.column] = sd;
       }
     }
-    rows.push_back(row);
   }
-  if (rows.empty()) throw UserError(path + ": no rows for " + wanted + " loading");
+  std::vector<calibration::MeasuredRow> rows;
+  for (int moisture : order) {
+    // A joint calibration matches both directions: a moisture content with one row is not calibrated.
+    if (seen[moisture].size() < wanted.size()) continue;
+    rows.push_back(by_moisture[moisture]);
+  }
+  if (rows.empty()) throw UserError(path + ": no rows for " + wanted_text + " loading");
   return rows;
 }
 

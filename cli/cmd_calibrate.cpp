@@ -166,11 +166,7 @@ std::string Csv(const std::vector<std::string>& header, const std::vector<std::v
 
 int RunCalibrate(const CalibrateOptions& o) {
   CampaignConfig config = LoadCampaignConfig(o.config);
-  if (!o.loading.empty()) {
-    if (o.loading != "axial" && o.loading != "radial")
-      throw UserError("--loading '" + o.loading + "' must be axial or radial");
-    SetLoading(config, o.loading == "radial" ? core::Loading::kRadial : core::Loading::kAxial);
-  }
+  if (!o.loading.empty()) SetLoadings(config, ParseLoadings(o.loading, "--loading"));
   if (o.jobs < 1) throw UserError("--jobs = " + std::to_string(o.jobs) + " must be >= 1");
   for (double m : o.predict_moisture)
     if (!(m > 0 && m < 100)) throw UserError("--predict-moisture = " + FormatNumber(m) + " must be in (0, 100)");
@@ -411,7 +407,8 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--measurements", o->measurements, "Measured TPA table (CSV: loading, moisture_pct, response columns)")
       ->required();
   cmd->add_option("--moisture", o->moistures, "Moisture content(s) in percent to calibrate (default: all measured)");
-  cmd->add_option("--loading", o->loading, "axial or radial (default: from the configuration)");
+  cmd->add_option("--loading", o->loading,
+                  "axial, radial, or axial,radial to calibrate one parameter set against both (default: from the configuration)");
   cmd->add_option("--jobs", o->jobs, "Simulations run at once (default 1)");
   cmd->add_option("--archive", o->archive, "Campaign archive (HDF5; default <config name>.h5); rerun to resume");
   cmd->add_option("--predict-moisture", o->predict_moisture, "Also print the parameters the trend lines give at this moisture content");

@@ -2,6 +2,7 @@
 // parameters it receives: the campaign logic (design, fits, search, verification, rounds,
 // pooling, seeds) is checked without a DEM run or the program.
 #include "pelletcal/calibration/campaign.h"
+#include "pelletcal/calibration/joint_loading.h"
 #include "pelletcal/calibration/resolution.h"
 
 #include <gtest/gtest.h>
@@ -60,7 +61,11 @@ class FakeExecutor : public RunExecutor {
       // on common packings ("-design-NN-pS"); nothing else may.
       const bool rerun = run.key.find("-slow") != std::string::npos;
       const bool common = std::regex_search(run.key, std::regex("-design-[0-9]+-p[0-9]+"));
-      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun || common) << "seed used twice: " << run.key;
+      // A joint calibration simulates each pellet in every direction: the radial one shares its seed.
+      const bool other_direction = run.key.size() > 7 && run.key.compare(run.key.size() - 7, 7, "-radial") == 0;
+      EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun || common || other_direction)
+          << "seed used twice: " << run.key;
+      loading_of[run.key] = run.config.pellet.loading;
       if (rerun) rerun_speeds.push_back(run.config.tpa.plate_speed_m_s);
       if (rerun) rerun_windows.push_back(run.config.analysis.averaging_window_s);
       for (std::size_t f = 3; f < run.factors.size(); ++f) sub_model_values[run.key].push_back(run.factors[f]);
@@ -106,6 +111,7 @@ class FakeExecutor : public RunExecutor {
   // Responses of a sub-model setting (a fourth factor), applied after the bond model.
   std::function<void(const core::SimulationConfig&, Responses&)> sub_model;
   std::map<std::string, FactorValues> sub_model_values;  // factors X4.. of every run, by key
+  std::map<std::string, core::Loading> loading_of;       // loading direction of every run, by key
   std::map<std::uint64_t, std::array<double, 2>> offsets_of_seed;  // packing effect: hardness N, work mJ
   double packing_offset_n = 0.0, packing_offset_j = 0.0;  // SD of the additive packing effect
   double run_noise_n = 0.0, run_noise_j = 0.0;            // SD of each run's own noise
@@ -636,6 +642,94 @@ TEST(Campaign, ASubModelDesignPointOutsideItsRangeStopsBeforeAnyRun) {
   plan.simulation.bond.yield_stress_pa = 1e5;
   EXPECT_FALSE(plan.IsValid(&error));
   EXPECT_NE(error.find("bond_yield_ratio"), std::string::npos) << error;
+}
+
+// One parameter set against both loading directions: a fake pellet that is harder and works
+// more across its diameter, in a way the three bond factors reach together (radial hardness
+// 1.8 x axial + 2 lambda_B N). Every run is simulated axially and radially on the same packing,
+// the six responses are matched per direction, and the point found is the one that makes both
+// rows true.
+TEST(Campaign, BothLoadingDirectionsAreCalibratedWithOneParameterSet) {
+  CampaignPlan plan = WithJointLoadings(Plan(), {core::Loading::kAxial, core::Loading::kRadial});
+  ASSERT_EQ(plan.responses.size(), 6u);
+  EXPECT_EQ(plan.responses[0].column, "axial_hardness_N");
+  EXPECT_EQ(plan.responses[3].column, "radial_hardness_N");
+  EXPECT_EQ(plan.responses[3].MeasuredColumn(), "hardness_N");
+  EXPECT_EQ(plan.responses[3].MetricKey(), "radial_hardness");
+  std::string error;
+  ASSERT_TRUE(plan.IsValid(&error)) << error;
+  plan.tolerance_percent = 2.0;
+  const auto radial = [](const core::SimulationConfig& c, Responses& r) {
+    if (c.pellet.loading != core::Loading::kRadial) return;
+    r.hardness_n = 1.8 * r.hardness_n + 2.0 * c.bond.disc_scale;
+    r.area1_j = 1.5 * r.area1_j + 1e-3 * c.bond.critical_normal_stress_pa / 1e6;
+  };
+  FakeExecutor executor(Quadratic);
+  executor.sub_model = radial;
+  core::SimulationConfig truth_config;
+  truth_config.bond.disc_scale = 1.12;
+  truth_config.bond.critical_normal_stress_pa = 0.8e6;
+  const Responses axial = Quadratic(2.2e9, 0.8e6, 1.12);
+  Responses across = axial;
+  truth_config.pellet.loading = core::Loading::kRadial;
+  radial(truth_config, across);
+  MeasuredRow target = Target(10, axial);
+  MeasuredRow both;
+  both.moisture_pct = 10;
+  for (const auto& [column, value] : target.mean) both.mean["axial_" + column] = value;
+  const MeasuredRow target_radial = Target(10, across);
+  for (const auto& [column, value] : target_radial.mean) both.mean["radial_" + column] = value;
+  const CampaignResult result = RunCampaign(plan, {both}, {}, executor);
+  const MoistureResult& m = result.results.at(0);
+  const RoundResult& r = m.Chosen();
+  EXPECT_EQ(m.status, MoistureStatus::kVerified) << r.decision.largest_delta_percent;
+  ASSERT_EQ(r.responses.size(), 6u);
+  EXPECT_NEAR(r.responses[3].mean, across.hardness_n, 0.02 * across.hardness_n);
+  EXPECT_NEAR(r.responses[4].mean, across.area1_j * 1e3, 0.02 * across.area1_j * 1e3);
+  // Every campaign run was simulated in both directions, on one packing, at one speed.
+  EXPECT_EQ(executor.keys.size(), 2 * static_cast<std::size_t>(m.runs));
+  for (const RunRecord& run : r.design_runs) {
+    EXPECT_EQ(executor.loading_of.at(run.key + "-axial"), core::Loading::kAxial);
+    EXPECT_EQ(executor.loading_of.at(run.key + "-radial"), core::Loading::kRadial);
+    EXPECT_EQ(executor.seed_of.at(run.key + "-axial"), executor.seed_of.at(run.key + "-radial"));
+    EXPECT_TRUE(run.metrics_si.count("radial_hardness"));
+  }
+  EXPECT_EQ(executor.expected, 2 * m.runs);
+}
+
+TEST(JointLoading, AMergedRunIsQuasiStaticAndOkOnlyWhenEveryDirectionIs) {
+  RunRecord axial, radial;
+  axial.ok = radial.ok = true;
+  axial.metrics_si = {{"hardness", 10.0}, {"qs_pass", 1.0}, {"solid_fraction", 0.6}};
+  radial.metrics_si = {{"hardness", 20.0}, {"qs_pass", 1.0}};
+  axial.wall_s = 1.0;
+  radial.wall_s = 2.0;
+  const std::vector<core::Loading> both{core::Loading::kAxial, core::Loading::kRadial};
+  RunRecord m = MergeLoadings("k", both, {axial, radial});
+  EXPECT_EQ(m.key, "k");
+  EXPECT_TRUE(m.ok);
+  EXPECT_EQ(m.metrics_si.at("axial_hardness"), 10.0);
+  EXPECT_EQ(m.metrics_si.at("radial_hardness"), 20.0);
+  EXPECT_EQ(m.metrics_si.at("solid_fraction"), 0.6);  // the first direction's own
+  EXPECT_EQ(m.metrics_si.at("qs_pass"), 1.0);
+  EXPECT_EQ(m.wall_s, 3.0);
+  radial.metrics_si["qs_pass"] = 0.0;
+  EXPECT_EQ(MergeLoadings("k", both, {axial, radial}).metrics_si.at("qs_pass"), 0.0);
+  radial.metrics_si.erase("qs_pass");  // no verdict: not quasi-static
+  EXPECT_EQ(MergeLoadings("k", both, {axial, radial}).metrics_si.at("qs_pass"), 0.0);
+  radial.ok = false;
+  radial.message = "diverged";
+  m = MergeLoadings("k", both, {axial, radial});
+  EXPECT_FALSE(m.ok);
+  EXPECT_EQ(m.message, "radial: diverged");
+  EXPECT_THROW(MergeLoadings("k", both, {axial}), std::invalid_argument);
+  EXPECT_THROW(WithJointLoadings(Plan(), {core::Loading::kAxial, core::Loading::kAxial}), PlanError);
+  EXPECT_THROW(WithJointLoadings(Plan(), {core::Loading::kAxial}), PlanError);
+  CampaignPlan joint = WithJointLoadings(Plan(), both);
+  EXPECT_THROW(WithJointLoadings(joint, both), PlanError);
+  joint.loadings.pop_back();
+  std::string error;
+  EXPECT_FALSE(joint.IsValid(&error));
 }
 
 TEST(RunSeed, IsStableAndDistinct) {

@@ -406,6 +406,26 @@ void ExpectCleanFailure(const ProgramOutput& r, const TempDir& dir, const std::s
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 0);
 }
 
+// A text setting ("pellet.loading") recorded in a run file; "" when there is none.
+std::string RunFileText(const std::string& path, const std::string& key) {
+  std::string text;
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) return text;
+  const hid_t a = H5Aopen_by_name(file, "/", key.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (a >= 0) {
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    H5Tset_cset(type, H5T_CSET_UTF8);
+    char* value = nullptr;
+    if (H5Aread(a, type, &value) >= 0 && value != nullptr) text = value;
+    if (value != nullptr) H5free_memory(value);
+    H5Tclose(type);
+    H5Aclose(a);
+  }
+  H5Fclose(file);
+  return text;
+}
+
 // The value of one resolved setting ("particle.youngs_modulus_pa") recorded in a run file.
 double RunFileSetting(const std::string& path, const std::string& key) {
   double v = std::nan("");
@@ -584,6 +604,53 @@ TEST(CalibrateCommand, AMeasuredCurveIsComparedWithTheReportedPellets) {
                                            {"--measured-curve", "10=" + clean.File("mine.csv"), "-o", clean.File("mine.csv")})),
                      clean, "mine.csv");
   EXPECT_EQ(ReadFile(clean.File("mine.csv")), ReadFile(curve));
+}
+
+// --loading axial,radial: one parameter set against both rows of the measurements; every run
+// file comes in an axial and a radial copy of the same packing, and every response is reported
+// per direction.
+TEST(CalibrateCommand, BothLoadingDirectionsAreCalibratedTogether) {
+  TempDir dir;
+  const std::string one_round = VariantConfig(dir, "one.toml", {{"max_rounds = 3", "max_rounds = 1"}});
+  const ProgramOutput r = RunPelletcal(WithArgs(CalibrateArgs(dir, one_round), {"--loading", "axial,radial"}));
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
+  const json m = json::parse(r.out)["results"][0];
+  for (const char* column : {"axial_hardness_N", "radial_hardness_N", "axial_chewiness_mJ", "radial_chewiness_mJ",
+                             "radial_elasticity_mm", "radial_tackiness_N"})
+    EXPECT_TRUE(m["delta_interval_percent"].contains(column)) << column << " in " << m["delta_interval_percent"].dump();
+  EXPECT_DOUBLE_EQ(m["measured"]["radial_hardness_N"]["mean"].get<double>(), 25.57);
+  EXPECT_DOUBLE_EQ(m["measured"]["axial_hardness_N"]["mean"].get<double>(), 14.02);
+  int axial = 0, radial = 0;
+  std::map<std::string, std::map<std::string, double>> seeds;  // run key -> direction -> packing seed
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs"))) {
+    const std::string name = e.path().filename().string();
+    std::smatch parts;
+    if (!std::regex_match(name, parts, std::regex("(.*)-(axial|radial)-[0-9a-f]+\\.h5"))) continue;
+    seeds[parts[1]][parts[2]] = RunFileSetting(e.path().string(), "pellet.seed");
+    EXPECT_EQ(RunFileText(e.path().string(), "pellet.loading"), parts[2].str()) << name;
+    (parts[2] == "axial" ? axial : radial) += 1;
+  }
+  for (const auto& [key, by_direction] : seeds) {
+    ASSERT_EQ(by_direction.size(), 2u) << key;
+    EXPECT_EQ(by_direction.at("axial"), by_direction.at("radial")) << key << ": one packing in both directions";
+  }
+  EXPECT_GT(axial, 20);
+  EXPECT_EQ(axial, radial);
+  EXPECT_EQ(m["runs"].get<int>() * 2, axial + radial);
+  // The file's own `loading = ["axial", "radial"]` does the same; a file without both rows cannot.
+  const std::string both = VariantConfig(dir, "both.toml", {{"max_rounds = 3", "max_rounds = 1"},
+                                                            {"loading = \"axial\"", "loading = [\"axial\", \"radial\"]"}});
+  const ProgramOutput r2 = RunPelletcal(CalibrateArgs(dir, both));
+  ASSERT_TRUE(r2.exit_code == 0 || r2.exit_code == 4) << r2.err;
+  EXPECT_EQ(json::parse(r2.out)["results"][0]["measured"], m["measured"]);
+  TempDir clean;
+  clean.Write("axial_only.csv", "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N,chewiness_mJ\naxial,10,14,0.1,0.2,13\n");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round, clean.File("axial_only.csv")), {"--loading", "axial,radial"})),
+                     clean, "no rows for axial and radial loading");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--loading", "axial,axial"})), clean,
+                     "names axial twice");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--loading", "diagonal"})), clean,
+                     "--loading = 'diagonal' must be axial, radial or axial,radial");
 }
 
 TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {

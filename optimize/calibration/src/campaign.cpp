@@ -6,10 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "pelletcal/base/format.h"
 #include "pelletcal/base/random.h"
+#include "pelletcal/calibration/joint_loading.h"
 
 namespace pelletcal::calibration {
 namespace {
@@ -560,7 +562,7 @@ int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
 }
 
 double MetricValue(const RunRecord& run, const ResponseMapping& response) {
-  const auto it = run.metrics_si.find(std::string(response.metric->name));
+  const auto it = run.metrics_si.find(response.MetricKey());
   return it == run.metrics_si.end() ? fit::kNaN : it->second * response.metric->report_scale;
 }
 
@@ -771,7 +773,11 @@ void ValidateCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& 
 }
 
 CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& measured,
-                           const std::vector<int>& moistures_given, RunExecutor& executor) {
+                           const std::vector<int>& moistures_given, RunExecutor& executor_given) {
+  // Several loading directions: every run in each, merged into one record (joint_loading.h).
+  std::optional<JointLoadingExecutor> joint;
+  if (plan.loadings.size() > 1) joint.emplace(executor_given, plan.loadings);
+  RunExecutor& executor = joint ? static_cast<RunExecutor&>(*joint) : executor_given;
   const auto start = Clock::now();
   std::vector<int> moistures = moistures_given;
   if (moistures.empty())

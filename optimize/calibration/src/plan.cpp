@@ -6,6 +6,37 @@
 
 namespace pelletcal::calibration {
 
+std::string_view LoadingName(core::Loading loading) { return loading == core::Loading::kRadial ? "radial" : "axial"; }
+
+std::string ResponseMapping::MeasuredColumn() const {
+  return joint ? column.substr(LoadingName(loading).size() + 1) : column;
+}
+
+std::string ResponseMapping::MetricKey() const {
+  const std::string name(metric != nullptr ? metric->name : "");
+  return joint ? std::string(LoadingName(loading)) + "_" + name : name;
+}
+
+CampaignPlan WithJointLoadings(CampaignPlan plan, const std::vector<core::Loading>& loadings) {
+  if (loadings.size() < 2) throw PlanError(plan.source + ": a joint calibration needs two loading directions");
+  for (std::size_t i = 0; i < loadings.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (loadings[i] == loadings[j])
+        throw PlanError(plan.source + ": loading " + std::string(LoadingName(loadings[i])) + " is given twice");
+  std::vector<ResponseMapping> joint;
+  for (core::Loading loading : loadings)
+    for (ResponseMapping r : plan.responses) {
+      if (r.joint) throw PlanError(plan.source + ": the plan is calibrated jointly already");
+      r.joint = true;
+      r.loading = loading;
+      r.column = std::string(LoadingName(loading)) + "_" + r.column;
+      joint.push_back(std::move(r));
+    }
+  plan.responses = std::move(joint);
+  plan.loadings = loadings;
+  return plan;
+}
+
 DesignLevels CampaignPlan::LevelsFor(int moisture_pct) const {
   const auto it = levels_by_moisture.find(moisture_pct);
   return it == levels_by_moisture.end() ? default_levels : it->second;
@@ -65,6 +96,12 @@ bool CampaignPlan::IsValid(std::string* error) const {
     if (error) *error = message;
     return false;
   }
+  if (loadings.size() == 1) return fail("loadings", 1, "must be empty (one direction) or two directions");
+  for (const ResponseMapping& r : responses)
+    if (r.joint != (loadings.size() > 1)) {
+      if (error) *error = "responses." + r.column + (r.joint ? " is of a joint calibration, the plan is not" : " is not of the joint calibration (WithJointLoadings)");
+      return false;
+    }
   int matched = 0;
   for (const ResponseMapping& r : responses) {
     if (r.metric == nullptr) {

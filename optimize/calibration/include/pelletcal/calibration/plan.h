@@ -34,7 +34,16 @@ struct ResponseMapping {
   // tolerance_percent. A metric the model reproduces less closely (springiness of a 0.04 mm
   // recovery) can be matched within a wider band without loosening the others.
   double tolerance_percent = 0.0;
+  // A plan calibrated against several loading directions at once (WithJointLoadings): the
+  // direction this response was measured in. Its column is then "<direction>_<measured column>"
+  // ("radial_hardness_N") and its run metric "<direction>_<metric>" ("radial_hardness").
+  bool joint = false;
+  core::Loading loading = core::Loading::kAxial;
   bool matched() const { return weight > 0.0; }
+  // The measurements file's column: `column` without the direction.
+  std::string MeasuredColumn() const;
+  // Key of the run metric in RunRecord::metrics_si.
+  std::string MetricKey() const;
   double Tolerance(double campaign_tolerance_percent) const {
     return tolerance_percent > 0.0 ? tolerance_percent : campaign_tolerance_percent;
   }
@@ -55,6 +64,10 @@ struct CampaignPlan {
   std::string source;                        // the campaign file, for messages
   core::SimulationConfig simulation;         // base run; factors and packing seed vary per run
   std::vector<ResponseMapping> responses;    // at least one matched
+  // Loading directions calibrated together ("loading = [\"axial\", \"radial\"]", `--loading
+  // axial,radial`): every run is simulated in each, on the same packing, and every response is
+  // matched per direction (WithJointLoadings). Empty: the one direction of `simulation`.
+  std::vector<core::Loading> loadings;
   // The design's factors: the three bond factors and any sub-model ones ([factors.*]).
   FactorSet factors = BondFactors();
   DesignLevels default_levels;               // one per factor, in `factors`' order
@@ -125,6 +138,15 @@ struct CampaignPlan {
   // False (with a one-line message naming the field) when a rule above is broken.
   bool IsValid(std::string* error) const;
 };
+
+// "axial" or "radial".
+std::string_view LoadingName(core::Loading loading);
+
+// `plan` calibrated against every direction of `loadings` (two or more, each once) at once:
+// each response once per direction, in direction order, column and metric prefixed with the
+// direction's name (ResponseMapping::joint). Throws PlanError on a repeated direction or a plan
+// that is joint already.
+CampaignPlan WithJointLoadings(CampaignPlan plan, const std::vector<core::Loading>& loadings);
 
 // Measured TPA means (and SDs when present) of one moisture content, in report units.
 struct MeasuredRow {
