@@ -185,11 +185,40 @@ int RunCalibrate(const CalibrateOptions& o) {
         valid = false;
       }
     }
-    if (!valid) throw UserError("--measured-curve '" + given + "' must be MOISTURE=FILE, e.g. 8=curve_8pct.csv");
+    if (!valid)
+      throw UserError("--measured-curve '" + given + "' must be MOISTURE=FILE[,test=N][,invert], e.g. 8=curve_8pct.csv");
     if (measured_curves.count(moisture))
       throw UserError("--measured-curve gives moisture " + std::to_string(moisture) + " % twice");
-    const std::string file = given.substr(eq + 1);
-    measured_curves[moisture] = {file, ReadCurveFile(file, {}).curve};
+    // FILE, then the reader's choices as `tpa` takes them: which test of a multi-test file,
+    // and a displacement recorded away from the specimen.
+    std::string file = given.substr(eq + 1);
+    CurveFileOptions read;
+    for (std::size_t comma; (comma = file.rfind(',')) != std::string::npos;) {
+      const std::string option = file.substr(comma + 1);
+      if (option == "invert") {
+        read.invert_displacement = true;
+      } else if (option.rfind("test=", 0) == 0) {
+        try {
+          std::size_t used = 0;
+          read.test = std::stoi(option.substr(5), &used);
+          if (used != option.size() - 5 || read.test < 1) throw std::invalid_argument(option);
+        } catch (const std::exception&) {
+          throw UserError("--measured-curve '" + given + "': " + option + " must be test=N with N >= 1");
+        }
+      } else {
+        break;  // part of the file name
+      }
+      file.erase(comma);
+    }
+    try {
+      measured_curves[moisture] = {file, ReadCurveFile(file, read).curve};
+    } catch (const UserError& e) {
+      // The reader names `tpa`'s flag for the test; here the choice follows the file name.
+      std::string message = e.what();
+      if (const auto flag = message.find("--test "); flag != std::string::npos)
+        message.replace(flag, 7, "--measured-curve " + std::to_string(moisture) + "=" + file + ",test=N, N in ");
+      throw UserError(message);
+    }
   }
   // Outputs are checked before hours of simulation, not after; none may be an input.
   const std::string archive_path =
@@ -322,6 +351,8 @@ int RunCalibrate(const CalibrateOptions& o) {
                                 {"measured_peak_N", FiniteOrNull(d.measured_peak_n)},
                                 {"rms_distance_N", FiniteOrNull(d.rms_n)},
                                 {"rms_distance_percent_of_peak", FiniteOrNull(d.relative_percent)},
+                                // The sample mean curve's own distance, before its scatter is taken off.
+                                {"raw_rms_distance_percent_of_peak", FiniteOrNull(d.raw_relative_percent)},
                                 {"interval_percent", {FiniteOrNull(d.low_percent), FiniteOrNull(d.high_percent)}},
                                 {"confidence", d.confidence},
                                 {"matched", false}};
@@ -420,8 +451,9 @@ void AddCalibrateCommand(CLI::App& app) {
   cmd->add_option("--resolution-pellets", o->resolution_pellets,
                   "Pellets per finer radius of --resolution-check (default: the campaign's replicates)");
   cmd->add_option("--measured-curve", o->measured_curves,
-                  "MOISTURE=FILE: a measured TPA curve (any file `tpa` reads) to compare with the mean first downstroke "
-                  "of that moisture content's pellets (repeatable)");
+                  "MOISTURE=FILE[,test=N][,invert]: a measured TPA curve (any file `tpa` reads; test N of a multi-test "
+                  "file, displacement inverted) to compare with the mean first downstroke of that moisture content's "
+                  "pellets (repeatable)");
   AddFormatOption(cmd, &o->format);
   cmd->add_option("-o,--output", o->output, "Write the final table to this file (atomically; - for standard output)");
   cmd->add_flag("--force", o->force, "Replace existing output files (or a foreign --archive) even when they are not of their kind");

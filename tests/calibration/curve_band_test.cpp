@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pelletcal/calibration/curve_band.h"
+#include "pelletcal/base/random.h"
 #include "pelletcal/fit/mean_interval.h"
 
 namespace pelletcal::calibration {
@@ -76,16 +77,22 @@ TEST(CurveDistance, StraightLinesOnTheNormalisedStrokeGiveTheAnalyticDistance) {
   const std::vector<double> slopes = {9000.0, 10000.0, 11500.0, 12000.0};
   std::vector<RunRecord> runs;
   for (const double a : slopes) runs.push_back(TwoCycles(a, 2e-3));
-  const RunRecord measured = TwoCycles(9500.0, 2.1e-3, 80);
+  const RunRecord measured = TwoCycles(8000.0, 2.1e-3, 80);
   CurveDistanceOptions options;
   options.trigger_force_n = 0.0;
   options.points = 51;
   const CurveDistance d = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
   EXPECT_EQ(d.runs, 4);
   const double mean_a = (9000.0 + 10000.0 + 11500.0 + 12000.0) / 4.0;
-  const double peak = 9500.0 * 2.1e-3;
+  const double peak = 8000.0 * 2.1e-3;
   EXPECT_NEAR(d.measured_peak_n, peak, 1e-12);
-  EXPECT_NEAR(d.rms_n, std::abs(mean_a * 2e-3 - peak) * RmsOfUnitRamp(51), 1e-12);
+  // The sample mean's own distance, and the distance with the slopes' scatter taken off:
+  // var(a) (2 mm)^2 s^2 / 4 at every s.
+  EXPECT_NEAR(d.raw_rms_n, std::abs(mean_a * 2e-3 - peak) * RmsOfUnitRamp(51), 1e-12);
+  const double var_a = fit::ComputeMeanInterval(slopes).sd * fit::ComputeMeanInterval(slopes).sd;
+  EXPECT_NEAR(d.rms_n,
+              std::sqrt(std::pow(mean_a * 2e-3 - peak, 2) - var_a * 4e-6 / 4.0) * RmsOfUnitRamp(51), 1e-9);
+  EXPECT_LT(d.rms_n, d.raw_rms_n);
   EXPECT_NEAR(d.relative_percent, 100.0 * d.rms_n / peak, 1e-12);
   EXPECT_LE(d.low_percent, d.relative_percent);
   EXPECT_GE(d.high_percent, d.relative_percent);
@@ -143,6 +150,86 @@ TEST(CurveDistance, EachCurveStartsAtItsTrigger) {
   EXPECT_THROW(FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options), std::invalid_argument);
   options.trigger_force_n = 0.2;
   EXPECT_EQ(FirstDownstrokeDistance({}, measured.displacement_m, measured.force_n, options).runs, 0);
+}
+
+// Coverage of the interval, by simulation: pellets whose slopes scatter uniformly about a true
+// mean curve, a measured curve 5 % above it (true distance known) or on it (true distance 0).
+// A 95 % interval must contain the truth in about 95 % of the draws; the uncorrected distance
+// of the mean curve would miss the 0 every time.
+TEST(CurveDistance, TheIntervalCoversTheTrueDistance) {
+  base::Xoshiro256StarStar rng(20261224);
+  CurveDistanceOptions options;
+  options.trigger_force_n = 0.0;
+  options.points = 21;
+  options.resamples = 400;
+  for (const double offset : {0.05, 0.0}) {
+    const RunRecord measured = TwoCycles(10000.0 * (1.0 + offset), 2e-3, 20);
+    const double truth = 100.0 * offset / (1.0 + offset) * RmsOfUnitRamp(options.points);
+    int covered = 0, raw_above = 0;
+    const int trials = 200;
+    for (int t = 0; t < trials; ++t) {
+      std::vector<RunRecord> runs;
+      for (int i = 0; i < 15; ++i) runs.push_back(TwoCycles(10000.0 * (1.0 + 0.25 * (2.0 * rng.Uniform() - 1.0)), 2e-3, 20));
+      options.seed = static_cast<std::uint64_t>(t + 1);
+      const CurveDistance d = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
+      covered += d.low_percent <= truth + 1e-12 && truth <= d.high_percent + 1e-12;
+      raw_above += d.raw_relative_percent > truth + 1e-12;
+    }
+    EXPECT_GE(covered, 0.88 * trials) << "offset " << offset;
+    EXPECT_LE(covered, 0.995 * trials) << "offset " << offset;
+    if (offset == 0.0) {
+      EXPECT_EQ(raw_above, trials);  // why the correction is there
+    }
+  }
+}
+
+TEST(CurveDistance, InstrumentNoiseIsNotTheTurnAndBadCurvesSayWhy) {
+  // A measured downstroke with 2 um of jitter after mid-stroke on a 2 mm stroke, then a dwell at
+  // the turn where the force relaxes: the turn is the first sample at full travel.
+  RunRecord measured;
+  for (int i = 0; i <= 200; ++i) {
+    const double d = 2e-3 * i / 200.0 + (i > 120 && i % 2 ? -2e-6 : 0.0);
+    measured.displacement_m.push_back(d);
+    measured.force_n.push_back(1e4 * 2e-3 * i / 200.0);
+  }
+  for (int i = 0; i < 20; ++i) {  // dwell: force relaxes by 30 %
+    measured.displacement_m.push_back(2e-3);
+    measured.force_n.push_back(20.0 * (1.0 - 0.015 * (i + 1)));
+  }
+  for (int i = 1; i <= 50; ++i) {
+    measured.displacement_m.push_back(2e-3 * (1.0 - i / 50.0));
+    measured.force_n.push_back(0.0);
+  }
+  const std::vector<RunRecord> runs = {TwoCycles(1e4, 2e-3, 200), TwoCycles(1e4, 2e-3, 200)};
+  CurveDistanceOptions options;
+  options.trigger_force_n = 0.0;
+  const CurveDistance d = FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options);
+  EXPECT_NEAR(d.measured_peak_n, 20.0, 1e-9);   // at the turn, not after the dwell
+  EXPECT_NEAR(d.measured_n.back(), 20.0, 1e-9);
+  EXPECT_LT(d.relative_percent, 0.2);
+  // A curve that moves the wrong way, and one with a number missing, are refused with the reason.
+  RunRecord backwards = measured;
+  for (double& x : backwards.displacement_m) x = -x;
+  try {
+    FirstDownstrokeDistance(runs, backwards.displacement_m, backwards.force_n, options);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no travel"), std::string::npos) << e.what();
+  }
+  RunRecord gap = measured;
+  gap.force_n[50] = std::nan("");
+  try {
+    FirstDownstrokeDistance(runs, gap.displacement_m, gap.force_n, options);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not a number at index 50"), std::string::npos) << e.what();
+  }
+  // A simulated pellet with a number missing is left out, not averaged in.
+  RunRecord broken = runs[0];
+  broken.force_n[10] = std::nan("");
+  EXPECT_EQ(FirstDownstrokeDistance({runs[0], broken}, measured.displacement_m, measured.force_n, options).runs, 1);
+  options.trigger_force_n = -1.0;
+  EXPECT_THROW(FirstDownstrokeDistance(runs, measured.displacement_m, measured.force_n, options), std::invalid_argument);
 }
 
 }  // namespace

@@ -597,7 +597,20 @@ TEST(CalibrateCommand, AMeasuredCurveIsComparedWithTheReportedPellets) {
   clean.Write("flat.csv", "time [s],displacement [mm],force [N]\n0,0,0\n1,1,0.1\n2,2,0.1\n");
   ExpectCleanFailure(
       RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=" + clean.File("flat.csv")})), clean,
-      "trigger force");
+      "no force at or above the trigger 0.2 N");
+  // A file of several tests needs the choice after its name; then it is read like `tpa --test`.
+  const std::string stacked = DataPath("ta_exports/multi_test_stacked.txt");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=" + stacked})), clean,
+                     "--measured-curve 10=" + stacked + ",test=N, N in 1..");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=" + stacked + ",test=0"})),
+                     clean, "test=0 must be test=N with N >= 1");
+  {
+    TempDir two;
+    const ProgramOutput chosen =
+        RunPelletcal(WithArgs(CalibrateArgs(two, one_round), {"--measured-curve", "10=" + stacked + ",test=2"}));
+    ASSERT_TRUE(chosen.exit_code == 0 || chosen.exit_code == 4) << chosen.err;
+    EXPECT_EQ(json::parse(chosen.out)["results"][0]["measured_curve"]["file"], stacked);
+  }
   // An output may not replace the curve it reads.
   clean.Write("mine.csv", ReadFile(curve));
   ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round),
