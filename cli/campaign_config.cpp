@@ -90,9 +90,12 @@ calibration::FactorSet ReadFactorSet(const toml::table& table, const std::string
       throw UserError(Where(source, node) + ": unknown factor 'factors." + name + "' (factors: " + FactorList() + ")");
     if (!factor->required()) extra.push_back(name);
   }
-  if (extra.size() > 3)
-    throw UserError(source + ": [factors] names " + std::to_string(extra.size()) +
-                    " sub-model factors; a design takes at most 3 besides the bond factors (k <= 6)");
+  if (extra.size() > 3) {
+    std::string names;
+    for (const std::string& e : extra) names += (names.empty() ? "" : ", ") + e;
+    throw UserError(source + ": [factors] names " + std::to_string(extra.size()) + " further factors (" + names +
+                    "); a design takes at most 3 besides the bond factors (k <= 6)");
+  }
   return calibration::MakeFactorSet(extra);
 }
 
@@ -145,6 +148,22 @@ void ReadFactorLevels(const toml::table& table, const std::string& prefix, const
         throw UserError(source + ": [factors." + std::string(f->key) + "] is missing (centre" + suffix + ", step" +
                         suffix + ")");
       }
+}
+
+// The design sets the bond factors for every run: [calibration] or a bond key they set, given in
+// a [simulation] table, would be silently lost.
+void RefuseBondFactorKeys(const toml::table& simulation, const std::string& where, const std::string& instead,
+                          const std::string& source) {
+  if (const toml::node* calibration = simulation.get("calibration"))
+    throw UserError(Where(source, *calibration) + ": " + where + " may not have a [calibration] table (the bond factors are the design's; use " +
+                    instead + ")");
+  if (const toml::table* bond = simulation["bond"].as_table())
+    for (const auto& [bond_key, bond_node] : *bond)
+      for (const char* stem : {"normal_stiffness", "shear_stiffness", "critical_normal_stress", "critical_shear_stress",
+                               "disc_scale"})
+        if (std::string(bond_key.str()).rfind(stem, 0) == 0)
+          throw UserError(Where(source, bond_node) + ": " + where + ".bond." + std::string(bond_key.str()) +
+                          " is set by the design's factors; use " + instead + " instead");
 }
 
 // A sub-model factor's `simulate` key given a value in a [simulation] table would be silently
@@ -318,6 +337,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   toml::table simulation;
   if (auto* s = root["simulation"].as_table()) simulation = std::move(*s);  // keeps source lines
   const toml::table simulation_unresolved = simulation;  // the base of [moisture.N.simulation]
+  RefuseBondFactorKeys(simulation_unresolved, "simulation", "[factors.*]", path);
   const bool judge_second_given = static_cast<bool>(simulation["quasi_static"]["judge_second_compression"]);
   c.simulation = ResolveSimulateTable(simulation, path);
   plan.simulation = c.simulation.simulation;
@@ -353,17 +373,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         } else if (sub.str() == "simulation") {
           // The moisture content's material: its keys replace [simulation]'s, the rest is shared.
           const toml::table& over = AsTable(subnode, "moisture." + m + ".simulation", path);
-          if (over["pellet"]["preset"] || over["calibration"])
-            throw UserError(Where(path, subnode) + ": moisture." + m + ".simulation may not set pellet.preset or [calibration] "
-                            "(the preset is the campaign's, the bond factors are the design's)");
-          // The design sets these for every run; an override of them would be silently lost.
-          if (const toml::table* bond = over["bond"].as_table())
-            for (const auto& [bond_key, bond_node] : *bond)
-              for (const char* stem : {"normal_stiffness", "shear_stiffness", "critical_normal_stress", "critical_shear_stress",
-                                       "disc_scale"})
-                if (std::string(bond_key.str()).rfind(stem, 0) == 0)
-                  throw UserError(Where(path, subnode) + ": moisture." + m + ".simulation.bond." + std::string(bond_key.str()) +
-                                  " is set by the design's factors; use [moisture." + m + ".factors.*] instead");
+          if (over["pellet"]["preset"])
+            throw UserError(Where(path, subnode) + ": moisture." + m + ".simulation may not set pellet.preset "
+                            "(the preset is the campaign's)");
+          RefuseBondFactorKeys(over, "moisture." + m + ".simulation", "[moisture." + m + ".factors.*]", path);
           RefuseFactorKeys(over, "moisture." + m + ".simulation", plan.factors, path);
           toml::table merged = simulation_unresolved;
           MergeSimulateTable(merged, over);

@@ -568,22 +568,27 @@ TEST(Campaign, BadDesignPointsStopBeforeAnyRun) {
   EXPECT_THROW(RunCampaign(plan, {Target(10, Quadratic(2e9, 0.1e6, 1.1))}, {12}, executor), PlanError);  // no row for 12 %
 }
 
-// A fourth factor on a sub-model key: the grains' friction, which the fake model's hardness
-// and work depend on. The design is the k = 4 CCD, every run carries its friction in its
-// configuration, and the target, reachable only with the friction the bond factors cannot
-// mimic, is verified.
+// A fourth factor on a sub-model key: the grains' friction. In the fake pellet the work depends
+// on the friction alone (the bond factors move only hardness), so the target is reachable only
+// by the friction being found. The design is the k = 4 CCD, every run carries its friction in
+// its configuration, and the campaign verifies at the true friction.
 TEST(Campaign, ASubModelFactorIsDesignedAppliedAndCalibrated) {
   CampaignPlan plan = Plan();
   plan.factors = MakeFactorSet({"grain_friction"});
   plan.design.num_factors = 4;
   plan.default_levels.push_back({0.35, 0.1});
-  FakeExecutor executor(Quadratic);
+  const Model bond_only_hardness = [](double k, double sigma, double lambda) {
+    Responses r = Quadratic(k, sigma, lambda);
+    r.area1_j = 3e-3;
+    return r;
+  };
+  FakeExecutor executor(bond_only_hardness);
   executor.sub_model = [](const core::SimulationConfig& c, Responses& r) {
     const double mu = c.particle.friction_sliding;
     r.hardness_n *= 1.0 + 0.8 * (mu - 0.35);
     r.area1_j *= 1.0 - 1.5 * (mu - 0.35) + 2.0 * (mu - 0.35) * (mu - 0.35);
   };
-  Responses truth = Quadratic(2.2e9, 0.8e6, 1.12);
+  Responses truth = bond_only_hardness(2.2e9, 0.8e6, 1.12);
   core::SimulationConfig at_truth;
   at_truth.particle.friction_sliding = 0.41;
   executor.sub_model(at_truth, truth);
@@ -596,6 +601,7 @@ TEST(Campaign, ASubModelFactorIsDesignedAppliedAndCalibrated) {
   EXPECT_EQ(r.design_runs.size(), static_cast<std::size_t>(design.coded.rows()));
   EXPECT_EQ(r.design_runs.size(), 36u);  // 16 factorial + 8 axial + 12 centre points (orthogonal rotatable, k = 4)
   ASSERT_EQ(r.chosen_actual.size(), 4u);
+  EXPECT_NEAR(r.chosen_actual[3], 0.41, 0.005);  // the work's target pins the friction
   // Every design run got its friction from the design: the coded X4 column, in actual units.
   std::set<double> frictions;
   for (Eigen::Index i = 0; i < design.coded.rows(); ++i) {

@@ -198,15 +198,34 @@ TEST(NextRound, TheNextDesignStaysAboveEachFactorsMinimum) {
   d = NextRound(s);
   EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.9 * 0.05 / 1.682);
   EXPECT_GT(d.next_levels[3].centre - s.alpha * d.next_levels[3].step, 0.0);
-  s.chosen[3] = 0.0;  // on the edge of its range
+  s.chosen[3] = 0.0;  // on the edge of its range: half the step, the centre moved inwards
   d = NextRound(s);
-  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.05);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.025);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].centre, s.alpha * 0.025 / 0.9);
   EXPECT_GT(d.next_levels[3].centre - s.alpha * d.next_levels[3].step, 0.0);
+  // Just off the edge the design is the same, not one of zero width (no jump at the edge).
+  s.chosen[3] = 1e-9;
+  EXPECT_NEAR(NextRound(s).next_levels[3].step, 0.025, 1e-12);
+  EXPECT_NEAR(NextRound(s).next_levels[3].centre, s.alpha * 0.025 / 0.9, 1e-12);
   // A minimum other than 0 counts from the minimum.
   s.minimum[3] = 0.04;
   s.chosen[3] = 0.06;
   d = NextRound(s);
-  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.9 * 0.02 / 1.682);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.025);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].centre, 0.04 + s.alpha * 0.025 / 0.9);
+  // And from a maximum: a yield ratio chosen at 9.99 of at most 10.
+  s.levels[3] = {5.0, 1.0};
+  s.minimum[3] = 0.0;
+  s.maximum = {1e300, 1e300, 1e300, 10.0};
+  s.chosen[3] = 9.99;
+  d = NextRound(s);
+  EXPECT_LE(d.next_levels[3].centre + s.alpha * std::abs(d.next_levels[3].step), 10.0);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].step, 0.25);  // half the halved step
+  // A range narrower than the design: the step fits it, centred.
+  s.minimum[3] = 9.9;
+  d = NextRound(s);
+  EXPECT_NEAR(d.next_levels[3].step, 0.9 * 0.1 / (2.0 * s.alpha), 1e-15);
+  EXPECT_DOUBLE_EQ(d.next_levels[3].centre, 9.95);
 }
 
 }  // namespace

@@ -12,8 +12,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include "run_program.h"
 
@@ -484,6 +486,11 @@ TEST(CalibrateCommand, AMoistureContentsOwnMaterialIsUsedForItsRunsOnly) {
       "moisture.12.simulation.bond.normal_stiffness_n_m3 is set by the design's factors");
   bad("typo.toml", "\n[moisture.12.simulation.particle]\nyoungs_modulus_gp = 1.0\n", "youngs_modulus_gp");
   bad("preset.toml", "\n[moisture.12.simulation.pellet]\npreset = \"paper\"\n", "moisture.12.simulation");
+  // The same holds for the shared [simulation]: the design would replace them without a word.
+  bad("base_bond.toml", "\n[simulation.bond]\ndisc_scale = 1.2\n",
+      "simulation.bond.disc_scale is set by the design's factors; use [factors.*] instead");
+  bad("base_calibration.toml", "\n[simulation.calibration]\nbond_stiffness_n_m3 = 1e9\n",
+      "simulation may not have a [calibration] table");
   bad("section.toml", "\n[moisture.12.simulations.particle]\nyoungs_modulus_gpa = 1.0\n", "moisture.12.simulations");
 }
 
@@ -521,6 +528,50 @@ TEST(CalibrateCommand, ASubModelFactorReachesEveryRunAndEveryReport) {
   EXPECT_EQ(design, 36);  // the orthogonal rotatable CCD for 4 factors
   EXPECT_EQ(frictions.size(), 5u) << "-alpha, -1, 0, +1, +alpha";
   EXPECT_NE(ReadFile(dir.File("report.html")).find("grain_friction"), std::string::npos);
+
+  // Every further factor of the catalogue lands in the run file's own key for it, as
+  // `simulate` records it (written out here, not taken from the catalogue): two k = 6 designs.
+  const std::vector<std::vector<std::tuple<std::string, std::string, double, double>>> sets = {
+      {{"grain_friction", "particle.friction_sliding", 0.4, 0.05},
+       {"grain_rolling_friction", "particle.friction_rolling", 0.1, 0.02},
+       {"grain_youngs_modulus", "particle.youngs_modulus_pa", 3e9, 0.3e9}},
+      {{"bond_yield_ratio", "bond.yield_ratio", 0.5, 0.05},
+       {"bond_hardening_ratio", "bond.hardening_ratio", 0.3, 0.05},
+       {"plate_liquid_bridge_tension", "plate.liquid_bridge_tension_n_m", 0.02, 0.004}}};
+  for (const auto& set : sets) {
+    TempDir six;
+    const auto text = [](double v) {
+      std::ostringstream out;
+      out.precision(17);
+      out << v;
+      return out.str();
+    };
+    std::string tables;
+    for (const auto& [factor, key, centre, step] : set)
+      tables += "[factors." + factor + "]\ncentre" + (factor == "grain_youngs_modulus" ? "_pa" : factor == "plate_liquid_bridge_tension" ? "_n_m" : "") +
+                " = " + text(centre) + "\nstep" + (factor == "grain_youngs_modulus" ? "_pa" : factor == "plate_liquid_bridge_tension" ? "_n_m" : "") +
+                " = " + text(step) + "\n";
+    const std::string config = VariantConfig(six, "six.toml",
+                                             {{"max_rounds = 3", "max_rounds = 1"},
+                                              {"friction_sliding = 0.5\n", "\n"},
+                                              {"youngs_modulus_gpa = 3.0\n", "\n"},
+                                              {"\\[responses\\]", tables + "\n[responses]"}});
+    const ProgramOutput run = RunPelletcal(CalibrateArgs(six, config));
+    ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 4) << run.err;
+    const json parameters = json::parse(run.out)["results"][0]["parameters"];
+    int pellets = 0;
+    for (const auto& e : fs::directory_iterator(six.File("campaign.h5.runs"))) {
+      if (e.path().filename().string().find("-verify-") == std::string::npos) continue;
+      ++pellets;
+      for (const auto& [factor, key, centre, step] : set) {
+        const std::string report = factor == "grain_youngs_modulus" ? "grain_youngs_modulus_Pa"
+                                   : factor == "plate_liquid_bridge_tension" ? "plate_liquid_bridge_tension_N_m"
+                                                                             : factor;
+        EXPECT_DOUBLE_EQ(RunFileSetting(e.path().string(), key), parameters[report].get<double>()) << factor;
+      }
+    }
+    EXPECT_GT(pellets, 0);
+  }
 
   const auto bad = [&](const std::string& name, const std::vector<std::pair<std::string, std::string>>& edits,
                        const std::string& needle) {

@@ -24,30 +24,46 @@ const MeasuredRow& Measured(const std::vector<MeasuredRow>& rows, int moisture) 
   throw PlanError("no measurements for moisture " + std::to_string(moisture) + " %");
 }
 
+// "> 0", ">= 0 and <= 10": the range a factor's design points must lie in.
+std::string RangeText(const CalibrationFactor& factor) {
+  std::string text = std::string(factor.minimum_allowed ? ">= " : "> ") + base::SignificantNumber(factor.minimum);
+  if (std::isfinite(factor.maximum)) text += " and <= " + base::SignificantNumber(factor.maximum);
+  return text;
+}
+
 // Every design point physical before anything runs: each factor inside its range
-// (CalibrationFactor::Physical), and the run's whole configuration valid with them (a
-// sub-model factor may be bound by other settings).
+// (CalibrationFactor::Physical), the run's whole configuration valid with them (a sub-model
+// factor may be bound by other settings), and the run within the step limits at the slowest
+// plate speed its quasi-static repeats may use (a stiffer bond or grain shortens the step).
 void CheckPhysical(const CampaignPlan& plan, const doe::Design& design, int moisture) {
   const Eigen::MatrixXd actual = design.Actual();
-  auto where = [&](Eigen::Index r) {
-    return plan.source + ": moisture " + std::to_string(moisture) + " %: design point " + std::to_string(r + 1);
-  };
   for (Eigen::Index r = 0; r < actual.rows(); ++r) {
     FactorValues values(static_cast<std::size_t>(actual.cols()));
+    std::string point;
     for (Eigen::Index f = 0; f < actual.cols(); ++f) {
       const CalibrationFactor& factor = *plan.factors.at(static_cast<std::size_t>(f));
       values[static_cast<std::size_t>(f)] = actual(r, f);
+      point += (point.empty() ? "" : ", ") + std::string(factor.report_name) + " = " + base::SignificantNumber(actual(r, f));
       if (!factor.Physical(actual(r, f)))
         throw PlanError(plan.source + ": moisture " + std::to_string(moisture) + " %: factor " +
                         std::string(factor.report_name) + " = " + base::SignificantNumber(actual(r, f)) +
                         " at design point " + std::to_string(r + 1) + " (" + CodedName(static_cast<std::size_t>(f)) +
-                        " = " + base::SignificantNumber(design.coded(r, f), 4) + ") must be " +
-                        (factor.minimum_allowed ? ">= " : "> ") + base::SignificantNumber(factor.minimum) +
-                        "; reduce the step or raise the centre");
+                        " = " + base::SignificantNumber(design.coded(r, f), 4) + ") must be " + RangeText(factor) +
+                        "; reduce the step or move the centre");
     }
+    const std::string where =
+        plan.source + ": moisture " + std::to_string(moisture) + " %: design point " + std::to_string(r + 1) + " (" + point + ")";
+    core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(moisture), values);
     std::string error;
-    if (!WithFactors(plan.factors, plan.SimulationFor(moisture), values).IsValid(&error))
-      throw PlanError(where(r) + ": " + error + "; reduce the step or move the centre");
+    if (!config.IsValid(&error)) throw PlanError(where + ": " + error + "; reduce the step or move the centre");
+    if (plan.require_quasi_static)
+      for (int k = 0; k < plan.quasi_static_reruns; ++k) config.tpa.plate_speed_m_s *= 0.5;
+    error = core::CheckRunCost(config, core::EstimateRunCost(config));
+    if (!error.empty())
+      throw PlanError(where + (plan.require_quasi_static && plan.quasi_static_reruns > 0
+                                   ? " at the slowest quasi-static repeat's plate speed: "
+                                   : ": ") +
+                      error);
   }
 }
 
@@ -373,7 +389,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     const doe::Design design = MakeRoundDesign(plan, secant ? mr.rounds.front().levels : levels);
     if (secant) {
       PlanSecantRound(plan, target, mr.rounds.front(), mr.rounds.back(), jacobian, last_deltas, design.alpha, rr);
-      rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
+      rr.chosen_actual = ClampToRanges(plan.factors, ToActual(design.factors, rr.search.best.x));
     } else {
       CheckPhysical(plan, design, moisture);
       rr.coded = design.coded;
@@ -452,7 +468,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       rr.search = optimize::FindTargetSettings(surfaces, targets, search);
       if (rr.search.status == optimize::SearchStatus::kInvalidInput || rr.search.status == optimize::SearchStatus::kFailure)
         throw std::runtime_error("moisture " + std::to_string(moisture) + " %: target search failed: " + rr.search.message);
-      rr.chosen_actual = ToActual(design.factors, rr.search.best.x);
+      rr.chosen_actual = ClampToRanges(plan.factors, ToActual(design.factors, rr.search.best.x));
     }  // design round
 
     // 5. Verification with replicate pellets, added until the intervals decide.
@@ -470,7 +486,10 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     state.levels = levels;
     state.search_status = rr.search.status;
     state.chosen = rr.chosen_actual;
-    for (const CalibrationFactor* f : plan.factors) state.minimum.push_back(f->minimum);
+    for (const CalibrationFactor* f : plan.factors) {
+      state.minimum.push_back(f->minimum);
+      state.maximum.push_back(f->maximum);
+    }
     state.matched = Matched(rr.responses, plan);
     state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.verification_runs) : 0;
     rr.decision = NextRound(state);

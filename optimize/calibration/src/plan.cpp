@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace pelletcal::calibration {
 
@@ -76,9 +77,24 @@ bool CampaignPlan::IsValid(std::string* error) const {
   }
   if (factors.size() < 3 || factors.size() > 6)
     return fail("factors", static_cast<double>(factors.size()), "must be 3..6 (the three bond factors and up to three more)");
-  for (std::size_t f = 0; f < factors.size(); ++f)
-    if (factors[f] == nullptr || (f < 3) != factors[f]->required())
-      return fail("factors", static_cast<double>(f), "must list the three bond factors first");
+  {
+    // Exactly the set MakeFactorSet builds: the bond factors, then each extra once, in catalogue order.
+    std::vector<std::string> extras;
+    std::string given;
+    for (const CalibrationFactor* f : factors) {
+      given += (given.empty() ? "" : ", ") + (f != nullptr ? std::string(f->key) : std::string("(none)"));
+      if (f != nullptr && !f->required()) extras.emplace_back(f->key);
+    }
+    bool same = false;
+    try {
+      same = MakeFactorSet(extras) == factors;
+    } catch (const std::invalid_argument&) {
+    }
+    if (!same) {
+      if (error) *error = "factors = [" + given + "] must be the three bond factors, then each further factor once in catalogue order";
+      return false;
+    }
+  }
   if (design.num_factors != static_cast<int>(factors.size()))
     return fail("design.num_factors", design.num_factors, "must be " + std::to_string(factors.size()) + " (one per factor)");
   // A yield-ratio factor would be silently ignored where a yield stress is given (it wins).

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -87,13 +88,22 @@ RoundDecision NextRound(const RoundState& state) {
     FactorLevels& l = d.next_levels[f];
     l.centre = state.chosen[f];
     if (!unreachable) l.step *= state.shrink;
-    // Keep every design point inside the factor's range: alpha * |step| < centre - minimum.
+    // Keep every design point inside the factor's range, alpha * |step| < 0.9 of the room on
+    // either side. A centre near the range's edge shrinks the step to at most half what it
+    // would be; closer still, the centre moves inwards instead, so a factor whose answer lies
+    // on its edge (a friction of 0) does not collapse into a design of zero width.
     const double minimum = f < state.minimum.size() ? state.minimum[f] : 0.0;
-    const double limit = 0.9 * (l.centre - minimum) / state.alpha;
-    if (limit > 0.0 && std::abs(l.step) > limit) l.step = std::copysign(limit, l.step);
-    // A point on the range's edge (a friction of 0 is allowed) cannot centre a design that
-    // keeps its step: the centre moves inwards by the design's reach instead.
-    if (!(limit > 0.0)) l.centre = minimum + state.alpha * std::abs(l.step) / 0.9;
+    const double maximum = f < state.maximum.size() ? state.maximum[f] : std::numeric_limits<double>::infinity();
+    const double wanted = std::abs(l.step);
+    const double room = std::min(l.centre - minimum, maximum - l.centre);
+    const double limit = 0.9 * room / state.alpha;
+    if (wanted > limit) {
+      double step = std::max(limit, 0.5 * wanted);
+      if (std::isfinite(maximum)) step = std::min(step, 0.9 * (maximum - minimum) / (2.0 * state.alpha));
+      const double reach = state.alpha * step / 0.9;
+      l.centre = std::clamp(l.centre, minimum + reach, std::max(minimum + reach, maximum - reach));
+      l.step = std::copysign(step, l.step);
+    }
   }
   return d;
 }

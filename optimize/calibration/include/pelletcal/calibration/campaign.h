@@ -120,8 +120,9 @@ struct RoundState {
   DesignLevels levels{};                      // this round's centre and step
   optimize::SearchStatus search_status = optimize::SearchStatus::kMatched;
   FactorValues chosen{};                      // the verified point, actual units
-  // Each factor's lower bound (CalibrationFactor::minimum; empty: 0): the next design stays above it.
-  std::vector<double> minimum;
+  // Each factor's range (CalibrationFactor::minimum, maximum; empty: 0 and +inf): the next
+  // design stays inside it.
+  std::vector<double> minimum, maximum;
   // Every matched response's statistics at the chosen point (delta and its interval).
   std::vector<ResponseStats> matched;
   // Pellets of that verdict that failed (or lack) the quasi-static check, when required.
@@ -142,8 +143,9 @@ struct RoundDecision {
   bool inside = false;
   // The intervals may pass, but a pellet they rest on was not quasi-static.
   bool quasi_static_failed = false;
-  // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept
-  // below 0.9 (centre - minimum) / alpha so the next design stays inside the factors' ranges.
+  // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept below
+  // 0.9 of the room to the factor's range edges over alpha (at least half the wanted step; the
+  // centre moves inwards where that is not enough) so the next design stays inside the ranges.
   DesignLevels next_levels{};
   bool continues() const { return outcome == RoundOutcome::kRefine || outcome == RoundOutcome::kRecentre; }
 };

@@ -11,6 +11,7 @@
 // bond factors first, then its extra ones in catalogue order, coded X1..Xk in that order.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -35,11 +36,15 @@ struct CalibrationFactor {
   // the unit suffix) and the field it sets; a campaign may not also give that key a value.
   std::string_view simulation_key;
   double& (*setting)(core::SimulationConfig&) = nullptr;
-  // Physical range of a design point: value > minimum (>= with minimum_allowed).
+  // Physical range of a design point: value > minimum (>= with minimum_allowed) and
+  // value <= maximum (the bounds the simulation's configuration check applies).
   double minimum = 0.0;
   bool minimum_allowed = false;
+  double maximum = std::numeric_limits<double>::infinity();
   bool required() const { return bond_field != nullptr; }
-  bool Physical(double value) const { return minimum_allowed ? value >= minimum : value > minimum; }
+  bool Physical(double value) const {
+    return (minimum_allowed ? value >= minimum : value > minimum) && value <= maximum;
+  }
 };
 
 // Every factor a campaign may have, the three required bond factors first.
@@ -72,6 +77,10 @@ using DesignLevels = std::vector<FactorLevels>;
 std::vector<doe::Factor> DesignFactors(const DesignLevels& levels);
 // Actual values of a coded point through the design's factors.
 FactorValues ToActual(const std::vector<doe::Factor>& factors, const Eigen::VectorXd& coded);
+
+// `actual` with each value moved into its factor's range (a search point on the region's face
+// may round a hair past a range edge the design itself respects).
+FactorValues ClampToRanges(const FactorSet& set, FactorValues actual);
 
 // The bond factors among `actual` (a set without all three keeps core's defaults for the others).
 core::CalibrationFactors ToCalibrationFactors(const FactorSet& set, const FactorValues& actual);
