@@ -38,6 +38,14 @@ def fail(message):
     sys.exit(f"journal_summary: {message}")
 
 
+# The settings a campaign may vary besides the bond parameters (docs/calibrate.md "Further
+# factors"): run-file key and label. A group is also split by these, and those that differ
+# between the journal's runs are printed with each group.
+FURTHER_FACTORS = [("particle.friction_sliding", "mu"), ("particle.friction_rolling", "mu_r"),
+                   ("particle.youngs_modulus_pa", "E Pa"), ("bond.yield_ratio", "yield ratio"),
+                   ("bond.hardening_ratio", "h"), ("plate.liquid_bridge_tension_n_m", "gamma N/m")]
+
+
 def read_run(path, h5py):
     """One run file's record, or None when the run did not finish its TPA analysis."""
     try:
@@ -46,6 +54,7 @@ def read_run(path, h5py):
                 return None
             return {"point": tuple(float(f.attrs.get(f"calibration.{k}", math.nan))
                                    for k in ("bond_stiffness_n_m3", "critical_stress_pa", "bond_radius_scale")),
+                    "settings": tuple(float(f.attrs.get(k, math.nan)) for k, _ in FURTHER_FACTORS),
                     "seed": int(f.attrs["pellet.seed"]),
                     "loading": str(f.attrs.get("pellet.loading", "axial")),
                     "quasi_static": bool(f["quasi_static"].attrs.get("pass", 0)) if "quasi_static" in f else False,
@@ -126,18 +135,22 @@ def main():
             fail(f"the runs are loaded '{run['loading']}', not '{args.loading}' (--loading)")
         if run["moisture"] not in table:
             fail(f"no {args.loading} row for moisture {run['moisture']:g} % in '{args.measurements}'")
-        groups[(run["moisture"], run["round"], run["kind"], run["point"])].append(run)
+        groups[(run["moisture"], run["round"], run["kind"], run["point"] + run["settings"])].append(run)
     if not groups:
         sys.exit(f"journal_summary: no finished runs in '{args.runs}'" + (f" of kind '{args.kind}'" if args.kind else ""))
 
+    varying = [i for i in range(len(FURTHER_FACTORS))
+               if len({repr(key[3][3 + i]) for key in groups}) > 1]
     record = []
     for (moisture, rnd, kind, point), runs in sorted(groups.items()):
         row = table[moisture]
         passed = sum(r["quasi_static"] for r in runs)
+        further = "".join(f", {FURTHER_FACTORS[i][1]} {point[3 + i]:.4g}" for i in varying)
         print(f"{moisture:g} %, round {rnd}, {kind}: {len(runs)} pellets, k_n {point[0]:.4g} N/m^3, "
-              f"sigma_c {point[1] / 1e6:.4g} MPa, lambda_B {point[2]:.4g}; quasi-static {passed}/{len(runs)}")
+              f"sigma_c {point[1] / 1e6:.4g} MPa, lambda_B {point[2]:.4g}{further}; quasi-static {passed}/{len(runs)}")
         entry = {"moisture_pct": moisture, "round": rnd, "kind": kind, "pellets": len(runs), "quasi_static_pass": passed,
                  "bond_stiffness_n_m3": point[0], "critical_stress_pa": point[1], "bond_radius_scale": point[2],
+                 "settings": {FURTHER_FACTORS[i][0]: point[3 + i] for i in range(len(FURTHER_FACTORS))},
                  "seeds": sorted(r["seed"] for r in runs), "metrics": {}}
         for column, attribute, scale, label in METRICS:
             values = [scale * r["tpa"][attribute] for r in runs]
