@@ -1,6 +1,7 @@
 #include "calibrate_html.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -94,7 +95,8 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
   max_f *= 1.1;
   const double pw = w - left - 10, ph = h - top - bottom;
   auto px = [&](double d) { return left + pw * d / max_d; };
-  auto py = [&](double f) { return top + ph * (1 - f / max_f); };
+  // Inside the frame: a band whose lower bound is below 0 N (few, scattered pellets) is cut at the axis.
+  auto py = [&](double f) { return std::clamp(top + ph * (1 - f / max_f), top, top + ph); };
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
     << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>moisture " << moisture
@@ -148,9 +150,12 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
       s << FormatNumber(px(d.stroke[p] * stroke_mm), 5) << "," << FormatNumber(py(d.measured_n[p]), 5) << " ";
     s << "'/>";
     legend_y += 14;
-    s << "<text x='" << legend_x << "' y='" << legend_y << "'>- - measured curve " << XmlEscape(curve->file)
-      << " on the pellets' stroke: RMS distance of the mean " << FormatOrDash(d.relative_percent, 3) << " % of its peak ["
-      << FormatOrDash(d.low_percent, 3) << ", " << FormatOrDash(d.high_percent, 3) << "]</text>";
+    s << "<text x='" << legend_x << "' y='" << legend_y << "'>- - measured curve "
+      << XmlEscape(std::filesystem::path(curve->file).filename().string()) << " (on the pellets' stroke)</text>";
+    legend_y += 14;
+    s << "<text x='" << legend_x << "' y='" << legend_y << "'>RMS distance of the mean "
+      << FormatOrDash(d.relative_percent, 3) << " % of its peak [" << FormatOrDash(d.low_percent, 3) << ", "
+      << FormatOrDash(d.high_percent, 3) << "]</text>";
   }
   s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
     << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
