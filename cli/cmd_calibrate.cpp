@@ -41,6 +41,14 @@ struct CalibrateOptions {
 
 std::string Fmt(double v, int digits = 4) { return FormatOrDash(v, digits); }
 
+// False when a trend line's value at `moisture` lies outside its factor's physical range.
+bool TrendValueInRange(const calibration::ParameterTrend& trend, double moisture, const CampaignPlan& plan) {
+  if (!trend.line.ok()) return true;
+  for (const calibration::CalibrationFactor* f : plan.factors)
+    if (f->report_name == trend.parameter) return f->Physical(trend.line.At(moisture));
+  return true;
+}
+
 // Rows of the final table: one per moisture content.
 std::vector<std::vector<std::string>> SummaryRows(const CampaignResult& result, const CampaignPlan& plan,
                                                   std::vector<std::string>* header, bool full_precision) {
@@ -382,8 +390,13 @@ int RunCalibrate(const CalibrateOptions& o) {
       j["predicted_parameters"] = nlohmann::json::array();
       for (double m : o.predict_moisture) {
         nlohmann::json p = {{"moisture_pct", m}};
-        for (const auto& t : trends)
+        nlohmann::json outside = nlohmann::json::array();
+        for (const auto& t : trends) {
           p[std::string(t.parameter)] = t.line.ok() ? nlohmann::json(t.line.At(m)) : nlohmann::json(nullptr);
+          if (!TrendValueInRange(t, m, plan)) outside.push_back(std::string(t.parameter));
+        }
+        // A line extrapolated past a factor's physical range (a friction below 0) is no setting.
+        p["outside_range"] = outside;
         j["predicted_parameters"].push_back(p);
       }
     }
@@ -403,7 +416,9 @@ int RunCalibrate(const CalibrateOptions& o) {
           << Fmt(std::abs(t.line.slope), 6) << " * moisture_pct   (R^2 " << Fmt(t.line.r2, 3) << ")\n";
     for (double m : o.predict_moisture) {
       out << "Parameters predicted at " << FormatNumber(m) << " % moisture:";
-      for (const auto& t : trends) out << " " << t.parameter << " = " << Fmt(t.line.At(m), 5);
+      for (const auto& t : trends)
+        out << " " << t.parameter << " = " << Fmt(t.line.At(m), 5)
+            << (TrendValueInRange(t, m, plan) ? "" : " (outside its physical range)");
       out << "\n";
     }
     for (const auto& check : run.resolution) out << ResolutionCheckText(check, plan);
