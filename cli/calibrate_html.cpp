@@ -70,17 +70,12 @@ std::string BarsSvg(const CampaignResult& result, std::size_t k, const std::stri
 // Force-displacement curves at the reported point of one moisture content: every verification
 // and confirmation run (thin), the mean of their first downstroke with its 95 % band, and the
 // measured hardness with its SD at the end of the stroke when hardness is a response.
-std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& plan, const MeasuredCurveComparison* curve) {
+// `title`: "moisture 10 %" or "moisture 10 %, radial"; `measured` (NaN: none) and its SD: the
+// measured hardness drawn at the end of the stroke.
+std::string CurvesSvg(const std::vector<calibration::RunRecord>& runs, const std::string& title, double measured,
+                      double measured_sd, const MeasuredCurveComparison* curve) {
   const double w = 520, h = 300, left = 55, bottom = 40, top = 25;
-  std::vector<calibration::RunRecord> runs = r.verification_runs;
-  runs.insert(runs.end(), r.confirmation_runs.begin(), r.confirmation_runs.end());
   const calibration::CurveBand band = calibration::FirstDownstrokeBand(runs);
-  double measured = std::numeric_limits<double>::quiet_NaN(), measured_sd = 0.0;
-  for (std::size_t k = 0; k < plan.responses.size() && k < r.responses.size(); ++k)
-    if (plan.responses[k].metric != nullptr && plan.responses[k].metric->name == "hardness") {
-      measured = r.responses[k].measured;
-      measured_sd = std::isfinite(r.responses[k].measured_sd) ? r.responses[k].measured_sd : 0.0;
-    }
   double max_d = 0, max_f = 0;
   for (const auto& run : runs)
     for (std::size_t i = 0; i < run.force_n.size(); ++i) {
@@ -99,8 +94,8 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
   auto py = [&](double f) { return std::clamp(top + ph * (1 - f / max_f), top, top + ph); };
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
-    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>moisture " << moisture
-    << " %: " << runs.size() << " runs at the reported point, force on the fixed plate</text>";
+    << "' font-family='sans-serif' font-size='11'><text x='" << left << "' y='15'>" << XmlEscape(title) << ": "
+    << runs.size() << " runs at the reported point, force on the fixed plate</text>";
   s << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='black'/>";
   for (int t = 0; t <= 4; ++t) {
     s << "<text x='" << px(max_d * t / 4) << "' y='" << h - bottom + 14 << "' text-anchor='middle'>"
@@ -160,6 +155,45 @@ std::string CurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& pl
   s << "<text x='" << left + pw / 2 << "' y='" << h - 5 << "' text-anchor='middle'>displacement (mm)</text>"
     << "<text transform='translate(14," << top + ph / 2 << ") rotate(-90)' text-anchor='middle'>force (N)</text></svg>";
   return s.str();
+}
+
+// The curves of one moisture content's reported point: one plot, or in a joint calibration one
+// per loading direction (each with its own measured hardness); the measured curve is compared
+// with the first direction's pellets.
+std::string PointCurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& plan,
+                           const MeasuredCurveComparison* curve) {
+  std::vector<calibration::RunRecord> runs = r.verification_runs;
+  runs.insert(runs.end(), r.confirmation_runs.begin(), r.confirmation_runs.end());
+  const auto measured_hardness = [&](bool joint, core::Loading loading, double* mean, double* sd) {
+    *mean = std::numeric_limits<double>::quiet_NaN();
+    *sd = 0.0;
+    for (std::size_t k = 0; k < plan.responses.size() && k < r.responses.size(); ++k) {
+      const calibration::ResponseMapping& resp = plan.responses[k];
+      if (resp.metric == nullptr || resp.metric->name != "hardness" || resp.joint != joint) continue;
+      if (joint && resp.loading != loading) continue;
+      *mean = r.responses[k].measured;
+      *sd = std::isfinite(r.responses[k].measured_sd) ? r.responses[k].measured_sd : 0.0;
+    }
+  };
+  const std::string title = "moisture " + std::to_string(moisture) + " %";
+  double mean = 0, sd = 0;
+  if (plan.loadings.size() < 2) {
+    measured_hardness(false, core::Loading::kAxial, &mean, &sd);
+    return CurvesSvg(runs, title, mean, sd, curve);
+  }
+  std::string svgs;
+  for (std::size_t l = 0; l < plan.loadings.size(); ++l) {
+    const std::string name(calibration::LoadingName(plan.loadings[l]));
+    std::vector<calibration::RunRecord> direction = runs;
+    for (calibration::RunRecord& run : direction) {
+      const auto found = run.curves_by_loading.find(name);
+      run.displacement_m = found != run.curves_by_loading.end() ? found->second.displacement_m : std::vector<double>{};
+      run.force_n = found != run.curves_by_loading.end() ? found->second.force_n : std::vector<double>{};
+    }
+    measured_hardness(true, plan.loadings[l], &mean, &sd);
+    svgs += CurvesSvg(direction, title + ", " + name, mean, sd, l == 0 ? curve : nullptr);
+  }
+  return svgs;
 }
 
 // One factor against moisture: the reported value of each moisture content (filled when
@@ -330,7 +364,7 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
   b << "</div><h3>Force-displacement curves at the reported point</h3><div class='plots'>";
   for (const auto& m : result.results) {
     const auto curve = curves.find(m.moisture_pct);
-    b << CurvesSvg(m.Chosen(), m.moisture_pct, plan, curve == curves.end() ? nullptr : &curve->second);
+    b << PointCurvesSvg(m.Chosen(), m.moisture_pct, plan, curve == curves.end() ? nullptr : &curve->second);
   }
   b << "</div>";
   if (!resolution.empty())

@@ -719,6 +719,12 @@ TEST(JointLoading, AMergedRunIsQuasiStaticAndOkOnlyWhenEveryDirectionIs) {
   EXPECT_EQ(m.metrics_si.at("solid_fraction"), 0.6);  // the first direction's own
   EXPECT_EQ(m.metrics_si.at("qs_pass"), 1.0);
   EXPECT_EQ(m.wall_s, 3.0);
+  radial.displacement_m = {0.0, 1e-3};
+  radial.force_n = {0.0, 5.0};
+  m = MergeLoadings("k", both, {axial, radial});
+  ASSERT_EQ(m.curves_by_loading.count("radial"), 1u);
+  EXPECT_EQ(m.curves_by_loading.at("radial").force_n, radial.force_n);
+  EXPECT_TRUE(m.force_n.empty());  // the record's own curve is the first direction's
   radial.metrics_si["qs_pass"] = 0.0;
   EXPECT_EQ(MergeLoadings("k", both, {axial, radial}).metrics_si.at("qs_pass"), 0.0);
   radial.metrics_si.erase("qs_pass");  // no verdict: not quasi-static

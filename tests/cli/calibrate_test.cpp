@@ -676,9 +676,14 @@ TEST(CalibrateCommand, AMeasuredCurveIsComparedWithTheReportedPellets) {
 TEST(CalibrateCommand, BothLoadingDirectionsAreCalibratedTogether) {
   TempDir dir;
   const std::string one_round = VariantConfig(dir, "one.toml", {{"max_rounds = 3", "max_rounds = 1"}});
-  const ProgramOutput r = RunPelletcal(WithArgs(CalibrateArgs(dir, one_round), {"--loading", "axial,radial"}));
+  const ProgramOutput r =
+      RunPelletcal(WithArgs(CalibrateArgs(dir, one_round), {"--loading", "axial,radial", "--html", dir.File("report.html")}));
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.err;
   const json m = json::parse(r.out)["results"][0];
+  // The report plots each direction's pellets.
+  const std::string html = ReadFile(dir.File("report.html"));
+  EXPECT_NE(html.find("moisture 10 %, axial: "), std::string::npos);
+  EXPECT_NE(html.find("moisture 10 %, radial: "), std::string::npos);
   for (const char* column : {"axial_hardness_N", "radial_hardness_N", "axial_chewiness_mJ", "radial_chewiness_mJ",
                              "radial_elasticity_mm", "radial_tackiness_N"})
     EXPECT_TRUE(m["delta_interval_percent"].contains(column)) << column << " in " << m["delta_interval_percent"].dump();

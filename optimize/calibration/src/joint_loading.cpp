@@ -29,6 +29,7 @@ RunRecord MergeLoadings(const std::string& key, const std::vector<core::Loading>
     merged.wall_s += r.wall_s;
     if (!r.ok) merged.message += (merged.message.empty() ? "" : "; ") + name + ": " + r.message;
     for (const auto& [metric, value] : r.metrics_si) merged.metrics_si[name + "_" + metric] = value;
+    merged.curves_by_loading[name] = {r.displacement_m, r.force_n};
     quasi_static = quasi_static && PassedQuasiStatic(r);
   }
   merged.metrics_si["qs_pass"] = quasi_static ? 1.0 : 0.0;

@@ -33,6 +33,12 @@ struct RunRecord {
   std::string message;
   std::map<std::string, double> metrics_si;  // by canonical metric name
   std::vector<double> displacement_m, force_n;
+  // A run of a joint calibration (CampaignPlan::loadings): every direction's curve by its name
+  // ("axial", "radial"); displacement_m and force_n are the first direction's. Empty otherwise.
+  struct Curve {
+    std::vector<double> displacement_m, force_n;
+  };
+  std::map<std::string, Curve> curves_by_loading;
   double wall_s = 0.0;
   bool resumed = false;                      // read back instead of simulated
 };
