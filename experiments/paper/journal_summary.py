@@ -31,7 +31,9 @@ HERE = pathlib.Path(__file__).resolve().parent
 # Table 1 column -> (run file attribute of /tpa, factor to Table 1's unit, label).
 METRICS = [("hardness_N", "hardness_N", 1.0, "hardness"), ("chewiness_mJ", "area1_J", 1e3, "first-cycle work"),
            ("elasticity_mm", "springiness_m", 1e3, "springiness"), ("tackiness_N", "gumminess_N", 1.0, "gumminess")]
-KEY = re.compile(r"^m(?P<moisture>\d+(?:\.\d+)?)-r(?P<round>\d+)-(?P<kind>[a-z]+)-(?P<rest>.+?)(?:-slow(?P<slow>\d+))?$")
+# A joint calibration's runs end in their direction: "m10-r1-design-07-p1-slow1-radial".
+KEY = re.compile(r"^m(?P<moisture>\d+(?:\.\d+)?)-r(?P<round>\d+)-(?P<kind>[a-z]+)-(?P<rest>.+?)(?:-slow(?P<slow>\d+))?"
+                 r"(?:-(?P<direction>axial|radial))?$")
 
 
 def fail(message):
@@ -82,7 +84,7 @@ def read_runs(directory):
             continue
         run.update(moisture=float(m["moisture"]), round=int(m["round"]), kind=m["kind"], slow=int(m["slow"] or 0),
                    mtime=path.stat().st_mtime)
-        key = (m["moisture"], m["round"], m["kind"], m["rest"], run["point"], run["slow"])
+        key = (m["moisture"], m["round"], m["kind"], m["rest"], m["direction"], run["point"], run["slow"])
         if key not in newest or newest[key]["mtime"] < run["mtime"]:
             newest[key] = run
     latest = {}
@@ -104,7 +106,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", help="the campaign journal directory (<archive>.runs)")
     parser.add_argument("--measurements", default=str(HERE / "table1_tpa_measured.csv"))
-    parser.add_argument("--loading", default="axial", choices=["axial", "radial"])
+    parser.add_argument("--loading", default=None, choices=["axial", "radial"],
+                        help="only runs of this direction (default: every direction, each against its own row)")
     parser.add_argument("--kind", help="only this kind of run (design, level, verify, confirm)")
     parser.add_argument("--json", help="write the groups' figures here")
     args = parser.parse_args()
@@ -117,7 +120,7 @@ def main():
             missing = [c for c in needed if c not in (reader.fieldnames or [])]
             if missing:
                 fail(f"measurements '{args.measurements}': missing column '{missing[0]}'")
-            table = {float(r["moisture_pct"]): r for r in reader if r["loading"] == args.loading}
+            table = {(r["loading"], float(r["moisture_pct"])): r for r in reader}
             for row in table.values():
                 for column, _, _, _ in METRICS:
                     if not math.isfinite(float(row[column])) or float(row[column]) == 0.0:
@@ -131,24 +134,26 @@ def main():
     for run in read_runs(args.runs):
         if args.kind and run["kind"] != args.kind:
             continue
-        if run["loading"] != args.loading:
-            fail(f"the runs are loaded '{run['loading']}', not '{args.loading}' (--loading)")
-        if run["moisture"] not in table:
-            fail(f"no {args.loading} row for moisture {run['moisture']:g} % in '{args.measurements}'")
-        groups[(run["moisture"], run["round"], run["kind"], run["point"] + run["settings"])].append(run)
+        if args.loading and run["loading"] != args.loading:
+            continue  # a joint calibration's other direction
+        if (run["loading"], run["moisture"]) not in table:
+            fail(f"no {run['loading']} row for moisture {run['moisture']:g} % in '{args.measurements}'")
+        groups[(run["moisture"], run["round"], run["kind"], run["point"] + run["settings"], run["loading"])].append(run)
     if not groups:
         sys.exit(f"journal_summary: no finished runs in '{args.runs}'" + (f" of kind '{args.kind}'" if args.kind else ""))
 
     varying = [i for i in range(len(FURTHER_FACTORS))
                if len({repr(key[3][3 + i]) for key in groups}) > 1]
+    directions = {key[4] for key in groups}
     record = []
-    for (moisture, rnd, kind, point), runs in sorted(groups.items()):
-        row = table[moisture]
+    for (moisture, rnd, kind, point, loading), runs in sorted(groups.items()):
+        row = table[(loading, moisture)]
         passed = sum(r["quasi_static"] for r in runs)
         further = "".join(f", {FURTHER_FACTORS[i][1]} {point[3 + i]:.4g}" for i in varying)
-        print(f"{moisture:g} %, round {rnd}, {kind}: {len(runs)} pellets, k_n {point[0]:.4g} N/m^3, "
+        direction = f" {loading}" if len(directions) > 1 else ""
+        print(f"{moisture:g} %{direction}, round {rnd}, {kind}: {len(runs)} pellets, k_n {point[0]:.4g} N/m^3, "
               f"sigma_c {point[1] / 1e6:.4g} MPa, lambda_B {point[2]:.4g}{further}; quasi-static {passed}/{len(runs)}")
-        entry = {"moisture_pct": moisture, "round": rnd, "kind": kind, "pellets": len(runs), "quasi_static_pass": passed,
+        entry = {"moisture_pct": moisture, "loading": loading, "round": rnd, "kind": kind, "pellets": len(runs), "quasi_static_pass": passed,
                  "bond_stiffness_n_m3": point[0], "critical_stress_pa": point[1], "bond_radius_scale": point[2],
                  "settings": {FURTHER_FACTORS[i][0]: point[3 + i] for i in range(len(FURTHER_FACTORS))},
                  "seeds": sorted(r["seed"] for r in runs), "metrics": {}}
@@ -169,7 +174,7 @@ def main():
         for entry in record:
             for figures in entry["metrics"].values():
                 figures.update({k: finite(v) for k, v in figures.items()})
-        tmp.write_text(json.dumps({"runs_directory": args.runs, "loading": args.loading, "groups": record}, indent=1,
+        tmp.write_text(json.dumps({"runs_directory": args.runs, "loading": args.loading or sorted(directions), "groups": record}, indent=1,
                                   allow_nan=False))
         tmp.replace(path)
 
