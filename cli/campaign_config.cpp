@@ -208,15 +208,20 @@ void SetLoadings(CampaignConfig& config, const std::vector<core::Loading>& loadi
 
 std::vector<core::Loading> ParseLoadings(const std::string& text, const std::string& what) {
   std::vector<core::Loading> loadings;
-  std::stringstream in(text);
-  std::string one;
-  while (std::getline(in, one, ',')) {
+  std::string rest = text;
+  for (std::size_t start = 0;;) {  // comma-separated, surrounding spaces allowed, no empty item
+    const std::size_t comma = rest.find(',', start);
+    std::string one = rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    one.erase(0, one.find_first_not_of(' '));
+    one.erase(one.find_last_not_of(' ') + 1);
     if (one != "axial" && one != "radial")
       throw UserError(what + " = '" + text + "' must be axial, radial or axial,radial");
     const core::Loading l = one == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
     if (std::find(loadings.begin(), loadings.end(), l) != loadings.end())
       throw UserError(what + " = '" + text + "' names " + one + " twice");
     loadings.push_back(l);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
   }
   if (loadings.empty()) throw UserError(what + " = '" + text + "' must be axial, radial or axial,radial");
   return loadings;
@@ -250,7 +255,12 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         // "axial", "radial", "axial,radial" or ["axial", "radial"] (both: calibrated jointly).
         std::string v;
         if (const toml::array* list = node.as_array()) {
-          for (const toml::node& item : *list) v += (v.empty() ? "" : ",") + String(item, full, path);
+          for (const toml::node& item : *list) {
+            const std::string one = String(item, full, path);
+            if (one.find(',') != std::string::npos)
+              throw UserError(Where(path, item) + ": " + full + " item '" + one + "' must be axial or radial");
+            v += (v.empty() ? "" : ",") + one;
+          }
         } else {
           v = String(node, full, path);
         }
@@ -454,7 +464,8 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   return c;
 }
 
-std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, const calibration::CampaignPlan& plan) {
+std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, const calibration::CampaignPlan& plan,
+                                                       std::vector<std::string>* skipped) {
   // First pass: the header, to learn which optional columns (loading, SDs) are present. A joint
   // plan's responses share the file's columns: "radial_hardness_N" reads hardness_N of the
   // radial rows.
@@ -533,7 +544,15 @@ std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, 
   std::vector<calibration::MeasuredRow> rows;
   for (int moisture : order) {
     // A joint calibration matches both directions: a moisture content with one row is not calibrated.
-    if (seen[moisture].size() < wanted.size()) continue;
+    if (seen[moisture].size() < wanted.size()) {
+      std::string missing;
+      for (core::Loading l : wanted)
+        if (!seen[moisture].count(std::string(calibration::LoadingName(l)))) missing = calibration::LoadingName(l);
+      if (skipped != nullptr)
+        skipped->push_back(path + ": moisture " + std::to_string(moisture) + " % has no " + missing +
+                           " row, so it is not calibrated against " + wanted_text + " loading");
+      continue;
+    }
     rows.push_back(by_moisture[moisture]);
   }
   if (rows.empty()) throw UserError(path + ": no rows for " + wanted_text + " loading");

@@ -35,6 +35,9 @@ std::vector<core::Loading> ParseLoadings(const std::string& text, const std::str
 // its responses' columns prefixed with the direction), and every response column of the plan, with optional SD columns
 // (column + "_sd" or "<stem>_sd"). Rejects missing columns, non-positive targets, negative
 // SDs and duplicate moisture contents with one-line errors.
-std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, const calibration::CampaignPlan& plan);
+// `skipped` (optional) gets one line per moisture content a joint plan cannot calibrate (one
+// direction's row only).
+std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, const calibration::CampaignPlan& plan,
+                                                       std::vector<std::string>* skipped = nullptr);
 
 }  // namespace pelletcal::cli

@@ -254,12 +254,19 @@ int RunCalibrate(const CalibrateOptions& o) {
   std::vector<int> moistures;
   for (int m : o.moistures)
     if (std::find(moistures.begin(), moistures.end(), m) == moistures.end()) moistures.push_back(m);
-  const std::vector<calibration::MeasuredRow> measured = LoadMeasurements(o.measurements, config.plan);
+  std::vector<std::string> skipped;
+  const std::vector<calibration::MeasuredRow> measured = LoadMeasurements(o.measurements, config.plan, &skipped);
   for (int m : moistures) {
     bool found = false;
     for (const auto& r : measured) found |= r.moisture_pct == m;
-    if (!found) throw UserError(o.measurements + ": no measurements for --moisture " + std::to_string(m));
+    if (found) continue;
+    for (const std::string& why : skipped)
+      if (why.find(": moisture " + std::to_string(m) + " % ") != std::string::npos) throw UserError(why);
+    throw UserError(o.measurements + ": no measurements for --moisture " + std::to_string(m));
   }
+  // Not asked for by --moisture, and left out of a joint calibration: say so, not silently.
+  if (moistures.empty())
+    for (const std::string& why : skipped) std::cerr << "pelletcal: warning: " << why << "\n";
   for (const auto& [moisture, curve] : measured_curves) {
     const bool calibrated = moistures.empty() ? std::any_of(measured.begin(), measured.end(),
                                                             [&](const auto& r) { return r.moisture_pct == moisture; })

@@ -28,7 +28,7 @@ import tempfile
 import tomllib
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from rate_study import PROGRAM, t95, write_toml  # noqa: E402
+from rate_study import PROGRAM, single_loading, t95, write_toml  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 FIRST_SEED = 1_000_000_000
@@ -112,7 +112,7 @@ def main():
     with open(args.campaign, "rb") as f:
         campaign = tomllib.load(f)
     simulation = campaign["simulation"]
-    simulation.setdefault("pellet", {})["loading"] = campaign["campaign"].get("loading", "axial")
+    simulation.setdefault("pellet", {})["loading"] = single_loading(campaign)
     simulation.setdefault("quasi_static", {})["judge_second_compression"] = judges_second_compression(campaign)
     speed_mm_s = simulation.get("tpa", {}).get("plate_speed_mm_s", 25.0)
     window_ms = simulation.get("analysis", {}).get("averaging_window_ms", 0.0)

@@ -77,6 +77,15 @@ def write_toml(table, out, prefix=""):
             write_toml(v, out, f"{prefix}.{k}" if prefix else k)
 
 
+def single_loading(campaign):
+    """The campaign's one loading direction; a joint campaign (a list) cannot be re-simulated as one."""
+    loading = campaign["campaign"].get("loading", "axial")
+    if not isinstance(loading, str) or "," in loading:
+        sys.exit(f"a campaign calibrated against several loading directions ({loading}) is re-simulated one "
+                 "direction at a time: copy it with loading = \"axial\" or \"radial\"")
+    return loading
+
+
 def simulation_config(campaign_path, stiffness, stress_pa, radius_scale):
     """The campaign's [simulation] table plus the bond parameters, as a simulate config file."""
     with open(campaign_path, "rb") as f:
@@ -85,7 +94,7 @@ def simulation_config(campaign_path, stiffness, stress_pa, radius_scale):
     simulation["calibration"] = {"bond_stiffness_n_m3": float(stiffness),
                                  "critical_stress_pa": float(stress_pa),
                                  "bond_radius_scale": float(radius_scale)}
-    simulation.setdefault("pellet", {})["loading"] = campaign["campaign"].get("loading", "axial")
+    simulation.setdefault("pellet", {})["loading"] = single_loading(campaign)
     config = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
     write_toml(simulation, config)
     config.close()

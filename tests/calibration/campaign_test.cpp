@@ -61,8 +61,13 @@ class FakeExecutor : public RunExecutor {
       // on common packings ("-design-NN-pS"); nothing else may.
       const bool rerun = run.key.find("-slow") != std::string::npos;
       const bool common = std::regex_search(run.key, std::regex("-design-[0-9]+-p[0-9]+"));
-      // A joint calibration simulates each pellet in every direction: the radial one shares its seed.
+      // A joint calibration simulates each pellet in every direction: the radial one shares its
+      // axial twin's seed (checked by the joint test) and no other.
       const bool other_direction = run.key.size() > 7 && run.key.compare(run.key.size() - 7, 7, "-radial") == 0;
+      if (other_direction) {
+        const std::string twin = run.key.substr(0, run.key.size() - 7) + "-axial";
+        EXPECT_TRUE(seed_of.count(twin) && seed_of.at(twin) == run.config.pellet.seed) << run.key;
+      }
       EXPECT_TRUE(seeds.insert(run.config.pellet.seed).second || rerun || common || other_direction)
           << "seed used twice: " << run.key;
       loading_of[run.key] = run.config.pellet.loading;
@@ -742,6 +747,14 @@ TEST(JointLoading, AMergedRunIsQuasiStaticAndOkOnlyWhenEveryDirectionIs) {
   joint.loadings.pop_back();
   std::string error;
   EXPECT_FALSE(joint.IsValid(&error));
+  EXPECT_NE(error.find("loadings"), std::string::npos) << error;
+  joint.loadings = {core::Loading::kAxial, core::Loading::kAxial};
+  EXPECT_FALSE(joint.IsValid(&error));
+  EXPECT_NE(error.find("twice"), std::string::npos) << error;
+  // Only the packing's figures and the joint verdict stay unprefixed.
+  const RunRecord merged = MergeLoadings("k", both, {axial, axial});
+  EXPECT_EQ(merged.metrics_si.count("hardness"), 0u);
+  EXPECT_EQ(merged.metrics_si.count("solid_fraction"), 1u);
 }
 
 TEST(RunSeed, IsStableAndDistinct) {

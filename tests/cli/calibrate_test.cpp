@@ -712,6 +712,16 @@ TEST(CalibrateCommand, BothLoadingDirectionsAreCalibratedTogether) {
   const ProgramOutput r2 = RunPelletcal(CalibrateArgs(dir, both));
   ASSERT_TRUE(r2.exit_code == 0 || r2.exit_code == 4) << r2.err;
   EXPECT_EQ(json::parse(r2.out)["results"][0]["measured"], m["measured"]);
+  EXPECT_EQ(json::parse(r2.out)["runs_simulated"], 0) << "the same runs, read back from the journal";
+  // A moisture content measured in one direction only is not calibrated jointly, and is named.
+  TempDir partial;
+  partial.Write("partial.csv", ReadFile(kMeasured) + "axial,12,7.16,0.21,0.18,0.01,0.22,0.02,8.74,0.37\n");
+  const ProgramOutput skip =
+      RunPelletcal(WithArgs(CalibrateArgs(partial, one_round, partial.File("partial.csv")), {"--loading", "axial,radial"}));
+  ASSERT_TRUE(skip.exit_code == 0 || skip.exit_code == 4) << skip.err;
+  EXPECT_EQ(json::parse(skip.out)["results"].size(), 1u);
+  EXPECT_NE(skip.err.find("warning: " + partial.File("partial.csv") + ": moisture 12 % has no radial row"), std::string::npos)
+      << skip.err;
   TempDir clean;
   clean.Write("axial_only.csv", "loading,moisture_pct,hardness_N,elasticity_mm,tackiness_N,chewiness_mJ\naxial,10,14,0.1,0.2,13\n");
   ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round, clean.File("axial_only.csv")), {"--loading", "axial,radial"})),
@@ -720,6 +730,12 @@ TEST(CalibrateCommand, BothLoadingDirectionsAreCalibratedTogether) {
                      "names axial twice");
   ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--loading", "diagonal"})), clean,
                      "--loading = 'diagonal' must be axial, radial or axial,radial");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--loading", "axial,"})), clean,
+                     "--loading = 'axial,' must be axial, radial or axial,radial");
+  clean.Write("partial.csv", ReadFile(kMeasured) + "axial,12,7.16,0.21,0.18,0.01,0.22,0.02,8.74,0.37\n");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round, clean.File("partial.csv")),
+                                           {"--loading", "axial, radial", "--moisture", "12"})),
+                     clean, "moisture 12 % has no radial row");
 }
 
 TEST(CalibrateCommand, BadInputStopsBeforeAnySimulation) {

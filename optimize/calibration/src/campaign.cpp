@@ -53,17 +53,24 @@ void CheckPhysical(const CampaignPlan& plan, const doe::Design& design, int mois
     }
     const std::string where =
         plan.source + ": moisture " + std::to_string(moisture) + " %: design point " + std::to_string(r + 1) + " (" + point + ")";
-    core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(moisture), values);
-    std::string error;
-    if (!config.IsValid(&error)) throw PlanError(where + ": " + error + "; reduce the step or move the centre");
-    if (plan.require_quasi_static)
-      for (int k = 0; k < plan.quasi_static_reruns; ++k) config.tpa.plate_speed_m_s *= 0.5;
-    error = core::CheckRunCost(config, core::EstimateRunCost(config));
-    if (!error.empty())
-      throw PlanError(where + (plan.require_quasi_static && plan.quasi_static_reruns > 0
-                                   ? " at the slowest quasi-static repeat's plate speed: "
-                                   : ": ") +
-                      error);
+    // Every direction of a joint calibration: a radial stroke is a diameter's, an axial one a height's.
+    std::vector<core::Loading> directions = plan.loadings;
+    if (directions.empty()) directions.push_back(plan.SimulationFor(moisture).pellet.loading);
+    for (core::Loading loading : directions) {
+      core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(moisture), values);
+      config.pellet.loading = loading;
+      const std::string at = where + (plan.loadings.size() > 1 ? ", " + std::string(LoadingName(loading)) : std::string());
+      std::string error;
+      if (!config.IsValid(&error)) throw PlanError(at + ": " + error + "; reduce the step or move the centre");
+      if (plan.require_quasi_static)
+        for (int k = 0; k < plan.quasi_static_reruns; ++k) config.tpa.plate_speed_m_s *= 0.5;
+      error = core::CheckRunCost(config, core::EstimateRunCost(config));
+      if (!error.empty())
+        throw PlanError(at + (plan.require_quasi_static && plan.quasi_static_reruns > 0
+                                  ? " at the slowest quasi-static repeat's plate speed: "
+                                  : ": ") +
+                        error);
+    }
   }
 }
 

@@ -20,6 +20,12 @@ RunRecord MergeLoadings(const std::string& key, const std::vector<core::Loading>
   merged.resumed = true;
   merged.wall_s = 0.0;
   merged.message.clear();
+  // Unprefixed, only what both directions share (the packing) and the joint verdict: any other
+  // unprefixed figure would be one direction's passed off as the run's.
+  merged.metrics_si.clear();
+  for (const char* shared : {"solid_fraction", "bonds_per_particle"})
+    if (const auto it = records.front().metrics_si.find(shared); it != records.front().metrics_si.end())
+      merged.metrics_si[shared] = it->second;
   bool quasi_static = true;
   for (std::size_t d = 0; d < records.size(); ++d) {
     const RunRecord& r = records[d];

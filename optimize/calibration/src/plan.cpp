@@ -1,6 +1,6 @@
-#include <algorithm>
 #include "pelletcal/calibration/plan.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -113,6 +113,17 @@ bool CampaignPlan::IsValid(std::string* error) const {
     return false;
   }
   if (loadings.size() == 1) return fail("loadings", 1, "must be empty (one direction) or two directions");
+  for (std::size_t i = 0; i < loadings.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (loadings[i] == loadings[j]) {
+        if (error) *error = "loadings names " + std::string(LoadingName(loadings[i])) + " twice";
+        return false;
+      }
+  for (const ResponseMapping& r : responses)
+    if (r.joint && std::find(loadings.begin(), loadings.end(), r.loading) == loadings.end()) {
+      if (error) *error = "responses." + r.column + " is of loading " + std::string(LoadingName(r.loading)) + ", which the plan does not run";
+      return false;
+    }
   for (const ResponseMapping& r : responses)
     if (r.joint != (loadings.size() > 1)) {
       if (error) *error = "responses." + r.column + (r.joint ? " is of a joint calibration, the plan is not" : " is not of the joint calibration (WithJointLoadings)");

@@ -13,8 +13,9 @@ namespace pelletcal::calibration {
 
 class JointLoadingExecutor : public RunExecutor {
  public:
-  // `loadings`: two or more directions, the first one's curve and unprefixed metrics are kept
-  // as the record's own (the HTML curves, the packing's solid fraction and bonds).
+  // `loadings`: two or more directions; the first one's curve is the record's own, and the only
+  // unprefixed metrics are the packing's (solid fraction, bonds per particle) and "qs_pass".
+  // Pass the campaign's own executor: a JointLoadingExecutor inside another doubles the prefixes.
   JointLoadingExecutor(RunExecutor& inner, std::vector<core::Loading> loadings);
   // Each run becomes "<key>-axial", "<key>-radial", ... with pellet.loading set; the merged
   // record is ok only when every direction is, and quasi-static ("qs_pass") only when every
