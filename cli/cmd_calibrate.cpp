@@ -435,7 +435,9 @@ int RunCalibrate(const CalibrateOptions& o) {
         if (r.common_packings > 0)
           out << "moisture " << m.moisture_pct << " %, round " << r.round << ": " << PackingBlocksText(r, plan) << "\n";
     for (const auto& m : result.results)
-      out << "moisture " << m.moisture_pct << " %: " << MoistureMessage(m, plan) << " (" << m.runs << " runs, "
+      out << "moisture " << m.moisture_pct << " %: " << MoistureMessage(m, plan) << " (" << m.runs << " runs"
+          << (plan.loadings.size() > 1 ? " of " + std::to_string(plan.loadings.size()) + " simulations each" : std::string())
+          << ", "
           << FormatNumber(m.wall_s, 3) << " s)\n";
     out << "runs simulated " << run.runs_simulated << ", resumed " << run.runs_resumed << ", wall "
         << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
