@@ -303,6 +303,8 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         if (refine != "design" && refine != "secant")
           throw UserError(Where(path, node) + ": " + full + " = '" + refine + "' must be design or secant");
         plan.refine = refine == "secant" ? calibration::RefineMethod::kSecant : calibration::RefineMethod::kDesign;
+      } else if (k == "search_in_band_units") {
+        plan.search_in_band_units = Bool(node, full, path);
       } else if (k == "pool_earlier_runs") {
         plan.pool_earlier_runs = Bool(node, full, path);
       } else if (k == "common_packings") {
@@ -338,7 +340,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, refine, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, refine, search_in_band_units, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
       }
     }
   }

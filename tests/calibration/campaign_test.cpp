@@ -757,6 +757,31 @@ TEST(JointLoading, AMergedRunIsQuasiStaticAndOkOnlyWhenEveryDirectionIs) {
   EXPECT_EQ(merged.metrics_si.count("solid_fraction"), 1u);
 }
 
+// Targets the design cannot reach together (hardness of a far-high point, work of a far-low
+// one): the search's compromise counts each miss in units of its band, so with work judged
+// within 30 % and hardness within 1 % it gives up work for hardness; weighing the relative
+// errors alike (search_in_band_units = false) splits the misses instead.
+TEST(Campaign, AnUnreachableCompromiseIsWeighedInUnitsOfEachBand) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.responses[1].tolerance_percent = 30.0;
+  MeasuredRow target = Target(10, Quadratic(3.5e9, 1.1e6, 1.25));
+  target.mean["chewiness_mJ"] = Quadratic(0.8e9, 0.4e6, 0.95).area1_j * 1e3;
+  FakeExecutor band_executor(Quadratic), equal_executor(Quadratic);
+  const RoundResult band = RunCampaign(plan, {target}, {}, band_executor).results.at(0).Chosen();
+  plan.search_in_band_units = false;
+  const RoundResult equal = RunCampaign(plan, {target}, {}, equal_executor).results.at(0).Chosen();
+  ASSERT_EQ(band.search.best.relative_error.size(), 2u);
+  ASSERT_EQ(equal.search.best.relative_error.size(), 2u);
+  const double band_h = band.search.best.relative_error[0], band_w = band.search.best.relative_error[1];
+  const double equal_h = equal.search.best.relative_error[0], equal_w = equal.search.best.relative_error[1];
+  EXPECT_GT(equal_h, 0.01) << "the targets must conflict for the test to mean anything";
+  EXPECT_LT(band_h, 0.5 * equal_h);
+  EXPECT_GT(band_w, equal_w);
+  // In band units the compromise is the better one: its worst miss is the smaller fraction of its band.
+  EXPECT_LT(std::max(band_h / 0.01, band_w / 0.30), std::max(equal_h / 0.01, equal_w / 0.30));
+}
+
 TEST(RunSeed, IsStableAndDistinct) {
   // The packings of every earlier campaign depend on these values: they must not change.
   EXPECT_EQ(RunSeed(2021, 10, 1, 0, 0), 7311472938431769405ULL);

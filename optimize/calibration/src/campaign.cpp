@@ -233,6 +233,10 @@ std::vector<fit::FitReport> FitRoundModels(RoundResult& rr, const CampaignPlan& 
       t.response = resp.column;
       t.value = target.mean.at(resp.column);
       t.weight = resp.weight;
+      if (plan.search_in_band_units) {
+        const double band = resp.Tolerance(plan.tolerance_percent) / plan.tolerance_percent;
+        t.weight /= band * band;
+      }
       targets->push_back(t);
     }
     models.push_back(std::move(report));

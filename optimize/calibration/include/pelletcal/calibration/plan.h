@@ -107,6 +107,11 @@ struct CampaignPlan {
   int max_rounds = 3;                        // design rounds per moisture content, >= 1
   double shrink = 0.5;                       // step multiplier of a refinement round, in (0, 1]
   RefineMethod refine = RefineMethod::kDesign;
+  // The surfaces' target search weighs each matched response's relative error in units of its
+  // own band: weight x (tolerance_percent / its band)^2, so that -9 % in a 5 % band costs more
+  // than +12 % in a 30 % band (the secant steps weigh the same way). False: the weights alone
+  // (how the campaigns of experiments/paper searched; with every band equal both are the same).
+  bool search_in_band_units = true;
   bool pool_earlier_runs = true;             // later rounds also fit earlier runs inside their region
   // Common random numbers for the design runs: 0 gives every design run a packing of its own
   // (the packing scatter of a pellet is in every design point). k >= 1 simulates each distinct
