@@ -218,6 +218,8 @@ int RunCalibrate(const CalibrateOptions& o) {
       }
       file.erase(comma);
     }
+    if (file.empty())
+      throw UserError("--measured-curve '" + given + "' names no file; it must be MOISTURE=FILE[,test=N][,invert]");
     try {
       measured_curves[moisture] = {file, ReadCurveFile(file, read).curve};
     } catch (const UserError& e) {

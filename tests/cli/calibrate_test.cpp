@@ -642,6 +642,8 @@ TEST(CalibrateCommand, AMeasuredCurveIsComparedWithTheReportedPellets) {
                      "must be MOISTURE=FILE");
   ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "12=" + curve})), clean,
                      "moisture 12 % is not calibrated");
+  ExpectCleanFailure(RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=,test=2"})), clean,
+                     "'10=,test=2' names no file");
   ExpectCleanFailure(
       RunPelletcal(WithArgs(CalibrateArgs(clean, one_round), {"--measured-curve", "10=" + clean.File("none.csv")})), clean,
       "none.csv");

@@ -61,7 +61,8 @@ void CheckPhysical(const CampaignPlan& plan, const doe::Design& design, int mois
       config.pellet.loading = loading;
       const std::string at = where + (plan.loadings.size() > 1 ? ", " + std::string(LoadingName(loading)) : std::string());
       std::string error;
-      if (!config.IsValid(&error)) throw PlanError(at + ": " + error + "; reduce the step or move the centre");
+      if (!config.IsValid(&error))
+        throw PlanError(at + ": " + error + "; change the setting it names, or the factor's centre or step");
       if (plan.require_quasi_static)
         for (int k = 0; k < plan.quasi_static_reruns; ++k) config.tpa.plate_speed_m_s *= 0.5;
       error = core::CheckRunCost(config, core::EstimateRunCost(config));
