@@ -162,8 +162,7 @@ std::string CurvesSvg(const std::vector<calibration::RunRecord>& runs, const std
 // with the first direction's pellets.
 std::string PointCurvesSvg(const RoundResult& r, int moisture, const CampaignPlan& plan,
                            const MeasuredCurveComparison* curve) {
-  std::vector<calibration::RunRecord> runs = r.verification_runs;
-  runs.insert(runs.end(), r.confirmation_runs.begin(), r.confirmation_runs.end());
+  const std::vector<calibration::RunRecord> runs = r.PelletsAtPoint();
   const auto measured_hardness = [&](bool joint, core::Loading loading, double* mean, double* sd) {
     *mean = std::numeric_limits<double>::quiet_NaN();
     *sd = 0.0;

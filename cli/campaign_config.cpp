@@ -214,9 +214,9 @@ std::vector<core::Loading> ParseLoadings(const std::string& text, const std::str
     std::string one = rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     one.erase(0, one.find_first_not_of(' '));
     one.erase(one.find_last_not_of(' ') + 1);
-    if (one != "axial" && one != "radial")
+    core::Loading l = core::Loading::kAxial;
+    if (!calibration::LoadingFromName(one, &l))
       throw UserError(what + " = '" + text + "' must be axial, radial or axial,radial");
-    const core::Loading l = one == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
     if (std::find(loadings.begin(), loadings.end(), l) != loadings.end())
       throw UserError(what + " = '" + text + "' names " + one + " twice");
     loadings.push_back(l);
@@ -353,9 +353,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   const bool judge_second_given = static_cast<bool>(simulation["quasi_static"]["judge_second_compression"]);
   c.simulation = ResolveSimulateTable(simulation, path);
   plan.simulation = c.simulation.simulation;
-  const core::Loading loading = loadings.front();
-  plan.simulation.pellet.loading = loading;
-  c.simulation.simulation.pellet.loading = loading;
+  const core::Loading loading = loadings.front();  // also of [moisture.N.simulation]; SetLoadings below sets the rest
 
   const toml::node_view<toml::node> factors = root["factors"];
   if (!factors) throw UserError(path + ": [factors] is missing (" + FactorList() + ")");
@@ -511,9 +509,8 @@ std::vector<calibration::MeasuredRow> LoadMeasurements(const std::string& path, 
     core::Loading loading = wanted.front();
     if (has_loading) {
       const std::string text = table.cells[r][static_cast<std::size_t>(table.ColumnIndex("loading"))];
-      if (text != "axial" && text != "radial")
+      if (!calibration::LoadingFromName(text, &loading))
         throw UserError(where + ": column 'loading' value '" + text + "' must be axial or radial");
-      loading = text == "radial" ? core::Loading::kRadial : core::Loading::kAxial;
       if (std::find(wanted.begin(), wanted.end(), loading) == wanted.end()) continue;
     }
     const std::string direction(calibration::LoadingName(loading));

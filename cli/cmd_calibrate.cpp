@@ -333,8 +333,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   for (const auto& m : result.results) {
     const auto given = measured_curves.find(m.moisture_pct);
     if (given == measured_curves.end() || m.chosen_round < 0) continue;
-    std::vector<calibration::RunRecord> pellets = m.Chosen().verification_runs;
-    pellets.insert(pellets.end(), m.Chosen().confirmation_runs.begin(), m.Chosen().confirmation_runs.end());
+    const std::vector<calibration::RunRecord> pellets = m.Chosen().PelletsAtPoint();
     calibration::CurveDistanceOptions distance;
     distance.trigger_force_n = plan.SimulationFor(m.moisture_pct).tpa.trigger_force_n;
     distance.confidence = plan.confidence;

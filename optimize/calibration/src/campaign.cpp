@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <optional>
 #include <stdexcept>
 
 #include "pelletcal/base/format.h"
@@ -586,6 +585,12 @@ std::vector<RunRecord> RunQuasiStatic(const CampaignPlan& plan, RunExecutor& exe
   return records;
 }
 
+std::vector<RunRecord> RoundResult::PelletsAtPoint() const {
+  std::vector<RunRecord> pellets = verification_runs;
+  pellets.insert(pellets.end(), confirmation_runs.begin(), confirmation_runs.end());
+  return pellets;
+}
+
 int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
   int failures = 0;
   for (const RunRecord& run : runs) failures += !PassedQuasiStatic(run);
@@ -805,10 +810,8 @@ void ValidateCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& 
 
 CampaignResult RunCampaign(const CampaignPlan& plan, const std::vector<MeasuredRow>& measured,
                            const std::vector<int>& moistures_given, RunExecutor& executor_given) {
-  // Several loading directions: every run in each, merged into one record (joint_loading.h).
-  std::optional<JointLoadingExecutor> joint;
-  if (plan.loadings.size() > 1) joint.emplace(executor_given, plan.loadings);
-  RunExecutor& executor = joint ? static_cast<RunExecutor&>(*joint) : executor_given;
+  PlanExecutor plan_executor(plan, executor_given);  // several loading directions: each run in each
+  RunExecutor& executor = plan_executor.get();
   const auto start = Clock::now();
   std::vector<int> moistures = moistures_given;
   if (moistures.empty())

@@ -42,7 +42,7 @@ double ForceAt(const std::vector<double>& d, const std::vector<double>& f, std::
 // strokes (core/src/tpa_analysis.cpp): the first sample of the running maximum once the
 // displacement has fallen back by 1 % of its range, so a few micrometres of sensor noise or
 // backlash after mid-stroke are not read as the turn, and a dwell at the turn ends at its
-// first sample. n when the curve never turns back (the whole curve is the downstroke).
+// first sample. When the curve never turns back: the sample of its largest displacement.
 std::size_t FirstTurn(const std::vector<double>& d) {
   if (d.empty()) return 0;
   const auto [lo, hi] = std::minmax_element(d.begin(), d.end());

@@ -64,6 +64,10 @@ std::vector<RunRecord> JointLoadingExecutor::Run(const std::vector<PlannedRun>& 
   return merged;
 }
 
+PlanExecutor::PlanExecutor(const CampaignPlan& plan, RunExecutor& executor) : executor_(executor) {
+  if (plan.loadings.size() > 1) joint_.emplace(executor, plan.loadings);
+}
+
 void JointLoadingExecutor::ExpectRuns(int count) { inner_.ExpectRuns(count * static_cast<int>(loadings_.size())); }
 
 void JointLoadingExecutor::MoistureUpdated(const MoistureResult& partial) { inner_.MoistureUpdated(partial); }

@@ -9,6 +9,15 @@ namespace pelletcal::calibration {
 
 std::string_view LoadingName(core::Loading loading) { return loading == core::Loading::kRadial ? "radial" : "axial"; }
 
+bool LoadingFromName(std::string_view name, core::Loading* loading) {
+  for (core::Loading l : {core::Loading::kAxial, core::Loading::kRadial})
+    if (name == LoadingName(l)) {
+      *loading = l;
+      return true;
+    }
+  return false;
+}
+
 std::string ResponseMapping::MeasuredColumn() const {
   return joint ? column.substr(LoadingName(loading).size() + 1) : column;
 }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -61,9 +60,8 @@ PackingSummary SummarizePackings(const std::vector<RunRecord>& runs) {
 
 ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResult& result,
                                    const ResolutionOptions& options, RunExecutor& executor_given) {
-  std::optional<JointLoadingExecutor> joint;  // several loading directions: as the campaign ran
-  if (plan.loadings.size() > 1) joint.emplace(executor_given, plan.loadings);
-  RunExecutor& executor = joint ? static_cast<RunExecutor&>(*joint) : executor_given;
+  PlanExecutor plan_executor(plan, executor_given);  // several loading directions: as the campaign ran
+  RunExecutor& executor = plan_executor.get();
   if (result.rounds.empty() || result.chosen_round < 0) throw PlanError("resolution check: the moisture content has no round");
   const int pellets = options.pellets > 0 ? options.pellets : plan.replicates;
   for (double r : options.particle_radii_m)

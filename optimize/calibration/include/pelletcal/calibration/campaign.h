@@ -259,6 +259,8 @@ struct RoundResult {
   int quasi_static_reruns = 0;
   RoundDecision decision;
   bool verified() const { return decision.outcome == RoundOutcome::kVerified; }
+  // Every pellet simulated at the chosen point: the verification pellets, then the confirmation's.
+  std::vector<RunRecord> PelletsAtPoint() const;
 };
 
 enum class MoistureStatus { kVerified, kNotVerified, kUndecided, kUnreachable };

@@ -5,6 +5,7 @@
 // more responses (CampaignPlan::loadings, WithJointLoadings).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "pelletcal/calibration/campaign.h"
@@ -27,6 +28,19 @@ class JointLoadingExecutor : public RunExecutor {
  private:
   RunExecutor& inner_;
   std::vector<core::Loading> loadings_;
+};
+
+// The executor a plan's runs go through: `executor` itself, or for a plan calibrated against
+// several loading directions a JointLoadingExecutor around it (RunCampaign and the resolution
+// check both run through this).
+class PlanExecutor {
+ public:
+  PlanExecutor(const CampaignPlan& plan, RunExecutor& executor);
+  RunExecutor& get() { return joint_ ? static_cast<RunExecutor&>(*joint_) : executor_; }
+
+ private:
+  RunExecutor& executor_;
+  std::optional<JointLoadingExecutor> joint_;
 };
 
 // The records of the directions of one run merged as JointLoadingExecutor does (`records` in

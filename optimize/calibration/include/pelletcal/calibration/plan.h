@@ -8,6 +8,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pelletcal/calibration/factors.h"
@@ -144,8 +145,9 @@ struct CampaignPlan {
   bool IsValid(std::string* error) const;
 };
 
-// "axial" or "radial".
+// "axial" or "radial", and back (false for any other name).
 std::string_view LoadingName(core::Loading loading);
+bool LoadingFromName(std::string_view name, core::Loading* loading);
 
 // `plan` calibrated against every direction of `loadings` (two or more, each once) at once:
 // each response once per direction, in direction order, column and metric prefixed with the
