@@ -147,7 +147,12 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   const BondArrays& b = *L.b;
   const auto i = static_cast<std::size_t>(b.i[k]);
   const auto j = static_cast<std::size_t>(b.j[k]);
-  const Vec3 d = p.Position(static_cast<int>(j)) - p.Position(static_cast<int>(i));
+  // Positions from the rows: the columns are not refreshed during a step (DemWorld).
+  auto position = [&L](std::size_t q) {
+    const double* row = L.x + q * kPositionStride;
+    return Vec3{row[0], row[1], row[2]};
+  };
+  const Vec3 d = position(j) - position(i);
   const double distance = Norm(d);
   const Vec3 n = (1.0 / distance) * d;
   const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
@@ -162,7 +167,7 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   const BondCheck check = ClassifyBond(load, state, s, *L.law);
   L.scratch->broken_index.push_back(static_cast<std::int32_t>(k));
   const double arm_i = p.radius[i] + 0.5 * (distance - p.radius[i] - p.radius[j]);
-  const Vec3 c = p.Position(static_cast<int>(i)) + arm_i * n;
+  const Vec3 c = position(i) + arm_i * n;
   L.breaks->push_back({L.time_s, c.x, c.y, c.z,
                        check == BondCheck::kShear ? BreakMode::kShear : BreakMode::kTension,
                        b.i[k], b.j[k]});

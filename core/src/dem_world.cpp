@@ -1,8 +1,10 @@
 #include "dem_world.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <initializer_list>
 #include <utility>
 #include <vector>
@@ -27,6 +29,7 @@ DemWorld::DemWorld(ParticleArrays particles, const WorldParams& params)
 }
 
 void DemWorld::CreateBonds(double creation_scale, double coordination) {
+  SyncColumns();
   dem::CreateBonds(p_, creation_scale, &bond_grid_, &bonds_, coordination);
 }
 
@@ -44,11 +47,12 @@ void DemWorld::SetExternalForce(int k, Vec3 force) {
 }
 
 void DemWorld::Initialize(const PlateState& plates) {
+  SyncColumns();
   plates_ = plates;
   neighbors_.Rebuild(p_, &contacts_);
   const int n = p_.size();
   const double g = params_.gravity_m_s2;
-  packed_.Update(p_, 0, n);
+  packed_.Update(p_);
   for (int k = 0; k < n; ++k) {
     const auto u = static_cast<std::size_t>(k);
     packed_.force[u] = {0.0, 0.0, -p_.mass[u] * g, 0.0, 0.0, 0.0, 0.0, 0.0};
@@ -59,69 +63,69 @@ void DemWorld::Initialize(const PlateState& plates) {
     }
   }
   // No step has been taken: the incremental laws (tangential histories, bond shear force
-  // and moments) must not advance, so the increment time is zero.
+  // and moments) must not advance, so the increment time is zero. The forces stay in the
+  // rows for the first half kick.
   ComputeForces(0.0);
-  for (int k = 0; k < n; ++k) {
-    const auto u = static_cast<std::size_t>(k);
-    const ForceRow& f = packed_.force[u];
-    p_.fx[u] = f.fx;
-    p_.fy[u] = f.fy;
-    p_.fz[u] = f.fz;
-    p_.tx[u] = f.tx;
-    p_.ty[u] = f.ty;
-    p_.tz[u] = f.tz;
+  rows_stale_ = false;
+  columns_stale_ = true;
+}
+
+void DemWorld::SyncColumns() const {
+  if (!columns_stale_) return;
+  packed_.CopyTo(&p_);
+  columns_stale_ = false;
+}
+
+void DemWorld::SyncPositionColumns() {
+  for (std::size_t u = 0; u < packed_.position.size(); ++u) {
+    p_.x[u] = packed_.position[u].x;
+    p_.y[u] = packed_.position[u].y;
+    p_.z[u] = packed_.position[u].z;
   }
+}
+
+void DemWorld::SyncRows() {
+  if (!rows_stale_ && packed_.position.size() == static_cast<std::size_t>(p_.size())) return;
+  packed_.Update(p_);
+  rows_stale_ = false;
 }
 
 double DemWorld::KickDrift(int begin, int end) {
   const double dt = params_.time_step_s;
   const double half_dt = 0.5 * dt;
   const double g = params_.gravity_m_s2;
-  double* __restrict x = p_.x.data();
-  double* __restrict y = p_.y.data();
-  double* __restrict z = p_.z.data();
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  double* __restrict wx = p_.wx.data();
-  double* __restrict wy = p_.wy.data();
-  double* __restrict wz = p_.wz.data();
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fy = p_.fy.data();
-  double* __restrict fz = p_.fz.data();
-  double* __restrict tx = p_.tx.data();
-  double* __restrict ty = p_.ty.data();
-  double* __restrict tz = p_.tz.data();
   const double* __restrict mass = p_.mass.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
   const double* __restrict x_ref = neighbors_.x_ref().data();
   const double* __restrict y_ref = neighbors_.y_ref().data();
   const double* __restrict z_ref = neighbors_.z_ref().data();
-  const double* __restrict radius = p_.radius.data();
   PositionRow* __restrict position = packed_.position.data();
   MotionRow* __restrict motion = packed_.motion.data();
   ForceRow* __restrict force = packed_.force.data();
 
-  // First half kick, drift, skin test and force reset in one pass.
+  // First half kick with the last step's (damped) forces, drift, skin test and force reset in
+  // one pass over each particle's three rows. Without gravity the weight -m g is -0 whatever
+  // the mass, so the mass is not read.
   double max_disp2 = 0.0;
   for (int k = begin; k < end; ++k) {
     const double a = half_dt * inv_mass[k];
     const double b = half_dt * inv_inertia[k];
-    vx[k] += a * fx[k];
-    vy[k] += a * fy[k];
-    vz[k] += a * fz[k];
-    wx[k] += b * tx[k];
-    wy[k] += b * ty[k];
-    wz[k] += b * tz[k];
-    x[k] += dt * vx[k];
-    y[k] += dt * vy[k];
-    z[k] += dt * vz[k];
-    const double dx = x[k] - x_ref[k], dy = y[k] - y_ref[k], dz = z[k] - z_ref[k];
+    ForceRow& f = force[k];
+    MotionRow& m = motion[k];
+    PositionRow& q = position[k];
+    m.vx += a * f.fx;
+    m.vy += a * f.fy;
+    m.vz += a * f.fz;
+    m.wx += b * f.tx;
+    m.wy += b * f.ty;
+    m.wz += b * f.tz;
+    q.x += dt * m.vx;
+    q.y += dt * m.vy;
+    q.z += dt * m.vz;
+    const double dx = q.x - x_ref[k], dy = q.y - y_ref[k], dz = q.z - z_ref[k];
     max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
-    position[k] = {x[k], y[k], z[k], radius[k]};
-    motion[k] = {vx[k], vy[k], vz[k], wx[k], wy[k], wz[k], 0.0, 0.0};
-    force[k] = {0.0, 0.0, -mass[k] * g, 0.0, 0.0, 0.0, 0.0, 0.0};
+    f = {0.0, 0.0, g != 0.0 ? -mass[k] * g : -0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   }
   if (!ext_fx_.empty()) {
     for (int k = begin; k < end; ++k) {
@@ -135,30 +139,11 @@ double DemWorld::KickDrift(int begin, int end) {
 
 void DemWorld::DampKick(int begin, int end) {
   const double half_dt = 0.5 * params_.time_step_s;
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  double* __restrict wx = p_.wx.data();
-  double* __restrict wy = p_.wy.data();
-  double* __restrict wz = p_.wz.data();
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fy = p_.fy.data();
-  double* __restrict fz = p_.fz.data();
-  double* __restrict tx = p_.tx.data();
-  double* __restrict ty = p_.ty.data();
-  double* __restrict tz = p_.tz.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
-  const ForceRow* __restrict force = packed_.force.data();
-  // The accumulated forces become the particles' (damped) forces, used by both half kicks.
-  for (int k = begin; k < end; ++k) {
-    fx[k] = force[k].fx;
-    fy[k] = force[k].fy;
-    fz[k] = force[k].fz;
-    tx[k] = force[k].tx;
-    ty[k] = force[k].ty;
-    tz[k] = force[k].tz;
-  }
+  MotionRow* __restrict motion = packed_.motion.data();
+  ForceRow* __restrict force = packed_.force.data();
+  // The accumulated forces, damped in place, are the particles' forces of both half kicks.
   const double alpha = params_.local_damping;
   if (alpha > 0.0) {
     // sign(v) is taken from the half-step velocity, the one the forces were evaluated with.
@@ -166,28 +151,33 @@ void DemWorld::DampKick(int begin, int end) {
       return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
     };
     for (int k = begin; k < end; ++k) {
-      fx[k] = damp(fx[k], vx[k]);
-      fy[k] = damp(fy[k], vy[k]);
-      fz[k] = damp(fz[k], vz[k]);
-      tx[k] = damp(tx[k], wx[k]);
-      ty[k] = damp(ty[k], wy[k]);
-      tz[k] = damp(tz[k], wz[k]);
+      ForceRow& f = force[k];
+      const MotionRow& m = motion[k];
+      f.fx = damp(f.fx, m.vx);
+      f.fy = damp(f.fy, m.vy);
+      f.fz = damp(f.fz, m.vz);
+      f.tx = damp(f.tx, m.wx);
+      f.ty = damp(f.ty, m.wy);
+      f.tz = damp(f.tz, m.wz);
     }
   }
   for (int k = begin; k < end; ++k) {
     const double a = half_dt * inv_mass[k];
     const double b = half_dt * inv_inertia[k];
-    vx[k] += a * fx[k];
-    vy[k] += a * fy[k];
-    vz[k] += a * fz[k];
-    wx[k] += b * tx[k];
-    wy[k] += b * ty[k];
-    wz[k] += b * tz[k];
+    const ForceRow& f = force[k];
+    MotionRow& m = motion[k];
+    m.vx += a * f.fx;
+    m.vy += a * f.fy;
+    m.vz += a * f.fz;
+    m.wx += b * f.tx;
+    m.wy += b * f.ty;
+    m.wz += b * f.tz;
   }
 }
 
 void DemWorld::Step(const PlateState& plates) {
-  if (packed_.position.size() != static_cast<std::size_t>(p_.size())) packed_.Update(p_, 0, p_.size());
+  SyncRows();
+  columns_stale_ = true;
   if (params_.threads > 1 && p_.size() >= 2 * kMinParticlesPerPart) {
     StepParts(plates);
     return;
@@ -197,7 +187,10 @@ void DemWorld::Step(const PlateState& plates) {
   time_s_ += params_.time_step_s;
   ++steps_;
   const double half_skin = 0.5 * params_.skin_m;
-  if (max_disp2 > half_skin * half_skin) neighbors_.Rebuild(p_, &contacts_);
+  if (max_disp2 > half_skin * half_skin) {
+    SyncPositionColumns();
+    neighbors_.Rebuild(p_, &contacts_);
+  }
   ComputeForces(params_.time_step_s);
   DampKick(0, p_.size());
 }
@@ -262,6 +255,7 @@ void DemWorld::StepParts(const PlateState& plates) {
       for (const PartScratch& s : part_scratch_) max_disp2 = std::max(max_disp2, s.max_disp2);
       const double half_skin = 0.5 * params_.skin_m;
       if (max_disp2 > half_skin * half_skin) {
+        SyncPositionColumns();
         neighbors_.Rebuild(p_, &contacts_);
         contact_parts_.Build(contacts_.i, contacts_.j, part_of_, parts);
         parts_neighbor_build_ = neighbors_.builds();
@@ -583,8 +577,10 @@ double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& 
     // Only an open contact's history is multiplied by 0 (the old branch-free form multiplied
     // every listed pair by 1 or 0; a negative component still becomes -0, as it did). A
     // contact seldom changes state, so the branch is predicted, and the touching ones are
-    // not rewritten every step.
-    if (!in_contact && own) {
+    // not rewritten every step. A zero component is unchanged by the multiplication (+0 and
+    // -0 stay), so a history that is already zero is not stored again: the open pairs, most
+    // of a large pellet's list, then cost a read and no store.
+    if (!in_contact && own && (hx[k] != 0.0 || hy[k] != 0.0 || hz[k] != 0.0)) {
       hx[k] *= 0.0;
       hy[k] *= 0.0;
       hz[k] *= 0.0;
@@ -645,6 +641,21 @@ double DemWorld::TouchingPairLaw(double dt, int m, PairScratch& s, CrossBuffer* 
   return max_overlap;
 }
 
+namespace {
+
+// Sets an open plate contact's tangential history to +0, storing only if some component is not
+// +0 already (bit for bit): most particles touch no plate, and their histories are not rewritten.
+inline void ClearHistory(std::size_t j, double* hx, double* hy, double* hz) {
+  if ((std::bit_cast<std::uint64_t>(hx[j]) | std::bit_cast<std::uint64_t>(hy[j]) |
+       std::bit_cast<std::uint64_t>(hz[j])) != 0) {
+    hx[j] = 0.0;
+    hy[j] = 0.0;
+    hz[j] = 0.0;
+  }
+}
+
+}  // namespace
+
 template <bool kRolling>
 void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, double* top_total,
                            double* max_overlap_io, double* bottom_each, double* top_each) {
@@ -661,11 +672,12 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
                      double* hy, double* hz) {
     const double rj = p_.radius[j];
     const double arm_j = rj - 0.5 * overlap;
-    const Vec3 wj = p_.Spin(static_cast<int>(j));
+    const MotionRow& motion = packed_.motion[j];
+    const Vec3 wj{motion.wx, motion.wy, motion.wz};
     ContactGeometry g;
     g.overlap = overlap;
     g.n = normal;
-    g.v_rel = RelativeContactVelocity(plate_velocity, p_.Velocity(static_cast<int>(j)), Vec3{},
+    g.v_rel = RelativeContactVelocity(plate_velocity, Vec3{motion.vx, motion.vy, motion.vz}, Vec3{},
                                       wj, 0.0, arm_j, normal);
     g.spin_angle = half_dt * Dot(wj, normal);
     g.r_eff = rj;
@@ -713,22 +725,20 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
     const auto j = static_cast<std::size_t>(k);
     const double r = p_.radius[j];
     if (plates_.bottom_enabled) {
-      const double overlap = r - (p_.z[j] - plates_.bottom_z_m);
+      const double overlap = r - (packed_.position[j].z - plates_.bottom_z_m);
       double fz = 0.0;
       if (overlap > 0.0) {
         max_overlap = std::max(max_overlap, overlap);
         fz = contact(j, overlap, {0.0, 0.0, 1.0}, Vec3{}, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data()).z;
       } else {
-        bottom_hx_[j] = 0.0;
-        bottom_hy_[j] = 0.0;
-        bottom_hz_[j] = 0.0;
+        ClearHistory(j, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
       }
       if (bridges) fz += bridge(j, overlap, 1.0, bottom_bridged_.data());
       bottom_fz -= fz;
       if (bottom_each != nullptr) bottom_each[j] = fz;
     }
     if (plates_.top_enabled) {
-      const double overlap = r - (plates_.top_z_m - p_.z[j]);
+      const double overlap = r - (plates_.top_z_m - packed_.position[j].z);
       double fz = 0.0;
       if (overlap > 0.0) {
         max_overlap = std::max(max_overlap, overlap);
@@ -736,9 +746,7 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
                      top_hz_.data())
                  .z;
       } else {
-        top_hx_[j] = 0.0;
-        top_hy_[j] = 0.0;
-        top_hz_[j] = 0.0;
+        ClearHistory(j, top_hx_.data(), top_hy_.data(), top_hz_.data());
       }
       if (bridges) fz += bridge(j, overlap, -1.0, top_bridged_.data());
       top_fz -= fz;
@@ -756,12 +764,14 @@ double DemWorld::ParticleKineticEnergy(int k) const {
 }
 
 double DemWorld::KineticEnergy() const {
+  SyncColumns();
   double e = 0.0;
   for (int k = 0; k < p_.size(); ++k) e += ParticleKineticEnergy(k);
   return e;
 }
 
 double DemWorld::SpecimenKineticEnergy() const {
+  SyncColumns();
   std::vector<char> in_specimen(static_cast<std::size_t>(p_.size()), 0);
   for (int b = 0; b < bonds_.size(); ++b) {
     in_specimen[static_cast<std::size_t>(bonds_.i[static_cast<std::size_t>(b)])] = 1;
@@ -781,6 +791,7 @@ double DemWorld::SpecimenKineticEnergy() const {
 
 double DemWorld::HertzElasticEnergy() const {
   // U = integral of (4/3) E* sqrt(R*) d^1.5 dd = (8/15) E* sqrt(R*) d^2.5.
+  SyncColumns();
   double e = 0.0;
   for (int k = 0; k < contacts_.size(); ++k) {
     const int i = contacts_.i[static_cast<std::size_t>(k)];

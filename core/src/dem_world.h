@@ -74,8 +74,20 @@ class DemWorld {
   // Constant external force on particle k (added to gravity at every step).
   void SetExternalForce(int k, Vec3 force);
 
-  ParticleArrays& particles() { return p_; }
-  const ParticleArrays& particles() const { return p_; }
+  // The particle columns. During steps the rows of packed_ hold the moving state (positions,
+  // velocities, forces) and the columns are refreshed from them only when they are read, so
+  // a step streams each particle's state once instead of twice. The mutable overload lets the
+  // caller change the state (a velocity, a position): the next step copies the columns back
+  // into the rows.
+  ParticleArrays& particles() {
+    SyncColumns();
+    rows_stale_ = true;
+    return p_;
+  }
+  const ParticleArrays& particles() const {
+    SyncColumns();
+    return p_;
+  }
   const BondArrays& bonds() const { return bonds_; }
   BondArrays& bonds() { return bonds_; }
   const ContactList& contacts() const { return contacts_; }
@@ -106,8 +118,14 @@ class DemWorld {
   double HertzElasticEnergy() const;
 
  private:
-  // Translational plus rotational kinetic energy of particle k (J).
+  // Translational plus rotational kinetic energy of particle k (J); the columns must be current.
   double ParticleKineticEnergy(int k) const;
+  // Copies the rows' positions, velocities and forces to the columns if a step has moved them.
+  void SyncColumns() const;
+  // Copies the rows' positions to the columns (the neighbour search reads the columns).
+  void SyncPositionColumns();
+  // Copies the columns to the rows if the caller may have changed them (particles()).
+  void SyncRows();
   // dt: the time over which the incremental laws advance (0 for the initial evaluation).
   void ComputeForces(double dt);
   void StepParts(const PlateState& plates);
@@ -133,7 +151,11 @@ class DemWorld {
                       double* max_overlap, double* bottom_each, double* top_each);
   void BuildParts();
 
-  ParticleArrays p_;
+  // Positions, velocities and forces in p_ are a view of packed_'s rows, refreshed on reading
+  // (SyncColumns), hence mutable; the other columns (radius, mass, inertia) are only p_'s.
+  mutable ParticleArrays p_;
+  mutable bool columns_stale_ = false;   // the rows are newer than the columns
+  bool rows_stale_ = true;               // the columns may be newer than the rows
   WorldParams params_;
   PlateState plates_;
   NeighborList neighbors_;
@@ -141,7 +163,7 @@ class DemWorld {
   CellGrid bond_grid_;
   BondArrays bonds_;
   BondScratch bond_scratch_;
-  PackedState packed_;   // row-wise copy of positions and velocities for the pair/bond gathers
+  PackedState packed_;   // the moving state row-wise: what the step reads and writes
   PairScratch pair_scratch_;
   // Threaded steps (partition.h): particles of part t are [part_begin_[t], part_begin_[t + 1]).
   struct PartScratch {

@@ -88,11 +88,12 @@ struct ParticleArrays {
   }
 };
 
-// Row-wise copies of the columns the pair and bond loops gather per particle: one cache line
-// (or half of one) per particle instead of one per column, so a gather touches 2 lines
-// instead of 10 and the hardware prefetchers follow 2 streams per neighbour offset instead
-// of 10 (the cost per particle-step grew 2x from 10^3 to 10^6 particles with the columns).
-// DemWorld refreshes them after every drift; values are copies, so results are unchanged.
+// The moving state row by row: a pair or bond gathers each of its particles' positions in one
+// half cache line and its velocities in one line instead of one line per column, so the hardware
+// prefetchers follow 2 streams per neighbour offset instead of 10 (the cost per particle-step
+// grew 2x from 10^3 to 10^6 particles with the columns). DemWorld integrates on these rows and
+// copies them to the ParticleArrays columns only when those are read; copies of the same
+// values, so results do not depend on which is read.
 struct alignas(32) PositionRow {
   double x, y, z, radius;
 };
@@ -100,7 +101,8 @@ struct alignas(64) MotionRow {
   double vx, vy, vz, wx, wy, wz, unused0, unused1;
 };
 // Force and torque accumulated row-wise during the force evaluation (every pair adds to
-// two rows instead of twelve columns), copied to the ParticleArrays columns after it.
+// two rows instead of twelve columns); after the step they are the (damped) forces the next
+// half kick uses.
 struct alignas(64) ForceRow {
   double fx, fy, fz, tx, ty, tz, unused0, unused1;
 };
@@ -113,18 +115,38 @@ struct PackedState {
   std::vector<MotionRow> motion;
   std::vector<ForceRow> force;
 
-  // Copies particles [begin, end) of p (the arrays are sized to p first).
-  void Update(const ParticleArrays& p, int begin, int end) {
+  // Copies the positions, velocities, forces and torques of p (the arrays are sized to p first).
+  void Update(const ParticleArrays& p) {
     const auto n = static_cast<std::size_t>(p.size());
     if (position.size() != n) {
       position.assign(n, PositionRow{});
       motion.assign(n, MotionRow{});
       force.assign(n, ForceRow{});
     }
-    for (int k = begin; k < end; ++k) {
-      const auto u = static_cast<std::size_t>(k);
+    for (std::size_t u = 0; u < n; ++u) {
       position[u] = {p.x[u], p.y[u], p.z[u], p.radius[u]};
       motion[u] = {p.vx[u], p.vy[u], p.vz[u], p.wx[u], p.wy[u], p.wz[u], 0.0, 0.0};
+      force[u] = {p.fx[u], p.fy[u], p.fz[u], p.tx[u], p.ty[u], p.tz[u], 0.0, 0.0};
+    }
+  }
+  // The reverse: copies the rows to p's position, velocity and force columns.
+  void CopyTo(ParticleArrays* p) const {
+    for (std::size_t u = 0; u < position.size(); ++u) {
+      p->x[u] = position[u].x;
+      p->y[u] = position[u].y;
+      p->z[u] = position[u].z;
+      p->vx[u] = motion[u].vx;
+      p->vy[u] = motion[u].vy;
+      p->vz[u] = motion[u].vz;
+      p->wx[u] = motion[u].wx;
+      p->wy[u] = motion[u].wy;
+      p->wz[u] = motion[u].wz;
+      p->fx[u] = force[u].fx;
+      p->fy[u] = force[u].fy;
+      p->fz[u] = force[u].fz;
+      p->tx[u] = force[u].tx;
+      p->ty[u] = force[u].ty;
+      p->tz[u] = force[u].tz;
     }
   }
   const double* x() const { return &position.data()->x; }

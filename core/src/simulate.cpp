@@ -61,7 +61,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   dem::DemWorld& world = *setup.world;
   const dem::PlateProfile& profile = setup.profile;
   dem::PlateState plates = setup.plates;
-  const int n = world.particles().size();
+  const int n = std::as_const(world).particles().size();
   const double h0 = setup.h0_m;
   const double mean_radius = setup.mean_radius_m;
   const double r_min = setup.min_radius_m;
@@ -140,7 +140,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   auto take_snapshot = [&](double t) {
     Snapshot snap;
     snap.time_s = t;
-    const dem::ParticleArrays& p = world.particles();
+    const dem::ParticleArrays& p = std::as_const(world).particles();
     const auto count = static_cast<std::size_t>(n);
     snap.xyz_m.reserve(3 * count);
     snap.velocity_m_s.reserve(3 * count);
@@ -192,7 +192,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
       sum_fixed = sum_moving = 0.0;
       sum_count = 0;
       next_sample += sample_interval;
-      if (!std::isfinite(result.curve.back().kinetic_energy_j) || !AllFinite(world.particles())) {
+      if (!std::isfinite(result.curve.back().kinetic_energy_j) || !AllFinite(std::as_const(world).particles())) {
         std::ostringstream msg;
         msg << "unstable: non-finite particle state at t = " << t << " s (time step " << dt << " s)";
         finish(RunStatus::kUnstable, msg.str());

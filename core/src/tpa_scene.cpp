@@ -39,13 +39,13 @@ void TpaScene::Step() {
 
 double TpaScene::time_s() const { return state_->world.time_s(); }
 double TpaScene::time_step_s() const { return state_->world.params().time_step_s; }
-int TpaScene::particles() const { return state_->world.particles().size(); }
+int TpaScene::particles() const { return std::as_const(state_->world).particles().size(); }
 int TpaScene::intact_bonds() const { return state_->world.bonds().size(); }
 int TpaScene::listed_contacts() const { return state_->world.contacts().size(); }
 int TpaScene::neighbor_builds() const { return state_->world.neighbor_builds(); }
 
 int TpaScene::touching_contacts() const {
-  const dem::ParticleArrays& p = state_->world.particles();
+  const dem::ParticleArrays& p = std::as_const(state_->world).particles();
   const dem::ContactList& c = state_->world.contacts();
   int touching = 0;
   for (int k = 0; k < c.size(); ++k) {
