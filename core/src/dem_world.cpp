@@ -17,6 +17,37 @@ namespace pelletcal::core::dem {
 
 static_assert(kForceRowStride == static_cast<std::size_t>(kForceStride));
 
+namespace {
+
+// Local damping of one force or torque component (PFC): reduced by alpha |F| when it
+// accelerates the particle; sign(v) is the half-step velocity's, the one the forces were
+// evaluated with.
+inline double Damp(double f, double v, double alpha) {
+  return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
+}
+
+// The end of a step for one particle: its accumulated force damped in place (alpha > 0) and
+// the second half kick from it.
+template <bool kDamped>
+inline void FinishKick(ForceRow& f, MotionRow& m, double a, double b, double alpha) {
+  if constexpr (kDamped) {
+    f.fx = Damp(f.fx, m.vx, alpha);
+    f.fy = Damp(f.fy, m.vy, alpha);
+    f.fz = Damp(f.fz, m.vz, alpha);
+    f.tx = Damp(f.tx, m.wx, alpha);
+    f.ty = Damp(f.ty, m.wy, alpha);
+    f.tz = Damp(f.tz, m.wz, alpha);
+  }
+  m.vx += a * f.fx;
+  m.vy += a * f.fy;
+  m.vz += a * f.fz;
+  m.wx += b * f.tx;
+  m.wy += b * f.ty;
+  m.wz += b * f.tz;
+}
+
+}  // namespace
+
 DemWorld::DemWorld(ParticleArrays particles, const WorldParams& params)
     : p_(std::move(particles)), params_(params), neighbors_(params.skin_m) {
   const auto n = static_cast<std::size_t>(p_.size());
@@ -68,11 +99,42 @@ void DemWorld::Initialize(const PlateState& plates) {
   ComputeForces(0.0);
   rows_stale_ = false;
   columns_stale_ = true;
+  kick_pending_ = false;
 }
 
 void DemWorld::SyncColumns() const {
   if (!columns_stale_) return;
   packed_.CopyTo(&p_);
+  if (kick_pending_) {
+    // The step's damping and second half kick, done on the columns' copies with the same
+    // arithmetic as the next KickDrift does on the rows (so the columns hold v(n+1) and the
+    // damped forces, as after an undeferred step).
+    const double half_dt = 0.5 * params_.time_step_s;
+    const double alpha = params_.local_damping;
+    for (std::size_t u = 0; u < packed_.position.size(); ++u) {
+      ForceRow f = packed_.force[u];
+      MotionRow m = packed_.motion[u];
+      const double a = half_dt * p_.inv_mass[u];
+      const double b = half_dt * p_.inv_inertia[u];
+      if (alpha > 0.0) {
+        FinishKick<true>(f, m, a, b, alpha);
+      } else {
+        FinishKick<false>(f, m, a, b, alpha);
+      }
+      p_.vx[u] = m.vx;
+      p_.vy[u] = m.vy;
+      p_.vz[u] = m.vz;
+      p_.wx[u] = m.wx;
+      p_.wy[u] = m.wy;
+      p_.wz[u] = m.wz;
+      p_.fx[u] = f.fx;
+      p_.fy[u] = f.fy;
+      p_.fz[u] = f.fz;
+      p_.tx[u] = f.tx;
+      p_.ty[u] = f.ty;
+      p_.tz[u] = f.tz;
+    }
+  }
   columns_stale_ = false;
 }
 
@@ -88,12 +150,16 @@ void DemWorld::SyncRows() {
   if (!rows_stale_ && packed_.position.size() == static_cast<std::size_t>(p_.size())) return;
   packed_.Update(p_);
   rows_stale_ = false;
+  kick_pending_ = false;  // the columns' velocities and forces are the finished step's
 }
 
-double DemWorld::KickDrift(int begin, int end) {
+
+template <bool kFinish, bool kDamped>
+double DemWorld::KickDriftPass(int begin, int end) {
   const double dt = params_.time_step_s;
   const double half_dt = 0.5 * dt;
   const double g = params_.gravity_m_s2;
+  const double alpha = params_.local_damping;
   const double* __restrict mass = p_.mass.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
@@ -104,9 +170,9 @@ double DemWorld::KickDrift(int begin, int end) {
   MotionRow* __restrict motion = packed_.motion.data();
   ForceRow* __restrict force = packed_.force.data();
 
-  // First half kick with the last step's (damped) forces, drift, skin test and force reset in
-  // one pass over each particle's three rows. Without gravity the weight -m g is -0 whatever
-  // the mass, so the mass is not read.
+  // (kFinish: the last step's damping and second half kick,) the first half kick, drift, skin
+  // test and force reset in one pass over each particle's three rows. Without gravity the
+  // weight -m g is -0 whatever the mass, so the mass is not read.
   double max_disp2 = 0.0;
   for (int k = begin; k < end; ++k) {
     const double a = half_dt * inv_mass[k];
@@ -114,6 +180,7 @@ double DemWorld::KickDrift(int begin, int end) {
     ForceRow& f = force[k];
     MotionRow& m = motion[k];
     PositionRow& q = position[k];
+    if constexpr (kFinish) FinishKick<kDamped>(f, m, a, b, alpha);
     m.vx += a * f.fx;
     m.vy += a * f.fy;
     m.vz += a * f.fz;
@@ -137,42 +204,10 @@ double DemWorld::KickDrift(int begin, int end) {
   return max_disp2;
 }
 
-void DemWorld::DampKick(int begin, int end) {
-  const double half_dt = 0.5 * params_.time_step_s;
-  const double* __restrict inv_mass = p_.inv_mass.data();
-  const double* __restrict inv_inertia = p_.inv_inertia.data();
-  MotionRow* __restrict motion = packed_.motion.data();
-  ForceRow* __restrict force = packed_.force.data();
-  // The accumulated forces, damped in place, are the particles' forces of both half kicks.
-  const double alpha = params_.local_damping;
-  if (alpha > 0.0) {
-    // sign(v) is taken from the half-step velocity, the one the forces were evaluated with.
-    auto damp = [alpha](double f, double v) {
-      return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
-    };
-    for (int k = begin; k < end; ++k) {
-      ForceRow& f = force[k];
-      const MotionRow& m = motion[k];
-      f.fx = damp(f.fx, m.vx);
-      f.fy = damp(f.fy, m.vy);
-      f.fz = damp(f.fz, m.vz);
-      f.tx = damp(f.tx, m.wx);
-      f.ty = damp(f.ty, m.wy);
-      f.tz = damp(f.tz, m.wz);
-    }
-  }
-  for (int k = begin; k < end; ++k) {
-    const double a = half_dt * inv_mass[k];
-    const double b = half_dt * inv_inertia[k];
-    const ForceRow& f = force[k];
-    MotionRow& m = motion[k];
-    m.vx += a * f.fx;
-    m.vy += a * f.fy;
-    m.vz += a * f.fz;
-    m.wx += b * f.tx;
-    m.wy += b * f.ty;
-    m.wz += b * f.tz;
-  }
+double DemWorld::KickDrift(int begin, int end) {
+  if (!kick_pending_) return KickDriftPass<false, false>(begin, end);
+  return params_.local_damping > 0.0 ? KickDriftPass<true, true>(begin, end)
+                                     : KickDriftPass<true, false>(begin, end);
 }
 
 void DemWorld::Step(const PlateState& plates) {
@@ -192,7 +227,7 @@ void DemWorld::Step(const PlateState& plates) {
     neighbors_.Rebuild(p_, &contacts_);
   }
   ComputeForces(params_.time_step_s);
-  DampKick(0, p_.size());
+  kick_pending_ = true;
 }
 
 void DemWorld::BuildParts() {
@@ -301,9 +336,9 @@ void DemWorld::StepParts(const PlateState& plates) {
       double unused_bottom = 0.0, unused_top = 0.0;
       PlateForcesAll(dt, lo, hi, &unused_bottom, &unused_top, &s.max_overlap, bottom_fz_each_.data(),
                      top_fz_each_.data());
-      DampKick(lo, hi);
     }
   }
+  kick_pending_ = true;
 
   // Serial epilogue: the plate totals in particle order, the overlap record, and the bonds
   // that failed, in bond order (the order one thread finds them in).

@@ -129,11 +129,12 @@ class DemWorld {
   // dt: the time over which the incremental laws advance (0 for the initial evaluation).
   void ComputeForces(double dt);
   void StepParts(const PlateState& plates);
-  // First half kick, drift and force reset of particles [begin, end); returns the largest
-  // squared displacement since the last neighbour build.
+  // First half kick, drift and force reset of particles [begin, end), preceded by the last
+  // step's damping and second half kick while that is pending; returns the largest squared
+  // displacement since the last neighbour build.
   double KickDrift(int begin, int end);
-  // Local damping and the second half kick of particles [begin, end).
-  void DampKick(int begin, int end);
+  template <bool kFinish, bool kDamped>
+  double KickDriftPass(int begin, int end);
   // Listed contacts [begin, end) whose j < hi (the others cross to a later part); returns
   // the largest overlap.
   template <bool kRolling>
@@ -156,6 +157,10 @@ class DemWorld {
   mutable ParticleArrays p_;
   mutable bool columns_stale_ = false;   // the rows are newer than the columns
   bool rows_stale_ = true;               // the columns may be newer than the rows
+  // The last step's damping and second half kick are not yet applied to the rows: they are
+  // done in the next step's first pass (one pass over the rows per step instead of two), or
+  // on the columns' copies when those are read.
+  bool kick_pending_ = false;
   WorldParams params_;
   PlateState plates_;
   NeighborList neighbors_;

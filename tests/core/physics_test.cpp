@@ -6,6 +6,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <string>
+#include <utility>
 
 #include "pelletcal/core/simulate.h"
 #include "simd.h"
@@ -243,6 +244,78 @@ TEST(TpaSimulation, ChangingThreadsMidRunKeepsEveryBit) {
   }
   EXPECT_EQ(serial.world->bonds().size(), mixed.world->bonds().size());
   EXPECT_EQ(serial.world->top_plate_force_z_n(), mixed.world->top_plate_force_z_n());
+}
+
+// The step works on the particle rows and leaves its damping and second half kick pending
+// (dem_world.h); the columns are refreshed when read and copied back when the mutable accessor
+// may have changed them. Reading them (const), touching them (mutable) and the thread count
+// must all leave the run's bits alone, with local damping, gravity, rolling resistance and
+// bonds that fail.
+TEST(TpaSimulation, ReadingOrTouchingTheParticlesBetweenStepsKeepsEveryBit) {
+  SimulationConfig config = QuickTpa();
+  config.tpa.strain = 0.25;
+  config.tpa.plate_speed_m_s = 0.4;
+  config.numerics.local_damping = 0.2;
+  config.numerics.gravity_m_s2 = 9.81;
+  config.particle.friction_rolling = 0.05;
+  for (const int threads : {1, 3}) {
+    config.numerics.threads = threads;
+    dem::TpaSetup quiet, busy;
+    std::string error;
+    ASSERT_TRUE(dem::BuildTpaSetup(config, &quiet, &error)) << error;
+    ASSERT_TRUE(dem::BuildTpaSetup(config, &busy, &error)) << error;
+    const double dt = quiet.world->params().time_step_s;
+    const int bonds0 = quiet.world->bonds().size();
+    double energy_seen = 0.0;
+    for (int k = 1; k <= 9000; ++k) {
+      double z = 0.0, vz = 0.0;
+      quiet.profile.At(quiet.world->time_s() + dt, &z, &vz);
+      for (dem::TpaSetup* s : {&quiet, &busy}) {
+        s->plates.top_z_m = z;
+        s->plates.top_vz_m_s = vz;
+        s->world->Step(s->plates);
+      }
+      if (k % 7 == 0) energy_seen += std::as_const(*busy.world).KineticEnergy();
+      if (k % 13 == 0) {
+        dem::ParticleArrays& p = busy.world->particles();  // mutable: copied back before the next step
+        p.SetVelocity(0, p.Velocity(0));
+      }
+    }
+    EXPECT_GT(energy_seen, 0.0);
+    EXPECT_LT(quiet.world->bonds().size(), bonds0) << "the comparison needs bonds that fail";
+    const dem::ParticleArrays& a = std::as_const(*quiet.world).particles();
+    const dem::ParticleArrays& b = std::as_const(*busy.world).particles();
+    for (int k = 0; k < a.size(); ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      ASSERT_EQ(a.x[u], b.x[u]) << k;
+      ASSERT_EQ(a.z[u], b.z[u]) << k;
+      ASSERT_EQ(a.vx[u], b.vx[u]) << k;
+      ASSERT_EQ(a.vz[u], b.vz[u]) << k;
+      ASSERT_EQ(a.wy[u], b.wy[u]) << k;
+      ASSERT_EQ(a.fz[u], b.fz[u]) << k;
+      ASSERT_EQ(a.tx[u], b.tx[u]) << k;
+    }
+    EXPECT_EQ(quiet.world->KineticEnergy(), busy.world->KineticEnergy());
+    EXPECT_EQ(quiet.world->top_plate_force_z_n(), busy.world->top_plate_force_z_n());
+  }
+}
+
+// A velocity set between steps is the one the next step starts from: the kick that was pending
+// is finished first, and the new velocity is not overwritten by it.
+TEST(TpaSimulation, AVelocitySetBetweenStepsIsUsed) {
+  SimulationConfig config = QuickTpa();
+  config.numerics.local_damping = 0.2;
+  dem::TpaSetup setup;
+  std::string error;
+  ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
+  for (int k = 0; k < 50; ++k) setup.world->Step(setup.plates);
+  const double dt = setup.world->params().time_step_s;
+  const double x0 = std::as_const(*setup.world).particles().x[5];
+  const double fx = std::as_const(*setup.world).particles().fx[5];
+  const double a = 0.5 * dt * std::as_const(*setup.world).particles().inv_mass[5];
+  setup.world->particles().SetVelocity(5, {2.0, 0.0, 0.0});
+  setup.world->Step(setup.plates);
+  EXPECT_EQ(std::as_const(*setup.world).particles().x[5], x0 + dt * (2.0 + a * fx));
 }
 
 // The threaded step really splits the pellet (the test above would pass trivially if the
