@@ -171,8 +171,9 @@ double DemWorld::KickDriftPass(int begin, int end) {
   ForceRow* __restrict force = packed_.force.data();
 
   // (kFinish: the last step's damping and second half kick,) the first half kick, drift, skin
-  // test and force reset in one pass over each particle's three rows. Without gravity the
-  // weight -m g is -0 whatever the mass, so the mass is not read.
+  // test and force reset in one pass over each particle's three rows. With g = +0 the weight
+  // (-m) g is -0 for every (finite) mass, so the mass is not read; g = -0 takes the product.
+  const bool weightless = std::bit_cast<std::uint64_t>(g) == 0;
   double max_disp2 = 0.0;
   for (int k = begin; k < end; ++k) {
     const double a = half_dt * inv_mass[k];
@@ -192,7 +193,7 @@ double DemWorld::KickDriftPass(int begin, int end) {
     q.z += dt * m.vz;
     const double dx = q.x - x_ref[k], dy = q.y - y_ref[k], dz = q.z - z_ref[k];
     max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
-    f = {0.0, 0.0, g != 0.0 ? -mass[k] * g : -0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    f = {0.0, 0.0, weightless ? -0.0 : -mass[k] * g, 0.0, 0.0, 0.0, 0.0, 0.0};
   }
   if (!ext_fx_.empty()) {
     for (int k = begin; k < end; ++k) {

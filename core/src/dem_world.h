@@ -78,7 +78,9 @@ class DemWorld {
   // velocities, forces) and the columns are refreshed from them only when they are read, so
   // a step streams each particle's state once instead of twice. The mutable overload lets the
   // caller change the state (a velocity, a position): the next step copies the columns back
-  // into the rows.
+  // into the rows. A returned reference is good until the next Step (fetch it again after
+  // stepping); even the const readers refresh the columns, so one world must not be read from
+  // two threads at once.
   ParticleArrays& particles() {
     SyncColumns();
     rows_stale_ = true;

@@ -283,6 +283,7 @@ TEST(TpaSimulation, ReadingOrTouchingTheParticlesBetweenStepsKeepsEveryBit) {
     }
     EXPECT_GT(energy_seen, 0.0);
     EXPECT_LT(quiet.world->bonds().size(), bonds0) << "the comparison needs bonds that fail";
+    EXPECT_GT(busy.world->neighbor_builds(), 2) << "the comparison needs rebuilds (they read the position columns)";
     const dem::ParticleArrays& a = std::as_const(*quiet.world).particles();
     const dem::ParticleArrays& b = std::as_const(*busy.world).particles();
     for (int k = 0; k < a.size(); ++k) {
@@ -301,21 +302,36 @@ TEST(TpaSimulation, ReadingOrTouchingTheParticlesBetweenStepsKeepsEveryBit) {
 }
 
 // A velocity set between steps is the one the next step starts from: the kick that was pending
-// is finished first, and the new velocity is not overwritten by it.
+// is finished first (on the columns the mutable accessor returns), and the new velocity is not
+// overwritten by it. On one thread and on three.
 TEST(TpaSimulation, AVelocitySetBetweenStepsIsUsed) {
   SimulationConfig config = QuickTpa();
   config.numerics.local_damping = 0.2;
-  dem::TpaSetup setup;
-  std::string error;
-  ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
-  for (int k = 0; k < 50; ++k) setup.world->Step(setup.plates);
-  const double dt = setup.world->params().time_step_s;
-  const double x0 = std::as_const(*setup.world).particles().x[5];
-  const double fx = std::as_const(*setup.world).particles().fx[5];
-  const double a = 0.5 * dt * std::as_const(*setup.world).particles().inv_mass[5];
-  setup.world->particles().SetVelocity(5, {2.0, 0.0, 0.0});
-  setup.world->Step(setup.plates);
-  EXPECT_EQ(std::as_const(*setup.world).particles().x[5], x0 + dt * (2.0 + a * fx));
+  config.tpa.plate_speed_m_s = 0.4;
+  for (const int threads : {1, 3}) {
+    config.numerics.threads = threads;
+    dem::TpaSetup setup;
+    std::string error;
+    ASSERT_TRUE(dem::BuildTpaSetup(config, &setup, &error)) << error;
+    const double dt = setup.world->params().time_step_s;
+    // Push the plate into the pellet so the particle has a force to be kicked with.
+    for (int k = 0; k < 4000; ++k) {
+      setup.plates.top_z_m -= 0.4 * dt;
+      setup.plates.top_vz_m_s = -0.4;
+      setup.world->Step(setup.plates);
+    }
+    dem::ParticleArrays& p = setup.world->particles();
+    int q = 0;  // the particle with the largest force along x
+    for (int k = 1; k < p.size(); ++k)
+      if (std::abs(p.fx[static_cast<std::size_t>(k)]) > std::abs(p.fx[static_cast<std::size_t>(q)])) q = k;
+    const auto u = static_cast<std::size_t>(q);
+    const double x0 = p.x[u], fx = p.fx[u];
+    ASSERT_NE(fx, 0.0) << "the comparison needs a force";
+    const double a = 0.5 * dt * p.inv_mass[u];
+    p.SetVelocity(q, {2.0, 0.0, 0.0});
+    setup.world->Step(setup.plates);
+    EXPECT_EQ(std::as_const(*setup.world).particles().x[u], x0 + dt * (2.0 + a * fx)) << threads << " threads";
+  }
 }
 
 // The threaded step really splits the pellet (the test above would pass trivially if the

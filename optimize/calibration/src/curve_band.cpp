@@ -14,19 +14,6 @@
 namespace pelletcal::calibration {
 namespace {
 
-// Number of samples of the first downstroke: up to the sample where the displacement first
-// stops growing after it has passed half its largest value (the plate turns there; the second
-// cycle's return to the same travel comes after a decrease).
-std::size_t FirstDownstrokeLength(const std::vector<double>& d) {
-  if (d.empty()) return 0;
-  const double largest = *std::max_element(d.begin(), d.end());
-  if (!(largest > 0.0)) return 0;
-  std::size_t k = 0;
-  while (k < d.size() && !(d[k] > 0.5 * largest)) ++k;
-  while (k + 1 < d.size() && d[k + 1] >= d[k]) ++k;
-  return k < d.size() ? k + 1 : 0;
-}
-
 // Force at displacement x on a curve whose displacement is non-decreasing over [0, n).
 double ForceAt(const std::vector<double>& d, const std::vector<double>& f, std::size_t n, double x) {
   const auto end = d.begin() + static_cast<std::ptrdiff_t>(n);
@@ -191,8 +178,11 @@ CurveBand FirstDownstrokeBand(const std::vector<RunRecord>& runs, int points, do
   double stroke_m = std::numeric_limits<double>::infinity();
   for (const RunRecord& run : runs) {
     if (!run.ok || run.displacement_m.size() != run.force_n.size()) continue;
-    const std::size_t n = FirstDownstrokeLength(run.displacement_m);
-    if (n < 2) continue;
+    // The samples up to the first turn, by the same rule as the measured curve's distance.
+    const std::size_t n = run.displacement_m.empty() ? 0 : FirstTurn(run.displacement_m) + 1;
+    if (n < 2 || !(run.displacement_m[n - 1] > 0.0)) continue;
+    if (!std::is_sorted(run.displacement_m.begin(), run.displacement_m.begin() + static_cast<std::ptrdiff_t>(n)))
+      continue;  // ForceAt needs a non-decreasing stroke (a simulated plate's always is)
     strokes.push_back({&run, n});
     stroke_m = std::min(stroke_m, run.displacement_m[n - 1]);
   }
