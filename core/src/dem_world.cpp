@@ -26,6 +26,16 @@ inline double Damp(double f, double v, double alpha) {
   return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
 }
 
+// A half kick of one particle: a = dt/2m, b = dt/2I.
+inline void HalfKick(const ForceRow& f, MotionRow& m, double a, double b) {
+  m.vx += a * f.fx;
+  m.vy += a * f.fy;
+  m.vz += a * f.fz;
+  m.wx += b * f.tx;
+  m.wy += b * f.ty;
+  m.wz += b * f.tz;
+}
+
 // The end of a step for one particle: its accumulated force damped in place (alpha > 0) and
 // the second half kick from it.
 template <bool kDamped>
@@ -38,12 +48,7 @@ inline void FinishKick(ForceRow& f, MotionRow& m, double a, double b, double alp
     f.ty = Damp(f.ty, m.wy, alpha);
     f.tz = Damp(f.tz, m.wz, alpha);
   }
-  m.vx += a * f.fx;
-  m.vy += a * f.fy;
-  m.vz += a * f.fz;
-  m.wx += b * f.tx;
-  m.wy += b * f.ty;
-  m.wz += b * f.tz;
+  HalfKick(f, m, a, b);
 }
 
 }  // namespace
@@ -182,12 +187,7 @@ double DemWorld::KickDriftPass(int begin, int end) {
     MotionRow& m = motion[k];
     PositionRow& q = position[k];
     if constexpr (kFinish) FinishKick<kDamped>(f, m, a, b, alpha);
-    m.vx += a * f.fx;
-    m.vy += a * f.fy;
-    m.vz += a * f.fz;
-    m.wx += b * f.tx;
-    m.wy += b * f.ty;
-    m.wz += b * f.tz;
+    HalfKick(f, m, a, b);
     q.x += dt * m.vx;
     q.y += dt * m.vy;
     q.z += dt * m.vz;
