@@ -107,38 +107,48 @@ void DemWorld::Initialize(const PlateState& plates) {
   kick_pending_ = false;
 }
 
+namespace {
+
+// The rows' positions, velocities and forces into the columns; with kFinish the pending
+// damping and second half kick are done on the copies first, with the same arithmetic as the
+// next KickDriftPass on the rows (so the columns hold v(n+1) and the damped forces, as after
+// an undeferred step).
+template <bool kFinish, bool kDamped>
+void CopyRowsToColumns(const PackedState& rows, ParticleArrays* p, double half_dt, double alpha) {
+  for (std::size_t u = 0; u < rows.position.size(); ++u) {
+    ForceRow f = rows.force[u];
+    MotionRow m = rows.motion[u];
+    if constexpr (kFinish) FinishKick<kDamped>(f, m, half_dt * p->inv_mass[u], half_dt * p->inv_inertia[u], alpha);
+    p->x[u] = rows.position[u].x;
+    p->y[u] = rows.position[u].y;
+    p->z[u] = rows.position[u].z;
+    p->vx[u] = m.vx;
+    p->vy[u] = m.vy;
+    p->vz[u] = m.vz;
+    p->wx[u] = m.wx;
+    p->wy[u] = m.wy;
+    p->wz[u] = m.wz;
+    p->fx[u] = f.fx;
+    p->fy[u] = f.fy;
+    p->fz[u] = f.fz;
+    p->tx[u] = f.tx;
+    p->ty[u] = f.ty;
+    p->tz[u] = f.tz;
+  }
+}
+
+}  // namespace
+
 void DemWorld::SyncColumns() const {
   if (!columns_stale_) return;
-  packed_.CopyTo(&p_);
-  if (kick_pending_) {
-    // The step's damping and second half kick, done on the columns' copies with the same
-    // arithmetic as the next KickDrift does on the rows (so the columns hold v(n+1) and the
-    // damped forces, as after an undeferred step).
-    const double half_dt = 0.5 * params_.time_step_s;
-    const double alpha = params_.local_damping;
-    for (std::size_t u = 0; u < packed_.position.size(); ++u) {
-      ForceRow f = packed_.force[u];
-      MotionRow m = packed_.motion[u];
-      const double a = half_dt * p_.inv_mass[u];
-      const double b = half_dt * p_.inv_inertia[u];
-      if (alpha > 0.0) {
-        FinishKick<true>(f, m, a, b, alpha);
-      } else {
-        FinishKick<false>(f, m, a, b, alpha);
-      }
-      p_.vx[u] = m.vx;
-      p_.vy[u] = m.vy;
-      p_.vz[u] = m.vz;
-      p_.wx[u] = m.wx;
-      p_.wy[u] = m.wy;
-      p_.wz[u] = m.wz;
-      p_.fx[u] = f.fx;
-      p_.fy[u] = f.fy;
-      p_.fz[u] = f.fz;
-      p_.tx[u] = f.tx;
-      p_.ty[u] = f.ty;
-      p_.tz[u] = f.tz;
-    }
+  const double half_dt = 0.5 * params_.time_step_s;
+  const double alpha = params_.local_damping;
+  if (!kick_pending_) {
+    CopyRowsToColumns<false, false>(packed_, &p_, half_dt, alpha);
+  } else if (alpha > 0.0) {
+    CopyRowsToColumns<true, true>(packed_, &p_, half_dt, alpha);
+  } else {
+    CopyRowsToColumns<true, false>(packed_, &p_, half_dt, alpha);
   }
   columns_stale_ = false;
 }
@@ -157,7 +167,6 @@ void DemWorld::SyncRows() {
   rows_stale_ = false;
   kick_pending_ = false;  // the columns' velocities and forces are the finished step's
 }
-
 
 template <bool kFinish, bool kDamped>
 double DemWorld::KickDriftPass(int begin, int end) {

@@ -129,26 +129,6 @@ struct PackedState {
       force[u] = {p.fx[u], p.fy[u], p.fz[u], p.tx[u], p.ty[u], p.tz[u], 0.0, 0.0};
     }
   }
-  // The reverse: copies the rows to p's position, velocity and force columns.
-  void CopyTo(ParticleArrays* p) const {
-    for (std::size_t u = 0; u < position.size(); ++u) {
-      p->x[u] = position[u].x;
-      p->y[u] = position[u].y;
-      p->z[u] = position[u].z;
-      p->vx[u] = motion[u].vx;
-      p->vy[u] = motion[u].vy;
-      p->vz[u] = motion[u].vz;
-      p->wx[u] = motion[u].wx;
-      p->wy[u] = motion[u].wy;
-      p->wz[u] = motion[u].wz;
-      p->fx[u] = force[u].fx;
-      p->fy[u] = force[u].fy;
-      p->fz[u] = force[u].fz;
-      p->tx[u] = force[u].tx;
-      p->ty[u] = force[u].ty;
-      p->tz[u] = force[u].tz;
-    }
-  }
   const double* x() const { return &position.data()->x; }
   const double* y() const { return &position.data()->y; }
   const double* z() const { return &position.data()->z; }
