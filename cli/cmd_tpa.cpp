@@ -29,6 +29,7 @@ struct TpaCommandOptions {
   std::string trigger_force = "0.2N";
   int test = 0;
   std::string areas = "down-up";
+  std::string trigger_position = "interpolated";
   double window_s = 0.0;
   double fracturability_drop = 0.05;
   std::string time_column, displacement_column, force_column;
@@ -65,6 +66,7 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
       j["samples"] = loaded.curve.time_s.size();
       j["analysis"] = {{"trigger_force_N", options.trigger_force_n},
                        {"areas", AreaConventionName(options.areas)},
+                       {"trigger_position", TriggerPositionName(options.trigger_position)},
                        {"averaging_window_s", options.averaging_window_s},
                        {"fracturability_drop", options.fracturability_drop},
                        {"displacement_inverted", o.invert_displacement}};
@@ -99,7 +101,8 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
     }
     case Format::kTable: {
       out << "TPA of " << o.curve << " (" << loaded.curve.time_s.size() << " samples; trigger "
-          << FormatNumber(options.trigger_force_n) << " N, areas " << AreaConventionName(options.areas)
+          << FormatNumber(options.trigger_force_n) << " N at the " << (options.trigger_position == core::TriggerPosition::kSample ? "first sample above it" : "interpolated crossing")
+          << ", areas " << AreaConventionName(options.areas)
           << (options.averaging_window_s > 0 ? ", force averaged over " + FormatNumber(options.averaging_window_s) + " s"
                                              : "")
           << ")\n";
@@ -161,6 +164,7 @@ int RunTpa(const TpaCommandOptions& o) {
   options.averaging_window_s = o.window_s;
   options.fracturability_drop = o.fracturability_drop;
   options.areas = ParseAreaConvention(o.areas, "--areas");
+  options.trigger_position = ParseTriggerPosition(o.trigger_position, "--trigger-position");
   std::string error;
   if (!options.IsValid(&error)) {
     // Name the flag the user typed rather than the option field.
@@ -209,6 +213,10 @@ void AddTpaCommand(CLI::App& app) {
                   "Which test of a file holding several (1, 2, ...; required when there are several)");
   cmd->add_option("--areas", options->areas,
                   "Area convention: down-up (Bourne: positive work of down- and upstroke) or downstroke");
+  cmd->add_option("--trigger-position", options->trigger_position,
+                  "Where a stroke meets the trigger force: interpolated (default: linear between the last sample "
+                  "below it and the first at or above it) or sample (the first sample at or above it, as instrument "
+                  "software reports; reads the contact late by up to one sample spacing)");
   cmd->add_option("--window", options->window_s,
                   "Average the force over windows of this many seconds for hardness and fracturability (default 0: raw)");
   cmd->add_option("--fracturability-drop", options->fracturability_drop,

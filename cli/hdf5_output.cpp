@@ -159,6 +159,7 @@ void WriteCurve(hid_t group, const core::SimulationResult& r) {
     WriteDoubles(g.get(), name, column, unit);
   };
   doubles("time_s", "s", &core::CurveSample::time_s);
+  doubles("profile_time_s", "s", &core::CurveSample::profile_time_s);
   doubles("gap_m", "m", &core::CurveSample::gap_m);
   doubles("displacement_m", "m", &core::CurveSample::displacement_m);
   doubles("force_moving_N", "N", &core::CurveSample::force_moving_n);
@@ -182,6 +183,7 @@ void WriteTpa(hid_t group, const SimulateInputs& inputs, const core::TpaAnalysis
   WriteAttribute(g.get(), "averaging_window_s", analysis.averaging_window_s);
   WriteAttribute(g.get(), "fracturability_drop", analysis.fracturability_drop);
   WriteAttribute(g.get(), "areas", AreaConventionName(analysis.areas));
+  WriteAttribute(g.get(), "trigger_position", TriggerPositionName(analysis.trigger_position));
   for (const core::MetricInfo& info : core::TpaMetricTable())
     WriteAttribute(g.get(), MetricSiKey(info), tpa.metrics.*info.field);
 }

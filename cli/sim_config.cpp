@@ -202,6 +202,8 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.tpa.sampling_interval_s; }));
     d.push_back(RealKey("tpa", "trigger_force", Dim::kForce,
                         [](SimulateInputs& s) -> double& { return s.simulation.tpa.trigger_force_n; }));
+    d.push_back(RealKey("tpa", "clear_speed_factor", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.tpa.clear_speed_factor; }));
 
     d.push_back(RealKey("numerics", "time_step", Dim::kTime,
                         [](SimulateInputs& s) -> double& { return s.simulation.numerics.time_step_s; }));
@@ -238,6 +240,12 @@ const std::vector<KeyDef>& KeyTable() {
         "analysis", "areas", {"down-up", "downstroke"},
         [](const SimulateInputs& s) { return AreaConventionName(s.simulation.analysis.areas); },
         [](SimulateInputs& s, const std::string& v) { s.simulation.analysis.areas = ParseAreaConvention(v, "analysis.areas"); }));
+    d.push_back(ChoiceKey(
+        "analysis", "trigger_position", {"interpolated", "sample"},
+        [](const SimulateInputs& s) { return TriggerPositionName(s.simulation.analysis.trigger_position); },
+        [](SimulateInputs& s, const std::string& v) {
+          s.simulation.analysis.trigger_position = ParseTriggerPosition(v, "analysis.trigger_position");
+        }));
 
     d.push_back(RealKey("quasi_static", "max_inertial_number", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.quasi_static.max_inertial_number; }));
@@ -692,6 +700,16 @@ nlohmann::json TpaAnalysisToJson(const core::TpaAnalysis& analysis) {
 
 std::string AreaConventionName(core::AreaConvention convention) {
   return convention == core::AreaConvention::kDownstrokeOnly ? "downstroke" : "down-up";
+}
+
+std::string TriggerPositionName(core::TriggerPosition position) {
+  return position == core::TriggerPosition::kSample ? "sample" : "interpolated";
+}
+
+core::TriggerPosition ParseTriggerPosition(const std::string& text, const std::string& what) {
+  if (text == "interpolated") return core::TriggerPosition::kInterpolated;
+  if (text == "sample") return core::TriggerPosition::kSample;
+  throw UserError(what + " = \"" + text + "\" is not a trigger position (interpolated or sample)");
 }
 
 core::AreaConvention ParseAreaConvention(const std::string& text, const std::string& what) {

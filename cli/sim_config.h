@@ -69,5 +69,8 @@ nlohmann::json TpaAnalysisToJson(const core::TpaAnalysis& analysis);
 std::string AreaConventionName(core::AreaConvention convention);  // "down-up" | "downstroke"
 // Parses "down-up" / "downstroke"; throws UserError naming `what` otherwise.
 core::AreaConvention ParseAreaConvention(const std::string& text, const std::string& what);
+std::string TriggerPositionName(core::TriggerPosition position);  // "interpolated" | "sample"
+// Throws UserError naming `what` for any other text.
+core::TriggerPosition ParseTriggerPosition(const std::string& text, const std::string& what);
 
 }  // namespace pelletcal::cli

@@ -198,6 +198,7 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("tpa.wait_s", tpa.wait_s, 0.0, 3600.0, "is outside the range [0, 3600] s");
   r.Range("tpa.sampling_interval_s", tpa.sampling_interval_s, 0.0, 10.0, "is outside the range [0, 10] s");
   r.Range("tpa.trigger_force_n", tpa.trigger_force_n, 0.0, 1e4, "is outside the range [0, 1e4] N");
+  r.Range("tpa.clear_speed_factor", tpa.clear_speed_factor, 1.0, 100.0, "is outside the range [1, 100]");
 
   r.NonNegative("numerics.time_step_s", numerics.time_step_s);
   r.Check(numerics.safety_factor > 0.0 && numerics.safety_factor <= 1.0, "numerics.safety_factor",

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -832,6 +833,16 @@ double DemWorld::SpecimenKineticEnergy() const {
   for (int k = 0; k < p_.size(); ++k)
     if (in_specimen[static_cast<std::size_t>(k)]) e += ParticleKineticEnergy(k);
   return e;
+}
+
+double DemWorld::HighestParticleTop() const {
+  double top = -std::numeric_limits<double>::infinity();
+  if (rows_stale_ || packed_.position.size() != static_cast<std::size_t>(p_.size())) {
+    for (int k = 0; k < p_.size(); ++k) top = std::max(top, p_.z[static_cast<std::size_t>(k)] + p_.radius[static_cast<std::size_t>(k)]);
+    return top;
+  }
+  for (const PositionRow& row : packed_.position) top = std::max(top, row.z + row.radius);
+  return top;
 }
 
 double DemWorld::HertzElasticEnergy() const {

@@ -118,6 +118,9 @@ class DemWorld {
   // Elastic energy of the Hertz contacts, (8/15) E* sqrt(R*) d^2.5 per contact (pairs and
   // plates; tangential springs and bonds not included).
   double HertzElasticEnergy() const;
+  // Highest point of any particle, max (z_k + R_k), m: what a plate coming down meets first.
+  // Reads the rows (no column refresh), so it is cheap enough to call every step.
+  double HighestParticleTop() const;
 
  private:
   // Translational plus rotational kinetic energy of particle k (J); the columns must be current.

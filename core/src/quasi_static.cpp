@@ -119,17 +119,49 @@ QuasiStaticInputs QuasiStaticInputsOf(const SimulationConfig& config, double spe
   return in;
 }
 
-QuasiStaticEvidence EvaluateQuasiStatic(const std::vector<CurveSample>& curve, const QuasiStaticInputs& in) {
+namespace {
+
+// The regular samples, each with its forces averaged over the time since the previous regular
+// sample (the extra second-bite samples between them are sub-interval means): the evidence is
+// the same at any density of extra samples, and a curve of regular samples only is itself.
+std::vector<CurveSample> RegularSamples(const std::vector<CurveSample>& curve) {
+  std::vector<CurveSample> regular;
+  regular.reserve(curve.size());
+  std::size_t previous = 0;  // index of the last regular sample kept
+  for (std::size_t k = 0; k < curve.size(); ++k) {
+    if (!curve[k].regular) continue;
+    CurveSample s = curve[k];
+    if (!regular.empty() && k > previous + 1) {
+      double moving = 0.0, fixed = 0.0;
+      for (std::size_t j = previous + 1; j <= k; ++j) {
+        const double duration = curve[j].time_s - curve[j - 1].time_s;
+        moving += curve[j].force_moving_n * duration;
+        fixed += curve[j].force_fixed_n * duration;
+      }
+      const double span = curve[k].time_s - curve[previous].time_s;
+      s.force_moving_n = moving / span;
+      s.force_fixed_n = fixed / span;
+    }
+    regular.push_back(s);
+    previous = k;
+  }
+  return regular;
+}
+
+}  // namespace
+
+QuasiStaticEvidence EvaluateQuasiStatic(const std::vector<CurveSample>& all_samples, const QuasiStaticInputs& in) {
+  const std::vector<CurveSample> curve = RegularSamples(all_samples);
   QuasiStaticEvidence e;
   const std::size_t n = curve.size();
   const double stroke = in.stroke_time_s;
   const double down2_start = 2.0 * stroke + in.wait_s, down2_end = 3.0 * stroke + in.wait_s;
   std::size_t end1 = 0;  // first downstroke: [0, end1)
-  while (end1 < n && curve[end1].time_s <= stroke) ++end1;
+  while (end1 < n && curve[end1].profile_time_s <= stroke) ++end1;
   std::size_t begin2 = end1;  // second downstroke: [begin2, end2)
-  while (begin2 < n && curve[begin2].time_s <= down2_start) ++begin2;
+  while (begin2 < n && curve[begin2].profile_time_s <= down2_start) ++begin2;
   std::size_t end2 = begin2;
-  while (end2 < n && curve[end2].time_s <= down2_end) ++end2;
+  while (end2 < n && curve[end2].profile_time_s <= down2_end) ++end2;
 
   // First compression from its trigger sample (as AnalyzeTpa), split at the hardness peak;
   // the kinetic ratio from half the peak on.

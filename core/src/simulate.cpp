@@ -60,6 +60,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   }
   dem::DemWorld& world = *setup.world;
   const dem::PlateProfile& profile = setup.profile;
+  dem::PlateDriver driver(profile, world.params().time_step_s, config.tpa.clear_speed_factor, setup.clearance_m);
   dem::PlateState plates = setup.plates;
   const int n = std::as_const(world).particles().size();
   const double h0 = setup.h0_m;
@@ -108,9 +109,11 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   double work = 0.0, compressive_work = 0.0;
   double sum_fixed = 0.0, sum_moving = 0.0;
   int sum_count = 0;
-  auto record = [&](double t, double f_moving, double f_fixed) {
+  auto record = [&](double t, double f_moving, double f_fixed, bool regular = true) {
     CurveSample s;
+    s.regular = regular;
     s.time_s = t;
+    s.profile_time_s = driver.profile_time_s();
     s.gap_m = plates.top_z_m - plates.bottom_z_m;
     s.displacement_m = h0 - s.gap_m;
     s.force_moving_n = f_moving;
@@ -163,15 +166,25 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   };
   if (config.numerics.snapshot_every_steps > 0) take_snapshot(0.0);
 
+  // The second bite of a crushed pellet is short: at 8 % moisture it lasts about 0.04 mm of a
+  // 2 mm stroke, four samples at 200 per stroke, so its length (springiness) and its area (the
+  // second-cycle work, and with it gumminess) would be resolved by a few samples and would
+  // depend on where the sampling grid falls on it. While the moving plate touches the specimen
+  // in the second cycle the curve is therefore sampled kSecondBiteSampling times more often;
+  // everywhere else the regular grid stands (the first cycle's curve is unchanged by it).
+  constexpr double kSecondBiteSampling = 20.0;
+  const double second_cycle_start_s = 2.0 * profile.stroke_time_s() + profile.wait_s;
+  const double dense_interval = sample_interval / kSecondBiteSampling;
   double next_sample = sample_interval;
+  double last_sample = 0.0;
   int progress_reported = 0;
   double previous_moving = moving_force();
-  for (std::int64_t step = 1; step <= total_steps; ++step) {
+  // total_steps is the step count at the test speed throughout: the last step when the plate
+  // never travels faster (clear_speed_factor 1), otherwise an upper bound.
+  for (std::int64_t step = 1; !driver.finished(); ++step) {
     const double t = static_cast<double>(step) * dt;
-    double z = 0.0, vz = 0.0;
-    profile.At(t, &z, &vz);
-    plates.top_z_m = z;
-    plates.top_vz_m_s = vz;
+    driver.Advance(driver.needs_specimen_top() ? world.HighestParticleTop() : 0.0, &plates);
+    const double vz = plates.top_vz_m_s;
     world.Step(plates);
 
     const double f_moving = moving_force();
@@ -184,14 +197,18 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
     sum_moving += f_moving;
     ++sum_count;
 
-    const bool last = step == total_steps;
-    if (t >= next_sample - 0.5 * dt || last) {
+    const bool last = driver.finished();
+    const bool regular_due = t >= next_sample - 0.5 * dt;
+    const bool dense_due = f_moving != 0.0 && driver.profile_time_s() > second_cycle_start_s &&
+                           t >= last_sample + dense_interval - 0.5 * dt;
+    if (regular_due || dense_due || last) {
       // Forces are averaged over the sampling interval (an instrument integrates over its
       // sampling period; instantaneous DEM forces would alias contact vibrations).
-      record(t, sum_moving / sum_count, sum_fixed / sum_count);
+      record(t, sum_moving / sum_count, sum_fixed / sum_count, regular_due || last);
       sum_fixed = sum_moving = 0.0;
       sum_count = 0;
-      next_sample += sample_interval;
+      if (regular_due) next_sample += sample_interval;
+      last_sample = t;
       if (!std::isfinite(result.curve.back().kinetic_energy_j) || !AllFinite(std::as_const(world).particles())) {
         std::ostringstream msg;
         msg << "unstable: non-finite particle state at t = " << t << " s (time step " << dt << " s)";
@@ -214,10 +231,11 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
       }
     }
     if (callbacks.on_progress) {
-      const int percent = static_cast<int>((100 * step) / total_steps);
+      const double done = last ? 1.0 : std::min(1.0, driver.profile_time_s() / dt / static_cast<double>(total_steps));
+      const int percent = static_cast<int>(100.0 * done);
       if (percent > progress_reported) {
         progress_reported = percent;
-        callbacks.on_progress(static_cast<double>(step) / static_cast<double>(total_steps));
+        callbacks.on_progress(done);
       }
     }
   }

@@ -190,6 +190,8 @@ bool TpaAnalysisOptions::IsValid(std::string* error) const {
     return fail("averaging_window_s = " + Num(averaging_window_s) + " must be finite and >= 0");
   if (areas != AreaConvention::kDownAndUp && areas != AreaConvention::kDownstrokeOnly)
     return fail("areas = " + std::to_string(static_cast<int>(areas)) + " is not an AreaConvention");
+  if (trigger_position != TriggerPosition::kInterpolated && trigger_position != TriggerPosition::kSample)
+    return fail("trigger_position = " + std::to_string(static_cast<int>(trigger_position)) + " is not a TriggerPosition");
   return true;
 }
 
@@ -226,8 +228,16 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
     result.message = "the force never reaches the trigger force " + Num(trigger) + " N during the first compression";
     return result;
   }
+  const bool interpolate = options.trigger_position == TriggerPosition::kInterpolated;
   TpaMetrics& m = result.metrics;
-  m.d1_m = z[s.down1_end] - z[trigger1];
+  // z where the stroke starting at `begin` reaches the trigger, `at` being its first sample at
+  // or above it.
+  auto trigger_z = [&](std::size_t begin, std::size_t at) {
+    if (!interpolate || at == begin || !(f[at - 1] < trigger)) return z[at];
+    return z[at - 1] + (trigger - f[at - 1]) / (f[at] - f[at - 1]) * (z[at] - z[at - 1]);
+  };
+  const double z_trigger1 = trigger_z(s.down1_begin, trigger1);
+  m.d1_m = z[s.down1_end] - z_trigger1;
   if (!(m.d1_m > 0.0)) {
     result.message = "the probe does not move after reaching the trigger force in the first compression";
     return result;
@@ -286,7 +296,7 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
   m.adhesiveness_j = std::abs(up1.negative_j);
   m.cohesiveness = m.area2_j / m.area1_j;
   m.resilience = up1.positive_j / down1.positive_j;
-  m.d2_m = second_contact ? m.d1_m - (z[trigger2] - z[trigger1]) : 0.0;
+  m.d2_m = second_contact ? m.d1_m - (trigger_z(s.down2_begin, trigger2) - z_trigger1) : 0.0;
   m.springiness_m = m.d2_m;
   m.springiness_ratio = m.d2_m / m.d1_m;
   m.gumminess_n = m.hardness_n * m.cohesiveness;

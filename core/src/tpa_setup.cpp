@@ -1,6 +1,8 @@
 #include "tpa_setup.h"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <cstddef>
 #include <limits>
 #include <utility>
@@ -29,6 +31,44 @@ void PlateProfile::At(double t, double* z, double* vz) const {
     *z = start_z_m;
     *vz = 0.0;
   }
+}
+
+PlateDriver::PlateDriver(const PlateProfile& profile, double time_step_s, double clear_speed_factor,
+                         double clearance_m)
+    : profile_(profile), dt_(time_step_s), factor_(clear_speed_factor), clearance_m_(clearance_m),
+      end_steps_(profile.total_time_s() / time_step_s - 1e-9) {}
+
+bool PlateDriver::finished() const {
+  return static_cast<double>(nominal_steps_) + factor_ * static_cast<double>(fast_steps_) >= end_steps_;
+}
+
+void PlateDriver::Advance(double highest_particle_top_m, PlateState* plates) {
+  double z = 0.0, vz = 0.0;
+  if (factor_ > 1.0) {
+    // A fast step must stay inside one moving segment (a wait or a turn is never skipped over)
+    // and keep the plate clear both now and at its end.
+    const double now = profile_time_s();
+    const double fast_end = ProfileTime(nominal_steps_, fast_steps_ + 1);
+    double z_now = 0.0, v_now = 0.0, v_end = 0.0;
+    profile_.At(now, &z_now, &v_now);
+    profile_.At(fast_end, &z, &v_end);
+    const double ts = profile_.stroke_time_s();
+    const auto segment = [&](double t) {
+      return t < 2.0 * ts ? std::floor(t / ts) : t < 2.0 * ts + profile_.wait_s ? 2.0 : 3.0 + std::floor((t - 2.0 * ts - profile_.wait_s) / ts);
+    };
+    const bool clear = std::min(z_now, z) - highest_particle_top_m > clearance_m_;
+    if (v_now != 0.0 && v_end == v_now && segment(now) == segment(fast_end) && clear &&
+        fast_end < profile_.total_time_s()) {
+      ++fast_steps_;
+      plates->top_z_m = z;
+      plates->top_vz_m_s = factor_ * v_end;
+      return;
+    }
+  }
+  ++nominal_steps_;
+  profile_.At(profile_time_s(), &z, &vz);
+  plates->top_z_m = z;
+  plates->top_vz_m_s = vz;
 }
 
 WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m) {
@@ -112,6 +152,15 @@ bool BuildTpaSetup(const SimulationConfig& config, TpaSetup* setup, std::string*
   setup->profile.stroke_m = config.tpa.strain * h0;
   setup->profile.speed_m_s = config.tpa.plate_speed_m_s;
   setup->profile.wait_s = config.tpa.wait_s;
+  // The plate may travel faster only where nothing can reach it: a grain radius of margin, plus
+  // the reach of a liquid bridge to the plate (its rupture distance, for the largest grain).
+  double r_max = 0.0;
+  for (std::size_t k = 0; k < n; ++k) r_max = std::max(r_max, pk.r[k]);
+  setup->clearance_m = mean_radius;
+  if (config.plate_bridge.enabled()) {
+    const double grain_volume = (4.0 / 3.0) * std::numbers::pi * r_max * r_max * r_max;
+    setup->clearance_m += std::cbrt(config.plate_bridge.volume_fraction * grain_volume);
+  }
 
   setup->plates.bottom_enabled = true;
   setup->plates.top_enabled = true;

@@ -2,6 +2,7 @@
 // orientation, bonds, material pairs, time step and the plate motion.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -22,12 +23,46 @@ struct PlateProfile {
   void At(double t, double* z, double* vz) const;
 };
 
+// The moving plate's commanded motion, stepped with the world. The profile has its own clock,
+// which runs with the simulation's except while the plate travels clear of the specimen: when
+// every particle stays more than `clearance_m` below the plate over a whole step of a moving
+// segment, that step advances the profile by `clear_speed_factor` steps (the plate crosses the
+// gap between the strokes faster; it meets and leaves the specimen at the test speed, and waits
+// keep their length). The profile clock is counted in whole nominal and fast steps, so with a
+// factor of 1 it is step x dt, exactly the simulation's clock.
+class PlateDriver {
+ public:
+  PlateDriver(const PlateProfile& profile, double time_step_s, double clear_speed_factor, double clearance_m);
+
+  // The plate state for the next step, given the highest particle top now (m); advances the
+  // profile clock by one step.
+  void Advance(double highest_particle_top_m, PlateState* plates);
+  double profile_time_s() const { return ProfileTime(nominal_steps_, fast_steps_); }
+  // Whether the profile's end has been reached (the run is over).
+  bool finished() const;
+  // Whether Advance needs the highest particle top (false: any value will do, and the caller
+  // may skip computing it).
+  bool needs_specimen_top() const { return factor_ > 1.0; }
+  std::int64_t fast_steps() const { return fast_steps_; }
+  const PlateProfile& profile() const { return profile_; }
+
+ private:
+  double ProfileTime(std::int64_t nominal, std::int64_t fast) const {
+    return (static_cast<double>(nominal) + factor_ * static_cast<double>(fast)) * dt_;
+  }
+  PlateProfile profile_;
+  double dt_ = 0.0, factor_ = 1.0, clearance_m_ = 0.0;
+  std::int64_t nominal_steps_ = 0, fast_steps_ = 0;
+  double end_steps_ = 0.0;  // the profile's length in nominal steps
+};
+
 struct TpaSetup {
   std::unique_ptr<DemWorld> world;   // bonded pellet resting on the bottom plate at z = 0
   Packing packing;                   // statistics of the generated packing
   TimeStepLimits limits;
   PlateProfile profile;
   PlateState plates;                 // state at t = 0 (top plate touching the specimen top)
+  double clearance_m = 0.0;          // PlateDriver's: a grain radius, plus a bridge's reach
   double h0_m = 0.0;                 // specimen height
   double mean_radius_m = 0.0;
   double min_radius_m = 0.0;

@@ -83,7 +83,9 @@ class H5File {
 // sample pellet with yielding, hardening bonds that break, gravity and mass scaling gives
 // exactly the numbers the engine of commit d7a5506 gave (before the eight-lane bond law,
 // the vector square roots, the skipped flow rule and the register-held force rows), on a
-// processor with AVX-512 (eight lanes) as on one without (four).
+// processor with AVX-512 (eight lanes) as on one without (four). Gumminess changed on purpose
+// when the second bite came to be sampled twenty times more densely (docs/dem.md "Curve
+// sampling"): its second-cycle work is now resolved, not read off four samples.
 TEST(SimulateCommand, AFullRunGivesThePreviousEnginesNumbersBitForBit) {
   const TempDir dir;
   dir.Write("pellet.toml", R"([pellet]
@@ -112,7 +114,7 @@ bond_radius_scale = 0.92
   EXPECT_EQ(report["bonds_final"].get<int>(), 350);
   EXPECT_EQ(report["tpa"]["hardness_N"].get<double>(), 15.154801283484668);
   EXPECT_EQ(report["tpa"]["area1_mJ"].get<double>(), 22.89413163346636);
-  EXPECT_EQ(report["tpa"]["gumminess_N"].get<double>(), 0.3271528761066343);
+  EXPECT_EQ(report["tpa"]["gumminess_N"].get<double>(), 0.3287664474278408);
 }
 
 TEST(SimulateCommand, JsonReportHasTheDocumentedKeys) {

@@ -37,7 +37,7 @@ struct Reference {
   double up1 = 0.5 * 15.0 * (15.0 / 15.5) * 0.5;
   double adhesive = 0.5 * 0.5 * (0.5 / 15.5) * 0.5 + 0.5 * 0.5 * 0.3;
   double a2_down = 0.5 * (1.0 + 8.0) * 1.1, a2_up = 0.5 * 8.0 * 0.3;
-  double hardness = 15.0, d1 = 2.0, d2 = 1.1;
+  double hardness = 15.0, d1 = 2.0, d2 = 2.0 - 0.82;  // D2 from the interpolated trigger crossing
 };
 
 // The CSV's rows as numbers (time, displacement, force), skipping the comment and header.
@@ -102,13 +102,22 @@ TEST(TpaCommand, DownstrokeConventionAndTriggerOption) {
   ExpectRel(j, "area1_mJ", e.w1);
   ExpectRel(j, "area2_mJ", e.a2_down);
   ExpectRel(j, "cohesiveness", e.a2_down / e.w1);
-  // A 1.5 N trigger moves the second contact to the first down2 sample at or above 1.5 N:
-  // z = 0.9 + 0.11 k mm with force 1 + 0.7 k N, first k = 1 (1.7 N) -> D2 = 2.0 - 1.01 mm.
-  // Cycle 1 then starts at the first sample >= 1.5 N: z = 0.15 mm (1.38 N) is below, z = 0.3
-  // (2.56 N) is the origin, so D1 = 1.7 mm.
+  // A 1.5 N trigger moves the second contact: down2 runs through z = 0.9 + 0.11 k mm with force
+  // 1 + 0.7 k N, so it reaches 1.5 N at k = 5/7, z = 0.9 + 0.11 (5/7) mm, and its first sample
+  // at or above it is k = 1 (1.7 N, z = 1.01 mm). Cycle 1 reaches 1.5 N between z = 0.15 mm
+  // (1.38 N) and z = 0.3 mm (2.56 N): at 0.15 + 0.15 (0.12 / 1.18) mm, its first sample at or
+  // above it being z = 0.3 mm.
   const json k = RunJson({"tpa", kReference, "--format", "json", "--trigger-force", "1.5"});
-  ExpectRel(k, "d1_mm", 1.7);
-  ExpectRel(k, "springiness_mm", 2.0 - 1.01);
+  ExpectRel(k, "d1_mm", 2.0 - (0.15 + 0.15 * 0.12 / 1.18));
+  ExpectRel(k, "springiness_mm", 2.0 - (0.9 + 0.11 * 5.0 / 7.0));
+  EXPECT_EQ(k["analysis"]["trigger_position"], "interpolated");
+  const json s = RunJson({"tpa", kReference, "--format", "json", "--trigger-force", "1.5", "--trigger-position", "sample"});
+  ExpectRel(s, "d1_mm", 1.7);
+  ExpectRel(s, "springiness_mm", 2.0 - 1.01);
+  EXPECT_EQ(s["analysis"]["trigger_position"], "sample");
+  const ProgramOutput bad = RunPelletcal({"tpa", kReference, "--trigger-position", "nearest"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--trigger-position = \"nearest\""), std::string::npos) << bad.err;
 }
 
 TEST(TpaCommand, SameCurveInOtherUnitsGivesTheSameMetrics) {

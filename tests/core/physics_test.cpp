@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <initializer_list>
 #include <string>
 #include <utility>
@@ -391,6 +392,64 @@ TEST(TpaSimulation, CurveFollowsTheDoubleCompressionProtocol) {
   }
 }
 
+// With a factor of 1 the driver is the profile at step x dt, bit for bit, for exactly the
+// steps the fixed-count loop took (ceil(T / dt)).
+TEST(PlateDriver, AtFactorOneItIsTheProfileAtStepTimesDt) {
+  const dem::PlateProfile profile{1e-3, 3e-4, 0.1, 1e-3};
+  const double dt = 1.1e-6;
+  dem::PlateDriver driver(profile, dt, 1.0, 1e-5);
+  EXPECT_FALSE(driver.needs_specimen_top());
+  dem::PlateState plates;
+  std::int64_t steps = 0;
+  while (!driver.finished()) {
+    driver.Advance(0.0, &plates);  // the specimen top is never read at factor 1
+    ++steps;
+    double z = 0.0, vz = 0.0;
+    profile.At(static_cast<double>(steps) * dt, &z, &vz);
+    ASSERT_EQ(plates.top_z_m, z) << steps;
+    ASSERT_EQ(plates.top_vz_m_s, vz) << steps;
+  }
+  EXPECT_EQ(steps, static_cast<std::int64_t>(std::ceil(profile.total_time_s() / dt - 1e-9)));
+  EXPECT_EQ(driver.fast_steps(), 0);
+}
+
+// Faster only where clear: with the specimen's top half a stroke below the start, the plate
+// moves at the test speed wherever it is within the clearance of that top, 8 times faster
+// above it, and waits its whole wait; the saved steps are those of the clear travel.
+TEST(PlateDriver, TravelsFasterOnlyWhereClearAndKeepsTheWait) {
+  const dem::PlateProfile profile{1e-3, 4e-4, 0.1, 1e-3};
+  const double dt = 1e-6, factor = 8.0, clearance = 5e-5;
+  const double top = profile.start_z_m - 0.5 * profile.stroke_m;
+  dem::PlateDriver driver(profile, dt, factor, clearance);
+  ASSERT_TRUE(driver.needs_specimen_top());
+  dem::PlateState plates;
+  plates.top_z_m = profile.start_z_m;
+  std::int64_t steps = 0, waiting = 0, fast = 0;
+  while (!driver.finished()) {
+    const double z_before = plates.top_z_m;
+    driver.Advance(top, &plates);
+    ++steps;
+    const double speed = std::abs(plates.top_vz_m_s);
+    if (speed == 0.0) ++waiting;
+    if (speed > profile.speed_m_s) {
+      ++fast;
+      EXPECT_DOUBLE_EQ(speed, factor * profile.speed_m_s);
+      EXPECT_GT(std::min(z_before, plates.top_z_m) - top, clearance) << steps;
+    } else if (speed > 0.0) {
+      EXPECT_DOUBLE_EQ(speed, profile.speed_m_s);
+    }
+    ASSERT_LT(steps, 10'000'000);
+  }
+  EXPECT_EQ(fast, driver.fast_steps());
+  EXPECT_NEAR(static_cast<double>(waiting), profile.wait_s / dt, 2.0);
+  EXPECT_GE(driver.profile_time_s(), profile.total_time_s() - dt);
+  // Clear travel: above top + clearance, i.e. the upper (0.5 stroke - clearance) of each of the
+  // four strokes.
+  const double clear_time = 4.0 * (0.5 * profile.stroke_m - clearance) / profile.speed_m_s;
+  const double expected = (profile.total_time_s() - clear_time) / dt + clear_time / (factor * dt);
+  EXPECT_NEAR(static_cast<double>(steps), expected, 4.0 * factor);
+}
+
 // The automatic time step is converged: halving the safety factor leaves the hardness of
 // the reference pellet unchanged (short stroke: the peak comes at ~1.6 % strain).
 TEST(TpaSimulation, HardnessIsConvergedInTheTimeStep) {
@@ -533,6 +592,70 @@ SimulationConfig CrushingTpa(const CalibrationFactors& bond) {
   config.numerics.gravity_m_s2 = 9.81;
   config.bond = ToBondParameters(bond, config.bond);
   return config;
+}
+
+// A whole run: the first bite is the same to the last bit (the plate is in contact throughout
+// it), the curve's profile clock ends where the profile does, the second bite is found and
+// segmented, and the run takes fewer steps. Yielding bonds keep the crushed pellet low, so the
+// plate travels clear of it for most of the two middle strokes.
+TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
+  SimulationConfig config = CrushingTpa({1.74e11, 0.85e6, 1.07});
+  config.bond.yield_ratio = 0.2;
+  const SimulationResult nominal = RunTpaSimulation(config);
+  config.tpa.clear_speed_factor = 8.0;
+  const SimulationResult fast = RunTpaSimulation(config);
+  ASSERT_EQ(nominal.status, RunStatus::kCompleted) << nominal.message;
+  ASSERT_EQ(fast.status, RunStatus::kCompleted) << fast.message;
+  EXPECT_EQ(fast.tpa.metrics.hardness_n, nominal.tpa.metrics.hardness_n);
+  EXPECT_LT(static_cast<double>(fast.steps), 0.6 * static_cast<double>(nominal.steps));
+  for (const SimulationResult* r : {&nominal, &fast}) {
+    const double total = 4.0 * config.tpa.strain * r->specimen_height_m / config.tpa.plate_speed_m_s;
+    EXPECT_NEAR(r->curve.back().profile_time_s, total, 8.0 * r->time_step_s);
+    EXPECT_NEAR(r->curve.back().displacement_m, 0.0, 8.0 * config.tpa.plate_speed_m_s * r->time_step_s);
+    EXPECT_GT(r->quasi_static.second_compression.samples, 0);
+    EXPECT_GT(r->tpa.metrics.springiness_m, 0.0);
+    EXPECT_TRUE(r->tpa.ok) << r->tpa.message;
+    for (std::size_t k = 1; k < r->curve.size(); ++k) {
+      ASSERT_GT(r->curve[k].profile_time_s, r->curve[k - 1].profile_time_s) << k;
+      ASSERT_GE(r->curve[k].profile_time_s, r->curve[k].time_s) << k;
+    }
+  }
+  EXPECT_LT(fast.curve.back().time_s, 0.6 * nominal.curve.back().time_s);
+  EXPECT_EQ(nominal.curve.back().time_s, nominal.curve.back().profile_time_s);
+}
+
+// The second bite of a crushed pellet spans a few regular samples; it is sampled twenty times
+// more densely while the moving plate touches the specimen, so its length and area no longer
+// depend on the sampling: springiness and gumminess at the default sampling agree with a curve
+// sampled five times more finely everywhere. The regular grid is kept as it was.
+TEST(TpaSimulation, TheSecondBiteIsResolvedWhateverTheSampling) {
+  SimulationConfig config = CrushingTpa({1.74e11, 0.85e6, 1.07});
+  config.bond.yield_ratio = 0.2;
+  const SimulationResult coarse = RunTpaSimulation(config);
+  const double stroke_time = config.tpa.strain * coarse.specimen_height_m / config.tpa.plate_speed_m_s;
+  config.tpa.sampling_interval_s = stroke_time / 1000.0;
+  const SimulationResult fine = RunTpaSimulation(config);
+  ASSERT_EQ(coarse.status, RunStatus::kCompleted) << coarse.message;
+  ASSERT_EQ(fine.status, RunStatus::kCompleted) << fine.message;
+  const TpaMetrics& a = coarse.tpa.metrics;
+  const TpaMetrics& b = fine.tpa.metrics;
+  ASSERT_GT(a.springiness_m, 0.0);
+  EXPECT_NEAR(a.springiness_m, b.springiness_m, 0.03 * b.springiness_m);
+  EXPECT_NEAR(a.gumminess_n, b.gumminess_n, 0.03 * b.gumminess_n);
+  EXPECT_NEAR(a.area1_j, b.area1_j, 0.005 * b.area1_j);
+  // Where the extra samples are: only in the second cycle, with the moving plate touching.
+  int dense = 0, regular = 0;
+  for (const CurveSample& c : coarse.curve) {
+    if (c.regular) {
+      ++regular;
+      continue;
+    }
+    ++dense;
+    EXPECT_GT(c.profile_time_s, 2.0 * stroke_time);
+    EXPECT_NE(c.force_moving_n, 0.0);
+  }
+  EXPECT_GT(dense, 20);
+  EXPECT_NEAR(regular, 801, 1) << "200 regular samples per stroke, the start and the last step";
 }
 
 TEST(TpaSimulation, YieldingBondsKeepTheCrushedPelletCrushed) {

@@ -68,6 +68,7 @@ std::vector<CurveSample> SyntheticCurve() {
   for (const Row& r : rows) {
     CurveSample s{};
     s.time_s = r.t;
+    s.profile_time_s = r.t;
     s.force_moving_n = r.f_moving;
     s.force_fixed_n = r.f_fixed;
     s.kinetic_energy_j = r.ke;
@@ -200,7 +201,7 @@ TEST(QuasiStaticEvidence, PeakAtTheEndOfTheStrokeLeavesAfterPeakEmpty) {
   std::vector<CurveSample> curve;
   for (int k = 0; k <= 10; ++k) {  // a monotonic loading branch, then nothing
     CurveSample s{};
-    s.time_s = 0.01 * k;
+    s.time_s = s.profile_time_s = 0.01 * k;
     s.force_fixed_n = s.force_moving_n = 0.1 * k;
     s.external_work_j = s.compressive_work_j = 1e-6 * k * k;
     curve.push_back(s);

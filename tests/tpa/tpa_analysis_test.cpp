@@ -60,8 +60,9 @@ class CurveBuilder {
 
 // The reference curve (mm, N). Cycle 1 starts at the trigger (0.2 N at z = 0), loads
 // piecewise linearly to 15 N at z = 2 mm, unloads through zero between two samples into an
-// adhesive dip of -0.5 N, and returns to the start. After a 0.5 s wait, cycle 2 meets the
-// specimen at z = 0.9 mm (first sample >= 0.2 N), loads to 8 N at z = 2 mm and unloads.
+// adhesive dip of -0.5 N, and returns to the start. After a 0.5 s wait, cycle 2 rises from
+// 0 N at z = 0.8 mm to 1 N at 0.9 mm (its first sample >= 0.2 N), so it reaches the trigger at
+// z = 0.82 mm, loads to 8 N at z = 2 mm and unloads.
 CurveBuilder ReferenceBuilder() {
   CurveBuilder b(-0.2, 0.0);
   b.To(0.0, 0.2, 1).To(1.5, 12.0).To(2.0, 15.0);                      // down1
@@ -74,7 +75,7 @@ CurveBuilder ReferenceBuilder() {
 
 struct Expected {
   double w1, up1_pos, adhesive, a2_down, a2_up;  // mJ
-  double d1 = 2.0, d2 = 2.0 - 0.9;               // mm
+  double d1 = 2.0, d2 = 2.0 - 0.82;              // mm (the interpolated trigger crossing)
   double hardness = 15.0;
 };
 Expected ReferenceExpected() {
@@ -302,8 +303,39 @@ TEST(AnalyzeTpa, DisplacementJitterDoesNotCreateStrokes) {
   const TpaAnalysis a = AnalyzeTpa(c, TpaAnalysisOptions{});
   ASSERT_TRUE(a.ok) << a.message;
   EXPECT_NEAR(a.metrics.d1_m, 2.0e-3, 5e-6);
-  EXPECT_NEAR(a.metrics.d2_m, 1.1e-3, 5e-6);
+  EXPECT_NEAR(a.metrics.d2_m, 1.18e-3, 5e-6);
   EXPECT_NEAR(a.metrics.hardness_n, 15.0, 1e-12);
+}
+
+// The trigger crossing: interpolated, D2 does not depend on where the samples fall; at the
+// first sample above the trigger (instrument software) it is short by up to one spacing.
+TEST(AnalyzeTpa, InterpolatedTriggerMakesSpringinessIndependentOfTheSampling) {
+  // Cycle 2 rises linearly from 0 N at 0.8 mm to 8 N at 2 mm: 0.2 N at 0.83 mm, D2 = 1.17 mm.
+  auto curve = [](int pieces) {
+    CurveBuilder b(-0.2, 0.0);
+    b.To(0.0, 0.2, 1).To(2.0, 15.0).To(-0.2, 0.0);
+    b.To(0.8, 0.0).To(2.0, 8.0, pieces).To(-0.2, 0.0);
+    return b.Build();
+  };
+  TpaAnalysisOptions sample;
+  sample.trigger_position = TriggerPosition::kSample;
+  for (const int pieces : {12, 1200}) {
+    const TpaAnalysis a = AnalyzeTpa(curve(pieces), TpaAnalysisOptions{});
+    ASSERT_TRUE(a.ok) << a.message;
+    ExpectRel(a.metrics.springiness_m, 1.17 * kMm, "interpolated D2");
+    const TpaAnalysis s = AnalyzeTpa(curve(pieces), sample);
+    ASSERT_TRUE(s.ok) << s.message;
+    // The first sample at or above 0.2 N: 0.9 mm with 0.1 mm pieces, 0.83 mm with 1 um ones.
+    const double first_sample_mm = pieces == 12 ? 0.9 : 0.83;
+    EXPECT_NEAR(s.metrics.springiness_m, (2.0 - first_sample_mm) * kMm, 1e-9) << pieces;
+    // Nothing else depends on the trigger position.
+    EXPECT_EQ(s.metrics.area2_j, a.metrics.area2_j);
+    EXPECT_EQ(s.metrics.hardness_n, a.metrics.hardness_n);
+  }
+  // The reference curve's first sample of cycle 2 above the trigger is at 0.9 mm.
+  const TpaAnalysis s = AnalyzeTpa(ReferenceBuilder().Build(), sample);
+  ExpectRel(s.metrics.d2_m, 1.1 * kMm, "D2 at the sample");
+  ExpectRel(s.metrics.d1_m, 2.0 * kMm, "D1 at the sample");
 }
 
 TEST(AnalyzeTpa, NoContactInTheSecondCompressionGivesZeroSpringiness) {

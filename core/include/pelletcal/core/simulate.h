@@ -113,6 +113,12 @@ struct TpaProtocol {
   double wait_s = 0.0;                   // pause between the two compressions, >= 0
   double sampling_interval_s = 0.0;      // curve sampling; 0: 200 samples per stroke
   double trigger_force_n = 0.2;          // TPA trigger, >= 0
+  // Speed of the moving plate while it is clear of the specimen (no particle within a grain
+  // radius, plus a liquid bridge's reach), as a multiple of plate_speed_m_s, in [1, 100]. The
+  // plate still meets and leaves the specimen at plate_speed_m_s; between the strokes it
+  // crosses the gap faster, which in a TPA at 30 % strain is about half the steps
+  // (docs/dem.md "Plate travel between the strokes"). 1: the test speed throughout.
+  double clear_speed_factor = 1.0;
 };
 
 struct NumericsOptions {
@@ -127,8 +133,8 @@ struct NumericsOptions {
   // Cundall local damping alpha in [0, 1): F -= alpha |F| sign(v) per component (PFC;
   // Potyondy & Cundall 2004 use 0.7 for quasi-static tests). Does not act on free flight.
   double local_damping = 0.0;
-  // >= 1. Accepted, but the engine steps on one thread: results must not depend on the
-  // thread count, and the calibration runs its design points in parallel instead
+  // >= 1: threads inside this run. Any count gives the same bits as one thread; worth it from
+  // about 1e4 spheres, while the calibration runs its small pellets side by side instead
   // (docs/dem.md, "Threads").
   int threads = 1;
   int snapshot_every_steps = 0;          // 0: no particle snapshots
@@ -185,6 +191,9 @@ struct SimulationConfig {
 
 struct CurveSample {
   double time_s;
+  // The plate profile's clock: time_s, less the time saved while the plate travelled clear of
+  // the specimen at TpaProtocol::clear_speed_factor (the strokes are segmented on it).
+  double profile_time_s = 0.0;
   double gap_m;                  // plate separation
   double displacement_m;         // h0 - gap (probe travel into the specimen)
   double force_moving_n;         // on the moving plate, compression positive
@@ -202,6 +211,10 @@ struct CurveSample {
   // plate for the rest of the test without resistance, and no plate force feels it. The
   // quasi-static check compares this one with the work (docs/dem.md).
   double specimen_kinetic_energy_j = 0.0;
+  // False for the extra samples of the second bite (docs/dem.md "Curve sampling"): the
+  // quasi-static evidence is judged on the regular grid, with each regular sample's forces
+  // averaged over the whole interval since the previous regular sample.
+  bool regular = true;
 };
 
 enum class BreakMode { kTension, kShear };

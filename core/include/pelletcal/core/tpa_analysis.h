@@ -2,10 +2,12 @@
 // simulated or measured (docs/model.md §5). Everything is SI: m, N, s, J (1 mJ = 1 N mm).
 //
 // Segmentation: the downstrokes and upstrokes are found from the displacement signal
-// (down = displacement increasing). z = 0 is the first sample of the first downstroke with
-// F >= trigger; D1 = displacement at the end of the first downstroke minus that origin;
-// D2 = D1 - z_2c where z_2c is the first sample of the second downstroke with F >= trigger.
-// Areas are trapezoidal integrals of F over displacement, split at sign changes with linear
+// (down = displacement increasing). z = 0 is where the first downstroke's force reaches the
+// trigger; D1 = displacement at the end of the first downstroke minus that origin;
+// D2 = D1 - z_2c where z_2c is where the second downstroke's force reaches it. Where is,
+// by default, interpolated linearly between the last sample below the trigger and the first
+// at or above it (TriggerPosition). Areas are trapezoidal integrals of F over displacement
+// from the first sample at or above the trigger, split at sign changes with linear
 // interpolation.
 #pragma once
 
@@ -28,6 +30,15 @@ enum class AreaConvention {
   kDownstrokeOnly // A1, A2 = positive area of the downstroke only (some instruments)
 };
 
+// Where a stroke reaches the trigger force. A sampled curve crosses it between two samples;
+// taking the first sample at or above it reads the contact late by up to one sample spacing,
+// which shortens D2 by up to that spacing: at 200 samples per 2 mm stroke 0.01 mm, a quarter
+// of a dry pellet's 0.04 mm springiness (docs/model.md §5.1).
+enum class TriggerPosition {
+  kInterpolated,  // linear between the last sample below the trigger and the first at or above
+  kSample         // the first sample at or above the trigger (what instrument software reports)
+};
+
 struct TpaAnalysisOptions {
   double trigger_force_n = 0.2;         // contact detection threshold, >= 0
   double fracturability_drop = 0.05;    // relative drop after a local maximum, in (0, 1); the
@@ -36,6 +47,7 @@ struct TpaAnalysisOptions {
   // instrument's sampling interval); 0 disables averaging. The raw maximum is also kept.
   double averaging_window_s = 0.0;
   AreaConvention areas = AreaConvention::kDownAndUp;
+  TriggerPosition trigger_position = TriggerPosition::kInterpolated;
   bool IsValid(std::string* error) const;
 };
 
