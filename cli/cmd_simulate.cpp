@@ -90,11 +90,13 @@ std::string EstimateToml(const core::RunCostEstimate& e, double max_memory) {
 std::string CurveCsv(const SimulateOptions& o, const core::SimulationResult& r) {
   std::ostringstream out;
   out << CsvVersionLine("simulate --config " + o.config);
-  out << "time_s,gap_m,displacement_m,force_moving_N,force_fixed_N,intact_bonds,kinetic_energy_J,external_work_J\n";
+  out << "time_s,gap_m,displacement_m,force_moving_N,force_fixed_N,intact_bonds,kinetic_energy_J,external_work_J,"
+         "profile_time_s,regular\n";
   for (const core::CurveSample& s : r.curve) {
     out << ShortestNumber(s.time_s) << "," << ShortestNumber(s.gap_m) << "," << ShortestNumber(s.displacement_m)
         << "," << ShortestNumber(s.force_moving_n) << "," << ShortestNumber(s.force_fixed_n) << "," << s.intact_bonds
-        << "," << ShortestNumber(s.kinetic_energy_j) << "," << ShortestNumber(s.external_work_j) << "\n";
+        << "," << ShortestNumber(s.kinetic_energy_j) << "," << ShortestNumber(s.external_work_j) << ","
+        << ShortestNumber(s.profile_time_s) << "," << (s.regular ? 1 : 0) << "\n";
   }
   return out.str();
 }

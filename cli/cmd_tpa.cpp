@@ -101,7 +101,7 @@ std::string Report(const TpaCommandOptions& o, const LoadedCurve& loaded, const 
     }
     case Format::kTable: {
       out << "TPA of " << o.curve << " (" << loaded.curve.time_s.size() << " samples; trigger "
-          << FormatNumber(options.trigger_force_n) << " N at the " << (options.trigger_position == core::TriggerPosition::kSample ? "first sample above it" : "interpolated crossing")
+          << FormatNumber(options.trigger_force_n) << " N at the " << (options.trigger_position == core::TriggerPosition::kSample ? "first sample at or above it" : "interpolated crossing")
           << ", areas " << AreaConventionName(options.areas)
           << (options.averaging_window_s > 0 ? ", force averaged over " + FormatNumber(options.averaging_window_s) + " s"
                                              : "")

@@ -171,6 +171,10 @@ void WriteCurve(hid_t group, const core::SimulationResult& r) {
   std::vector<int> bonds(n);
   for (std::size_t i = 0; i < n; ++i) bonds[i] = r.curve[i].intact_bonds;
   WriteInts(g.get(), "intact_bonds", bonds, "");
+  // 1 on the regular grid, 0 for the second bite's extra samples (docs/dem.md "Curve sampling").
+  std::vector<int> regular(n);
+  for (std::size_t i = 0; i < n; ++i) regular[i] = r.curve[i].regular ? 1 : 0;
+  WriteInts(g.get(), "regular", regular, "");
 }
 
 void WriteTpa(hid_t group, const SimulateInputs& inputs, const core::TpaAnalysis& tpa) {

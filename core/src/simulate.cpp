@@ -231,8 +231,8 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
       }
     }
     if (callbacks.on_progress) {
-      const double done = last ? 1.0 : std::min(1.0, driver.profile_time_s() / dt / static_cast<double>(total_steps));
-      const int percent = static_cast<int>(100.0 * done);
+      const double done = last ? 1.0 : std::min(1.0, driver.profile_steps() / static_cast<double>(total_steps));
+      const int percent = static_cast<int>(std::min(100.0, (100.0 * driver.profile_steps()) / static_cast<double>(total_steps)));
       if (percent > progress_reported) {
         progress_reported = percent;
         callbacks.on_progress(done);

@@ -233,7 +233,7 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
   // z where the stroke starting at `begin` reaches the trigger, `at` being its first sample at
   // or above it.
   auto trigger_z = [&](std::size_t begin, std::size_t at) {
-    if (!interpolate || at == begin || !(f[at - 1] < trigger)) return z[at];
+    if (!interpolate || at == begin || !(f[at - 1] < trigger) || f[at] == trigger) return z[at];
     return z[at - 1] + (trigger - f[at - 1]) / (f[at] - f[at - 1]) * (z[at] - z[at - 1]);
   };
   const double z_trigger1 = trigger_z(s.down1_begin, trigger1);
@@ -296,7 +296,16 @@ TpaAnalysis AnalyzeTpa(const TpaCurve& curve, const TpaAnalysisOptions& options)
   m.adhesiveness_j = std::abs(up1.negative_j);
   m.cohesiveness = m.area2_j / m.area1_j;
   m.resilience = up1.positive_j / down1.positive_j;
-  m.d2_m = second_contact ? m.d1_m - (trigger_z(s.down2_begin, trigger2) - z_trigger1) : 0.0;
+  // D2 is the travel in contact during the second downstroke. At the first sample the old
+  // formula D1 - (z_2c - z_origin) is kept bit for bit; interpolated, it is measured to the
+  // second stroke's own turn, which the second bite's dense sampling resolves, while the
+  // first turn may fall between two regular samples when the sampling interval does not
+  // divide the stroke time.
+  if (second_contact) {
+    m.d2_m = interpolate ? z[s.down2_end] - trigger_z(s.down2_begin, trigger2) : m.d1_m - (z[trigger2] - z[trigger1]);
+  } else {
+    m.d2_m = 0.0;
+  }
   m.springiness_m = m.d2_m;
   m.springiness_ratio = m.d2_m / m.d1_m;
   m.gumminess_n = m.hardness_n * m.cohesiveness;

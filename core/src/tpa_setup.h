@@ -38,6 +38,8 @@ class PlateDriver {
   // profile clock by one step.
   void Advance(double highest_particle_top_m, PlateState* plates);
   double profile_time_s() const { return ProfileTime(nominal_steps_, fast_steps_); }
+  // The profile clock in nominal steps (the step count at factor 1).
+  double profile_steps() const { return static_cast<double>(nominal_steps_) + factor_ * static_cast<double>(fast_steps_); }
   // Whether the profile's end has been reached (the run is over).
   bool finished() const;
   // Whether Advance needs the highest particle top (false: any value will do, and the caller

@@ -12,7 +12,10 @@ which run differed:
     python3 experiments/bench/paired.py --config experiments/bench/pellet800.toml \\
         --env-a PELLETCAL_VECTOR_LANES=4 build/bin/pelletcal build/bin/pelletcal
 
-Extra `--set KEY=VALUE` overrides go to both sides.
+Extra `--set KEY=VALUE` overrides go to both sides, `--set-b KEY=VALUE` to side B only (one
+build two ways, e.g. `--set-b tpa.clear_speed_factor=8`). With `--set-b` the two sides need not
+give the same bits; each side's runs must still agree with that side's first run, and the ratio
+is that of the whole run's wall time.
 """
 import argparse
 import json
@@ -55,29 +58,36 @@ def main():
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--env-a", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--env-b", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--set-b", dest="overrides_b", action="append", default=[], metavar="KEY=VALUE",
+                        help="an override for side B only (the sides may then differ in their bits)")
     args = parser.parse_args()
     if args.pairs < 1:
         sys.exit(f"paired.py: --pairs must be at least 1, got {args.pairs}")
     env_a, env_b = environment(args.env_a), environment(args.env_b)
     walls = {"a": [], "b": []}
-    reference = None
-    work = None
+    # With --set-b each side is its own reference; otherwise both sides must give the first run's bits.
+    reference, work = {}, {}
     for k in range(args.pairs):
-        for side, binary, env in (("a", args.a, env_a), ("b", args.b, env_b)):
-            wall, particle_steps, result = run(binary, args.config, args.overrides, env)
-            if reference is None:
-                reference, work = result, particle_steps
-            elif result != reference:
+        for side, binary, env, overrides in (("a", args.a, env_a, args.overrides),
+                                             ("b", args.b, env_b, args.overrides + args.overrides_b)):
+            wall, particle_steps, result = run(binary, args.config, overrides, env)
+            key = side if args.overrides_b else "a"
+            if key not in reference:
+                reference[key], work[side] = result, particle_steps
+            elif result != reference[key]:
                 sys.exit(f"paired.py: pair {k + 1}, side {side.upper()} gave hardness/work/steps {result}, "
-                         f"the first run {reference}: not the same bits")
+                         f"the first run {reference[key]}: not the same bits")
+            work.setdefault(side, particle_steps)
             walls[side].append(wall)
             print(f"pair {k + 1} {side.upper()}: {wall:.3f} s", flush=True)
     ratios = [a / b for a, b in zip(walls["a"], walls["b"])]
     for side, binary in (("a", args.a), ("b", args.b)):
         m = statistics.median(walls[side])
-        print(f"{side.upper()} {binary}: median {m:.3f} s, {work / m:.3g} particle-steps/s (whole process)")
+        print(f"{side.upper()} {binary}: median {m:.3f} s, {work[side] / m:.3g} particle-steps/s (whole process)")
+    same = "every run the same bits" if not args.overrides_b else "each side's runs the same bits"
+    sides = "; ".join(f"{s.upper()}: hardness {r[0]!r} N, {r[2]} steps" for s, r in sorted(reference.items()))
     print(f"median paired ratio A/B {statistics.median(ratios):.3f} (min {min(ratios):.3f}, max {max(ratios):.3f}) "
-          f"over {args.pairs} pairs; every run the same bits (hardness {reference[0]!r} N, {reference[2]} steps)")
+          f"over {args.pairs} pairs; {same} ({sides})")
 
 
 if __name__ == "__main__":

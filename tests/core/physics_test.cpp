@@ -594,9 +594,10 @@ SimulationConfig CrushingTpa(const CalibrationFactors& bond) {
   return config;
 }
 
-// A whole run: the first bite is the same to the last bit (the plate is in contact throughout
-// it), the curve's profile clock ends where the profile does, the second bite is found and
-// segmented, and the run takes fewer steps. Yielding bonds keep the crushed pellet low, so the
+// A whole run: the first downstroke is the same to the last bit (the plate is in contact
+// throughout it), first-cycle work within 1e-3 (its upstroke is sampled differently once the
+// plate is clear, and there the stationary plate still carries the pellet's weight), the curve's profile clock ends where the profile does, the second bite is
+// found and segmented, and the run takes fewer steps. Yielding bonds keep the crushed pellet low, so the
 // plate travels clear of it for most of the two middle strokes.
 TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
   SimulationConfig config = CrushingTpa({1.74e11, 0.85e6, 1.07});
@@ -607,6 +608,9 @@ TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
   ASSERT_EQ(nominal.status, RunStatus::kCompleted) << nominal.message;
   ASSERT_EQ(fast.status, RunStatus::kCompleted) << fast.message;
   EXPECT_EQ(fast.tpa.metrics.hardness_n, nominal.tpa.metrics.hardness_n);
+  EXPECT_EQ(fast.tpa.metrics.d1_m, nominal.tpa.metrics.d1_m);
+  EXPECT_EQ(fast.tpa.metrics.work_first_compression_j, nominal.tpa.metrics.work_first_compression_j);
+  EXPECT_NEAR(fast.tpa.metrics.area1_j, nominal.tpa.metrics.area1_j, 1e-3 * nominal.tpa.metrics.area1_j);
   EXPECT_LT(static_cast<double>(fast.steps), 0.6 * static_cast<double>(nominal.steps));
   for (const SimulationResult* r : {&nominal, &fast}) {
     const double total = 4.0 * config.tpa.strain * r->specimen_height_m / config.tpa.plate_speed_m_s;
@@ -651,7 +655,7 @@ TEST(TpaSimulation, TheSecondBiteIsResolvedWhateverTheSampling) {
       continue;
     }
     ++dense;
-    EXPECT_GT(c.profile_time_s, 2.0 * stroke_time);
+    EXPECT_GT(c.profile_time_s, 2.0 * stroke_time + config.tpa.wait_s);
     EXPECT_NE(c.force_moving_n, 0.0);
   }
   EXPECT_GT(dense, 20);

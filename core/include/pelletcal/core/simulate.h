@@ -191,8 +191,9 @@ struct SimulationConfig {
 
 struct CurveSample {
   double time_s;
-  // The plate profile's clock: time_s, less the time saved while the plate travelled clear of
-  // the specimen at TpaProtocol::clear_speed_factor (the strokes are segmented on it).
+  // The plate profile's clock: time_s plus the profile time gained while the plate travelled
+  // clear of the specimen at TpaProtocol::clear_speed_factor (>= time_s; the strokes are
+  // segmented on it).
   double profile_time_s = 0.0;
   double gap_m;                  // plate separation
   double displacement_m;         // h0 - gap (probe travel into the specimen)
