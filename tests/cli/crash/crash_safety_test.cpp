@@ -435,13 +435,17 @@ TEST(CrashSafety, CtrlCUnderMpirunExits130WithTheJournalIntact) {
   for (const std::string& f : after_ranks) EXPECT_TRUE(after_terminal.count(f)) << "lost " << f;
 
   // The journal is intact: the rerun reads every run back and ends with the reference table.
+  // It is the same command (with its -o), as a user would run it: mpirun may have killed rank 0
+  // while it wrote out.json under its temporary name, and the command that writes out.json
+  // again removes a dead process's temporary of it.
   const ProgramOutput resumed = RunPelletcal({"calibrate", "--config", config, "--measurements", kMeasured,
-                                              "--archive", dir.File("campaign.h5"), "--format", "json", "--jobs", "2"});
+                                              "--archive", dir.File("campaign.h5"), "--format", "json", "--jobs", "2",
+                                              "-o", dir.File("out.json")});
   ASSERT_TRUE(resumed.exit_code == 0 || resumed.exit_code == 4) << resumed.err;
-  const json out = json::parse(resumed.out);
+  const json out = json::parse(ReadFile(dir.File("out.json")));
   EXPECT_EQ(out["runs_resumed"].get<int>(), static_cast<int>(after_terminal.size()));
   EXPECT_EQ(Comparable(out), Comparable(reference));
-  EXPECT_TRUE(Temporaries(dir).empty());
+  EXPECT_TRUE(Temporaries(dir).empty()) << Temporaries(dir).front();
 }
 
 }  // namespace
