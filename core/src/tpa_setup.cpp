@@ -38,27 +38,20 @@ PlateDriver::PlateDriver(const PlateProfile& profile, double time_step_s, double
     : profile_(profile), dt_(time_step_s), factor_(clear_speed_factor), clearance_m_(clearance_m),
       end_steps_(profile.total_time_s() / time_step_s - 1e-9) {}
 
-bool PlateDriver::finished() const {
-  return static_cast<double>(nominal_steps_) + factor_ * static_cast<double>(fast_steps_) >= end_steps_;
-}
+bool PlateDriver::finished() const { return profile_steps() >= end_steps_; }
 
 void PlateDriver::Advance(double highest_particle_top_m, PlateState* plates) {
   double z = 0.0, vz = 0.0;
   if (factor_ > 1.0) {
-    // A fast step must stay inside one moving segment (a wait or a turn is never skipped over)
-    // and keep the plate clear both now and at its end.
-    const double now = profile_time_s();
-    const double fast_end = ProfileTime(nominal_steps_, fast_steps_ + 1);
+    // A fast step must stay inside one moving segment (a wait or a turn is never skipped over:
+    // neighbouring segments differ in the sign of the velocity or one of them waits) and keep
+    // the plate clear both now and at its end.
+    const double fast_end = Steps(nominal_steps_, fast_steps_ + 1) * dt_;
     double z_now = 0.0, v_now = 0.0, v_end = 0.0;
-    profile_.At(now, &z_now, &v_now);
+    profile_.At(profile_time_s(), &z_now, &v_now);
     profile_.At(fast_end, &z, &v_end);
-    const double ts = profile_.stroke_time_s();
-    const auto segment = [&](double t) {
-      return t < 2.0 * ts ? std::floor(t / ts) : t < 2.0 * ts + profile_.wait_s ? 2.0 : 3.0 + std::floor((t - 2.0 * ts - profile_.wait_s) / ts);
-    };
     const bool clear = std::min(z_now, z) - highest_particle_top_m > clearance_m_;
-    if (v_now != 0.0 && v_end == v_now && segment(now) == segment(fast_end) && clear &&
-        fast_end < profile_.total_time_s()) {
+    if (v_now != 0.0 && v_end == v_now && clear && fast_end < profile_.total_time_s()) {
       ++fast_steps_;
       plates->top_z_m = z;
       plates->top_vz_m_s = factor_ * v_end;

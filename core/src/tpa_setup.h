@@ -37,20 +37,20 @@ class PlateDriver {
   // The plate state for the next step, given the highest particle top now (m); advances the
   // profile clock by one step.
   void Advance(double highest_particle_top_m, PlateState* plates);
-  double profile_time_s() const { return ProfileTime(nominal_steps_, fast_steps_); }
+  double profile_time_s() const { return Steps(nominal_steps_, fast_steps_) * dt_; }
   // The profile clock in nominal steps (the step count at factor 1).
-  double profile_steps() const { return static_cast<double>(nominal_steps_) + factor_ * static_cast<double>(fast_steps_); }
+  double profile_steps() const { return Steps(nominal_steps_, fast_steps_); }
   // Whether the profile's end has been reached (the run is over).
   bool finished() const;
   // Whether Advance needs the highest particle top (false: any value will do, and the caller
   // may skip computing it).
   bool needs_specimen_top() const { return factor_ > 1.0; }
   std::int64_t fast_steps() const { return fast_steps_; }
-  const PlateProfile& profile() const { return profile_; }
 
  private:
-  double ProfileTime(std::int64_t nominal, std::int64_t fast) const {
-    return (static_cast<double>(nominal) + factor_ * static_cast<double>(fast)) * dt_;
+  // Nominal plus factor x fast steps: exact whole numbers at factor 1.
+  double Steps(std::int64_t nominal, std::int64_t fast) const {
+    return static_cast<double>(nominal) + factor_ * static_cast<double>(fast);
   }
   PlateProfile profile_;
   double dt_ = 0.0, factor_ = 1.0, clearance_m_ = 0.0;
