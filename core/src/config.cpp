@@ -157,9 +157,13 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("bond.yield_ratio", bond.yield_ratio, 0.0, 10.0, "is outside the range [0, 10] (0: not used)");
   r.Check(!(bond.yield_stress_pa > 0.0 && bond.yield_ratio > 0.0), "bond.yield_ratio", bond.yield_ratio,
           "cannot be given with bond.yield_stress_pa (one yield stress)");
-  r.Range("bond.hardening_ratio", bond.hardening_ratio, 0.0, 1e3, "is outside the range [0, 1000] (0: perfectly plastic)");
-  r.Check(!(bond.hardening_ratio > 0.0 && bond.YieldStress() <= 0.0), "bond.hardening_ratio", bond.hardening_ratio,
-          "needs a yield stress (bond.yield_stress_pa or bond.yield_ratio): only a yielding bond hardens");
+  r.Range("bond.hardening_ratio", bond.hardening_ratio, -1e3, 1e3,
+          "is outside the range [-1000, 1000] (0: perfectly plastic, < 0: softening)");
+  r.Check(!(bond.hardening_ratio != 0.0 && bond.YieldStress() <= 0.0), "bond.hardening_ratio", bond.hardening_ratio,
+          "needs a yield stress (bond.yield_stress_pa or bond.yield_ratio): only a yielding bond hardens or softens");
+  r.Range("bond.residual_ratio", bond.residual_ratio, 0.0, 1.0 - 1e-12, "is outside the range [0, 1)");
+  r.Check(!(bond.residual_ratio > 0.0 && !(bond.hardening_ratio < 0.0)), "bond.residual_ratio", bond.residual_ratio,
+          "needs bond.hardening_ratio < 0: only a softening bond has a residual strength");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);
   r.Positive("pellet.height_m", pellet.height_m);

@@ -261,16 +261,23 @@ struct BondLaw {
   // Hardening ratio h of a yielding bond (docs/model.md §2.14): the yield stress grows with the
   // bond's accumulated plastic displacement kappa as sigma_y (1 + h kappa / R_B), in proportion
   // to sigma_y so that the critical stress scales a hardening pellet's curve without changing
-  // its shape; 0: perfectly plastic.
+  // its shape; 0: perfectly plastic. h < 0 softens (§2.15): the yield stress falls with kappa,
+  // and a bond whose yield stress reaches zero has come apart and breaks.
   double hardening = 0.0;
+  // Residual ratio r of a softening bond (§2.15): its yield stress falls no lower than
+  // r sigma_y, and it then flows on perfectly plastically; 0: it softens to nothing and breaks.
+  double residual = 0.0;
   bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
-  bool Hardening() const { return Plastic() && hardening > 0.0; }
+  // Whether kappa is tracked: hardening or softening.
+  bool Hardening() const { return Plastic() && hardening != 0.0; }
+  bool Softening() const { return Plastic() && hardening < 0.0; }
   // Hardening modulus d sigma_y / d kappa of a bond of radius R_B, Pa/m (UpdateBond spells the
   // same expressions out for its lanes).
   double HardeningModulus(double bond_radius) const { return (sigma_y * hardening) / bond_radius; }
-  // The current yield stress of a bond of radius R_B with accumulated plastic displacement kappa (m).
+  // The current yield stress of a bond of radius R_B with accumulated plastic displacement kappa
+  // (m); a softening bond's never below its residual r sigma_y (with r = 0 it breaks there).
   double YieldStress(double kappa, double bond_radius) const {
-    return sigma_y + HardeningModulus(bond_radius) * kappa;
+    return std::max(Softening() ? residual * sigma_y : 0.0, sigma_y + HardeningModulus(bond_radius) * kappa);
   }
 };
 
@@ -383,6 +390,8 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   BondLoadT<T> load;
   load.fn = -law.kn * s.area * (k.distance - *rest_length);
   next.kappa = state->kappa;
+  // Lanes whose softening bond has no strength left (§2.15); stays false otherwise.
+  auto exhausted = load.fn < load.fn;
   if (law.Plastic()) {  // a uniform branch: one law for every bond of the run
     T sigma_y = T{} + law.sigma_y;
     if (law.Hardening()) {
@@ -390,7 +399,11 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       const T one = zero + 1.0;
       const T edge = s.radius;
       const T modulus = (law.sigma_y * law.hardening) / edge;  // BondLaw::HardeningModulus
-      const T force_cap = (law.sigma_y + modulus * state->kappa) * s.area;
+      // A softening bond keeps at least the residual stress r sigma_y (§2.15); r = 0: none.
+      const T residual = zero + law.residual * law.sigma_y;
+      T start_stress = law.sigma_y + modulus * state->kappa;
+      if (law.Softening()) start_stress = Select(start_stress < residual, residual, start_stress);
+      const T force_cap = start_stress * s.area;
       // Excess loads first, divided only where positive: a spring that does not yield adds
       // exactly 0 (no 0/0 for a zero stiffness, which configuration validation rejects anyway).
       const T x_normal = Abs(load.fn) - force_cap;
@@ -409,9 +422,21 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
                              Select(x_shear > zero, shear_compliance, zero) +
                              Select(x_bend > zero, normal_compliance, zero) +
                              Select(x_twist > zero, shear_compliance, zero);
-        next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / (one + modulus * compliance);
+        const T denominator = one + modulus * compliance;
+        next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / denominator;
+        if (law.Softening()) {
+          // A softening branch steeper than the elastic one (denominator <= 0) snaps back:
+          // no displacement-controlled state holds the load, the bond comes apart at once.
+          exhausted = denominator <= zero;
+        }
       }
       sigma_y = law.sigma_y + modulus * next.kappa;  // BondLaw::YieldStress
+      if (law.Softening()) {
+        const auto floored = exhausted | (sigma_y <= residual);
+        sigma_y = Select(floored, residual, sigma_y);
+        // Only a bond softened to nothing comes apart; with a residual stress it flows on.
+        exhausted = law.residual > 0.0 ? (load.fn < load.fn) : floored;
+      }
     }
     const T yield_force = sigma_y * s.area;
     const auto crushed = load.fn > yield_force;
@@ -436,6 +461,10 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   const T b = law.tau_c * s.area * s.radius - 2.0 * Abs(next.mn);
   load.tension_excess = 16.0 * Norm2(next.mt) - a * Abs(a);
   load.shear_excess = Norm2(next.ft) * (s.radius * s.radius) - b * Abs(b);
+  if (law.Softening()) {
+    // A bond softened to nothing fails; it is counted by ClassifyBond's stress ratios.
+    load.tension_excess = Select(exhausted, Abs(load.tension_excess), load.tension_excess);
+  }
   return load;
 }
 

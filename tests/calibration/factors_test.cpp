@@ -91,6 +91,8 @@ TEST(FactorTable, RangesAreThePhysicalOnes) {
   EXPECT_TRUE(FindFactor("grain_friction")->Physical(0.0));
   EXPECT_FALSE(FindFactor("grain_friction")->Physical(-1e-9));
   EXPECT_TRUE(FindFactor("bond_hardening_ratio")->Physical(0.0));
+  EXPECT_TRUE(FindFactor("bond_hardening_ratio")->Physical(-3.0));  // softening (docs/model.md §2.15)
+  EXPECT_FALSE(FindFactor("bond_hardening_ratio")->Physical(-1001.0));
   EXPECT_FALSE(FindFactor("grain_youngs_modulus")->Physical(0.0));
   EXPECT_FALSE(FindFactor("bond_yield_ratio")->Physical(0.0));
   EXPECT_FALSE(FindFactor("critical_stress")->Physical(0.0));

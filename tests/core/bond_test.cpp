@@ -339,6 +339,130 @@ TEST(Bond, HardeningBendingSpringIsBilinearAndZeroRatioKeepsThePlateau) {
   EXPECT_EQ(perfect.world.bonds().kappa[0], 0.0);
 }
 
+// A softening bond (docs/model.md §2.15, h < 0, modulus H = h sigma_y / R_B < 0): the normal
+// spring rises with k_n A to the yield force, then falls with the tangent k_n A H / (k_n + H)
+// < 0, sigma = (sigma_y + H u) / (1 + H / k_n) at the elongation u, down to zero at
+// u_f = sigma_y / |H|, where its plastic displacement is kappa_f = R_B / |h|. Unloading from the
+// softening branch is elastic (slope k_n A) to a permanent set, and the reload yields at the
+// softened stress. At u_f the bond has no strength left and breaks, although sigma_c was never
+// reached.
+TEST(Bond, SofteningNormalSpringFallsToZeroAndThenBreaks) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;                      // yields at u_y = 5 um
+  law.hardening = -40.0;                  // H = -4.5e8 Pa/m: a softening slope of -0.82 k_n A
+  const double v = 0.01, dt = 1e-7;       // 1 nm per step
+  BondedPair pair = MakePair(law, dt);
+  const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
+  const double modulus = law.HardeningModulus(pair.bond_radius);
+  ASSERT_LT(modulus, 0.0);
+  ASSERT_GT(law.kn + modulus, 0.0) << "the test needs a branch that does not snap back";
+  const double u_y = law.sigma_y / law.kn, u_f = law.sigma_y / -modulus;
+  auto softening_force = [&](double u) { return pair.area * (law.sigma_y + modulus * u) / (1.0 + modulus / law.kn); };
+  // Tension: particle 1 moves away from particle 0 (+x); the force on 1 is -F_tension.
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  const double u_turn = 0.5 * (u_y + u_f);
+  while (pair.world.particles().x[1] - kLength < u_turn) {
+    pair.world.Step(NoPlates());
+    const double u = pair.world.particles().x[1] - kLength;
+    const double expected = u <= u_y ? kA * u : softening_force(u);
+    ASSERT_NEAR(-pair.world.particles().fx[1], expected, 1e-6 * yield_force) << "loading, u = " << u;
+  }
+  ASSERT_TRUE(pair.world.breaks().empty());
+  const double u1 = pair.world.particles().x[1] - kLength;
+  const double f1 = -pair.world.particles().fx[1];
+  EXPECT_LT(f1, 0.9 * yield_force) << "the bond has softened";
+  EXPECT_NEAR(pair.world.bonds().kappa[0], u1 - f1 / kA, 1e-12) << "kappa is the plastic elongation";
+  EXPECT_NEAR(f1, law.YieldStress(pair.world.bonds().kappa[0], pair.bond_radius) * pair.area, 1e-6 * yield_force);
+  // Unload elastically by half the softened force, then reload: elastic up to f1, then the
+  // softening branch again, and the break at u_f.
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  const double u_back = u1 - 0.5 * f1 / kA;
+  while (pair.world.particles().x[1] - kLength > u_back) {
+    pair.world.Step(NoPlates());
+    const double u = pair.world.particles().x[1] - kLength;
+    ASSERT_NEAR(-pair.world.particles().fx[1], f1 - kA * (u1 - u), 1e-6 * yield_force) << "unloading, u = " << u;
+  }
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  double u = pair.world.particles().x[1] - kLength;
+  while (pair.world.breaks().empty() && u < 2.0 * u_f) {
+    pair.world.Step(NoPlates());
+    if (!pair.world.breaks().empty()) break;
+    u = pair.world.particles().x[1] - kLength;
+    const double expected = u <= u1 ? f1 - kA * (u1 - u) : softening_force(u);
+    ASSERT_NEAR(-pair.world.particles().fx[1], expected, 1e-6 * yield_force) << "reloading, u = " << u;
+  }
+  ASSERT_EQ(pair.world.breaks().size(), 1U) << "a bond softened to nothing breaks";
+  EXPECT_NEAR(u, u_f, 3.0 * v * dt) << "at the elongation where the softening branch reaches zero";
+  EXPECT_EQ(pair.world.bonds().size(), 0);
+  // sigma_c (40 kPa) was never reached: without softening the same stretch leaves the bond whole.
+  law.hardening = 0.0;
+  BondedPair perfect = MakePair(law, dt);
+  perfect.world.particles().SetVelocity(1, {v, 0, 0});
+  perfect.world.Initialize(NoPlates());
+  while (perfect.world.particles().x[1] - kLength < 2.0 * u_f) perfect.world.Step(NoPlates());
+  EXPECT_TRUE(perfect.world.breaks().empty());
+}
+
+// With a residual ratio r the softening branch ends at r sigma_y A instead of zero, where the
+// bond flows on perfectly plastically and does not break; unloading from there is elastic.
+TEST(Bond, SofteningToAResidualStrengthFlowsOnWithoutBreaking) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  law.hardening = -40.0;
+  law.residual = 0.3;
+  const double v = 0.01, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
+  const double modulus = law.HardeningModulus(pair.bond_radius);
+  const double u_y = law.sigma_y / law.kn;
+  auto softening_force = [&](double u) { return pair.area * (law.sigma_y + modulus * u) / (1.0 + modulus / law.kn); };
+  // Where the softening branch reaches the residual force.
+  const double residual_force = law.residual * yield_force;
+  const double u_r = (residual_force / pair.area * (1.0 + modulus / law.kn) - law.sigma_y) / modulus;
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  while (pair.world.particles().x[1] - kLength < 2.0 * u_r) {
+    pair.world.Step(NoPlates());
+    const double u = pair.world.particles().x[1] - kLength;
+    const double expected = u <= u_y ? kA * u : std::max(softening_force(u), residual_force);
+    // The step that crosses onto the plateau may end between the branch and the plateau.
+    if (std::abs(u - u_r) < 2.0 * v * dt) continue;
+    ASSERT_NEAR(-pair.world.particles().fx[1], expected, 1e-6 * yield_force) << "loading, u = " << u;
+  }
+  EXPECT_TRUE(pair.world.breaks().empty()) << "a bond with a residual strength does not come apart";
+  EXPECT_NEAR(-pair.world.particles().fx[1], residual_force, 1e-9 * yield_force);
+  EXPECT_NEAR(law.YieldStress(pair.world.bonds().kappa[0], pair.bond_radius), law.residual * law.sigma_y, 1e-9);
+  const double u1 = pair.world.particles().x[1] - kLength;
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  for (int s = 0; s < 200; ++s) {
+    pair.world.Step(NoPlates());
+    const double u = pair.world.particles().x[1] - kLength;
+    ASSERT_NEAR(-pair.world.particles().fx[1], residual_force - kA * (u1 - u), 1e-6 * yield_force);
+  }
+}
+
+// A softening branch steeper than the elastic one (|H| > k_n) has no displacement-controlled
+// state past the yield point: the bond comes apart in the step it yields.
+TEST(Bond, SofteningSteeperThanTheSpringSnapsBack) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  law.hardening = -200.0;  // |H| = 2.3e9 Pa/m > k_n
+  const double v = 0.01, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  ASSERT_LT(law.kn + law.HardeningModulus(pair.bond_radius), 0.0);
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  const double u_y = law.sigma_y / law.kn;
+  double u = 0.0;
+  while (pair.world.breaks().empty() && u < 2.0 * u_y) {
+    pair.world.Step(NoPlates());
+    u = pair.world.particles().x[1] - kLength;
+  }
+  ASSERT_EQ(pair.world.breaks().size(), 1U);
+  EXPECT_NEAR(u, u_y, 2.0 * v * dt) << "it breaks where it yields";
+}
+
 TEST(Bond, BendingMomentIsKnITheta) {
   const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
   const double omega = 20.0, dt = 1e-7;  // 2e-6 rad per step

@@ -80,9 +80,20 @@ INSTANTIATE_TEST_SUITE_P(
           c.bond.yield_stress_pa = 1e5;
         }},
         Rule{"bond.hardening_ratio = 0.1", [](SimulationConfig& c) { c.bond.hardening_ratio = 0.1; }},  // no yield stress
-        Rule{"bond.hardening_ratio = -0.1", [](SimulationConfig& c) {
+        Rule{"bond.hardening_ratio = -1001", [](SimulationConfig& c) {
           c.bond.yield_ratio = 0.2;
-          c.bond.hardening_ratio = -0.1;
+          c.bond.hardening_ratio = -1001.0;
+        }},
+        Rule{"bond.hardening_ratio = -2", [](SimulationConfig& c) { c.bond.hardening_ratio = -2.0; }},  // no yield stress
+        Rule{"bond.residual_ratio = 0.3", [](SimulationConfig& c) {  // a hardening bond has no residual
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = 1.0;
+          c.bond.residual_ratio = 0.3;
+        }},
+        Rule{"bond.residual_ratio = 1", [](SimulationConfig& c) {
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = -1.0;
+          c.bond.residual_ratio = 1.0;
         }},
         Rule{"pellet.solid_fraction = 0.8", [](SimulationConfig& c) { c.pellet.solid_fraction = 0.8; }},
         Rule{"pellet.radius_spread = 0.5", [](SimulationConfig& c) { c.pellet.radius_spread = 0.5; }},

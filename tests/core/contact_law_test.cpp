@@ -282,6 +282,7 @@ void ExpectLanesMatchScalarBitForBit() {
       dem::MakeHertzMindlinParams(Feed(), Feed(), 0.5, 0.5, 0.0);
   const dem::BondLaw law = Bond(1.3e9, 0.9e9, 35e3, 45e3, 1.05);
   int hardened_lanes = 0;  // lanes whose kappa grew: the hardening branch was exercised
+  int exhausted_lanes = 0;  // softening lanes with no strength left
   for (int trial = 0; trial < 200; ++trial) {
     dem::ContactGeometryT<P> g;
     dem::HertzRootsT<P> roots;
@@ -353,10 +354,15 @@ void ExpectLanesMatchScalarBitForBit() {
     dem::BondLaw lane_law = law;
     if (trial % 2 == 1) lane_law.sigma_y = 6e3;
     if (trial % 4 == 3) lane_law.hardening = 30.0;
+    // Every other hardening trial softens instead (§2.15), steeply enough that some lanes have
+    // no strength left and some snap back.
+    if (trial % 8 == 7) lane_law.hardening = -150.0;
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
     const P kappa_before = st.kappa;
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
     for (int l = 0; l < kWidth; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
+    if (lane_law.Softening())
+      for (int l = 0; l < kWidth; ++l) exhausted_lanes += load.tension_excess[l] >= 0.0;
     for (int l = 0; l < kWidth; ++l) {
       const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
       double rest = 8e-4;
@@ -371,6 +377,7 @@ void ExpectLanesMatchScalarBitForBit() {
     }
   }
   EXPECT_GT(hardened_lanes, 5 * kWidth);
+  EXPECT_GT(exhausted_lanes, 0);
 }
 
 TEST(Kernels, PackLanesMatchScalarBitForBit) { ExpectLanesMatchScalarBitForBit<dem::Pack>(); }

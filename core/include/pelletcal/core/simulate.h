@@ -47,10 +47,13 @@ struct BondParameters {
   // > 0 (instead of yield_stress_pa): sigma_y = yield_ratio * sigma_c, so a calibration that
   // varies the critical stress varies the yield stress with it; 0: not used.
   double yield_ratio = 0.0;
-  // >= 0, with a yield stress: the yield stress grows with the bond's accumulated plastic
+  // With a yield stress: the yield stress changes with the bond's accumulated plastic
   // displacement kappa as sigma_y (1 + hardening_ratio * kappa / R_B) (docs/model.md §2.14), so
-  // the pellet stiffens as it is crushed; 0: perfectly plastic.
+  // the pellet stiffens as it is crushed; 0: perfectly plastic; < 0: the bond softens (§2.15).
   double hardening_ratio = 0.0;
+  // In [0, 1), with hardening_ratio < 0: the fraction of sigma_y a softening bond keeps, after
+  // which it flows perfectly plastically (§2.15); 0: it softens to nothing and breaks.
+  double residual_ratio = 0.0;
   // The yield stress in Pa; 0 when the bond is elastic.
   double YieldStress() const {
     return yield_stress_pa > 0.0 ? yield_stress_pa : yield_ratio * critical_normal_stress_pa;
