@@ -171,6 +171,7 @@ nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, co
   j["mean_bonds_per_particle"] = r.mean_bonds_per_particle;
   j["solid_fraction"] = r.solid_fraction;
   j["specimen_height_m"] = r.specimen_height_m;
+  j["specimen_weight_N"] = r.specimen_weight_n;
   j["steps"] = r.steps;
   j["time_step_s"] = r.time_step_s;
   j["wall_s"] = r.wall_s;

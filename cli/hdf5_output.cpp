@@ -121,6 +121,7 @@ void WriteSummary(hid_t group, const core::SimulationResult& r) {
   WriteAttribute(g.get(), "mean_bonds_per_particle", r.mean_bonds_per_particle);
   WriteAttribute(g.get(), "solid_fraction", r.solid_fraction);
   WriteAttribute(g.get(), "specimen_height_m", r.specimen_height_m);
+  WriteAttribute(g.get(), "specimen_weight_N", r.specimen_weight_n);
   WriteAttribute(g.get(), "steps", static_cast<std::int64_t>(r.steps));
   WriteAttribute(g.get(), "time_step_s", r.time_step_s);
   WriteAttribute(g.get(), "wall_s", r.wall_s);

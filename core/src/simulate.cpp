@@ -104,8 +104,16 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
                                      ? config.tpa.sampling_interval_s
                                      : profile.stroke_time_s() / 200.0;
 
+  // The fixed plate's reading is tared with the specimen resting on it, as an instrument
+  // zeroes its load cell: without it the stationary plate reads the (mass-scaled) weight of the
+  // pellet on top of the test force, an offset that the moving plate does not see (0.03 N for
+  // the 146-sphere pellet at mass scaling 100, a tenth of a wet pellet's second bite).
+  double weight = 0.0;
+  for (const double m : std::as_const(world).particles().mass) weight += m;
+  weight *= config.numerics.gravity_m_s2;
+  result.specimen_weight_n = weight;
   auto moving_force = [&] { return world.top_plate_force_z_n(); };
-  auto fixed_force = [&] { return -world.bottom_plate_force_z_n(); };
+  auto fixed_force = [&] { return -world.bottom_plate_force_z_n() - weight; };
   double work = 0.0, compressive_work = 0.0;
   double sum_fixed = 0.0, sum_moving = 0.0;
   int sum_count = 0;

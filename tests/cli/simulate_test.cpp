@@ -85,7 +85,10 @@ class H5File {
 // the vector square roots, the skipped flow rule and the register-held force rows), on a
 // processor with AVX-512 (eight lanes) as on one without (four). Gumminess changed on purpose
 // when the second bite came to be sampled twenty times more densely (docs/dem.md "Curve
-// sampling"): its second-cycle work is now resolved, not read off four samples.
+// sampling"): its second-cycle work is now resolved, not read off four samples. Hardness,
+// work and gumminess changed on purpose when the fixed plate's force came to be tared with the
+// pellet resting on it (its mass-scaled weight, 0.033 N here, no longer counts as test force);
+// the step count and the bonds, which the tare does not touch, did not.
 TEST(SimulateCommand, AFullRunGivesThePreviousEnginesNumbersBitForBit) {
   const TempDir dir;
   dir.Write("pellet.toml", R"([pellet]
@@ -112,9 +115,9 @@ bond_radius_scale = 0.92
   const json report = json::parse(r.out);
   EXPECT_EQ(report["steps"].get<long>(), 108647);
   EXPECT_EQ(report["bonds_final"].get<int>(), 350);
-  EXPECT_EQ(report["tpa"]["hardness_N"].get<double>(), 15.154801283484668);
-  EXPECT_EQ(report["tpa"]["area1_mJ"].get<double>(), 22.89413163346636);
-  EXPECT_EQ(report["tpa"]["gumminess_N"].get<double>(), 0.3287664474278408);
+  EXPECT_EQ(report["tpa"]["hardness_N"].get<double>(), 15.121780384115148);
+  EXPECT_EQ(report["tpa"]["area1_mJ"].get<double>(), 22.822837666331846);
+  EXPECT_EQ(report["tpa"]["gumminess_N"].get<double>(), 0.3163624284414662);
 }
 
 TEST(SimulateCommand, JsonReportHasTheDocumentedKeys) {

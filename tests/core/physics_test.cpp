@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdint>
 #include <initializer_list>
 #include <string>
@@ -626,6 +627,38 @@ TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
   }
   EXPECT_LT(fast.curve.back().time_s, 0.6 * nominal.curve.back().time_s);
   EXPECT_EQ(nominal.curve.back().time_s, nominal.curve.back().profile_time_s);
+}
+
+// The fixed plate's force is tared with the pellet resting on it, as an instrument zeroes its
+// load cell: the weight tared off is the pellet's mass-scaled weight, and once the moving plate
+// has left the crushed pellet the fixed plate reads zero (not the 0.03 N weight, which is a
+// tenth of a soft pellet's second bite and read as a force imbalance between the plates).
+TEST(TpaSimulation, TheFixedPlateIsTaredWithThePelletOnIt) {
+  SimulationConfig config = CrushingTpa({1.74e11, 0.85e6, 1.07});
+  config.bond.yield_ratio = 0.2;
+  config.tpa.wait_s = 0.03;  // the pellet, which this fast plate sets hopping, settles in the wait
+  const SimulationResult r = RunTpaSimulation(config);
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
+  const double radius = r.mean_particle_radius_m;
+  const double sphere_mass = 4.0 / 3.0 * std::numbers::pi * radius * radius * radius *
+                             config.particle.density_kg_m3 * config.numerics.mass_scaling;
+  EXPECT_NEAR(r.specimen_weight_n, r.particles * sphere_mass * 9.81, 1e-9 * r.specimen_weight_n)
+      << "the sample pellet is monodisperse";
+  ASSERT_GT(r.specimen_weight_n, 0.02);
+  const double stroke_time = config.tpa.strain * r.specimen_height_m / config.tpa.plate_speed_m_s;
+  // The second half of the wait: the plate is clear and the pellet rests on the fixed plate,
+  // still rocking a little. Its mean reading is zero, not the weight.
+  double sum = 0.0;
+  int clear = 0;
+  for (const CurveSample& c : r.curve) {
+    if (!c.regular || c.profile_time_s < 2.0 * stroke_time + 0.015 || c.profile_time_s > 2.0 * stroke_time + 0.03)
+      continue;
+    ASSERT_EQ(c.force_moving_n, 0.0) << "t = " << c.time_s;
+    sum += c.force_fixed_n;
+    ++clear;
+  }
+  ASSERT_GT(clear, 50);
+  EXPECT_LT(std::abs(sum / clear), 0.05 * r.specimen_weight_n);
 }
 
 // The second bite of a crushed pellet spans a few regular samples; it is sampled twenty times

@@ -201,7 +201,9 @@ struct CurveSample {
   double gap_m;                  // plate separation
   double displacement_m;         // h0 - gap (probe travel into the specimen)
   double force_moving_n;         // on the moving plate, compression positive
-  double force_fixed_n;          // on the stationary plate (the measured force)
+  // On the stationary plate (the measured force), tared: less the specimen's weight (mass x
+  // mass scaling x gravity, SimulationResult::specimen_weight_n), which the plate carries at rest.
+  double force_fixed_n;
   int intact_bonds;
   double kinetic_energy_j;       // of every particle
   double external_work_j;        // work done by the moving plate so far
@@ -348,6 +350,7 @@ struct SimulationResult {
   double solid_fraction_core = 0.0;      // point-sampled >= one mean diameter from the mould walls
   double mean_particle_radius_m = 0.0;   // achieved; below particle_radius_m if the mould jammed
   double specimen_height_m = 0.0;        // between the plates, before the test
+  double specimen_weight_n = 0.0;        // tared off the fixed plate's force (mass-scaled; 0 without gravity)
   double max_overlap_ratio = 0.0;        // largest contact overlap during the run / mean radius
   std::int64_t steps = 0;
   double time_step_s = 0.0;
