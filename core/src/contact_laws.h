@@ -363,7 +363,7 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
 // contact's history is); the total-form normal spring moves its rest length instead,
 // L_r = d -+ sigma_y / k_n, so that it unloads elastically from a permanent set. Failure is
 // judged on the capped loads.
-// Hardening (docs/model.md §2.14), when law.hardening = h > 0: the caps use the current yield
+// Hardening (docs/model.md §2.14), when law.hardening = h != 0 (h < 0 softens, §2.15): the caps use the current yield
 // stress sigma_y + H kappa, H = h sigma_y / R_B. Each spring's excess over the caps of the step's
 // start, as a displacement at the disc's edge (normal (|F_n| - cap)/(k_n A), shear
 // (|F_t| - cap)/(k_t A), bending (|M_t| - cap) R_B/(k_n I), twisting (|M_n| - cap) R_B/(k_t J)),
@@ -433,6 +433,10 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       sigma_y = law.sigma_y + modulus * next.kappa;  // BondLaw::YieldStress
       if (law.Softening()) {
         const auto floored = exhausted | (sigma_y <= residual);
+        // On the floor kappa is at least where the branch meets it, (1 - r) R_B / |h|: a snap-
+        // back's return (denominator <= 0) would move it backwards and regrow the strength.
+        const T kappa_floor = (residual - law.sigma_y) / modulus;
+        next.kappa = Select(floored & (next.kappa < kappa_floor), kappa_floor, next.kappa);
         sigma_y = Select(floored, residual, sigma_y);
         // Only a bond softened to nothing comes apart; with a residual stress it flows on.
         exhausted = law.residual > 0.0 ? (load.fn < load.fn) : floored;

@@ -106,8 +106,8 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
 
   // The fixed plate's reading is tared with the specimen resting on it, as an instrument
   // zeroes its load cell: without it the stationary plate reads the (mass-scaled) weight of the
-  // pellet on top of the test force, an offset that the moving plate does not see (0.03 N for
-  // the 146-sphere pellet at mass scaling 100, a tenth of a wet pellet's second bite).
+  // pellet on top of the test force, an offset that the moving plate does not see (0.033 N for
+  // the 146-sphere pellet at mass scaling 100, 2-7 % of a wet pellet's second bite).
   double weight = 0.0;
   for (const double m : std::as_const(world).particles().mass) weight += m;
   weight *= config.numerics.gravity_m_s2;

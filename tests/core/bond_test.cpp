@@ -461,6 +461,23 @@ TEST(Bond, SofteningSteeperThanTheSpringSnapsBack) {
   }
   ASSERT_EQ(pair.world.breaks().size(), 1U);
   EXPECT_NEAR(u, u_y, 2.0 * v * dt) << "it breaks where it yields";
+
+  // With a residual strength it drops to it where it yields and stays there: its plastic
+  // displacement counts from where the branch meets the floor, so its strength does not regrow.
+  law.residual = 0.3;
+  BondedPair kept = MakePair(law, dt);
+  const double residual_force = law.residual * law.sigma_y * kept.area;
+  const double kappa_floor = (1.0 - law.residual) * kept.bond_radius / -law.hardening;
+  kept.world.particles().SetVelocity(1, {v, 0, 0});
+  kept.world.Initialize(NoPlates());
+  while (kept.world.particles().x[1] - kLength < 3.0 * u_y) {
+    kept.world.Step(NoPlates());
+    const double stretch = kept.world.particles().x[1] - kLength;
+    if (stretch < u_y + 2.0 * v * dt) continue;
+    ASSERT_NEAR(-kept.world.particles().fx[1], residual_force, 1e-9 * residual_force) << "u = " << stretch;
+    ASSERT_GE(kept.world.bonds().kappa[0], kappa_floor) << "u = " << stretch;
+  }
+  EXPECT_TRUE(kept.world.breaks().empty());
 }
 
 TEST(Bond, BendingMomentIsKnITheta) {

@@ -283,6 +283,8 @@ void ExpectLanesMatchScalarBitForBit() {
   const dem::BondLaw law = Bond(1.3e9, 0.9e9, 35e3, 45e3, 1.05);
   int hardened_lanes = 0;  // lanes whose kappa grew: the hardening branch was exercised
   int exhausted_lanes = 0;  // softening lanes with no strength left
+  int floored_lanes = 0;    // softening lanes on their residual strength
+  int softening_lanes = 0;  // softening lanes that flowed on the gradual branch
   for (int trial = 0; trial < 200; ++trial) {
     dem::ContactGeometryT<P> g;
     dem::HertzRootsT<P> roots;
@@ -354,15 +356,32 @@ void ExpectLanesMatchScalarBitForBit() {
     dem::BondLaw lane_law = law;
     if (trial % 2 == 1) lane_law.sigma_y = 6e3;
     if (trial % 4 == 3) lane_law.hardening = 30.0;
-    // Every other hardening trial softens instead (§2.15), steeply enough that some lanes have
-    // no strength left and some snap back.
-    if (trial % 8 == 7) lane_law.hardening = -150.0;
+    // Every other hardening trial softens instead (§2.15): alternately steeply enough that the
+    // lanes that yield snap back, and gradually, with a residual strength, from plastic
+    // displacements up to ten times larger, so that some lanes start on or reach the floor.
+    if (trial % 16 == 7) lane_law.hardening = -150.0;
+    if (trial % 16 == 15) {
+      lane_law.hardening = -20.0;
+      lane_law.residual = 0.3;
+      for (int l = 0; l < kWidth; ++l) {
+        sts[l].kappa *= 10.0;
+        st.kappa[l] = sts[l].kappa;
+      }
+    }
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
     const P kappa_before = st.kappa;
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
     for (int l = 0; l < kWidth; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
-    if (lane_law.Softening())
+    if (lane_law.Softening() && lane_law.residual == 0.0)
       for (int l = 0; l < kWidth; ++l) exhausted_lanes += load.tension_excess[l] >= 0.0;
+    if (lane_law.Softening() && lane_law.residual > 0.0) {
+      for (int l = 0; l < kWidth; ++l) {
+        const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
+        const double floor_kappa = (1.0 - lane_law.residual) * s1.radius / -lane_law.hardening;
+        if (st.kappa[l] >= floor_kappa) ++floored_lanes;
+        else if (st.kappa[l] > kappa_before[l]) ++softening_lanes;
+      }
+    }
     for (int l = 0; l < kWidth; ++l) {
       const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
       double rest = 8e-4;
@@ -378,6 +397,8 @@ void ExpectLanesMatchScalarBitForBit() {
   }
   EXPECT_GT(hardened_lanes, 5 * kWidth);
   EXPECT_GT(exhausted_lanes, 0);
+  EXPECT_GT(floored_lanes, 0) << "lanes on the residual floor";
+  EXPECT_GT(softening_lanes, 0) << "lanes on the gradual softening branch";
 }
 
 TEST(Kernels, PackLanesMatchScalarBitForBit) { ExpectLanesMatchScalarBitForBit<dem::Pack>(); }

@@ -597,7 +597,7 @@ SimulationConfig CrushingTpa(const CalibrationFactors& bond) {
 
 // A whole run: the first downstroke is the same to the last bit (the plate is in contact
 // throughout it), first-cycle work within 1e-3 (its upstroke is sampled differently once the
-// plate is clear, and there the stationary plate still carries the pellet's weight), the curve's profile clock ends where the profile does, the second bite is
+// plate is clear, and there the pellet may rock on the stationary plate), the curve's profile clock ends where the profile does, the second bite is
 // found and segmented, and the run takes fewer steps. Yielding bonds keep the crushed pellet low, so the
 // plate travels clear of it for most of the two middle strokes.
 TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
