@@ -275,7 +275,7 @@ struct BondLaw {
   // same expressions out for its lanes).
   double HardeningModulus(double bond_radius) const { return (sigma_y * hardening) / bond_radius; }
   // The current yield stress of a bond of radius R_B with accumulated plastic displacement kappa
-  // (m); a softening bond's never below its residual r sigma_y (with r = 0 it breaks there).
+  // (m); a softening bond's is never below its residual r sigma_y (with r = 0 it breaks there).
   double YieldStress(double kappa, double bond_radius) const {
     return std::max(Softening() ? residual * sigma_y : 0.0, sigma_y + HardeningModulus(bond_radius) * kappa);
   }
@@ -426,7 +426,8 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
         next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / denominator;
         if (law.Softening()) {
           // A softening branch steeper than the elastic one (denominator <= 0) snaps back:
-          // no displacement-controlled state holds the load, the bond comes apart at once.
+          // no displacement-controlled state holds the load, so the bond drops at once to its
+          // residual strength, or comes apart if it has none.
           exhausted = denominator <= zero;
         }
       }
