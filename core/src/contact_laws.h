@@ -390,8 +390,9 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   BondLoadT<T> load;
   load.fn = -law.kn * s.area * (k.distance - *rest_length);
   next.kappa = state->kappa;
+  const auto no_lane = load.fn < load.fn;  // an all-false mask of T's lanes (false for NaN too)
   // Lanes whose softening bond has no strength left (§2.15); stays false otherwise.
-  auto exhausted = load.fn < load.fn;
+  auto exhausted = no_lane;
   if (law.Plastic()) {  // a uniform branch: one law for every bond of the run
     T sigma_y = T{} + law.sigma_y;
     if (law.Hardening()) {
@@ -440,7 +441,7 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
         next.kappa = Select(floored & (next.kappa < kappa_floor), kappa_floor, next.kappa);
         sigma_y = Select(floored, residual, sigma_y);
         // Only a bond softened to nothing comes apart; with a residual stress it flows on.
-        exhausted = law.residual > 0.0 ? (load.fn < load.fn) : floored;
+        exhausted = law.residual > 0.0 ? no_lane : floored;
       }
     }
     const T yield_force = sigma_y * s.area;

@@ -110,7 +110,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   // the 146-sphere pellet at mass scaling 100, 2-7 % of a wet pellet's second bite).
   double weight = 0.0;
   for (const double m : std::as_const(world).particles().mass) weight += m;
-  weight *= config.numerics.gravity_m_s2;
+  weight *= world.params().gravity_m_s2;  // the gravity the integrator applies
   result.specimen_weight_n = weight;
   auto moving_force = [&] { return world.top_plate_force_z_n(); };
   auto fixed_force = [&] { return -world.bottom_plate_force_z_n() - weight; };
