@@ -38,12 +38,14 @@ class JournalExecutor : public calibration::RunExecutor {
         options_(options),
         progress_(options.verbosity, options.stderr_is_terminal) {
     if (!options_.archive_path.empty()) {
+      // The journal directory is made by the first batch (EnsureJournal), so a campaign refused
+      // before it runs anything leaves nothing behind.
       const std::string journal = JournalDirFor(options_.archive_path);
-      std::filesystem::create_directories(journal);
       // A run or archive killed while being written leaves only its temporary file: discard it.
-      for (const auto& e : std::filesystem::directory_iterator(journal))
-        if (e.path().filename().string().rfind(".", 0) == 0 && e.path().filename().string().find(".tmp-") != std::string::npos)
-          std::filesystem::remove(e.path());
+      if (std::filesystem::is_directory(journal))
+        for (const auto& e : std::filesystem::directory_iterator(journal))
+          if (e.path().filename().string().rfind(".", 0) == 0 && e.path().filename().string().find(".tmp-") != std::string::npos)
+            std::filesystem::remove(e.path());
       const auto dir = std::filesystem::path(options_.archive_path).parent_path();
       for (const auto& e : std::filesystem::directory_iterator(dir.empty() ? std::filesystem::path(".") : dir)) {
         const std::string name = e.path().filename().string();
@@ -71,6 +73,7 @@ class JournalExecutor : public calibration::RunExecutor {
   // Runs (or reads back) every planned run, `jobs` at a time (or on the MPI workers).
   // Records come back in plan order.
   std::vector<RunRecord> Run(const std::vector<PlannedRun>& plan) override {
+    EnsureJournal();
     if (CurrentMpiSession().Distributed() && !options_.archive_path.empty()) return RunDistributed(plan);
     std::vector<RunRecord> records(plan.size());
     std::atomic<std::size_t> next{0};
@@ -175,6 +178,10 @@ class JournalExecutor : public calibration::RunExecutor {
     last_save_s_ = std::chrono::duration<double>(last_save_ - now).count();
   }
  private:
+  void EnsureJournal() {
+    if (!options_.archive_path.empty()) std::filesystem::create_directories(JournalDirFor(options_.archive_path));
+  }
+
   void EndBatch(const std::string& failure) {
     ClearProgress();
     if (!failure.empty()) {

@@ -147,6 +147,8 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.hardening_ratio; }));
     d.push_back(RealKey("bond", "residual_ratio", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.residual_ratio; }));
+    d.push_back(RealKey("bond", "plateau_ratio", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.bond.plateau_ratio; }));
 
     d.push_back(RealKey("calibration", "bond_stiffness", Dim::kStiffnessPerArea,
                         [](SimulateInputs& s) -> double& { return s.calibration.bond_stiffness_n_m3; }));

@@ -164,6 +164,9 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("bond.residual_ratio", bond.residual_ratio, 0.0, 1.0 - 1e-12, "is outside the range [0, 1)");
   r.Check(!(bond.residual_ratio > 0.0 && !(bond.hardening_ratio < 0.0)), "bond.residual_ratio", bond.residual_ratio,
           "needs bond.hardening_ratio < 0: only a softening bond has a residual strength");
+  r.Range("bond.plateau_ratio", bond.plateau_ratio, 0.0, 1e3, "is outside the range [0, 1000]");
+  r.Check(!(bond.plateau_ratio > 0.0 && bond.hardening_ratio == 0.0), "bond.plateau_ratio", bond.plateau_ratio,
+          "needs bond.hardening_ratio != 0: a perfectly plastic bond has no plateau to end");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);
   r.Positive("pellet.height_m", pellet.height_m);

@@ -267,6 +267,9 @@ struct BondLaw {
   // Residual ratio r of a softening bond (§2.15): its yield stress falls no lower than
   // r sigma_y, and it then flows on perfectly plastically; 0: it softens to nothing and breaks.
   double residual = 0.0;
+  // Plateau ratio s (§2.16): the yield stress stays sigma_y until kappa reaches s R_B, and the
+  // hardening or softening acts on kappa - s R_B from there; 0: from the first flow.
+  double plateau = 0.0;
   bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
   // Whether kappa is tracked: hardening or softening.
   bool Hardening() const { return Plastic() && hardening != 0.0; }
@@ -277,7 +280,8 @@ struct BondLaw {
   // The current yield stress of a bond of radius R_B with accumulated plastic displacement kappa
   // (m); a softening bond's is never below its residual r sigma_y (with r = 0 it breaks there).
   double YieldStress(double kappa, double bond_radius) const {
-    return std::max(Softening() ? residual * sigma_y : 0.0, sigma_y + HardeningModulus(bond_radius) * kappa);
+    const double past_plateau = std::max(kappa - plateau * bond_radius, 0.0);
+    return std::max(Softening() ? residual * sigma_y : 0.0, sigma_y + HardeningModulus(bond_radius) * past_plateau);
   }
 };
 
@@ -402,7 +406,14 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       const T modulus = (law.sigma_y * law.hardening) / edge;  // BondLaw::HardeningModulus
       // A softening bond keeps at least the residual stress r sigma_y (§2.15); r = 0: none.
       const T residual = zero + law.residual * law.sigma_y;
-      T start_stress = law.sigma_y + modulus * state->kappa;
+      // A plateau (§2.16) shifts the change to kappa - s R_B and holds sigma_y before it; the
+      // step's modulus is the one at its start state (a step that crosses the plateau's end
+      // flows perfectly plastically, its excess counted from the next step on).
+      const bool plateau = law.plateau > 0.0;  // a uniform branch: s = 0 is the bit-exact law of §2.14-2.15
+      const T onset = law.plateau * edge;
+      const T start_past = plateau ? Select(state->kappa > onset, state->kappa - onset, zero) : state->kappa;
+      const T step_modulus = plateau ? Select(state->kappa >= onset, modulus, zero) : modulus;
+      T start_stress = law.sigma_y + modulus * start_past;
       if (law.Softening()) start_stress = Select(start_stress < residual, residual, start_stress);
       const T force_cap = start_stress * s.area;
       // Excess loads first, divided only where positive: a spring that does not yield adds
@@ -423,7 +434,7 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
                              Select(x_shear > zero, shear_compliance, zero) +
                              Select(x_bend > zero, normal_compliance, zero) +
                              Select(x_twist > zero, shear_compliance, zero);
-        const T denominator = one + modulus * compliance;
+        const T denominator = one + step_modulus * compliance;
         next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / denominator;
         if (law.Softening()) {
           // A softening branch steeper than the elastic one (denominator <= 0) snaps back:
@@ -432,12 +443,13 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
           exhausted = denominator <= zero;
         }
       }
-      sigma_y = law.sigma_y + modulus * next.kappa;  // BondLaw::YieldStress
+      const T past = plateau ? Select(next.kappa > onset, next.kappa - onset, zero) : next.kappa;
+      sigma_y = law.sigma_y + modulus * past;  // BondLaw::YieldStress
       if (law.Softening()) {
         const auto floored = exhausted | (sigma_y <= residual);
         // On the floor kappa is at least where the branch meets it, (1 - r) R_B / |h|: a snap-
         // back's return (denominator <= 0) would move it backwards and regrow the strength.
-        const T kappa_floor = (residual - law.sigma_y) / modulus;
+        const T kappa_floor = plateau ? onset + (residual - law.sigma_y) / modulus : (residual - law.sigma_y) / modulus;
         next.kappa = Select(floored & (next.kappa < kappa_floor), kappa_floor, next.kappa);
         sigma_y = Select(floored, residual, sigma_y);
         // Only a bond softened to nothing comes apart; with a residual stress it flows on.

@@ -82,6 +82,7 @@ WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m
   if (config.bond.YieldStress() > 0.0) params.bond.sigma_y = config.bond.YieldStress();
   params.bond.hardening = config.bond.hardening_ratio;
   params.bond.residual = config.bond.residual_ratio;
+  params.bond.plateau = config.bond.plateau_ratio;
   params.gravity_m_s2 = config.numerics.gravity_m_s2;
   params.skin_m = config.numerics.skin_fraction * mean_radius_m;
   params.local_damping = config.numerics.local_damping;

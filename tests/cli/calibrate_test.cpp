@@ -406,6 +406,7 @@ void ExpectCleanFailure(const ProgramOutput& r, const TempDir& dir, const std::s
   EXPECT_NE(r.err.find(must_contain), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir.File("campaign.h5")));
   EXPECT_EQ(CountRunFiles(dir.File("campaign.h5.runs")), 0);
+  EXPECT_FALSE(fs::exists(dir.File("campaign.h5.runs"))) << "a refused campaign leaves no empty run journal";
 }
 
 // A text setting ("pellet.loading") recorded in a run file; "" when there is none.

@@ -442,6 +442,76 @@ TEST(Bond, SofteningToAResidualStrengthFlowsOnWithoutBreaking) {
   }
 }
 
+// A plateau (§2.16): the bond flows at sigma_y until its plastic displacement reaches s R_B,
+// then softens along sigma = (sigma_y + H (u - s R_B)) / (1 + H / k) to its residual; an
+// unload on the plateau is elastic and the reload flows on where it left off.
+TEST(Bond, PlateauHoldsTheYieldStressThenSoftens) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  law.hardening = -10.0;
+  law.residual = 0.3;
+  const double v = 0.01, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  const double u_y = law.sigma_y / law.kn;
+  law.plateau = 3.0 * u_y / pair.bond_radius;  // flows 3 u_y before it softens
+  pair = MakePair(law, dt);
+  const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
+  const double modulus = law.HardeningModulus(pair.bond_radius);
+  const double onset = law.plateau * pair.bond_radius;
+  const double u_s = u_y + onset;  // where the softening starts
+  const double residual_force = law.residual * yield_force;
+  auto softening_force = [&](double u) {
+    return pair.area * (law.sigma_y + modulus * (u - onset)) / (1.0 + modulus / law.kn);
+  };
+  const double u_r = (residual_force / pair.area * (1.0 + modulus / law.kn) - law.sigma_y) / modulus + onset;
+  ASSERT_GT(u_r, u_s + 2.0 * u_y) << "the branch is long enough to be checked";
+  auto expected = [&](double u) {
+    if (u <= u_y) return kA * u;
+    if (u <= u_s) return yield_force;
+    return std::max(softening_force(u), residual_force);
+  };
+  auto near_a_corner = [&](double u) {
+    return std::abs(u - u_y) < 2.0 * v * dt || std::abs(u - u_s) < 3.0 * v * dt || std::abs(u - u_r) < 2.0 * v * dt;
+  };
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  // Halfway along the plateau: unload by u_y / 2 and reload, which is elastic both ways.
+  const double u_turn = u_y + 0.5 * onset;
+  double u = 0.0;
+  while (u < u_turn) {
+    pair.world.Step(NoPlates());
+    u = pair.world.particles().x[1] - kLength;
+    if (near_a_corner(u)) continue;
+    ASSERT_NEAR(-pair.world.particles().fx[1], expected(u), 1e-6 * yield_force) << "loading, u = " << u;
+  }
+  EXPECT_NEAR(law.YieldStress(pair.world.bonds().kappa[0], pair.bond_radius), law.sigma_y, 1e-9 * law.sigma_y)
+      << "on the plateau the yield stress has not changed";
+  const double u1 = u;
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  for (int s = 0; s < 250; ++s) {
+    pair.world.Step(NoPlates());
+    u = pair.world.particles().x[1] - kLength;
+    ASSERT_NEAR(-pair.world.particles().fx[1], yield_force - kA * (u1 - u), 1e-6 * yield_force) << "unloading";
+  }
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  while (u < u1) {  // elastic reload to where it turned
+    pair.world.Step(NoPlates());
+    u = pair.world.particles().x[1] - kLength;
+    if (u < u1 - 2.0 * v * dt) {
+      ASSERT_NEAR(-pair.world.particles().fx[1], yield_force - kA * (u1 - u), 1e-6 * yield_force) << "reloading";
+    }
+  }
+  // From u1 the plateau goes on (its plastic displacement is kept), then the softening branch.
+  while (u < 2.0 * u_r) {
+    pair.world.Step(NoPlates());
+    u = pair.world.particles().x[1] - kLength;
+    if (near_a_corner(u) || std::abs(u - u1) < 2.0 * v * dt) continue;
+    ASSERT_NEAR(-pair.world.particles().fx[1], expected(u), 1e-6 * yield_force) << "after the reload, u = " << u;
+  }
+  EXPECT_TRUE(pair.world.breaks().empty()) << "a bond with a residual strength does not come apart";
+  EXPECT_NEAR(-pair.world.particles().fx[1], residual_force, 1e-9 * yield_force);
+}
+
 // A softening branch steeper than the elastic one (|H| > k_n) has no displacement-controlled
 // state past the yield point: the bond comes apart in the step it yields.
 TEST(Bond, SofteningSteeperThanTheSpringSnapsBack) {

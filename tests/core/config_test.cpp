@@ -95,6 +95,15 @@ INSTANTIATE_TEST_SUITE_P(
           c.bond.hardening_ratio = -1.0;
           c.bond.residual_ratio = 1.0;
         }},
+        Rule{"bond.plateau_ratio = 0.5", [](SimulationConfig& c) {  // a perfectly plastic bond has no plateau
+          c.bond.yield_ratio = 0.2;
+          c.bond.plateau_ratio = 0.5;
+        }},
+        Rule{"bond.plateau_ratio = -0.5", [](SimulationConfig& c) {
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = -1.0;
+          c.bond.plateau_ratio = -0.5;
+        }},
         Rule{"pellet.solid_fraction = 0.8", [](SimulationConfig& c) { c.pellet.solid_fraction = 0.8; }},
         Rule{"pellet.radius_spread = 0.5", [](SimulationConfig& c) { c.pellet.radius_spread = 0.5; }},
         Rule{"pellet.particle_count = -3", [](SimulationConfig& c) { c.pellet.particle_count = -3; }},

@@ -285,6 +285,7 @@ void ExpectLanesMatchScalarBitForBit() {
   int exhausted_lanes = 0;  // softening lanes with no strength left
   int floored_lanes = 0;    // softening lanes on their residual strength
   int softening_lanes = 0;  // softening lanes that flowed on the gradual branch
+  int before_plateau_end = 0, past_plateau_end = 0;  // lanes of plateau trials
   for (int trial = 0; trial < 200; ++trial) {
     dem::ContactGeometryT<P> g;
     dem::HertzRootsT<P> roots;
@@ -368,6 +369,17 @@ void ExpectLanesMatchScalarBitForBit() {
         st.kappa[l] = sts[l].kappa;
       }
     }
+    // Some hardening and softening trials hold a plateau (§2.16) that ends among the lanes'
+    // plastic displacements: lanes before its end flow perfectly plastically, lanes past it
+    // harden or soften from its end.
+    if (trial % 16 == 11) lane_law.plateau = 2.4e-3;   // s R_B ~ 1e-6 m, kappa in [0, 2e-6]
+    if (trial % 32 == 31) lane_law.plateau = 2.4e-2;   // s R_B ~ 1e-5 m, kappa in [0, 2e-5]
+    if (lane_law.plateau > 0.0) {
+      for (int l = 0; l < kWidth; ++l) {
+        const double onset = lane_law.plateau * lane_law.disc_scale * radius[l];
+        (sts[l].kappa < onset ? before_plateau_end : past_plateau_end) += 1;
+      }
+    }
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
     const P kappa_before = st.kappa;
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
@@ -377,7 +389,7 @@ void ExpectLanesMatchScalarBitForBit() {
     if (lane_law.Softening() && lane_law.residual > 0.0) {
       for (int l = 0; l < kWidth; ++l) {
         const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
-        const double floor_kappa = (1.0 - lane_law.residual) * s1.radius / -lane_law.hardening;
+        const double floor_kappa = (lane_law.plateau + (1.0 - lane_law.residual) / -lane_law.hardening) * s1.radius;
         if (st.kappa[l] >= floor_kappa) ++floored_lanes;
         else if (st.kappa[l] > kappa_before[l]) ++softening_lanes;
       }
@@ -398,6 +410,8 @@ void ExpectLanesMatchScalarBitForBit() {
   EXPECT_GT(hardened_lanes, 5 * kWidth);
   EXPECT_GT(exhausted_lanes, 0);
   EXPECT_GT(floored_lanes, 0) << "lanes on the residual floor";
+  EXPECT_GT(before_plateau_end, kWidth) << "plateau lanes still on the plateau";
+  EXPECT_GT(past_plateau_end, kWidth) << "plateau lanes past its end";
   EXPECT_GT(softening_lanes, 0) << "lanes on the gradual softening branch";
 }
 

@@ -34,6 +34,8 @@ const std::vector<CalibrationFactor>& FactorCatalogue() {
        [](SimulationConfig& c) -> double& { return c.bond.hardening_ratio; }, -1e3, true, 1e3},
       {"bond_residual_ratio", Dimension::kNone, "bond_residual_ratio", "r", nullptr, "bond.residual_ratio",
        [](SimulationConfig& c) -> double& { return c.bond.residual_ratio; }, 0.0, true, 1.0 - 1e-12},
+      {"bond_plateau_ratio", Dimension::kNone, "bond_plateau_ratio", "s", nullptr, "bond.plateau_ratio",
+       [](SimulationConfig& c) -> double& { return c.bond.plateau_ratio; }, 0.0, true, 1e3},
       {"plate_liquid_bridge_tension", Dimension::kSurfaceTension, "plate_liquid_bridge_tension_N_m", "gamma N/m",
        nullptr, "plate.liquid_bridge_tension",
        [](SimulationConfig& c) -> double& { return c.plate_bridge.surface_tension_n_m; }, 0.0, true, 100.0},

@@ -54,6 +54,11 @@ struct BondParameters {
   // In [0, 1), with hardening_ratio < 0: the fraction of sigma_y a softening bond keeps, after
   // which it flows perfectly plastically (§2.15); 0: it softens to nothing and breaks.
   double residual_ratio = 0.0;
+  // >= 0, with hardening_ratio != 0: a yielding bond flows perfectly plastically until its
+  // plastic displacement reaches plateau_ratio * R_B, and only then hardens or softens
+  // (docs/model.md §2.16), so a pellet can hold its strength through most of the stroke and
+  // give way near its end; 0: the change starts with the first flow.
+  double plateau_ratio = 0.0;
   // The yield stress in Pa; 0 when the bond is elastic.
   double YieldStress() const {
     return yield_stress_pa > 0.0 ? yield_stress_pa : yield_ratio * critical_normal_stress_pa;
