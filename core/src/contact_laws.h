@@ -406,13 +406,10 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       const T modulus = (law.sigma_y * law.hardening) / edge;  // BondLaw::HardeningModulus
       // A softening bond keeps at least the residual stress r sigma_y (§2.15); r = 0: none.
       const T residual = zero + law.residual * law.sigma_y;
-      // A plateau (§2.16) shifts the change to kappa - s R_B and holds sigma_y before it; the
-      // step's modulus is the one at its start state (a step that crosses the plateau's end
-      // flows perfectly plastically, its excess counted from the next step on).
+      // A plateau (§2.16) shifts the change to kappa - s R_B and holds sigma_y before it.
       const bool plateau = law.plateau > 0.0;  // a uniform branch: s = 0 is the bit-exact law of §2.14-2.15
       const T onset = law.plateau * edge;
       const T start_past = plateau ? Select(state->kappa > onset, state->kappa - onset, zero) : state->kappa;
-      const T step_modulus = plateau ? Select(state->kappa >= onset, modulus, zero) : modulus;
       T start_stress = law.sigma_y + modulus * start_past;
       if (law.Softening()) start_stress = Select(start_stress < residual, residual, start_stress);
       const T force_cap = start_stress * s.area;
@@ -434,21 +431,34 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
                              Select(x_shear > zero, shear_compliance, zero) +
                              Select(x_bend > zero, normal_compliance, zero) +
                              Select(x_twist > zero, shear_compliance, zero);
-        const T denominator = one + step_modulus * compliance;
-        next.kappa = state->kappa + (e_normal + e_shear + e_bend + e_twist) / denominator;
+        const T denominator = one + modulus * compliance;
+        const T flow = e_normal + e_shear + e_bend + e_twist;  // kappa's growth at a constant cap
+        // Lanes whose step reaches past the plateau, where the modulus acts (all without one).
+        auto changing = denominator == denominator;  // all true (denominator >= 1 - |H| sum 1/k, never NaN)
+        if (!plateau) {
+          next.kappa = state->kappa + flow / denominator;
+        } else {
+          // On the plateau kappa flows at the constant cap up to the onset; only the rest of the
+          // step's flow is returned with the modulus: the exact return of the corner.
+          const T to_onset = onset - state->kappa;  // > 0: the lane starts on the plateau
+          const auto starts_on = to_onset > zero;
+          changing = (to_onset <= zero) | (flow > to_onset);
+          const T crossing = to_onset + (flow - to_onset) / denominator;
+          next.kappa = state->kappa + Select(starts_on, Select(flow > to_onset, crossing, flow), flow / denominator);
+        }
         if (law.Softening()) {
           // A softening branch steeper than the elastic one (denominator <= 0) snaps back:
           // no displacement-controlled state holds the load, so the bond drops at once to its
           // residual strength, or comes apart if it has none.
-          exhausted = denominator <= zero;
+          exhausted = changing & (denominator <= zero);
         }
       }
       const T past = plateau ? Select(next.kappa > onset, next.kappa - onset, zero) : next.kappa;
       sigma_y = law.sigma_y + modulus * past;  // BondLaw::YieldStress
       if (law.Softening()) {
         const auto floored = exhausted | (sigma_y <= residual);
-        // On the floor kappa is at least where the branch meets it, (1 - r) R_B / |h|: a snap-
-        // back's return (denominator <= 0) would move it backwards and regrow the strength.
+        // On the floor kappa is at least where the branch meets it, (s + (1 - r) / |h|) R_B: a
+        // snap-back's return (denominator <= 0) would move it backwards and regrow the strength.
         const T kappa_floor = plateau ? onset + (residual - law.sigma_y) / modulus : (residual - law.sigma_y) / modulus;
         next.kappa = Select(floored & (next.kappa < kappa_floor), kappa_floor, next.kappa);
         sigma_y = Select(floored, residual, sigma_y);

@@ -45,7 +45,8 @@ def fail(message):
 # between the journal's runs are printed with each group.
 FURTHER_FACTORS = [("particle.friction_sliding", "mu"), ("particle.friction_rolling", "mu_r"),
                    ("particle.youngs_modulus_pa", "E Pa"), ("bond.yield_ratio", "yield ratio"),
-                   ("bond.hardening_ratio", "h"), ("plate.liquid_bridge_tension_n_m", "gamma N/m")]
+                   ("bond.hardening_ratio", "h"), ("bond.residual_ratio", "r"), ("bond.plateau_ratio", "s"),
+                   ("plate.liquid_bridge_tension_n_m", "gamma N/m")]
 
 
 def read_run(path, h5py):

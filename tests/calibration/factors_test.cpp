@@ -75,6 +75,8 @@ TEST(FactorTable, EverySubModelFactorSetsItsOwnSettingAndNothingElse) {
     EXPECT_EQ(copy.bond.yield_ratio, expected.bond.yield_ratio) << f.key;
     EXPECT_EQ(copy.bond.creation_scale, expected.bond.creation_scale) << f.key;
     EXPECT_EQ(copy.bond.hardening_ratio, expected.bond.hardening_ratio) << f.key;
+    EXPECT_EQ(copy.bond.residual_ratio, expected.bond.residual_ratio) << f.key;
+    EXPECT_EQ(copy.bond.plateau_ratio, expected.bond.plateau_ratio) << f.key;
     EXPECT_EQ(copy.plate_bridge.surface_tension_n_m, expected.plate_bridge.surface_tension_n_m) << f.key;
     EXPECT_EQ(copy.plate.friction_sliding, expected.plate.friction_sliding) << f.key;  // grains', not the plates'
   }

@@ -453,7 +453,7 @@ TEST(Bond, PlateauHoldsTheYieldStressThenSoftens) {
   const double v = 0.01, dt = 1e-7;
   BondedPair pair = MakePair(law, dt);
   const double u_y = law.sigma_y / law.kn;
-  law.plateau = 3.0 * u_y / pair.bond_radius;  // flows 3 u_y before it softens
+  law.plateau = 3.1234567 * u_y / pair.bond_radius;  // flows ~3 u_y before it softens, ending between two steps
   pair = MakePair(law, dt);
   const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
   const double modulus = law.HardeningModulus(pair.bond_radius);
@@ -475,7 +475,7 @@ TEST(Bond, PlateauHoldsTheYieldStressThenSoftens) {
   };
   pair.world.particles().SetVelocity(1, {v, 0, 0});
   pair.world.Initialize(NoPlates());
-  // Halfway along the plateau: unload by u_y / 2 and reload, which is elastic both ways.
+  // Halfway along the plateau: unload by u_y / 20 and reload, which is elastic both ways.
   const double u_turn = u_y + 0.5 * onset;
   double u = 0.0;
   while (u < u_turn) {
@@ -548,6 +548,29 @@ TEST(Bond, SofteningSteeperThanTheSpringSnapsBack) {
     ASSERT_GE(kept.world.bonds().kappa[0], kappa_floor) << "u = " << stretch;
   }
   EXPECT_TRUE(kept.world.breaks().empty());
+
+  // With a plateau (§2.16) the same bond holds its yield force along the plateau (no snap-back
+  // there: the modulus does not act yet), snaps back to its residual where the plateau ends
+  // and stays there, its kappa on the floor moved by the plateau, s R_B + (1 - r) R_B / |h|.
+  // The plateau ends between two steps.
+  const double onset = 3.1234567 * u_y;
+  law.plateau = onset / kept.bond_radius;
+  BondedPair held = MakePair(law, dt);
+  const double yield_force = law.sigma_y * held.area;
+  held.world.particles().SetVelocity(1, {v, 0, 0});
+  held.world.Initialize(NoPlates());
+  while (held.world.particles().x[1] - kLength < 3.0 * (u_y + onset)) {
+    held.world.Step(NoPlates());
+    const double stretch = held.world.particles().x[1] - kLength;
+    if (stretch < u_y + 2.0 * v * dt || std::abs(stretch - (u_y + onset)) < 2.0 * v * dt) continue;
+    if (stretch < u_y + onset) {
+      ASSERT_NEAR(-held.world.particles().fx[1], yield_force, 1e-9 * yield_force) << "on the plateau, u = " << stretch;
+    } else {
+      ASSERT_NEAR(-held.world.particles().fx[1], residual_force, 1e-9 * residual_force) << "past it, u = " << stretch;
+      ASSERT_GE(held.world.bonds().kappa[0], onset + kappa_floor) << "u = " << stretch;
+    }
+  }
+  EXPECT_TRUE(held.world.breaks().empty());
 }
 
 TEST(Bond, BendingMomentIsKnITheta) {

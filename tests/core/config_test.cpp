@@ -115,6 +115,18 @@ INSTANTIATE_TEST_SUITE_P(
         Rule{"numerics.local_damping = 1", [](SimulationConfig& c) { c.numerics.local_damping = 1.0; }},
         Rule{"numerics.time_step_s = -1e-07", [](SimulationConfig& c) { c.numerics.time_step_s = -1e-7; }}));
 
+TEST(BondParameters, APlateauIsAcceptedBeforeHardeningOrSoftening) {
+  for (const double h : {-0.5, 0.5}) {
+    SimulationConfig c;
+    c.bond.yield_ratio = 0.3;
+    c.bond.hardening_ratio = h;
+    c.bond.plateau_ratio = 2.0;
+    if (h < 0.0) c.bond.residual_ratio = 0.05;
+    std::string error;
+    EXPECT_TRUE(c.IsValid(&error)) << "h = " << h << ": " << error;
+  }
+}
+
 TEST(BondParameters, YieldStressIsGivenDirectlyOrAsARatioToTheCriticalStress) {
   BondParameters b;
   EXPECT_EQ(b.YieldStress(), 0.0) << "elastic by default";

@@ -372,7 +372,7 @@ void ExpectLanesMatchScalarBitForBit() {
     // Some hardening and softening trials hold a plateau (§2.16) that ends among the lanes'
     // plastic displacements: lanes before its end flow perfectly plastically, lanes past it
     // harden or soften from its end.
-    if (trial % 16 == 11) lane_law.plateau = 2.4e-3;   // s R_B ~ 1e-6 m, kappa in [0, 2e-6]
+    if (trial % 16 == 11 || trial % 32 == 7) lane_law.plateau = 2.4e-3;   // s R_B ~ 1e-6 m, kappa in [0, 2e-6]
     if (trial % 32 == 31) lane_law.plateau = 2.4e-2;   // s R_B ~ 1e-5 m, kappa in [0, 2e-5]
     if (lane_law.plateau > 0.0) {
       for (int l = 0; l < kWidth; ++l) {
