@@ -451,10 +451,10 @@ TEST(Bond, PlateauHoldsTheYieldStressThenSoftens) {
   law.hardening = -10.0;
   law.residual = 0.3;
   const double v = 0.01, dt = 1e-7;
-  BondedPair pair = MakePair(law, dt);
   const double u_y = law.sigma_y / law.kn;
-  law.plateau = 3.1234567 * u_y / pair.bond_radius;  // flows ~3 u_y before it softens, ending between two steps
-  pair = MakePair(law, dt);
+  law.plateau = 3.1234567 * u_y / (law.disc_scale * kRadius);  // flows ~3 u_y before it softens, ending between two steps
+  BondedPair pair = MakePair(law, dt);
+  ASSERT_DOUBLE_EQ(pair.bond_radius, law.disc_scale * kRadius);
   const double kA = law.kn * pair.area, yield_force = law.sigma_y * pair.area;
   const double modulus = law.HardeningModulus(pair.bond_radius);
   const double onset = law.plateau * pair.bond_radius;
