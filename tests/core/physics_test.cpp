@@ -112,13 +112,16 @@ TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
 // enough strain for bonds to fail in tension and shear (break events compared too).
 // yield_ratio > 0: bonds that yield (their rest length is state the parts must also keep in
 // order) and, at 0.6 > 1/2, still break; hardening_ratio > 0: their accumulated plastic
-// displacement is state too.
+// displacement is state too; hardening_ratio < 0 with plateau_ratio > 0: bonds that flow along a
+// plateau, then soften to nothing and break.
 void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_list<int> thread_counts,
-                                         double hardening_ratio = 0.0, double bridge_tension_n_m = 0.0) {
+                                         double hardening_ratio = 0.0, double bridge_tension_n_m = 0.0,
+                                         double plateau_ratio = 0.0) {
   SimulationConfig config = QuickTpa();
   config.plate_bridge.surface_tension_n_m = bridge_tension_n_m;  // grain-plate bridges are per-particle state
   config.bond.yield_ratio = yield_ratio;
   config.bond.hardening_ratio = hardening_ratio;
+  config.bond.plateau_ratio = plateau_ratio;
   config.tpa.strain = 0.25;
   config.tpa.plate_speed_m_s = 0.4;
   config.particle.friction_rolling = 0.05;
@@ -162,6 +165,10 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingBonds) {
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingHardeningBonds) {
   ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 2.0);  // three parts, so bonds cross between them
+}
+
+TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithSofteningBondsAfterAPlateau) {
+  ExpectTheSameBitsAtEveryThreadCount(0.3, {3}, -3.0, 0.0, 0.5);
 }
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithPlateLiquidBridges) {
