@@ -459,7 +459,8 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
         const auto floored = exhausted | (sigma_y <= residual);
         // On the floor kappa is at least where the branch meets it, (s + (1 - r) / |h|) R_B: a
         // snap-back's return (denominator <= 0) would move it backwards and regrow the strength.
-        const T kappa_floor = plateau ? onset + (residual - law.sigma_y) / modulus : (residual - law.sigma_y) / modulus;
+        // (With no plateau onset is +0 and adds nothing: the quotient is positive.)
+        const T kappa_floor = onset + (residual - law.sigma_y) / modulus;
         next.kappa = Select(floored & (next.kappa < kappa_floor), kappa_floor, next.kappa);
         sigma_y = Select(floored, residual, sigma_y);
         // Only a bond softened to nothing comes apart; with a residual stress it flows on.
