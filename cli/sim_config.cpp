@@ -149,6 +149,10 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.residual_ratio; }));
     d.push_back(RealKey("bond", "plateau_ratio", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.plateau_ratio; }));
+    d.push_back(RealKey("bond", "creep_ratio", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.bond.creep_ratio; }));
+    d.push_back(RealKey("bond", "creep_time", Dim::kTime,
+                        [](SimulateInputs& s) -> double& { return s.simulation.bond.creep_time_s; }));
 
     d.push_back(RealKey("calibration", "bond_stiffness", Dim::kStiffnessPerArea,
                         [](SimulateInputs& s) -> double& { return s.calibration.bond_stiffness_n_m3; }));
@@ -201,6 +205,8 @@ const std::vector<KeyDef>& KeyTable() {
     d.push_back(RealKey("tpa", "strain", Dim::kNone, [](SimulateInputs& s) -> double& { return s.simulation.tpa.strain; }));
     d.push_back(RealKey("tpa", "plate_speed", Dim::kSpeed,
                         [](SimulateInputs& s) -> double& { return s.simulation.tpa.plate_speed_m_s; }));
+    d.push_back(RealKey("tpa", "instrument_speed", Dim::kSpeed,
+                        [](SimulateInputs& s) -> double& { return s.simulation.tpa.instrument_speed_m_s; }));
     d.push_back(RealKey("tpa", "wait", Dim::kTime, [](SimulateInputs& s) -> double& { return s.simulation.tpa.wait_s; }));
     d.push_back(RealKey("tpa", "sampling_interval", Dim::kTime,
                         [](SimulateInputs& s) -> double& { return s.simulation.tpa.sampling_interval_s; }));

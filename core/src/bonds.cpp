@@ -15,7 +15,7 @@ void BondArrays::Add(int a, int b, double distance_m) {
   i.push_back(a);
   j.push_back(b);
   length0.push_back(distance_m);
-  for (std::vector<double>* column : {&ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz, &kappa}) {
+  for (std::vector<double>* column : {&ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz, &kappa, &creep}) {
     column->push_back(0.0);
   }
 }
@@ -35,6 +35,7 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
     mty[out] = mty[k];
     mtz[out] = mtz[k];
     kappa[out] = kappa[k];
+    creep[out] = creep[k];
     ++out;
   }
   if (!c_normal.empty()) {
@@ -50,7 +51,7 @@ void BondArrays::Compact(const std::vector<std::uint8_t>& broken) {
     for (std::vector<double>* column : {&c_normal, &c_shear, &c_twist, &c_bend}) column->resize(out);
   }
   for (std::vector<std::int32_t>* column : {&i, &j}) column->resize(out);
-  for (std::vector<double>* column : {&length0, &ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz, &kappa}) {
+  for (std::vector<double>* column : {&length0, &ftx, &fty, &ftz, &mn, &mtx, &mty, &mtz, &kappa, &creep}) {
     column->resize(out);
   }
 }
@@ -124,6 +125,7 @@ struct BondLoop {
   const double *c_normal, *c_shear, *c_twist, *c_bend;
   double *ftx, *fty, *ftz, *mn, *mtx, *mty, *mtz;
   double* kappa;               // accumulated plastic displacement (hardening bonds only)
+  double* creep;               // Kelvin element shortening (creeping bonds only)
   double* force;               // PackedState force rows (stride kForceStride)
   const ParticleArrays* p;
   const BondArrays* b;
@@ -132,6 +134,7 @@ struct BondLoop {
   std::vector<BreakEvent>* breaks;
   double dt;
   double time_s;
+  CreepStep creep_step;
   int hi = 0;                  // kInterior: bonds with j >= hi cross to another part
   CrossBuffer* cross = nullptr;  // kCross: where the results go
 };
@@ -156,9 +159,9 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   const double distance = Norm(d);
   const Vec3 n = (1.0 / distance) * d;
   const BondSection s = MakeBondSection(L.law->disc_scale * Min(p.radius[i], p.radius[j]));
-  const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}, b.kappa[k]};
+  const BondState state{{b.ftx[k], b.fty[k], b.ftz[k]}, b.mn[k], {b.mtx[k], b.mty[k], b.mtz[k]}, b.kappa[k], b.creep[k]};
   BondLoad load;
-  load.fn = -L.law->kn * s.area * (distance - b.length0[k]);
+  load.fn = -L.law->kn * s.area * (distance - (b.length0[k] - b.creep[k]));
   if (L.law->Plastic()) {
     const double yield_force = L.law->YieldStress(b.kappa[k], s.radius) * s.area;
     load.fn = std::clamp(load.fn, -yield_force, yield_force);
@@ -214,10 +217,11 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
                       IO::Load(L.mn + k),
                       {IO::Load(L.mtx + k), IO::Load(L.mty + k), IO::Load(L.mtz + k)}};
   if (law.Hardening()) state.kappa = IO::Load(L.kappa + k);  // otherwise zero and never stored
+  if (law.Creeping()) state.creep = IO::Load(L.creep + k);    // likewise
   const BondStateT<T> old = state;
   const T old_rest = IO::Load(L.length0 + k);
   T rest = old_rest;
-  const BondLoadT<T> load = UpdateBond(kin, section, law, &rest, L.dt, &state);
+  const BondLoadT<T> load = UpdateBond(kin, section, law, &rest, L.dt, &state, L.creep_step);
   if constexpr (kMode == BondMode::kInterior) {
     // Crossing bonds were advanced by their part's crossing pass: keep what it stored.
     const auto own = IO::Below(bj, L.hi);
@@ -226,7 +230,7 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
              Select(own, state.mn, old.mn),
              {Select(own, state.mt.x, old.mt.x), Select(own, state.mt.y, old.mt.y),
               Select(own, state.mt.z, old.mt.z)},
-             Select(own, state.kappa, old.kappa)};
+             Select(own, state.kappa, old.kappa), Select(own, state.creep, old.creep)};
     rest = Select(own, rest, old_rest);
   }
   // Elastic bonds never change their rest length: no store (a uniform branch per run).
@@ -239,6 +243,7 @@ PELLETCAL_KERNEL void BondBlock(BondLoop& L, std::size_t k, std::size_t slot = 0
   IO::Store(L.mty + k, state.mt.y);
   IO::Store(L.mtz + k, state.mt.z);
   if (law.Hardening()) IO::Store(L.kappa + k, state.kappa);
+  if (law.Creeping()) IO::Store(L.creep + k, state.creep);
 
   Vec3T<T> force = load.fn * n + load.ft;
   Vec3T<T> couple = load.couple;
@@ -370,8 +375,8 @@ BondLoop MakeBondLoop(const BondPass& pass) {
                   bonds.j.data(), bonds.length0.data(), bonds.c_normal.data(),
                   bonds.c_shear.data(), bonds.c_twist.data(), bonds.c_bend.data(),
                   bonds.ftx.data(), bonds.fty.data(), bonds.ftz.data(), bonds.mn.data(),
-                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), bonds.kappa.data(), q.forces(), &p, &bonds, pass.law,
-                  pass.scratch, pass.breaks, pass.dt, pass.time_s};
+                  bonds.mtx.data(), bonds.mty.data(), bonds.mtz.data(), bonds.kappa.data(), bonds.creep.data(), q.forces(), &p,
+                  &bonds, pass.law, pass.scratch, pass.breaks, pass.dt, pass.time_s, pass.creep_step};
 }
 
 }  // namespace
@@ -413,10 +418,10 @@ void RemoveBrokenBonds(BondArrays& bonds, BondScratch* scratch) {
 
 int ApplyBondForces(ParticleArrays& p, PackedState& packed, BondArrays& bonds,
                     const BondLaw& law, double dt, double time_s, BondScratch* scratch,
-                    std::vector<BreakEvent>* breaks) {
+                    std::vector<BreakEvent>* breaks, CreepStep creep_step) {
   PrepareBondStep(p, bonds, law);
   scratch->broken_index.clear();
-  const BondPass pass{&p, &packed, &bonds, &law, dt, time_s, scratch, breaks};
+  const BondPass pass{&p, &packed, &bonds, &law, dt, time_s, scratch, breaks, creep_step};
   BondForcesInterior(pass, 0, bonds.size(), p.size());
   const int broken = static_cast<int>(scratch->broken_index.size());
   RemoveBrokenBonds(bonds, scratch);

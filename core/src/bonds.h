@@ -22,6 +22,7 @@ struct BondArrays {
   std::vector<double> mn;                // twisting moment on j along n, N m
   std::vector<double> mtx, mty, mtz;     // bending moment on j, N m
   std::vector<double> kappa;             // accumulated plastic displacement of a hardening bond (model.md §2.14), m
+  std::vector<double> creep;             // shortening of a creeping bond's Kelvin element (model.md §2.17), m
   // Dashpot coefficients (only when the bond law has damping; see MakeBondDashpot).
   std::vector<double> c_normal, c_shear, c_twist, c_bend;
 
@@ -51,9 +52,10 @@ void CreateBonds(const ParticleArrays& p, double creation_scale, CellGrid* grid,
 // bonds broken.
 // `packed` holds the current positions and velocities of p row-wise (particles.h); the
 // forces and torques are added to its force rows.
+// `creep_step` advances creeping bonds' Kelvin elements (the step of the protocol clock).
 int ApplyBondForces(ParticleArrays& p, PackedState& packed, BondArrays& bonds,
                     const BondLaw& law, double dt, double time_s, BondScratch* scratch,
-                    std::vector<BreakEvent>* breaks);
+                    std::vector<BreakEvent>* breaks, CreepStep creep_step = {});
 
 // The pieces of ApplyBondForces for a run split into parts (partition.h). A failed bond is
 // appended to scratch->broken_index and *breaks and gets no force; RemoveBrokenBonds drops
@@ -67,6 +69,7 @@ struct BondPass {
   double time_s;
   BondScratch* scratch;
   std::vector<BreakEvent>* breaks;
+  CreepStep creep_step;          // the Kelvin elements' decay over this step (contact_laws.h)
 };
 // Dashpot coefficients at the first damped step (call once per step before the parts).
 void PrepareBondStep(ParticleArrays& p, BondArrays& bonds, const BondLaw& law);

@@ -167,6 +167,10 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("bond.plateau_ratio", bond.plateau_ratio, 0.0, 1e3, "is outside the range [0, 1000]");
   r.Check(!(bond.plateau_ratio > 0.0 && bond.hardening_ratio == 0.0), "bond.plateau_ratio", bond.plateau_ratio,
           "needs bond.hardening_ratio != 0: a perfectly plastic bond has no plateau to end");
+  r.Range("bond.creep_ratio", bond.creep_ratio, 0.0, 1e3, "is outside the range [0, 1000] (0: no creep)");
+  r.Range("bond.creep_time_s", bond.creep_time_s, 0.0, 1e6, "is outside the range [0, 1e6] s");
+  r.Check(!(bond.creep_ratio > 0.0 && !(bond.creep_time_s > 0.0)), "bond.creep_time_s", bond.creep_time_s,
+          "must be > 0 with bond.creep_ratio > 0: the Kelvin element needs a retardation time");
 
   r.Positive("pellet.diameter_m", pellet.diameter_m);
   r.Positive("pellet.height_m", pellet.height_m);
@@ -206,6 +210,8 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("tpa.sampling_interval_s", tpa.sampling_interval_s, 0.0, 10.0, "is outside the range [0, 10] s");
   r.Range("tpa.trigger_force_n", tpa.trigger_force_n, 0.0, 1e4, "is outside the range [0, 1e4] N");
   r.Range("tpa.clear_speed_factor", tpa.clear_speed_factor, 1.0, 100.0, "is outside the range [1, 100]");
+  r.Positive("tpa.instrument_speed_m_s", tpa.instrument_speed_m_s);
+  r.Range("tpa.instrument_speed_m_s", tpa.instrument_speed_m_s, 0.0, 10.0, "is outside the range (0, 10] m/s");
 
   r.NonNegative("numerics.time_step_s", numerics.time_step_s);
   r.Check(numerics.safety_factor > 0.0 && numerics.safety_factor <= 1.0, "numerics.safety_factor",

@@ -270,6 +270,14 @@ struct BondLaw {
   // Plateau ratio s (§2.16): the yield stress stays sigma_y until kappa reaches s R_B, and the
   // hardening or softening acts on kappa - s R_B from there; 0: from the first flow.
   double plateau = 0.0;
+  // Delayed (viscoelastic) normal compliance, docs/model.md §2.17: a Kelvin element (spring
+  // k_n / q in parallel with a dashpot of retardation time tau) in series with the normal spring,
+  // so that a loaded bond creeps by up to q times its elastic shortening and recovers it over
+  // tau once unloaded. creep_ratio q = 0: none. creep_time_s is tau on the simulation's clock
+  // (the instrument's tau scaled by the plate's speed-up, MakeWorldParams).
+  double creep_ratio = 0.0;
+  double creep_time_s = 0.0;
+  bool Creeping() const { return creep_ratio > 0.0; }
   bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
   // Whether kappa is tracked: hardening or softening.
   bool Hardening() const { return Plastic() && hardening != 0.0; }
@@ -322,8 +330,24 @@ struct BondStateT {
   T mn{};                     // twisting moment on j along n (scalar: (M_n . n_o) n)
   Vec3T<T> mt;                // bending moment on j, perpendicular to n
   T kappa{};                  // accumulated plastic displacement of a hardening bond, m (§2.14)
+  T creep{};                  // shortening of the bond's Kelvin element, m (§2.17; compression positive)
 };
 using BondState = BondStateT<double>;
+
+// The fractions by which a creeping bond's Kelvin element closes on its target over one step of
+// the protocol clock, h = clock step / tau (docs/model.md §2.17): `held` = 1 - e^-h for a bond
+// whose normal force is held at its yield cap (the element relaxes alone toward q F / (k_n A)),
+// `coupled` = 1 - e^-(1+q)h for an elastic one (element and normal spring relax together at
+// fixed length). Both 0: no clock advance, or no creep (the element then keeps its value exactly).
+struct CreepStep {
+  double held = 0.0;
+  double coupled = 0.0;
+};
+inline CreepStep MakeCreepStep(const BondLaw& law, double clock_step_s) {
+  if (!law.Creeping()) return {};
+  const double h = clock_step_s / law.creep_time_s;  // ~1e-5: expm1 keeps its digits
+  return {-std::expm1(-h), -std::expm1(-(1.0 + law.creep_ratio) * h)};
+}
 
 enum class BondCheck { kIntact, kTension, kShear };
 
@@ -381,7 +405,7 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
 template <class T>
 PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const BondSectionT<T>& s,
                                          const BondLaw& law, T* rest_length, double dt,
-                                         BondStateT<T>* state) {
+                                         BondStateT<T>* state, CreepStep creep = {}) {
   const T wn = Dot(k.w_rel, k.n);
   const Vec3T<T> wt = k.w_rel - wn * k.n;
   const Vec3T<T> vt = k.v_rel - Dot(k.v_rel, k.n) * k.n;
@@ -392,8 +416,13 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   next.mn = state->mn - (law.kt * dt * s.polar) * wn;
 
   BondLoadT<T> load;
-  load.fn = -law.kn * s.area * (k.distance - *rest_length);
+  // A creeping bond's normal spring rests at L_r - u, shortened by its Kelvin element (§2.17).
+  const bool creeping = law.Creeping();  // a uniform branch: q = 0 is the bit-exact law without it
+  const T spring_rest = creeping ? *rest_length - state->creep : *rest_length;
+  load.fn = -law.kn * s.area * (k.distance - spring_rest);
   next.kappa = state->kappa;
+  next.creep = state->creep;
+  auto held = load.fn < load.fn;  // lanes whose normal force sits on its yield cap (none yet)
   const auto no_lane = load.fn < load.fn;  // an all-false mask of T's lanes (false for NaN too)
   // Lanes whose softening bond has no strength left (§2.15); stays false otherwise.
   auto exhausted = no_lane;
@@ -472,8 +501,11 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
     const auto drawn = load.fn < -yield_force;
     if (Any(crushed | drawn)) {
       const T set = sigma_y / law.kn;
-      *rest_length = Select(crushed, k.distance + set, Select(drawn, k.distance - set, *rest_length));
+      // The plastic set moves the rest length L_r; the spring then rests at L_r - u = d -+ set.
+      const T flowed_rest = creeping ? k.distance + state->creep : k.distance;
+      *rest_length = Select(crushed, flowed_rest + set, Select(drawn, flowed_rest - set, *rest_length));
       load.fn = Select(crushed, yield_force, Select(drawn, -yield_force, load.fn));
+      held = crushed | drawn;
     }
     const T bending_cap = 0.25 * yield_force * s.radius;  // sigma_y I / R_B
     const T twisting_cap = 0.5 * yield_force * s.radius;  // sigma_y J / R_B
@@ -481,6 +513,17 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
     next.mt = CapMagnitude(next.mt, bending_cap);
     next.mn = Select(next.mn > twisting_cap, twisting_cap,
                      Select(next.mn < -twisting_cap, -twisting_cap, next.mn));
+  }
+  if (creeping) {
+    // Exact over the step at the bond's current length (§2.17): an elastic bond's element and
+    // spring relax together toward u = q (L_r - d) / (1 + q) at the rate (1 + q) / tau; a bond on
+    // its cap keeps the force, and its element relaxes alone toward q F / (k_n A) at 1 / tau.
+    const T q = T{} + law.creep_ratio;
+    const T coupled_target = (q / (1.0 + law.creep_ratio)) * (*rest_length - k.distance);
+    const T coupled = state->creep + (coupled_target - state->creep) * creep.coupled;
+    const T held_target = q * load.fn / (law.kn * s.area);
+    const T on_cap = state->creep + (held_target - state->creep) * creep.held;
+    next.creep = Select(held, on_cap, coupled);
   }
   *state = next;
 

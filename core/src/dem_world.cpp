@@ -86,6 +86,7 @@ void DemWorld::SetExternalForce(int k, Vec3 force) {
 void DemWorld::Initialize(const PlateState& plates) {
   SyncColumns();
   plates_ = plates;
+  creep_step_ = {};  // no step: the Kelvin elements keep their values
   neighbors_.Rebuild(p_, &contacts_);
   const int n = p_.size();
   const double g = params_.gravity_m_s2;
@@ -230,6 +231,7 @@ void DemWorld::Step(const PlateState& plates) {
   }
   const double max_disp2 = KickDrift(0, p_.size());
   plates_ = plates;
+  creep_step_ = MakeCreepStep(params_.bond, plates.clock_step_s > 0.0 ? plates.clock_step_s : params_.time_step_s);
   time_s_ += params_.time_step_s;
   ++steps_;
   const double half_skin = 0.5 * params_.skin_m;
@@ -295,6 +297,7 @@ void DemWorld::StepParts(const PlateState& plates) {
 #pragma omp single
     {
       plates_ = plates;
+      creep_step_ = MakeCreepStep(params_.bond, plates.clock_step_s > 0.0 ? plates.clock_step_s : dt);
       time_s_ += dt;
       ++steps_;
       double max_disp2 = 0.0;
@@ -318,7 +321,7 @@ void DemWorld::StepParts(const PlateState& plates) {
       s.max_overlap = rolling_pairs ? CrossPairForces<true>(dt, c0, c1, s.pairs)
                                     : CrossPairForces<false>(dt, c0, c1, s.pairs);
       if (bonds_.size() > 0) {
-        const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
+        const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks, creep_step_};
         BondForcesCross(pass, &bond_parts_, bond_parts_.cross_begin[u], bond_parts_.cross_begin[u + 1]);
       }
     }
@@ -339,7 +342,7 @@ void DemWorld::StepParts(const PlateState& plates) {
       if (bonds_.size() > 0) {
         AddCrossToJ(bond_parts_.buffer, bond_parts_.cross, bonds_.j, bond_parts_.ghost_slots[u],
                     f);
-        const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks};
+        const BondPass pass{&p_, &packed_, &bonds_, &params_.bond, dt, time_s_, &s.bonds, &s.breaks, creep_step_};
         BondForcesInterior(pass, bond_parts_.begin[u], bond_parts_.begin[u + 1], hi);
         AddCrossToI(bond_parts_.buffer, bond_parts_.cross, bonds_.i, bond_parts_.cross_begin[u],
                     bond_parts_.cross_begin[u + 1], f);
@@ -392,7 +395,7 @@ void DemWorld::ComputeForces(double dt) {
                              : PairForces<false>(dt, 0, contacts_.size(), n, pair_scratch_);
   max_overlap_m_ = std::max(max_overlap_m_, overlap);
   if (bonds_.size() > 0) {
-    ApplyBondForces(p_, packed_, bonds_, params_.bond, dt, time_s_, &bond_scratch_, &breaks_);
+    ApplyBondForces(p_, packed_, bonds_, params_.bond, dt, time_s_, &bond_scratch_, &breaks_, creep_step_);
   }
   double bottom = 0.0, top = 0.0;
   PlateForcesAll(dt, 0, n, &bottom, &top, &max_overlap_m_, nullptr, nullptr);

@@ -31,6 +31,11 @@ struct PlateState {
   double bottom_z_m = 0.0;
   double top_z_m = 0.0;
   double top_vz_m_s = 0.0;
+  // How far the test protocol's clock advances in this step, s; 0: one time step. Only the
+  // time-dependent laws follow it (a creeping bond's Kelvin element, docs/model.md §2.17), so a
+  // step in which the plate crosses the gap between the strokes faster (PlateDriver) lets the
+  // pellet recover for as long as the protocol takes over that travel.
+  double clock_step_s = 0.0;
 };
 
 struct WorldParams {
@@ -168,6 +173,7 @@ class DemWorld {
   bool kick_pending_ = false;
   WorldParams params_;
   PlateState plates_;
+  CreepStep creep_step_;  // this step's decay of the bonds' Kelvin elements (from plates_)
   NeighborList neighbors_;
   ContactList contacts_;
   CellGrid bond_grid_;

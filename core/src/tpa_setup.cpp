@@ -55,6 +55,7 @@ void PlateDriver::Advance(double highest_particle_top_m, PlateState* plates) {
       ++fast_steps_;
       plates->top_z_m = z;
       plates->top_vz_m_s = factor_ * v_end;
+      plates->clock_step_s = factor_ * dt_;
       return;
     }
   }
@@ -62,6 +63,7 @@ void PlateDriver::Advance(double highest_particle_top_m, PlateState* plates) {
   profile_.At(profile_time_s(), &z, &vz);
   plates->top_z_m = z;
   plates->top_vz_m_s = vz;
+  plates->clock_step_s = dt_;
 }
 
 WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m) {
@@ -83,6 +85,11 @@ WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m
   params.bond.hardening = config.bond.hardening_ratio;
   params.bond.residual = config.bond.residual_ratio;
   params.bond.plateau = config.bond.plateau_ratio;
+  params.bond.creep_ratio = config.bond.creep_ratio;
+  // The simulation replays the instrument's test faster by plate speed / instrument speed, so a
+  // retardation time given on the instrument's clock is that much shorter on the simulation's:
+  // the creep then sees the same fraction of a stroke at any simulated plate speed.
+  params.bond.creep_time_s = config.bond.creep_time_s * config.tpa.instrument_speed_m_s / config.tpa.plate_speed_m_s;
   params.gravity_m_s2 = config.numerics.gravity_m_s2;
   params.skin_m = config.numerics.skin_fraction * mean_radius_m;
   params.local_damping = config.numerics.local_damping;

@@ -573,6 +573,103 @@ TEST(Bond, SofteningSteeperThanTheSpringSnapsBack) {
   EXPECT_TRUE(held.world.breaks().empty());
 }
 
+// Creep (§2.17): a Kelvin element (spring k_n / q, retardation time tau) in series with the
+// normal spring makes the bond a standard linear solid. Squeezed at a constant rate it stiffens
+// less than k_n A: with tau_c = tau / (1 + q) its element shortens as
+// u(t) = q v / (1 + q) (t - tau_c (1 - e^(-t / tau_c))). Held at a length it relaxes from
+// k_n A (delta - u_0) to k_n A delta / (1 + q); a step at a fixed length is exact there, so the
+// hold follows the closed form to rounding.
+TEST(Bond, CreepingBondIsAStandardLinearSolid) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.creep_ratio = 2.0;
+  law.creep_time_s = 3e-5;  // tau_c = 10 us = 100 steps
+  const double q = law.creep_ratio, tau_c = law.creep_time_s / (1.0 + q);
+  const double v = 0.01, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  const double kA = law.kn * pair.area;
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  for (int s = 1; s <= 500; ++s) {  // 5 um in 50 us
+    pair.world.Step(NoPlates());
+    // The force of step s is the spring's before its element moves on; the element's step
+    // closes on the target of the step's end length, half a step ahead of the continuous
+    // solution: u at (s - 1/2) dt.
+    const double t = (s - 0.5) * dt, delta = kLength - pair.world.particles().x[1];
+    const double u = q * v / (1.0 + q) * (t - tau_c * -std::expm1(-t / tau_c));
+    ASSERT_NEAR(pair.world.particles().fx[1], kA * (delta - u), 2e-3 * kA * delta + 1e-15) << "ramp, step " << s;
+  }
+  ASSERT_GT(pair.world.bonds().creep[0], 0.5 * q / (1.0 + q) * (kLength - pair.world.particles().x[1]))
+      << "the element took up over half of its share on the way";
+  pair.world.particles().SetVelocity(1, {0.0, 0.0, 0.0});
+  const double delta = kLength - pair.world.particles().x[1];
+  const double u0 = pair.world.bonds().creep[0], u_inf = q * delta / (1.0 + q);
+  for (int s = 1; s <= 2000; ++s) {
+    pair.world.Step(NoPlates());
+    const double u = u_inf + (u0 - u_inf) * std::exp(-(s - 1) * dt / tau_c);
+    ASSERT_NEAR(pair.world.particles().fx[1], kA * (delta - u), 1e-9 * kA * delta) << "hold, step " << s;
+  }
+  EXPECT_NEAR(pair.world.particles().fx[1], kA * delta / (1.0 + q), 1e-6 * kA * delta) << "relaxed";
+  EXPECT_EQ(pair.world.bonds().length0[0], kLength) << "an elastic bond keeps its rest length";
+}
+
+// Creep under a held load and its delayed recovery (§2.17), the bond's length driven so that its
+// force is F_0, then 0: it shortens by F_0 / (k_n A) at once and by q F_0 / (k_n A) (1 - e^(-t / tau))
+// over time, and once unloaded gives the delayed part back as e^(-t / tau). A bond on its yield
+// cap keeps that force while its element creeps: then the step is exact, to rounding.
+TEST(Bond, CreepingBondCreepsUnderALoadAndRecoversOverTimeOnceUnloaded) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.creep_ratio = 2.0;
+  law.creep_time_s = 1e-4;
+  const double q = law.creep_ratio, tau = law.creep_time_s, dt = 1e-7;
+  const dem::CreepStep step = dem::MakeCreepStep(law, dt);
+  const double length0 = kLength;
+  const auto section = dem::MakeBondSection(law.disc_scale * kRadius);
+  const double kA = law.kn * section.area, f0 = 0.5 * law.sigma_c * section.area;
+  dem::BondState state;
+  double rest = length0;
+  auto step_at_force = [&](double force) {
+    dem::BondKinematics k;
+    k.n = {1.0, 0.0, 0.0};
+    k.distance = rest - state.creep - force / kA;  // the spring carries `force` at the step's start
+    const dem::BondLoad load = dem::UpdateBond(k, section, law, &rest, dt, &state, step);
+    EXPECT_NEAR(load.fn, force, 1e-9 * f0);
+    return k.distance;
+  };
+  const int n_load = 3000;  // 3 tau
+  for (int s = 1; s <= n_load; ++s) {
+    const double d = step_at_force(f0);
+    const double u = q * f0 / kA * -std::expm1(-(s - 1) * dt / tau);
+    ASSERT_NEAR(length0 - d, f0 / kA + u, 2e-3 * q * f0 / kA) << "creep, step " << s;
+  }
+  const double u1 = state.creep;
+  EXPECT_NEAR(u1, q * f0 / kA * -std::expm1(-n_load * dt / tau), 2e-3 * q * f0 / kA);
+  for (int s = 1; s <= 5000; ++s) {
+    const double d = step_at_force(0.0);
+    ASSERT_NEAR(length0 - d, u1 * std::exp(-(s - 1) * dt / tau), 2e-3 * u1) << "recovery, step " << s;
+  }
+  EXPECT_LT(state.creep, 0.01 * u1) << "recovered after 5 tau";
+  EXPECT_EQ(rest, length0);
+
+  // On the cap: a perfectly plastic bond pushed past its yield load every step keeps F_y, and
+  // its element closes on q F_y / (k_n A) as 1 - e^(-t / tau), exactly.
+  law.sigma_y = 0.25 * law.sigma_c;
+  const double f_y = law.sigma_y * section.area;
+  state = {};
+  rest = length0;
+  double d = length0;
+  for (int s = 1; s <= 1000; ++s) {
+    dem::BondKinematics k;
+    k.n = {1.0, 0.0, 0.0};
+    d -= 2.0 * f_y / kA;  // twice the yield strain per step: always past the cap
+    k.distance = d;
+    const double u_before = state.creep;
+    const dem::BondLoad load = dem::UpdateBond(k, section, law, &rest, dt, &state, step);
+    ASSERT_EQ(load.fn, f_y);
+    ASSERT_NEAR(rest, d + u_before + f_y / kA, 1e-15) << "the spring rests at the set, shortened by u";
+    ASSERT_NEAR(state.creep, q * f_y / kA * -std::expm1(-s * dt / tau), 1e-12 * q * f_y / kA) << "step " << s;
+  }
+}
+
 TEST(Bond, BendingMomentIsKnITheta) {
   const dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
   const double omega = 20.0, dt = 1e-7;  // 2e-6 rad per step

@@ -104,6 +104,16 @@ INSTANTIATE_TEST_SUITE_P(
           c.bond.hardening_ratio = -1.0;
           c.bond.plateau_ratio = -0.5;
         }},
+        Rule{"bond.creep_time_s = 0", [](SimulationConfig& c) { c.bond.creep_ratio = 2.0; }},  // no retardation time
+        Rule{"bond.creep_ratio = -1", [](SimulationConfig& c) {
+          c.bond.creep_ratio = -1.0;
+          c.bond.creep_time_s = 0.5;
+        }},
+        Rule{"bond.creep_time_s = -0.5", [](SimulationConfig& c) {
+          c.bond.creep_ratio = 2.0;
+          c.bond.creep_time_s = -0.5;
+        }},
+        Rule{"tpa.instrument_speed_m_s = 0", [](SimulationConfig& c) { c.tpa.instrument_speed_m_s = 0.0; }},
         Rule{"pellet.solid_fraction = 0.8", [](SimulationConfig& c) { c.pellet.solid_fraction = 0.8; }},
         Rule{"pellet.radius_spread = 0.5", [](SimulationConfig& c) { c.pellet.radius_spread = 0.5; }},
         Rule{"pellet.particle_count = -3", [](SimulationConfig& c) { c.pellet.particle_count = -3; }},
@@ -125,6 +135,23 @@ TEST(BondParameters, APlateauIsAcceptedBeforeHardeningOrSoftening) {
     std::string error;
     EXPECT_TRUE(c.IsValid(&error)) << "h = " << h << ": " << error;
   }
+}
+
+// Creep (docs/model.md §2.17) is independent of yield: an elastic or a softening bond may creep,
+// and a retardation time without a creep ratio is harmless (a design may reach q = 0).
+TEST(BondParameters, CreepIsAcceptedWithOrWithoutYield) {
+  for (const double yield_ratio : {0.0, 0.3}) {
+    SimulationConfig c;
+    c.bond.yield_ratio = yield_ratio;
+    c.bond.creep_ratio = 3.0;
+    c.bond.creep_time_s = 0.5;
+    std::string error;
+    EXPECT_TRUE(c.IsValid(&error)) << "yield ratio " << yield_ratio << ": " << error;
+  }
+  SimulationConfig c;
+  c.bond.creep_time_s = 0.5;
+  std::string error;
+  EXPECT_TRUE(c.IsValid(&error)) << error;
 }
 
 TEST(BondParameters, YieldStressIsGivenDirectlyOrAsARatioToTheCriticalStress) {

@@ -285,6 +285,7 @@ void ExpectLanesMatchScalarBitForBit() {
   int exhausted_lanes = 0;  // softening lanes with no strength left
   int floored_lanes = 0;    // softening lanes on their residual strength
   int softening_lanes = 0;  // softening lanes that flowed on the gradual branch
+  int creeping_lanes = 0;   // lanes whose Kelvin element moved (docs/model.md §2.17)
   int before_plateau_end = 0, past_plateau_end = 0;  // lanes of plateau trials
   for (int trial = 0; trial < 200; ++trial) {
     dem::ContactGeometryT<P> g;
@@ -350,6 +351,10 @@ void ExpectLanesMatchScalarBitForBit() {
       st.mn[l] = sts[l].mn;
       st.mt.x[l] = sts[l].mt.x, st.mt.y[l] = sts[l].mt.y, st.mt.z[l] = sts[l].mt.z;
       st.kappa[l] = sts[l].kappa;
+      // Creeping trials (docs/model.md §2.17) start from a Kelvin element shortened or
+      // stretched by up to half the lanes' spread of lengths.
+      sts[l].creep = trial % 8 == 5 || trial % 16 == 15 ? rng.Uniform(-5e-6, 5e-6) : 0.0;
+      st.creep[l] = sts[l].creep;
     }
     // Odd trials with a yield stress (docs/model.md §2.13) that some lanes' normal force
     // (up to 13 kPa), shear force and moments exceed; every other of them hardening (§2.14)
@@ -374,6 +379,14 @@ void ExpectLanesMatchScalarBitForBit() {
     // harden or soften from its end.
     if (trial % 16 == 11 || trial % 32 == 7) lane_law.plateau = 2.4e-3;   // s R_B ~ 1e-6 m, kappa in [0, 2e-6]
     if (trial % 32 == 31) lane_law.plateau = 2.4e-2;   // s R_B ~ 1e-5 m, kappa in [0, 2e-5]
+    // Creeping trials: elastic (trial % 8 == 5, every other yielding) and softening to a
+    // residual (trial % 16 == 15), so that lanes relax both coupled and on their caps. The
+    // retardation time is a hundred steps: the element moves by ~1 % of its gap per step.
+    if (trial % 8 == 5 || trial % 16 == 15) {
+      lane_law.creep_ratio = trial % 16 == 15 ? 0.5 : 3.0;
+      lane_law.creep_time_s = 1e-5;
+    }
+    const dem::CreepStep creep = dem::MakeCreepStep(lane_law, 1e-7);
     if (lane_law.plateau > 0.0) {
       for (int l = 0; l < kWidth; ++l) {
         const double onset = lane_law.plateau * lane_law.disc_scale * radius[l];
@@ -382,7 +395,9 @@ void ExpectLanesMatchScalarBitForBit() {
     }
     const auto section = dem::MakeBondSection(lane_law.disc_scale * radius);
     const P kappa_before = st.kappa;
-    const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st);
+    const P creep_before = st.creep;
+    const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st, creep);
+    for (int l = 0; l < kWidth; ++l) creeping_lanes += st.creep[l] != creep_before[l];
     for (int l = 0; l < kWidth; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
     if (lane_law.Softening() && lane_law.residual == 0.0)
       for (int l = 0; l < kWidth; ++l) exhausted_lanes += load.tension_excess[l] >= 0.0;
@@ -397,13 +412,13 @@ void ExpectLanesMatchScalarBitForBit() {
     for (int l = 0; l < kWidth; ++l) {
       const auto s1 = dem::MakeBondSection(lane_law.disc_scale * radius[l]);
       double rest = 8e-4;
-      const dem::BondLoad single = dem::UpdateBond(ks[l], s1, lane_law, &rest, 1e-7, &sts[l]);
-      const double a[11] = {single.fn, single.ft.x, single.couple.y, single.tension_excess,
+      const dem::BondLoad single = dem::UpdateBond(ks[l], s1, lane_law, &rest, 1e-7, &sts[l], creep);
+      const double a[12] = {single.fn, single.ft.x, single.couple.y, single.tension_excess,
                             single.shear_excess, sts[l].mn, sts[l].mt.x, sts[l].mt.z, sts[l].ft.y, rest,
-                            sts[l].kappa};
-      const double b[11] = {load.fn[l], load.ft.x[l], load.couple.y[l], load.tension_excess[l],
+                            sts[l].kappa, sts[l].creep};
+      const double b[12] = {load.fn[l], load.ft.x[l], load.couple.y[l], load.tension_excess[l],
                             load.shear_excess[l], st.mn[l], st.mt.x[l], st.mt.z[l], st.ft.y[l], length0[l],
-                            st.kappa[l]};
+                            st.kappa[l], st.creep[l]};
       ASSERT_EQ(std::memcmp(a, b, sizeof a), 0) << "bond lane " << l << " trial " << trial;
     }
   }
@@ -413,6 +428,7 @@ void ExpectLanesMatchScalarBitForBit() {
   EXPECT_GT(before_plateau_end, kWidth) << "plateau lanes still on the plateau";
   EXPECT_GT(past_plateau_end, kWidth) << "plateau lanes past its end";
   EXPECT_GT(softening_lanes, 0) << "lanes on the gradual softening branch";
+  EXPECT_GT(creeping_lanes, 4 * kWidth) << "lanes whose Kelvin element moved";
 }
 
 TEST(Kernels, PackLanesMatchScalarBitForBit) { ExpectLanesMatchScalarBitForBit<dem::Pack>(); }

@@ -116,8 +116,13 @@ TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
 // plateau, then soften to nothing and break.
 void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_list<int> thread_counts,
                                          double hardening_ratio = 0.0, double bridge_tension_n_m = 0.0,
-                                         double plateau_ratio = 0.0) {
+                                         double plateau_ratio = 0.0, double creep_ratio = 0.0) {
   SimulationConfig config = QuickTpa();
+  // Creeping bonds' Kelvin elements are per-bond state, advanced on the protocol clock, which a
+  // faster travel between the strokes makes differ from the step count (docs/model.md §2.17).
+  config.bond.creep_ratio = creep_ratio;
+  config.bond.creep_time_s = creep_ratio > 0.0 ? 0.1 : 0.0;
+  if (creep_ratio > 0.0) config.tpa.clear_speed_factor = 4.0;
   config.plate_bridge.surface_tension_n_m = bridge_tension_n_m;  // grain-plate bridges are per-particle state
   config.bond.yield_ratio = yield_ratio;
   config.bond.hardening_ratio = hardening_ratio;
@@ -169,6 +174,10 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingHardeningBonds) {
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithSofteningBondsAfterAPlateau) {
   ExpectTheSameBitsAtEveryThreadCount(0.3, {3}, -3.0, 0.0, 0.5);
+}
+
+TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithCreepingSofteningBonds) {
+  ExpectTheSameBitsAtEveryThreadCount(0.3, {3}, -3.0, 0.0, 0.5, 3.0);
 }
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithPlateLiquidBridges) {
@@ -634,6 +643,46 @@ TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
   }
   EXPECT_LT(fast.curve.back().time_s, 0.6 * nominal.curve.back().time_s);
   EXPECT_EQ(nominal.curve.back().time_s, nominal.curve.back().profile_time_s);
+}
+
+// A creeping pellet (docs/model.md §2.17) recovers between the bites for as long as the
+// instrument's protocol takes, whatever the simulation's shortcuts: the Kelvin elements follow
+// the profile clock, so crossing the gap between the strokes 8 times faster leaves springiness
+// where it is, while the delayed recovery itself adds a third to it. Soft, softening grains (the
+// wet pellets' model, experiments/paper/probe14.toml) make the runs short.
+TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.pellet.seed = 8001;
+  config.particle.youngs_modulus_pa = 0.3e9;
+  config.particle.friction_sliding = 0.8;
+  config.bond = ToBondParameters({7.5e9, 0.50e6, 0.882}, config.bond);
+  config.bond.yield_ratio = 0.3;
+  config.bond.hardening_ratio = -0.276;
+  config.bond.residual_ratio = 0.07;
+  config.tpa.plate_speed_m_s = 6.25e-3;
+  config.numerics.mass_scaling = 100.0;
+  config.numerics.gravity_m_s2 = 9.81;
+  config.analysis.averaging_window_s = 6.4e-3;
+  config.tpa.clear_speed_factor = 8.0;
+  const SimulationResult plain = RunTpaSimulation(config);
+  config.bond.creep_ratio = 10.0;
+  config.bond.creep_time_s = 1.0;  // instrument seconds, its stroke's length: the recovery is
+                                   // still under way when the second bite begins
+  const SimulationResult fast = RunTpaSimulation(config);
+  config.tpa.clear_speed_factor = 1.0;
+  const SimulationResult nominal = RunTpaSimulation(config);
+  for (const SimulationResult* r : {&plain, &fast, &nominal}) {
+    ASSERT_EQ(r->status, RunStatus::kCompleted) << r->message;
+    ASSERT_TRUE(r->tpa.ok) << r->tpa.message;
+  }
+  const double s_plain = plain.tpa.metrics.springiness_m, s_fast = fast.tpa.metrics.springiness_m,
+               s_nominal = nominal.tpa.metrics.springiness_m;
+  EXPECT_GT(s_nominal, 1.2 * s_plain) << "the delayed recovery shows in the second bite";
+  EXPECT_NEAR(s_fast, s_nominal, 0.01 * s_nominal) << "the faster travel between the strokes keeps the recovery time";
+  EXPECT_LT(static_cast<double>(fast.steps), 0.7 * static_cast<double>(nominal.steps));
+  // The first bite is in contact throughout: the same bits whatever the travel between strokes.
+  EXPECT_EQ(fast.tpa.metrics.hardness_n, nominal.tpa.metrics.hardness_n);
 }
 
 // The fixed plate's force is tared with the pellet resting on it, as an instrument zeroes its

@@ -59,6 +59,14 @@ struct BondParameters {
   // (docs/model.md §2.16), so a pellet can hold its strength through most of the stroke and
   // give way near its end; 0: the change starts with the first flow.
   double plateau_ratio = 0.0;
+  // >= 0: delayed recovery (docs/model.md §2.17). The normal spring has a Kelvin element in
+  // series (a spring k_n / creep_ratio in parallel with a dashpot, retardation time
+  // creep_time_s), so a bond under load shortens further over time, by up to creep_ratio times
+  // its elastic shortening, and gives that back over time once unloaded; 0: none.
+  double creep_ratio = 0.0;
+  // > 0 with creep_ratio > 0: the retardation time on the instrument's clock, s (the simulation
+  // runs it faster by tpa.plate_speed_m_s / tpa.instrument_speed_m_s).
+  double creep_time_s = 0.0;
   // The yield stress in Pa; 0 when the bond is elastic.
   double YieldStress() const {
     return yield_stress_pa > 0.0 ? yield_stress_pa : yield_ratio * critical_normal_stress_pa;
@@ -127,6 +135,9 @@ struct TpaProtocol {
   // crosses the gap faster, which in a TPA at 30 % strain is about half the steps
   // (docs/dem.md "Plate travel between the strokes"). 1: the test speed throughout.
   double clear_speed_factor = 1.0;
+  // The instrument's test speed, > 0: the clock that time-dependent laws are given on (a
+  // creeping bond's bond.creep_time_s). The paper's texture analyzer ran at 2 mm/s.
+  double instrument_speed_m_s = 0.002;
 };
 
 struct NumericsOptions {
