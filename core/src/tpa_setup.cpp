@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -143,6 +144,21 @@ bool BuildTpaSetup(const SimulationConfig& config, TpaSetup* setup, std::string*
   params.time_step_s = config.numerics.time_step_s > 0.0
                            ? config.numerics.time_step_s
                            : config.numerics.safety_factor * setup->limits.Smallest();
+  if (params.bond.Creeping()) {
+    // The Kelvin element is advanced once per step from the step's length: it must close only a
+    // small part of its gap per step, or the lag couples with the integrator and narrows its
+    // stable step (docs/model.md §2.17). A fast clear-travel step advances it by the factor.
+    const double closing = (1.0 + params.bond.creep_ratio) * config.tpa.clear_speed_factor * params.time_step_s /
+                           params.bond.creep_time_s;
+    if (closing > 0.1) {
+      std::ostringstream message;
+      message << "bond.creep_time_s = " << config.bond.creep_time_s << " is too short for this run's time step: "
+              << "(1 + creep_ratio) x clear_speed_factor x time step / creep time on the simulation's clock = "
+              << closing << " > 0.1";
+      *error = message.str();
+      return false;
+    }
+  }
 
   setup->world = std::make_unique<DemWorld>(std::move(particles), params);
   setup->world->bonds() = std::move(bonds);

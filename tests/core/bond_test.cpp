@@ -650,23 +650,27 @@ TEST(Bond, CreepingBondCreepsUnderALoadAndRecoversOverTimeOnceUnloaded) {
   EXPECT_LT(state.creep, 0.01 * u1) << "recovered after 5 tau";
   EXPECT_EQ(rest, length0);
 
-  // On the cap: a perfectly plastic bond pushed past its yield load every step keeps F_y, and
-  // its element closes on q F_y / (k_n A) as 1 - e^(-t / tau), exactly.
-  law.sigma_y = 0.25 * law.sigma_c;
+  // On the cap: a perfectly plastic bond pushed (or drawn) past its yield load every step keeps
+  // +-F_y, and its element closes on +-q F_y / (k_n A) as 1 - e^(-t / tau), exactly.
+  law.sigma_y = 0.25 * law.sigma_c;  // drawn at sigma_y < sigma_c: it yields and does not break
   const double f_y = law.sigma_y * section.area;
-  state = {};
-  rest = length0;
-  double d = length0;
-  for (int s = 1; s <= 1000; ++s) {
-    dem::BondKinematics k;
-    k.n = {1.0, 0.0, 0.0};
-    d -= 2.0 * f_y / kA;  // twice the yield strain per step: always past the cap
-    k.distance = d;
-    const double u_before = state.creep;
-    const dem::BondLoad load = dem::UpdateBond(k, section, law, &rest, dt, &state, step);
-    ASSERT_EQ(load.fn, f_y);
-    ASSERT_NEAR(rest, d + u_before + f_y / kA, 1e-15) << "the spring rests at the set, shortened by u";
-    ASSERT_NEAR(state.creep, q * f_y / kA * -std::expm1(-s * dt / tau), 1e-12 * q * f_y / kA) << "step " << s;
+  for (const double sign : {1.0, -1.0}) {
+    state = {};
+    rest = length0;
+    double d = length0;
+    for (int s = 1; s <= 1000; ++s) {
+      dem::BondKinematics k;
+      k.n = {1.0, 0.0, 0.0};
+      d -= sign * 2.0 * f_y / kA;  // twice the yield strain per step: always past the cap
+      k.distance = d;
+      const double u_before = state.creep;
+      const dem::BondLoad load = dem::UpdateBond(k, section, law, &rest, dt, &state, step);
+      ASSERT_EQ(load.fn, sign * f_y);
+      ASSERT_LT(load.tension_excess, 0.0) << "yielding in tension below sigma_c does not break it";
+      ASSERT_NEAR(rest, d + u_before + sign * f_y / kA, 1e-15) << "the spring rests at the set, shortened by u";
+      ASSERT_NEAR(state.creep, sign * q * f_y / kA * -std::expm1(-s * dt / tau), 1e-12 * q * f_y / kA)
+          << "sign " << sign << ", step " << s;
+    }
   }
 }
 

@@ -353,7 +353,7 @@ void ExpectLanesMatchScalarBitForBit() {
       st.kappa[l] = sts[l].kappa;
       // Creeping trials (docs/model.md §2.17) start from a Kelvin element shortened or
       // stretched by up to half the lanes' spread of lengths.
-      sts[l].creep = trial % 8 == 5 || trial % 16 == 15 ? rng.Uniform(-5e-6, 5e-6) : 0.0;
+      sts[l].creep = trial % 8 == 4 || trial % 8 == 5 || trial % 16 == 15 ? rng.Uniform(-5e-6, 5e-6) : 0.0;
       st.creep[l] = sts[l].creep;
     }
     // Odd trials with a yield stress (docs/model.md §2.13) that some lanes' normal force
@@ -379,10 +379,11 @@ void ExpectLanesMatchScalarBitForBit() {
     // harden or soften from its end.
     if (trial % 16 == 11 || trial % 32 == 7) lane_law.plateau = 2.4e-3;   // s R_B ~ 1e-6 m, kappa in [0, 2e-6]
     if (trial % 32 == 31) lane_law.plateau = 2.4e-2;   // s R_B ~ 1e-5 m, kappa in [0, 2e-5]
-    // Creeping trials: elastic (trial % 8 == 5, every other yielding) and softening to a
-    // residual (trial % 16 == 15), so that lanes relax both coupled and on their caps. The
-    // retardation time is a hundred steps: the element moves by ~1 % of its gap per step.
-    if (trial % 8 == 5 || trial % 16 == 15) {
+    // Creeping trials: elastic bonds (trial % 8 == 4), yielding ones (trial % 8 == 5) and
+    // softening ones with a residual (trial % 16 == 15), so that lanes relax both coupled and
+    // on their caps. The retardation time is a hundred steps: the element moves by ~1 % of its
+    // gap per step.
+    if (trial % 8 == 4 || trial % 8 == 5 || trial % 16 == 15) {
       lane_law.creep_ratio = trial % 16 == 15 ? 0.5 : 3.0;
       lane_law.creep_time_s = 1e-5;
     }

@@ -685,6 +685,26 @@ TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
   EXPECT_EQ(fast.tpa.metrics.hardness_n, nominal.tpa.metrics.hardness_n);
 }
 
+// The retardation time is given on the instrument's clock and replayed faster by the plate's
+// speed-up (docs/model.md §2.17); one so short that the Kelvin element would close more than a
+// tenth of its gap in a step is refused, naming the field, before any step is taken.
+TEST(TpaSetup, CreepTimeIsOnTheInstrumentsClockAndTooShortAOneIsRefused) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.bond.creep_ratio = 2.0;
+  config.bond.creep_time_s = 0.5;
+  config.tpa.plate_speed_m_s = 0.025;
+  config.tpa.instrument_speed_m_s = 0.002;
+  const dem::WorldParams params = dem::MakeWorldParams(config, 4e-4);
+  EXPECT_DOUBLE_EQ(params.bond.creep_time_s, 0.5 * 0.002 / 0.025);
+  EXPECT_EQ(params.bond.creep_ratio, 2.0);
+  config.bond.creep_time_s = 1e-6;  // 80 ns on the simulation's clock, under one time step
+  const SimulationResult r = RunTpaSimulation(config);
+  EXPECT_EQ(r.status, RunStatus::kInvalidConfig);
+  EXPECT_NE(r.message.find("bond.creep_time_s = 1e-06 is too short"), std::string::npos) << r.message;
+  EXPECT_EQ(r.steps, 0);
+}
+
 // The fixed plate's force is tared with the pellet resting on it, as an instrument zeroes its
 // load cell: the weight tared off is the pellet's mass-scaled weight, and once the moving plate
 // has left the crushed pellet the fixed plate reads zero (not the 0.03 N weight, which is a

@@ -39,7 +39,7 @@ const std::vector<CalibrationFactor>& FactorCatalogue() {
       {"bond_creep_ratio", Dimension::kNone, "bond_creep_ratio", "q", nullptr, "bond.creep_ratio",
        [](SimulationConfig& c) -> double& { return c.bond.creep_ratio; }, 0.0, true, 1e3},
       {"bond_creep_time", Dimension::kTime, "bond_creep_time_s", "tau s", nullptr, "bond.creep_time",
-       [](SimulationConfig& c) -> double& { return c.bond.creep_time_s; }, 0.0, true, 1e6},
+       [](SimulationConfig& c) -> double& { return c.bond.creep_time_s; }, 0.0, false, 1e6},
       {"plate_liquid_bridge_tension", Dimension::kSurfaceTension, "plate_liquid_bridge_tension_N_m", "gamma N/m",
        nullptr, "plate.liquid_bridge_tension",
        [](SimulationConfig& c) -> double& { return c.plate_bridge.surface_tension_n_m; }, 0.0, true, 100.0},
