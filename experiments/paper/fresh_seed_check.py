@@ -89,11 +89,35 @@ def simulate_quasi_static(config, seed, parameters, speed_mm_s, window_ms, rerun
     return run, repeats
 
 
+# A calibration's further factors (docs/calibrate.md "Further factors"): report name -> the
+# `simulate` key it sets, in SI.
+FURTHER_FACTOR_KEYS = {"grain_friction": "particle.friction_sliding",
+                       "grain_rolling_friction": "particle.friction_rolling",
+                       "grain_youngs_modulus_Pa": "particle.youngs_modulus_pa",
+                       "bond_yield_ratio": "bond.yield_ratio", "bond_hardening_ratio": "bond.hardening_ratio",
+                       "bond_residual_ratio": "bond.residual_ratio", "bond_plateau_ratio": "bond.plateau_ratio",
+                       "bond_creep_ratio": "bond.creep_ratio", "bond_creep_time_s": "bond.creep_time_s",
+                       "plate_liquid_bridge_tension_N_m": "plate.liquid_bridge_tension_n_m"}
+
+
+def merged(base, override):
+    """`base` with the tables of `override` merged in, key by key (a campaign's [moisture.N.simulation])."""
+    out = dict(base)
+    for key, value in override.items():
+        out[key] = merged(out.get(key, {}), value) if isinstance(value, dict) else value
+    return out
+
+
 def simulate(config, seed, parameters, extra_sets=()):
     command = [str(PROGRAM), "simulate", "--config", config, "--format", "json", "--set", f"pellet.seed={seed}",
                "--set", f"calibration.bond_stiffness_n_m3={parameters['bond_stiffness_N_m3']!r}",
                "--set", f"calibration.critical_stress_pa={parameters['critical_stress_Pa']!r}",
                "--set", f"calibration.bond_radius_scale={parameters['bond_radius_scale']!r}"]
+    for name, value in parameters.items():
+        if name in FURTHER_FACTOR_KEYS:
+            command += ["--set", f"{FURTHER_FACTOR_KEYS[name]}={value!r}"]
+        elif name not in ("bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"):
+            sys.exit(f"fresh_seed_check.py: parameter {name!r} is not known to this script")
     for setting in extra_sets:
         command += ["--set", setting]
     run = json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
@@ -118,23 +142,30 @@ def main():
     window_ms = simulation.get("analysis", {}).get("averaging_window_ms", 0.0)
     reruns = campaign["campaign"].get("quasi_static_reruns", 1) if campaign["campaign"].get(
         "require_quasi_static", True) else 0
-    config = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
-    write_toml(simulation, config)
-    config.close()
     columns = responses_of(campaign)
     results = [r for r in campaign_results(args.result)
                if "parameters" in r and (not args.moisture or r["moisture_pct"] in args.moisture)]
     seeds = [FIRST_SEED + i for i in range(args.pellets)]
+    # One configuration per moisture content: the campaign's [simulation] with that content's
+    # [moisture.N.simulation] merged in.
+    configs = {}
+    for r in results:
+        m = r["moisture_pct"]
+        override = campaign.get("moisture", {}).get(str(m), {}).get("simulation", {})
+        configs[m] = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
+        write_toml(merged(simulation, override), configs[m])
+        configs[m].close()
     try:
         with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-            jobs = {(r["moisture_pct"], s): pool.submit(simulate_quasi_static, config.name, s, r["parameters"],
-                                                         speed_mm_s, window_ms, reruns)
+            jobs = {(r["moisture_pct"], s): pool.submit(simulate_quasi_static, configs[r["moisture_pct"]].name, s,
+                                                         r["parameters"], speed_mm_s, window_ms, reruns)
                     for r in results for s in seeds}
             done = {k: f.result() for k, f in jobs.items()}
             runs = {k: v[0] for k, v in done.items()}
             repeats = {k: v[1] for k, v in done.items()}
     finally:
-        pathlib.Path(config.name).unlink()
+        for config in configs.values():
+            pathlib.Path(config.name).unlink()
 
     record = {}
     for r in results:

@@ -648,7 +648,7 @@ TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
 // A creeping pellet (docs/model.md §2.17) recovers between the bites for as long as the
 // instrument's protocol takes, whatever the simulation's shortcuts: the Kelvin elements follow
 // the profile clock, so crossing the gap between the strokes 8 times faster leaves springiness
-// where it is, while the delayed recovery itself adds a third to it. Soft, softening grains (the
+// where it is, while the delayed recovery itself adds about 30 % to it. Soft, softening grains (the
 // wet pellets' model, experiments/paper/probe14.toml) make the runs short.
 TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
   SimulationConfig config;
