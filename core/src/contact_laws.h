@@ -422,8 +422,8 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   load.fn = -law.kn * s.area * (k.distance - spring_rest);
   next.kappa = state->kappa;
   next.creep = state->creep;
-  auto held = load.fn < load.fn;  // lanes whose normal force sits on its yield cap (none yet)
   const auto no_lane = load.fn < load.fn;  // an all-false mask of T's lanes (false for NaN too)
+  auto held = no_lane;  // lanes whose normal force sits on its yield cap (a creeping bond's regime)
   // Lanes whose softening bond has no strength left (§2.15); stays false otherwise.
   auto exhausted = no_lane;
   if (law.Plastic()) {  // a uniform branch: one law for every bond of the run
