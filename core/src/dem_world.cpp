@@ -230,8 +230,7 @@ void DemWorld::Step(const PlateState& plates) {
     return;
   }
   const double max_disp2 = KickDrift(0, p_.size());
-  plates_ = plates;
-  creep_step_ = MakeCreepStep(params_.bond, plates.clock_step_s > 0.0 ? plates.clock_step_s : params_.time_step_s);
+  TakePlates(plates);
   time_s_ += params_.time_step_s;
   ++steps_;
   const double half_skin = 0.5 * params_.skin_m;
@@ -241,6 +240,11 @@ void DemWorld::Step(const PlateState& plates) {
   }
   ComputeForces(params_.time_step_s);
   kick_pending_ = true;
+}
+
+void DemWorld::TakePlates(const PlateState& plates) {
+  plates_ = plates;
+  creep_step_ = MakeCreepStep(params_.bond, plates.clock_step_s > 0.0 ? plates.clock_step_s : params_.time_step_s);
 }
 
 void DemWorld::BuildParts() {
@@ -296,8 +300,7 @@ void DemWorld::StepParts(const PlateState& plates) {
 #pragma omp barrier
 #pragma omp single
     {
-      plates_ = plates;
-      creep_step_ = MakeCreepStep(params_.bond, plates.clock_step_s > 0.0 ? plates.clock_step_s : dt);
+      TakePlates(plates);
       time_s_ += dt;
       ++steps_;
       double max_disp2 = 0.0;

@@ -161,6 +161,8 @@ class DemWorld {
   void PlateForcesAll(double dt, int begin, int end, double* bottom_fz, double* top_fz,
                       double* max_overlap, double* bottom_each, double* top_each);
   void BuildParts();
+  // The step's plate state, and from its protocol clock the Kelvin elements' step (creep_step_).
+  void TakePlates(const PlateState& plates);
 
   // Positions, velocities and forces in p_ are a view of packed_'s rows, refreshed on reading
   // (SyncColumns), hence mutable; the other columns (radius, mass, inertia) are only p_'s.

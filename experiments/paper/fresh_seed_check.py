@@ -28,7 +28,7 @@ import tempfile
 import tomllib
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from rate_study import PROGRAM, single_loading, t95, write_toml  # noqa: E402
+from rate_study import PROGRAM, merged, single_loading, t95, write_toml  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 FIRST_SEED = 1_000_000_000
@@ -98,14 +98,6 @@ FURTHER_FACTOR_KEYS = {"grain_friction": "particle.friction_sliding",
                        "bond_residual_ratio": "bond.residual_ratio", "bond_plateau_ratio": "bond.plateau_ratio",
                        "bond_creep_ratio": "bond.creep_ratio", "bond_creep_time_s": "bond.creep_time_s",
                        "plate_liquid_bridge_tension_N_m": "plate.liquid_bridge_tension_n_m"}
-
-
-def merged(base, override):
-    """`base` with the tables of `override` merged in, key by key (a campaign's [moisture.N.simulation])."""
-    out = dict(base)
-    for key, value in override.items():
-        out[key] = merged(out.get(key, {}), value) if isinstance(value, dict) else value
-    return out
 
 
 def simulate(config, seed, parameters, extra_sets=()):

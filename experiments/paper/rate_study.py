@@ -86,11 +86,28 @@ def single_loading(campaign):
     return loading
 
 
-def simulation_config(campaign_path, stiffness, stress_pa, radius_scale):
-    """The campaign's [simulation] table plus the bond parameters, as a simulate config file."""
+def merged(base, override):
+    """`base` with the tables of `override` merged in, key by key (a campaign's [moisture.N.simulation])."""
+    out = dict(base)
+    for key, value in override.items():
+        out[key] = merged(out.get(key, {}), value) if isinstance(value, dict) else value
+    return out
+
+
+def simulation_config(campaign_path, stiffness, stress_pa, radius_scale, moisture=None):
+    """The campaign's [simulation] table plus the bond parameters, as a simulate config file. With
+    `moisture`, that content's [moisture.N.simulation] is merged in; without it a campaign that has
+    such tables is used with its shared settings only, and a warning names them (pass their keys
+    as overrides, as the commands in experiments/paper/README.md do)."""
     with open(campaign_path, "rb") as f:
         campaign = tomllib.load(f)
     simulation = campaign["simulation"]
+    per_content = {m: t["simulation"] for m, t in campaign.get("moisture", {}).items() if "simulation" in t}
+    if moisture is not None:
+        simulation = merged(simulation, per_content.get(str(moisture), {}))
+    elif per_content:
+        print(f"warning: {campaign_path} sets [moisture.N.simulation] for {', '.join(sorted(per_content, key=int))} %; "
+              "only its shared [simulation] is used here", file=sys.stderr)
     simulation["calibration"] = {"bond_stiffness_n_m3": float(stiffness),
                                  "critical_stress_pa": float(stress_pa),
                                  "bond_radius_scale": float(radius_scale)}
