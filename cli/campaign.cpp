@@ -586,6 +586,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
     j["confidence"] = plan.LookConfidence(!r.confirmation_runs.empty());
     j["tolerance_percent"] = plan.tolerance_percent;
     j["confirmed_on_fresh_seeds"] = !r.confirmation_runs.empty();
+    j["verification_rule"] = plan.verification == calibration::VerificationRule::kSpend ? "spend" : "confirm";
     j["solutions_not_unique"] = r.search.solutions_not_unique;
     j["selection_rule"] = r.search.selection_rule;
     j["search_status"] = optimize::SearchStatusName(r.search.status);

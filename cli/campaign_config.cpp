@@ -248,6 +248,9 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   }
 
   if (const auto* campaign = root["campaign"].as_table()) {
+    // A confirmation setting means nothing when each round's own pellets decide.
+    std::string confirmation_key;
+    const toml::node* verification_node = nullptr;
     for (const auto& [key, node] : *campaign) {
       const std::string k(key.str());
       const std::string full = "campaign." + k;
@@ -284,8 +287,16 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.quasi_static_reruns = static_cast<int>(v);
       } else if (k == "confirm_on_fresh_seeds") {
         plan.confirm_on_fresh_seeds = Bool(node, full, path);
+        confirmation_key = full;
       } else if (k == "correct_confirmation_looks") {
         plan.correct_confirmation_looks = Bool(node, full, path);
+        confirmation_key = full;
+      } else if (k == "verification") {
+        const std::string rule = String(node, full, path);
+        if (rule != "confirm" && rule != "spend")
+          throw UserError(Where(path, node) + ": " + full + " = '" + rule + "' must be confirm or spend");
+        plan.verification = rule == "spend" ? calibration::VerificationRule::kSpend : calibration::VerificationRule::kConfirm;
+        verification_node = &node;
       } else if (k == "futility_stop") {
         plan.futility_stop = Bool(node, full, path);
       } else if (k == "tolerance_percent") {
@@ -340,9 +351,12 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, refine, search_in_band_units, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, verification, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, refine, search_in_band_units, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
       }
     }
+    if (plan.verification == calibration::VerificationRule::kSpend && !confirmation_key.empty())
+      throw UserError(Where(path, *verification_node) + ": " + confirmation_key +
+                      " has no effect with campaign.verification = 'spend' (each round's own pellets decide; remove it)");
   }
 
   // [simulation] is a complete `simulate` configuration; it is resolved by the same loader.

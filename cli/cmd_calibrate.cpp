@@ -129,14 +129,18 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
   }
   std::ostringstream out;
   out << AlignedColumns(header, rows) << "\n";
-  // Confirmed rows rest on fresh pellets whose looks are Bonferroni-corrected.
-  const double confirmed = plan.LookConfidence(true);
+  // Confirmed rows rest on fresh pellets whose looks are Bonferroni-corrected; with the spending
+  // rule every row's interval is at its round's and look's share.
+  const double verdict_confidence = plan.VerdictConfidence();
+  const bool spend = plan.verification == calibration::VerificationRule::kSpend;
   const std::vector<std::string> response_header{
       "moisture %", "response", "matched", "measured", "simulated (mean +- SD, pellets)",
-      "delta % [" + FormatNumber(100 * plan.confidence) + " % CI" +
-          (confirmed != plan.confidence && plan.confirm_on_fresh_seeds
-               ? "; confirmed " + FormatNumber(100 * confirmed, 4) + " %"
-               : std::string()) +
+      "delta % [" +
+          (spend ? FormatNumber(100 * verdict_confidence, 4) + " % CI; " + FormatNumber(100 * plan.confidence) +
+                       " % over all rounds and looks"
+                 : FormatNumber(100 * plan.confidence) + " % CI" +
+                       (verdict_confidence != plan.confidence ? "; confirmed " + FormatNumber(100 * verdict_confidence, 4) + " %"
+                                                              : std::string())) +
           "]",
       "verdict"};
   std::vector<std::vector<std::string>> response_rows;

@@ -221,6 +221,9 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.numerics.safety_factor; }));
     d.push_back(RealKey("numerics", "mass_scaling", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.numerics.mass_scaling; }));
+    d.push_back(RealKey("numerics", "rotational_inertia_scaling", Dim::kNone, [](SimulateInputs& s) -> double& {
+      return s.simulation.numerics.rotational_inertia_scaling;
+    }));
     d.push_back(RealKey("numerics", "gravity", Dim::kAcceleration,
                         [](SimulateInputs& s) -> double& { return s.simulation.numerics.gravity_m_s2; }));
     d.push_back(RealKey("numerics", "skin_fraction", Dim::kNone,

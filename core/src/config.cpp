@@ -218,6 +218,8 @@ bool SimulationConfig::IsValid(std::string* error) const {
           numerics.safety_factor, "must be in (0, 1]");
   r.Check(std::isfinite(numerics.mass_scaling) && numerics.mass_scaling >= 1.0,
           "numerics.mass_scaling", numerics.mass_scaling, "must be >= 1");
+  r.Range("numerics.rotational_inertia_scaling", numerics.rotational_inertia_scaling, 1.0, 1e6,
+          "is outside the range [1, 1e6]");
   r.NonNegative("numerics.gravity_m_s2", numerics.gravity_m_s2);
   r.Positive("numerics.skin_fraction", numerics.skin_fraction);
   r.Check(numerics.local_damping >= 0.0 && numerics.local_damping < 1.0, "numerics.local_damping",
@@ -259,8 +261,9 @@ double EstimatedAutomaticTimeStep(const SimulationConfig& config) {
   const double r = config.pellet.particle_radius_m * (1.0 - config.pellet.radius_spread);
   ParticleArrays particles;
   particles.Resize(2);
-  particles.SetSphere(0, Vec3{0.0, 0.0, 0.0}, r, config.particle.density_kg_m3, config.numerics.mass_scaling);
-  particles.SetSphere(1, Vec3{2.0 * r, 0.0, 0.0}, r, config.particle.density_kg_m3, config.numerics.mass_scaling);
+  const double beta = config.numerics.rotational_inertia_scaling;
+  particles.SetSphere(0, Vec3{0.0, 0.0, 0.0}, r, config.particle.density_kg_m3, config.numerics.mass_scaling, beta);
+  particles.SetSphere(1, Vec3{2.0 * r, 0.0, 0.0}, r, config.particle.density_kg_m3, config.numerics.mass_scaling, beta);
   const Material& mp = config.particle;
   const Material& mw = config.plate;
   const HertzMindlinParams pair = MakeHertzMindlinParams(mp, mp, mp.restitution, mp.friction_sliding, mp.friction_rolling);
@@ -273,7 +276,7 @@ double EstimatedAutomaticTimeStep(const SimulationConfig& config) {
   law.disc_scale = config.bond.disc_scale;
   BondArrays bonds;
   bonds.Add(0, 1, 2.0 * r);
-  TimeStepLimits limits = EstimateTimeStepLimits(particles, config.particle, pair, plate, bonds, law);
+  TimeStepLimits limits = EstimateTimeStepLimits(particles, config.particle, pair, plate, bonds, law, beta);
   limits.bond_s /= std::sqrt(kEstimateBondsPerParticle);
   return config.numerics.safety_factor * limits.Smallest();
 }

@@ -35,7 +35,10 @@ struct ParticleArrays {
   }
 
   // Solid sphere of the given density; mass_scale multiplies mass and inertia (s^2).
-  void SetSphere(int k, Vec3 position, double r, double density_kg_m3, double mass_scale = 1.0) {
+  // mass_scale multiplies the mass (and so the moment of inertia); inertia_scale multiplies the
+  // moment of inertia alone (numerics.rotational_inertia_scaling, docs/dem.md).
+  void SetSphere(int k, Vec3 position, double r, double density_kg_m3, double mass_scale = 1.0,
+                 double inertia_scale = 1.0) {
     const auto u = static_cast<std::size_t>(k);
     x[u] = position.x;
     y[u] = position.y;
@@ -43,7 +46,7 @@ struct ParticleArrays {
     radius[u] = r;
     mass[u] = mass_scale * density_kg_m3 * (4.0 / 3.0) * std::numbers::pi * r * r * r;
     inv_mass[u] = 1.0 / mass[u];
-    inertia[u] = 0.4 * mass[u] * r * r;
+    inertia[u] = 0.4 * mass[u] * r * r * inertia_scale;  // x 1 is exact: the unscaled sphere's bits
     inv_inertia[u] = 1.0 / inertia[u];
   }
 

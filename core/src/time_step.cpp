@@ -16,12 +16,14 @@ double TimeStepLimits::Smallest() const {
 TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& particle,
                                       const HertzMindlinParams& pair,
                                       const HertzMindlinParams& plate, const BondArrays& bonds,
-                                      const BondLaw& law) {
+                                      const BondLaw& law, double rotational_inertia_scale) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   TimeStepLimits limits{kInf, kInf, kInf, kInf};
   const double nu = particle.poisson_ratio;
   const double shear_modulus = particle.youngs_modulus_pa / (2.0 * (1.0 + nu));
   const int n = p.size();
+  // R^2 / I of a sphere, times m: 2.5 unscaled (then 2 + 2 x 2.5 = 7 and 1 + 2.5 = 3.5 exactly).
+  const double spin = 2.5 / rotational_inertia_scale;
   for (int k = 0; k < n; ++k) {
     const auto u = static_cast<std::size_t>(k);
     const double r = p.radius[u];
@@ -37,14 +39,14 @@ TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& p
       const double sn = 2.0 * pair.e_star_pa * root;
       const double st = 8.0 * pair.g_star_pa * root;
       limits.hertz_pair_s = std::min({limits.hertz_pair_s, std::sqrt(0.5 * m / sn),
-                                      std::sqrt(m / 7.0 / st)});
+                                      std::sqrt(m / (2.0 + 2.0 * spin) / st)});
     }
     {
       const double root = std::sqrt(r * overlap);
       const double sn = 2.0 * plate.e_star_pa * root;
       const double st = 8.0 * plate.g_star_pa * root;
       limits.hertz_plate_s =
-          std::min({limits.hertz_plate_s, std::sqrt(m / sn), std::sqrt(m / 3.5 / st)});
+          std::min({limits.hertz_plate_s, std::sqrt(m / sn), std::sqrt(m / (1.0 + spin) / st)});
     }
   }
 

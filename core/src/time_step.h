@@ -19,9 +19,10 @@ struct TimeStepLimits {
   double rayleigh_s = 0.0;
   // 1/omega of one particle-particle contact at the reference overlap: the larger of the
   // normal mode sqrt(m*/S_n) and the tangential-rotational mode sqrt(m_t/S_t), where
-  // 1/m_t = sum over both spheres of (1/m + R^2/I) = 7/m for equal spheres.
+  // 1/m_t = sum over both spheres of (1/m + R^2/I) = (2 + 5/beta)/m for equal spheres whose
+  // moment of inertia is beta x 0.4 m R^2 (7/m unscaled).
   double hertz_pair_s = 0.0;
-  double hertz_plate_s = 0.0;   // the same against a plate (R* = R, m* = m, 1/m_t = 3.5/m)
+  double hertz_plate_s = 0.0;   // the same against a plate (R* = R, m* = m, 1/m_t = (1 + 2.5/beta)/m)
   // Bond springs: sqrt(m / (2 K)) with K = sum over a particle's bonds of max(k_n, k_t) A,
   // and sqrt(I_p / (2 K_r)) with K_r = sum of max(k_n I, k_t J) + k_t A R^2 (the shear
   // spring acts on the rotation through the lever arm R). The factor 2 bounds the
@@ -34,6 +35,6 @@ struct TimeStepLimits {
 TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& particle,
                                       const HertzMindlinParams& pair,
                                       const HertzMindlinParams& plate, const BondArrays& bonds,
-                                      const BondLaw& law);
+                                      const BondLaw& law, double rotational_inertia_scale = 1.0);
 
 }  // namespace pelletcal::core::dem

@@ -126,7 +126,7 @@ bool BuildTpaSetup(const SimulationConfig& config, TpaSetup* setup, std::string*
     Vec3 x = position[k];
     x.z -= z_min;
     particles.SetSphere(static_cast<int>(k), x, pk.r[k], config.particle.density_kg_m3,
-                        config.numerics.mass_scaling);
+                        config.numerics.mass_scaling, config.numerics.rotational_inertia_scaling);
     mean_radius += pk.r[k];
     r_min = std::min(r_min, pk.r[k]);
     h0 = std::max(h0, x.z + pk.r[k]);
@@ -140,7 +140,7 @@ bool BuildTpaSetup(const SimulationConfig& config, TpaSetup* setup, std::string*
     CreateBonds(particles, config.bond.creation_scale, &grid, &bonds, config.bond.coordination);
   }
   setup->limits = EstimateTimeStepLimits(particles, config.particle, params.pair, params.plate,
-                                         bonds, params.bond);
+                                         bonds, params.bond, config.numerics.rotational_inertia_scaling);
   params.time_step_s = config.numerics.time_step_s > 0.0
                            ? config.numerics.time_step_s
                            : config.numerics.safety_factor * setup->limits.Smallest();

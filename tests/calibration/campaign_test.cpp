@@ -331,6 +331,75 @@ TEST(Campaign, ConfirmationLooksAreBonferroniCorrected) {
   EXPECT_NEAR(v.delta_high_percent - v.delta_signed_percent, screen, 1e-9 * screen);
 }
 
+TEST(Campaign, SpendingJudgesEachRoundsOwnPelletsAtItsShareAndConfirmsNothing) {
+  CampaignPlan plan = Plan();
+  plan.verification = VerificationRule::kSpend;
+  plan.replicates = 30;
+  plan.max_replicates = 120;
+  plan.max_rounds = 4;
+  // 4 rounds x 4 looks share the 5 %: each look at 1 - 0.05 / 16.
+  EXPECT_DOUBLE_EQ(plan.LookConfidence(false), 1.0 - 0.05 / 16);
+  EXPECT_DOUBLE_EQ(plan.VerdictConfidence(), 1.0 - 0.05 / 16);
+  plan.verification = VerificationRule::kConfirm;
+  EXPECT_DOUBLE_EQ(plan.VerdictConfidence(), 1.0 - 0.05 / 4);
+  plan.confirm_on_fresh_seeds = false;
+  EXPECT_DOUBLE_EQ(plan.VerdictConfidence(), 0.95);
+
+  CampaignPlan c = Plan();
+  c.verification = VerificationRule::kSpend;
+  c.max_rounds = 2;
+  c.replicates = 3;
+  c.max_replicates = 12;
+  FakeExecutor executor(Quadratic, 0.001);
+  const MoistureResult m = RunCampaign(c, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  ASSERT_TRUE(m.verified());
+  const RoundResult& r = m.Chosen();
+  EXPECT_TRUE(r.confirmation_runs.empty());  // the verification pellets decide
+  EXPECT_EQ(m.runs, static_cast<int>(r.design_runs.size() + r.verification_runs.size()));
+  const ResponseStats& h = r.responses[0];
+  EXPECT_EQ(h.n, static_cast<int>(r.verification_runs.size()));
+  const double share = 1.0 - 0.05 / (2 * 4);  // 2 rounds x 4 looks
+  const double expected = fit::StudentTQuantile(0.5 * (1.0 + share), h.n - 1.0) * h.sd / std::sqrt(h.n) / h.measured * 100.0;
+  EXPECT_NEAR(h.delta_high_percent - h.delta_signed_percent, expected, 1e-9 * expected);
+}
+
+// Hardness can nowhere come nearer its target than +5 %, the band's edge: any verified moisture
+// content is a false certification. The spending rule keeps their rate within the one-sided
+// (1 - confidence) / 2 = 2.5 % over all rounds and looks; judging every look of every round at
+// the plain 95 % (no confirmation) does not.
+TEST(Campaign, SpendingKeepsFalseCertificationsAcrossRoundsWithinTheStatedConfidence) {
+  const Responses truth = Quadratic(2.2e9, 0.8e6, 1.12);
+  const Model edge = [&](double k, double sigma, double lambda) {
+    const double u = (sigma - 0.75e6) / 0.15e6;
+    Responses r = Quadratic(k, sigma, lambda);
+    r.hardness_n = truth.hardness_n * (1.05 + 0.01 * u * u);  // >= +5 % everywhere
+    return r;
+  };
+  auto false_rate = [&](VerificationRule rule, bool confirm, int campaigns) {
+    int verified = 0;
+    for (int c = 0; c < campaigns; ++c) {
+      CampaignPlan plan = Plan();
+      plan.verification = rule;
+      plan.confirm_on_fresh_seeds = confirm;
+      plan.refine = RefineMethod::kSecant;
+      plan.tolerance_percent = 5.0;
+      plan.max_rounds = 4;
+      plan.replicates = 10;
+      plan.max_replicates = 40;
+      plan.seed = 1000 + static_cast<std::uint64_t>(c);
+      FakeExecutor executor(edge, 0.04);
+      verified += RunCampaign(plan, {Target(10, truth)}, {}, executor).results[0].verified() ? 1 : 0;
+    }
+    return static_cast<double>(verified) / campaigns;
+  };
+  constexpr int kCampaigns = 300;
+  const double spend = false_rate(VerificationRule::kSpend, false, kCampaigns);
+  const double plain = false_rate(VerificationRule::kConfirm, false, kCampaigns);
+  // 2.5 % plus three binomial standard errors of 300 campaigns.
+  EXPECT_LE(spend, 0.025 + 3.0 * std::sqrt(0.025 * 0.975 / kCampaigns)) << "spend " << spend << ", plain " << plain;
+  EXPECT_GT(plain, 0.025 + 3.0 * std::sqrt(0.025 * 0.975 / kCampaigns)) << "spend " << spend << ", plain " << plain;
+}
+
 TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {
   CampaignPlan plan = Plan();
   plan.max_rounds = 1;

@@ -721,6 +721,83 @@ TEST(Bond, TwistingMomentIsKtJThetaAndBreaksInShear) {
   EXPECT_NEAR(steps * omega * dt, theta_break, 0.01 * theta_break);
 }
 
+// numerics.rotational_inertia_scaling beta multiplies each sphere's moment of inertia only. A
+// free pair spun in opposite senses about its bond twists in the mode I phi'' = -2 k_t J phi
+// (phi the relative twist, each sphere feeling k_t J phi): its spin first reverses after a quarter
+// period, pi / 2 x sqrt(I / (2 k_t J)), which grows as sqrt(beta); the masses are untouched.
+TEST(Bond, ScaledRotationalInertiaSlowsTheTwistingModeBySqrtBeta) {
+  const dem::BondLaw law = Bond(1e9, 1e9, 1e9, 1e9, 1.0);
+  auto quarter_period = [&](double beta, double* expected_s, double* mass) {
+    dem::ParticleArrays p = Spheres({{0, 0, 0}, {kLength, 0, 0}}, kRadius);
+    for (int k = 0; k < 2; ++k)
+      p.SetSphere(k, {k * kLength, 0, 0}, kRadius, 860.0, 1.0, beta);
+    *mass = p.mass[0];
+    const double inertia = p.inertia[0];
+    const double polar = std::numbers::pi * std::pow(kRadius, 4) / 2.0;
+    *expected_s = 0.5 * std::numbers::pi * std::sqrt(inertia / (2.0 * law.kt * polar));
+    p.SetSpin(0, {-10.0, 0, 0});
+    p.SetSpin(1, {10.0, 0, 0});
+    dem::WorldParams params = Params(Feed(), Steel(), 1.0);
+    params.bond = law;
+    dem::DemWorld probe(p, params);
+    probe.CreateBonds(1.05);
+    const dem::TimeStepLimits limits = dem::EstimateTimeStepLimits(probe.particles(), Feed(), params.pair, params.plate,
+                                                                   probe.bonds(), law, beta);
+    params.time_step_s = 0.01 * limits.bond_s;
+    dem::DemWorld world(std::move(p), params);
+    world.CreateBonds(1.05);
+    world.Initialize(NoPlates());
+    int steps = 0;
+    while (world.particles().wx[1] > 0.0 && steps < 1000000) {
+      world.Step(NoPlates());
+      ++steps;
+    }
+    return steps * params.time_step_s;
+  };
+  double expected_1 = 0, expected_4 = 0, mass_1 = 0, mass_4 = 0;
+  const double t1 = quarter_period(1.0, &expected_1, &mass_1);
+  const double t4 = quarter_period(4.0, &expected_4, &mass_4);
+  EXPECT_NEAR(t1, expected_1, 0.01 * expected_1);
+  EXPECT_NEAR(t4, expected_4, 0.01 * expected_4);
+  EXPECT_NEAR(t4 / t1, 2.0, 0.01);
+  EXPECT_EQ(mass_4, mass_1);
+}
+
+// The automatic step follows the scaled inertia: the bond's rotational limit sqrt(I / (2 K_r))
+// grows with sqrt(beta) until the translational one binds, and the Hertz tangential-rotational
+// modes use 1/m_t = (2 + 5/beta)/m (pair) and (1 + 2.5/beta)/m (plate); beta = 1 keeps 7 and 3.5.
+TEST(Bond, TimeStepLimitsFollowTheScaledRotationalInertia) {
+  const dem::BondLaw law = Bond(1e9, 1e9, 1e9, 1e9, 1.0);
+  dem::WorldParams params = Params(Feed(), Steel(), 1e-7);
+  params.bond = law;
+  auto limits = [&](double beta) {
+    dem::ParticleArrays p = Spheres({{0, 0, 0}, {kLength, 0, 0}}, kRadius);
+    for (int k = 0; k < 2; ++k) p.SetSphere(k, {k * kLength, 0, 0}, kRadius, 860.0, 1.0, beta);
+    dem::DemWorld world(std::move(p), params);
+    world.CreateBonds(1.05);
+    return dem::EstimateTimeStepLimits(world.particles(), Feed(), params.pair, params.plate, world.bonds(), law, beta);
+  };
+  const double m = Spheres({{0, 0, 0}}, kRadius).mass[0];
+  const double area = std::numbers::pi * kRadius * kRadius;
+  const double translational = std::sqrt(m / (2.0 * law.kn * area));
+  const double k_rot = law.kt * std::numbers::pi * std::pow(kRadius, 4) / 2.0 + law.kt * area * kRadius * kRadius;
+  const double rotational_1 = std::sqrt(0.4 * m * kRadius * kRadius / (2.0 * k_rot));
+  const dem::TimeStepLimits one = limits(1.0), four = limits(4.0), many = limits(1e6);
+  EXPECT_NEAR(one.bond_s, std::min(translational, rotational_1), 1e-12 * rotational_1);
+  EXPECT_NEAR(four.bond_s, std::min(translational, 2.0 * rotational_1), 1e-12 * translational);
+  EXPECT_GT(four.bond_s, 1.9 * one.bond_s);
+  const double root = std::sqrt(0.5 * kRadius * dem::kReferenceOverlapRatio * kRadius);
+  const double st = 8.0 * params.pair.g_star_pa * root, sn = 2.0 * params.pair.e_star_pa * root;
+  EXPECT_DOUBLE_EQ(one.hertz_pair_s, std::min(std::sqrt(0.5 * m / sn), std::sqrt(m / 7.0 / st)));
+  EXPECT_DOUBLE_EQ(four.hertz_pair_s, std::min(std::sqrt(0.5 * m / sn), std::sqrt(m / 3.25 / st)));
+  // Heavy rotation leaves the contact point's tangential mass at m* = m / 2.
+  EXPECT_NEAR(many.hertz_pair_s, std::min(std::sqrt(0.5 * m / sn), std::sqrt(m / 2.0 / st)), 1e-5 * many.hertz_pair_s);
+  const double plate_root = std::sqrt(kRadius * dem::kReferenceOverlapRatio * kRadius);
+  const double plate_st = 8.0 * params.plate.g_star_pa * plate_root, plate_sn = 2.0 * params.plate.e_star_pa * plate_root;
+  EXPECT_DOUBLE_EQ(one.hertz_plate_s, std::min(std::sqrt(m / plate_sn), std::sqrt(m / 3.5 / plate_st)));
+  EXPECT_DOUBLE_EQ(four.hertz_plate_s, std::min(std::sqrt(m / plate_sn), std::sqrt(m / 1.625 / plate_st)));
+}
+
 // A straight chain of N = 5 bonded spheres, the first clamped, a small transverse force F at
 // the tip, damped to rest. Beam theory for a chain of rigid segments joined by the bond
 // springs: across bond k (bond point c_k = (k + 1/2) L) the rotation jumps by

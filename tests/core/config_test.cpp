@@ -120,6 +120,7 @@ INSTANTIATE_TEST_SUITE_P(
         Rule{"pellet.diameter_m = 0.0005", [](SimulationConfig& c) { c.pellet.diameter_m = 0.5e-3; }},
         Rule{"numerics.safety_factor = 0", [](SimulationConfig& c) { c.numerics.safety_factor = 0.0; }},
         Rule{"numerics.mass_scaling = 0.5", [](SimulationConfig& c) { c.numerics.mass_scaling = 0.5; }},
+        Rule{"numerics.rotational_inertia_scaling = 0.5", [](SimulationConfig& c) { c.numerics.rotational_inertia_scaling = 0.5; }},
         Rule{"numerics.threads = 0", [](SimulationConfig& c) { c.numerics.threads = 0; }},
         Rule{"numerics.skin_fraction = 0", [](SimulationConfig& c) { c.numerics.skin_fraction = 0.0; }},
         Rule{"numerics.local_damping = 1", [](SimulationConfig& c) { c.numerics.local_damping = 1.0; }},

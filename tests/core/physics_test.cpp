@@ -685,6 +685,40 @@ TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
   EXPECT_EQ(fast.tpa.metrics.hardness_n, nominal.tpa.metrics.hardness_n);
 }
 
+// Scaling the grains' rotational inertia (numerics.rotational_inertia_scaling) changes only how
+// fast they would spin, not what holds them in equilibrium: on a soft-grain pellet whose step is
+// set by a grain's rotation against its bonds, beta = 4 keeps the quasi-static first bite (its
+// hardness to 0.5 %, its work to 2 %) in about 0.55 x the steps (docs/dem.md).
+TEST(TpaSimulation, ScaledRotationalInertiaKeepsTheQuasiStaticFirstBiteInFewerSteps) {
+  SimulationConfig config;
+  config.pellet = SamplePelletPreset();
+  config.pellet.seed = 8001;
+  config.particle.youngs_modulus_pa = 0.85e9;
+  config.particle.friction_sliding = 0.8;
+  config.bond = ToBondParameters({2.1e10, 1.18e6, 0.883}, config.bond);
+  config.bond.yield_ratio = 0.3;
+  config.bond.hardening_ratio = -0.344;
+  config.bond.residual_ratio = 0.034;
+  config.tpa.plate_speed_m_s = 6.25e-3;
+  config.numerics.mass_scaling = 100.0;
+  config.numerics.gravity_m_s2 = 9.81;
+  config.analysis.averaging_window_s = 6.4e-3;
+  config.tpa.clear_speed_factor = 8.0;
+  const SimulationResult plain = RunTpaSimulation(config);
+  config.numerics.rotational_inertia_scaling = 4.0;
+  const SimulationResult heavy = RunTpaSimulation(config);
+  for (const SimulationResult* r : {&plain, &heavy}) {
+    ASSERT_EQ(r->status, RunStatus::kCompleted) << r->message;
+    ASSERT_TRUE(r->tpa.ok) << r->tpa.message;
+    EXPECT_TRUE(r->quasi_static_verdict.pass) << r->quasi_static_verdict.reason;
+  }
+  EXPECT_NEAR(heavy.tpa.metrics.hardness_n, plain.tpa.metrics.hardness_n, 0.005 * plain.tpa.metrics.hardness_n);
+  EXPECT_NEAR(heavy.tpa.metrics.work_first_compression_j, plain.tpa.metrics.work_first_compression_j,
+              0.02 * plain.tpa.metrics.work_first_compression_j);
+  EXPECT_LT(static_cast<double>(heavy.steps), 0.6 * static_cast<double>(plain.steps));
+  EXPECT_GT(heavy.time_step_s, 1.7 * plain.time_step_s);
+}
+
 // The retardation time is given on the instrument's clock and replayed faster by the plate's
 // speed-up (docs/model.md §2.17); one so short that the Kelvin element would close more than a
 // tenth of its gap in a step is refused, naming the field, before any step is taken.

@@ -506,7 +506,9 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     rr.decision = NextRound(state);
     // 7. A pass is confirmed on fresh pellets, which decide alone: the verification pellets
     // helped choose this round among several tries, so their interval is optimistic.
-    if (rr.verified() && plan.confirm_on_fresh_seeds) {
+    // (With VerificationRule::kSpend the verification pellets decide: their looks carry the
+    // round's share of the error instead.)
+    if (rr.verified() && plan.confirm_on_fresh_seeds && plan.verification == VerificationRule::kConfirm) {
       VerifySequentially(plan, target, rr, 2, executor, &rr.confirmation_runs, &rr.confirmation);
       for (const auto& run : rr.confirmation_runs) earlier.push_back({rr.chosen_actual, run});
       rr.responses = rr.confirmation;

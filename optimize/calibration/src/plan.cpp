@@ -65,8 +65,15 @@ int CampaignPlan::SequentialLooks() const {
 }
 
 double CampaignPlan::LookConfidence(bool confirmation) const {
+  if (verification == VerificationRule::kSpend)
+    return 1.0 - (1.0 - confidence) / (static_cast<double>(std::max(1, max_rounds)) * SequentialLooks());
   if (!confirmation || !correct_confirmation_looks) return confidence;
   return 1.0 - (1.0 - confidence) / SequentialLooks();
+}
+
+double CampaignPlan::VerdictConfidence() const {
+  if (verification == VerificationRule::kSpend) return LookConfidence(false);
+  return confirm_on_fresh_seeds ? LookConfidence(true) : confidence;
 }
 
 bool CampaignPlan::IsValid(std::string* error) const {

@@ -147,6 +147,12 @@ struct NumericsOptions {
   // 0.53 us); 0.4 gives 0.21 us = 0.19 x the Rayleigh time (docs/dem.md: converged).
   double safety_factor = 0.4;
   double mass_scaling = 1.0;             // density multiplier s^2 >= 1 (dynamically equivalent to faster plates)
+  // Multiplier beta >= 1 of every grain's moment of inertia on top of mass_scaling (docs/dem.md,
+  // "Rotational inertia scaling"). A bonded grain's fastest mode is its rotation against its
+  // bonds' shear springs (lever arm R, inertia 0.4 m R^2); beta lifts that limit by sqrt(beta)
+  // until a translational one binds. Statics are unchanged; it is kept honest, as mass scaling
+  // is, by the quasi-static check and a paired study.
+  double rotational_inertia_scaling = 1.0;
   double gravity_m_s2 = 0.0;             // along -z, >= 0
   double skin_fraction = 0.1;            // Verlet skin relative to the mean radius, > 0
   // Cundall local damping alpha in [0, 1): F -= alpha |F| sign(v) per component (PFC;

@@ -61,6 +61,20 @@ enum class RefineMethod {
   kSecant,
 };
 
+// How a round's verdict is certified against the several rounds a moisture content may take
+// (docs/calibrate.md, "Several rounds").
+enum class VerificationRule {
+  // A round whose verification pellets pass is re-verified on fresh pellets, which decide alone
+  // (confirm_on_fresh_seeds, correct_confirmation_looks).
+  kConfirm,
+  // Each round's own verification pellets decide (they are new seeds at a point chosen before
+  // they were drawn), and the error 1 - confidence is spent over every round and look: each look
+  // of each round is judged at 1 - (1 - confidence) / (max_rounds x looks), so the chance that any
+  // round of the moisture content certifies a point outside its band stays within the stated
+  // confidence. No confirmation batch.
+  kSpend,
+};
+
 struct CampaignPlan {
   std::string source;                        // the campaign file, for messages
   core::SimulationConfig simulation;         // base run; factors and packing seed vary per run
@@ -89,6 +103,7 @@ struct CampaignPlan {
   // sequential rule), and the verdict is theirs: the pellets that picked the round among
   // several tries do not also certify it.
   bool confirm_on_fresh_seeds = true;
+  VerificationRule verification = VerificationRule::kConfirm;
   // The confirmation adds pellets until its interval decides, so it looks at the data up to
   // SequentialLooks() times; with this set each look's interval is at 1 - (1 - confidence) /
   // looks (Bonferroni), so the certifying verdict keeps its stated confidence over all looks.
@@ -139,8 +154,13 @@ struct CampaignPlan {
   // Looks of a sequential batch: ceil(PelletCap() / replicates).
   int SequentialLooks() const;
   // Confidence of each look: `confidence`, or for the confirmation with
-  // correct_confirmation_looks the Bonferroni share 1 - (1 - confidence) / SequentialLooks().
+  // correct_confirmation_looks the Bonferroni share 1 - (1 - confidence) / SequentialLooks();
+  // with VerificationRule::kSpend every verification look's share of every round,
+  // 1 - (1 - confidence) / (max_rounds x SequentialLooks()).
   double LookConfidence(bool confirmation) const;
+  // The confidence of the intervals a verdict rests on: the spent share (kSpend), the
+  // confirmation's looks (kConfirm with confirm_on_fresh_seeds), else `confidence`.
+  double VerdictConfidence() const;
   // False (with a one-line message naming the field) when a rule above is broken.
   bool IsValid(std::string* error) const;
 };
