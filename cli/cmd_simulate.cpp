@@ -174,6 +174,7 @@ nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, co
   j["specimen_weight_N"] = r.specimen_weight_n;
   j["steps"] = r.steps;
   j["time_step_s"] = r.time_step_s;
+  j["time_step_limit"] = r.time_step_limit;
   j["wall_s"] = r.wall_s;
   j["particle_steps_per_s"] = r.particle_steps_per_s;
   j["curve_samples"] = r.curve.size();
@@ -199,7 +200,8 @@ std::vector<SummaryRow> SummaryRows(const core::SimulationResult& r) {
   rows.emplace_back("bonds", std::to_string(r.bonds_initial) + " -> " + std::to_string(r.bonds_final) + " (" +
                                  std::to_string(tension) + " tension, " + std::to_string(shear) + " shear breaks; " +
                                  FormatNumber(r.mean_bonds_per_particle, 3) + " per particle)");
-  rows.emplace_back("steps", std::to_string(r.steps) + " x " + FormatNumber(r.time_step_s, 4) + " s");
+  rows.emplace_back("steps", std::to_string(r.steps) + " x " + FormatNumber(r.time_step_s, 4) + " s (step set by " +
+                                 r.time_step_limit + ")");
   rows.emplace_back("wall time", FormatNumber(r.wall_s, 3) + " s (" + FormatNumber(r.particle_steps_per_s, 3) +
                                      " particle steps/s)");
   const core::QuasiStaticVerdict& verdict = r.quasi_static_verdict;

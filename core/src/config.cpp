@@ -278,6 +278,7 @@ double EstimatedAutomaticTimeStep(const SimulationConfig& config) {
   bonds.Add(0, 1, 2.0 * r);
   TimeStepLimits limits = EstimateTimeStepLimits(particles, config.particle, pair, plate, bonds, law, beta);
   limits.bond_s /= std::sqrt(kEstimateBondsPerParticle);
+  limits.bond_rotation_s /= std::sqrt(kEstimateBondsPerParticle);
   return config.numerics.safety_factor * limits.Smallest();
 }
 

@@ -76,6 +76,7 @@ SimulationResult RunTpaSimulation(const SimulationConfig& config, const RunCallb
   result.mean_particle_radius_m = mean_radius;
   result.specimen_height_m = h0;
   result.time_step_s = dt;
+  result.time_step_limit = config.numerics.time_step_s > 0.0 ? "given" : std::string(setup.limits.SmallestName());
 
   const double total_time = profile.total_time_s();
   // The step count in double first: converting a count beyond int64 (a time step of 1e-151 s)

@@ -13,12 +13,20 @@ double TimeStepLimits::Smallest() const {
   return std::min({rayleigh_s, hertz_pair_s, hertz_plate_s, bond_s});
 }
 
+std::string_view TimeStepLimits::SmallestName() const {
+  const double smallest = Smallest();
+  if (bond_s == smallest) return bond_rotation_s == bond_s ? "bond_rotation" : "bond_translation";
+  if (hertz_plate_s == smallest) return "hertz_plate";
+  if (hertz_pair_s == smallest) return "hertz_pair";
+  return "rayleigh";
+}
+
 TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& particle,
                                       const HertzMindlinParams& pair,
                                       const HertzMindlinParams& plate, const BondArrays& bonds,
                                       const BondLaw& law, double rotational_inertia_scale) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  TimeStepLimits limits{kInf, kInf, kInf, kInf};
+  TimeStepLimits limits{kInf, kInf, kInf, kInf, kInf};
   const double nu = particle.poisson_ratio;
   const double shear_modulus = particle.youngs_modulus_pa / (2.0 * (1.0 + nu));
   const int n = p.size();
@@ -67,8 +75,9 @@ TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& p
     for (int k = 0; k < n; ++k) {
       const auto u = static_cast<std::size_t>(k);
       if (k_trans[u] <= 0.0) continue;
-      limits.bond_s = std::min({limits.bond_s, std::sqrt(p.mass[u] / (2.0 * k_trans[u])),
-                                std::sqrt(p.inertia[u] / (2.0 * k_rot[u]))});
+      const double rotation = std::sqrt(p.inertia[u] / (2.0 * k_rot[u]));
+      limits.bond_s = std::min({limits.bond_s, std::sqrt(p.mass[u] / (2.0 * k_trans[u])), rotation});
+      limits.bond_rotation_s = std::min(limits.bond_rotation_s, rotation);
     }
   }
   return limits;

@@ -2,6 +2,8 @@
 // limits and the bond-spring limits, times a safety factor.
 #pragma once
 
+#include <string_view>
+
 #include "bonds.h"
 #include "contact_laws.h"
 #include "particles.h"
@@ -28,8 +30,14 @@ struct TimeStepLimits {
   // spring acts on the rotation through the lever arm R). The factor 2 bounds the
   // highest eigenfrequency of a particle coupled to moving neighbours (Gershgorin).
   double bond_s = 0.0;          // infinity when there are no bonds
+  // The rotational part of bond_s alone (bond_s is the smaller of it and the translational one):
+  // the limit numerics.rotational_inertia_scaling lifts by sqrt(beta).
+  double bond_rotation_s = 0.0;
 
   double Smallest() const;
+  // Which limit Smallest() is: "rayleigh", "hertz_pair", "hertz_plate", "bond_translation" or
+  // "bond_rotation".
+  std::string_view SmallestName() const;
 };
 
 TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& particle,

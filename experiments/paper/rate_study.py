@@ -171,6 +171,7 @@ def main():
     p.add_argument("--stiffness", default="1.9e9", help="bond stiffness, N/m^3")
     p.add_argument("--stress-pa", default="7.2e5", help="critical stress, Pa")
     p.add_argument("--radius-scale", default="1.09")
+    p.add_argument("--moisture", type=int, help="merge this content's [moisture.N.simulation] of the campaign")
     p.add_argument("--variant", action="append", required=True, help="NAME:key=value,... (first is the reference)")
     p.add_argument("--json", help="write every run to this JSON file")
     args = p.parse_args()
@@ -179,7 +180,7 @@ def main():
     if args.seeds < 2:
         sys.exit("--seeds: need at least 2 packings for an interval")
     variants = [parse_variant(v) for v in args.variant]
-    config = simulation_config(args.campaign, args.stiffness, args.stress_pa, args.radius_scale)
+    config = simulation_config(args.campaign, args.stiffness, args.stress_pa, args.radius_scale, args.moisture)
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     try:
         with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:

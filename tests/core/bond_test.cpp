@@ -786,6 +786,8 @@ TEST(Bond, TimeStepLimitsFollowTheScaledRotationalInertia) {
   EXPECT_NEAR(one.bond_s, std::min(translational, rotational_1), 1e-12 * rotational_1);
   EXPECT_NEAR(four.bond_s, std::min(translational, 2.0 * rotational_1), 1e-12 * translational);
   EXPECT_GT(four.bond_s, 1.9 * one.bond_s);
+  EXPECT_NEAR(one.bond_rotation_s, rotational_1, 1e-12 * rotational_1);
+  EXPECT_NEAR(four.bond_rotation_s, 2.0 * rotational_1, 1e-12 * rotational_1);
   const double root = std::sqrt(0.5 * kRadius * dem::kReferenceOverlapRatio * kRadius);
   const double st = 8.0 * params.pair.g_star_pa * root, sn = 2.0 * params.pair.e_star_pa * root;
   EXPECT_DOUBLE_EQ(one.hertz_pair_s, std::min(std::sqrt(0.5 * m / sn), std::sqrt(m / 7.0 / st)));

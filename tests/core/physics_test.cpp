@@ -717,6 +717,8 @@ TEST(TpaSimulation, ScaledRotationalInertiaKeepsTheQuasiStaticFirstBiteInFewerSt
               0.02 * plain.tpa.metrics.work_first_compression_j);
   EXPECT_LT(static_cast<double>(heavy.steps), 0.6 * static_cast<double>(plain.steps));
   EXPECT_GT(heavy.time_step_s, 1.7 * plain.time_step_s);
+  EXPECT_EQ(plain.time_step_limit, "bond_rotation");  // a grain turning against its bonds' shear springs
+  EXPECT_EQ(heavy.time_step_limit, "bond_translation");
 }
 
 // The retardation time is given on the instrument's clock and replayed faster by the plate's

@@ -376,6 +376,10 @@ struct SimulationResult {
   double max_overlap_ratio = 0.0;        // largest contact overlap during the run / mean radius
   std::int64_t steps = 0;
   double time_step_s = 0.0;
+  // What set the automatic time step ("bond_rotation", "bond_translation", "hertz_plate",
+  // "hertz_pair", "rayleigh"), or "given" (numerics.time_step_s > 0). A step set by
+  // "bond_rotation" can be lifted with numerics.rotational_inertia_scaling (docs/dem.md).
+  std::string time_step_limit;
   double wall_s = 0.0;
   double particle_steps_per_s = 0.0;
   std::vector<CurveSample> curve;

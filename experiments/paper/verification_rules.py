@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""The two verification rules of `pelletcal calibrate`, simulated: how often each one verifies,
+how many runs it takes, and how often it certifies a point outside its band.
+
+A stand-in for the paper campaign (docs/calibrate.md, "Several rounds"): two matched responses
+whose pellets scatter by 11 % and 8.5 % (correlated 0.45, the 146-sphere pellet's figures),
+a +-5 % band, batches of 30 pellets up to 120, 4 rounds, 90 runs of design and level pellets in
+round 1, a round-1 miss drawn with a 3 % SD per response, and secant steps that move by the
+pellets' measured delta with a 20 % error in the slope and a 0.5 % floor. The rules follow
+optimize/calibration/src/campaign.cpp: sequential looks with Student t intervals, the futility
+stop, and either
+
+  confirm  the round's verification (95 % per look) screens, fresh pellets confirm (each look at
+           1 - 0.05 / 4) and decide; a failed confirmation goes on to the next round;
+  spend    the round's own pellets decide, every look at 1 - 0.05 / (4 rounds x 4 looks).
+
+The edge case fixes the first response's true delta at +5 % (the band's edge) in every round:
+every verified campaign is then a false certification.
+
+    /usr/bin/python3 experiments/paper/verification_rules.py --campaigns 1000 --seed 1
+
+Needs numpy and scipy.
+"""
+import argparse
+
+import numpy as np
+from scipy import stats
+
+SCATTER = np.array([0.11, 0.085])
+CORRELATION = 0.45
+TOLERANCE = 0.05
+BATCH, CAP, ROUNDS = 30, 120, 4
+LOOKS = -(-CAP // BATCH)
+ROUND_ONE_RUNS = 90  # 15 design points x 4 common packings + 30 level pellets
+
+
+class Pellets:
+    def __init__(self, rng):
+        self.rng = rng
+        self.factor = np.linalg.cholesky(np.array([[1.0, CORRELATION], [CORRELATION, 1.0]]))
+
+    def draw(self, delta, n):
+        """n pellets' relative deltas (simulated / measured - 1) at a point whose true delta is `delta`."""
+        z = self.rng.standard_normal((n, 2)) @ self.factor.T
+        return (1.0 + delta) * (1.0 + SCATTER * z) - 1.0
+
+
+def half_width(x, confidence):
+    n = len(x)
+    return stats.t.ppf(0.5 * (1.0 + confidence), n - 1) * x.std(0, ddof=1) / np.sqrt(n)
+
+
+def sequential(pellets, delta, confidence):
+    """Batches until every interval is inside or one is outside the band, the cap, or futility."""
+    x = pellets.draw(delta, BATCH)
+    while True:
+        m, h = x.mean(0), half_width(x, confidence)
+        if np.all((m - h >= -TOLERANCE) & (m + h <= TOLERANCE)):
+            return True, x
+        if np.any((m - h > TOLERANCE) | (m + h < -TOLERANCE)) or len(x) >= CAP:
+            return False, x
+        cap_half = stats.t.ppf(0.5 * (1.0 + confidence), CAP - 1) * x.std(0, ddof=1) / np.sqrt(CAP)
+        band = TOLERANCE - cap_half
+        if np.any((band <= 0) | (m - h > band) | (m + h < -band)):  # CannotBeCertified
+            return False, x
+        x = np.vstack([x, pellets.draw(delta, BATCH)])
+
+
+def campaign(rule, pellets, rng, edge):
+    delta = np.array([TOLERANCE, 0.0]) if edge else 0.03 * rng.standard_normal(2)
+    runs = ROUND_ONE_RUNS
+    for _ in range(ROUNDS):
+        if rule == "spend":
+            passed, x = sequential(pellets, delta, 1.0 - 0.05 / (ROUNDS * LOOKS))
+            runs += len(x)
+            if passed:
+                return True, runs
+        else:
+            passed, x = sequential(pellets, delta, 0.95)
+            runs += len(x)
+            if passed:
+                confirmed, c = sequential(pellets, delta, 1.0 - 0.05 / LOOKS)
+                runs += len(c)
+                if confirmed:
+                    return True, runs
+                x = np.vstack([x, c])
+        if not edge:
+            delta = delta - x.mean(0) * (1.0 + 0.2 * rng.standard_normal(2)) + 0.005 * rng.standard_normal(2)
+    return False, runs
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--campaigns", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=1)
+    args = p.parse_args()
+    print(f"{args.campaigns} simulated moisture contents per rule and case (seed {args.seed})")
+    print(f"{'rule':8} {'verified':>9} {'mean runs':>10} {'p90 runs':>9} {'false certifications at the edge':>34}")
+    for rule in ("confirm", "spend"):
+        rng = np.random.default_rng(args.seed)
+        pellets = Pellets(rng)
+        results = [campaign(rule, pellets, rng, edge=False) for _ in range(args.campaigns)]
+        at_edge = [campaign(rule, pellets, rng, edge=True)[0] for _ in range(args.campaigns)]
+        verified = np.mean([v for v, _ in results])
+        runs = np.array([r for _, r in results])
+        false_rate = np.mean(at_edge)
+        se = np.sqrt(max(false_rate * (1 - false_rate), 1e-12) / args.campaigns)
+        print(f"{rule:8} {verified:9.3f} {runs.mean():10.0f} {np.percentile(runs, 90):9.0f} "
+              f"{100 * false_rate:27.2f} % +- {100 * se:.2f}")
+
+
+if __name__ == "__main__":
+    main()
