@@ -317,6 +317,9 @@ namespace {
 // Why a round did not verify, in the order the rule checks it.
 std::string WhyNotVerified(const RoundResult& round) {
   const bool confirmed = !round.confirmation_runs.empty();
+  if (round.decision.pellets_failed)
+    return std::string(confirmed ? "verification passed, " : "") +
+           "pellets of the verdict did not complete (" + round.failed_message + ")";
   if (round.decision.quasi_static_failed)
     return confirmed ? "verification passed, pellets of the confirmation failed the quasi-static check"
                      : "pellets of the verdict failed the quasi-static check";
@@ -479,12 +482,23 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
   std::string text = OutcomeText(round, plan);
   auto futile = [&](const std::string& column, const char* what, std::size_t pellets) {
     if (column.empty()) return;
+    if (std::isfinite(round.futile_power)) {
+      text += "; " + std::string(what) + " stopped after " + std::to_string(pellets) + " pellets: were its deltas the truth, " +
+              std::to_string(plan.PelletCap()) + " pellets would certify it with a chance of " +
+              FormatNumber(100 * round.futile_power, 2) + " % (futility_power " + FormatNumber(plan.futility_power) +
+              "; " + column + " the least likely)";
+      return;
+    }
     text += "; " + std::string(what) + " stopped after " + std::to_string(pellets) + " pellets: even " +
             std::to_string(plan.PelletCap()) + " could not bring " + column +
             " inside the tolerance (futility_stop)";
   };
   futile(round.verification_futile, "verification", round.verification_runs.size());
   futile(round.confirmation_futile, "confirmation", round.confirmation_runs.size());
+  if (round.failed_runs > 0)
+    text += "; " + std::to_string(round.failed_runs) + " pellet" + (round.failed_runs == 1 ? "" : "s") +
+            " did not complete and " + (round.failed_runs == 1 ? "is" : "are") + " left out of the means (first: " +
+            round.failed_message + ")";
   if (round.quasi_static_reruns > 0)
     text += "; " + std::to_string(round.quasi_static_reruns) +
             " runs failed the quasi-static check and were repeated on the same packing at a lower plate speed";
@@ -503,12 +517,17 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
       const RoundResult& r = m.Chosen();
       const std::string& futile = r.confirmation_futile.empty() ? r.verification_futile : r.confirmation_futile;
       return "undecided: the best round's intervals straddle the " + ToleranceText(plan) + " tolerance (" +
-             (futile.empty() ? std::string("more pellets needed: raise max_replicates")
-                             : "stopped early: even " + std::to_string(plan.PelletCap()) +
-                                   " pellets could not bring " + futile + " inside") +
+             (futile.empty()                   ? std::string("more pellets needed: raise max_replicates")
+              : std::isfinite(r.futile_power) ? "stopped early: " + std::to_string(plan.PelletCap()) +
+                                                    " pellets were unlikely to bring " + futile + " inside"
+                                              : "stopped early: even " + std::to_string(plan.PelletCap()) +
+                                                    " pellets could not bring " + futile + " inside") +
              "); reported, not confirmed";
     }
     case calibration::MoistureStatus::kNotVerified:
+      if (m.Chosen().decision.pellets_failed)
+        return "pellets of the best round did not complete (" + m.Chosen().failed_message +
+               "): the model leaves its range there; reported, not confirmed";
       if (m.Chosen().decision.quasi_static_failed)
         return "the best round's pellets failed the quasi-static check (docs/dem.md): slow the plate or lower "
                "the mass scaling; reported, not confirmed";
@@ -609,6 +628,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                                                     {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
                                                     {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
                          {"quasi_static_reruns", r.quasi_static_reruns},
+                         {"failed_pellets", r.failed_runs},
                          {"common_packings", r.common_packings},
                          {"packing_blocks", PackingBlocksJson(r, plan)},
                          {"packing", PackingJson(r)},

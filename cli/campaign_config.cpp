@@ -299,6 +299,10 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         verification_node = &node;
       } else if (k == "futility_stop") {
         plan.futility_stop = Bool(node, full, path);
+      } else if (k == "futility_power") {
+        plan.futility_power = Real(node, full, path);
+        if (!(plan.futility_power >= 0 && plan.futility_power < 1))
+          throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.futility_power) + " must be in [0, 1)");
       } else if (k == "tolerance_percent") {
         plan.tolerance_percent = Real(node, full, path);
         if (!(plan.tolerance_percent > 0)) throw UserError(Where(path, node) + ": " + full + " = " + FormatNumber(plan.tolerance_percent) + " must be > 0");
@@ -351,7 +355,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         plan.region = region == "sphere" ? optimize::Region::kBoxAndSphere : optimize::Region::kBox;
       } else {
         throw UserError(Where(path, node) + ": unknown key '" + full +
-                        "' (keys: loading, replicates, max_replicates, confidence, verification, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, refine, search_in_band_units, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
+                        "' (keys: loading, replicates, max_replicates, confidence, verification, confirm_on_fresh_seeds, correct_confirmation_looks, futility_stop, futility_power, require_quasi_static, quasi_static_reruns, tolerance_percent, max_rounds, shrink, refine, search_in_band_units, pool_earlier_runs, common_packings, level_pellets, seed, alpha, centre_points, region)");
       }
     }
     if (plan.verification == calibration::VerificationRule::kSpend && !confirmation_key.empty())

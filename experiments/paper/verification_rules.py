@@ -50,8 +50,19 @@ def half_width(x, confidence):
     return stats.t.ppf(0.5 * (1.0 + confidence), n - 1) * x.std(0, ddof=1) / np.sqrt(n)
 
 
-def sequential(pellets, delta, confidence):
-    """Batches until every interval is inside or one is outside the band, the cap, or futility."""
+def conditional_power(x, confidence):
+    """ConditionalPower of campaign.cpp, multiplied over the responses."""
+    n = len(x)
+    m, s = x.mean(0), x.std(0, ddof=1)
+    band = TOLERANCE - stats.t.ppf(0.5 * (1.0 + confidence), CAP - 1) * s / np.sqrt(CAP)
+    spread = s * np.sqrt(CAP - n) / CAP
+    p = stats.norm.cdf((band - m) / spread) - stats.norm.cdf((-band - m) / spread)
+    return float(np.prod(np.where(band > 0, p, 0.0)))
+
+
+def sequential(pellets, delta, confidence, power=0.0):
+    """Batches until every interval is inside or one is outside the band, the cap, or futility
+    (the interval rule, and with power > 0 the conditional-power rule)."""
     x = pellets.draw(delta, BATCH)
     while True:
         m, h = x.mean(0), half_width(x, confidence)
@@ -63,23 +74,25 @@ def sequential(pellets, delta, confidence):
         band = TOLERANCE - cap_half
         if np.any((band <= 0) | (m - h > band) | (m + h < -band)):  # CannotBeCertified
             return False, x
+        if power > 0 and conditional_power(x, confidence) < power:
+            return False, x
         x = np.vstack([x, pellets.draw(delta, BATCH)])
 
 
-def campaign(rule, pellets, rng, edge):
+def campaign(rule, pellets, rng, edge, power=0.0):
     delta = np.array([TOLERANCE, 0.0]) if edge else 0.03 * rng.standard_normal(2)
     runs = ROUND_ONE_RUNS
     for _ in range(ROUNDS):
         if rule == "spend":
-            passed, x = sequential(pellets, delta, 1.0 - 0.05 / (ROUNDS * LOOKS))
+            passed, x = sequential(pellets, delta, 1.0 - 0.05 / (ROUNDS * LOOKS), power)
             runs += len(x)
             if passed:
                 return True, runs
         else:
-            passed, x = sequential(pellets, delta, 0.95)
+            passed, x = sequential(pellets, delta, 0.95, power)
             runs += len(x)
             if passed:
-                confirmed, c = sequential(pellets, delta, 1.0 - 0.05 / LOOKS)
+                confirmed, c = sequential(pellets, delta, 1.0 - 0.05 / LOOKS, power)
                 runs += len(c)
                 if confirmed:
                     return True, runs
@@ -90,22 +103,32 @@ def campaign(rule, pellets, rng, edge):
 
 
 def main():
+    global BATCH, CAP, ROUNDS, LOOKS
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--campaigns", type=int, default=1000)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--replicates", type=int, default=BATCH, help="pellets per batch (the first look's too)")
+    p.add_argument("--max-replicates", type=int, default=CAP)
+    p.add_argument("--max-rounds", type=int, default=ROUNDS)
+    p.add_argument("--rules", default="confirm:0,spend:0,confirm:0.2,spend:0.1,spend:0.2,spend:0.3",
+                   help="RULE:FUTILITY_POWER,... to simulate")
     args = p.parse_args()
+    BATCH, CAP, ROUNDS = args.replicates, args.max_replicates, args.max_rounds
+    LOOKS = -(-CAP // BATCH)
+    print(f"batches of {BATCH} up to {CAP} pellets ({LOOKS} looks), {ROUNDS} rounds")
     print(f"{args.campaigns} simulated moisture contents per rule and case (seed {args.seed})")
-    print(f"{'rule':8} {'verified':>9} {'mean runs':>10} {'p90 runs':>9} {'false certifications at the edge':>34}")
-    for rule in ("confirm", "spend"):
+    print(f"{'rule':8} {'futility_power':>14} {'verified':>9} {'mean runs':>10} {'p90 runs':>9} "
+          f"{'false certifications at the edge':>34}")
+    for rule, power in ((r, float(g)) for r, _, g in (item.partition(":") for item in args.rules.split(","))):
         rng = np.random.default_rng(args.seed)
         pellets = Pellets(rng)
-        results = [campaign(rule, pellets, rng, edge=False) for _ in range(args.campaigns)]
-        at_edge = [campaign(rule, pellets, rng, edge=True)[0] for _ in range(args.campaigns)]
+        results = [campaign(rule, pellets, rng, False, power) for _ in range(args.campaigns)]
+        at_edge = [campaign(rule, pellets, rng, True, power)[0] for _ in range(args.campaigns)]
         verified = np.mean([v for v, _ in results])
         runs = np.array([r for _, r in results])
         false_rate = np.mean(at_edge)
         se = np.sqrt(max(false_rate * (1 - false_rate), 1e-12) / args.campaigns)
-        print(f"{rule:8} {verified:9.3f} {runs.mean():10.0f} {np.percentile(runs, 90):9.0f} "
+        print(f"{rule:8} {power:14.1f} {verified:9.3f} {runs.mean():10.0f} {np.percentile(runs, 90):9.0f} "
               f"{100 * false_rate:27.2f} % +- {100 * se:.2f}")
 
 

@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <regex>
 #include <numeric>
@@ -81,6 +82,8 @@ class FakeExecutor : public RunExecutor {
       base::Xoshiro256StarStar rng(run.config.pellet.seed);
       r.hardness_n *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
       r.area1_j *= 1.0 + scatter_ * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
+      if (run.key.find("-verify-") != std::string::npos)
+        r.hardness_n *= 1.0 + verification_scatter * std::sqrt(3.0) * (2.0 * rng.Uniform() - 1.0);
       // An additive effect of the packing (the same on every run of that seed) and a small
       // noise of each run of its own (a hash of its key), both uniform with the given SD.
       base::Xoshiro256StarStar packing(run.config.pellet.seed ^ 0x5eedULL);
@@ -102,6 +105,13 @@ class FakeExecutor : public RunExecutor {
       rec.metrics_si["solid_fraction"] = run.config.pellet.solid_fraction - 0.01;  // a jammed mould
       rec.metrics_si["bonds_per_particle"] = run.config.bond.coordination > 0 ? run.config.bond.coordination : 5.5;
       rec.metrics_si["qs_pass"] = quasi_static && run.config.tpa.plate_speed_m_s <= quasi_static_speed ? 1.0 : 0.0;
+      if (failing_keys.count(run.key.substr(0, run.key.find("-slow")))) {
+        // A run that did not complete (as the engine reports an overlap past the contact law's
+        // range): no metrics, and its slower repeats fail the same way.
+        rec.ok = false;
+        rec.message = "unstable: overlap 0.25 R_min";
+        for (auto& [name, value] : rec.metrics_si) value = std::numeric_limits<double>::quiet_NaN();
+      }
       records.push_back(rec);
     }
     return records;
@@ -122,6 +132,8 @@ class FakeExecutor : public RunExecutor {
   double run_noise_n = 0.0, run_noise_j = 0.0;            // SD of each run's own noise
   int expected = 0, updates = 0;
   bool quasi_static = true;                 // false: no run is quasi-static
+  std::set<std::string> failing_keys;       // runs (and their slower repeats) that do not complete
+  double verification_scatter = 0.0;        // relative SD of the hardness of verification pellets only
   double quasi_static_speed = 1e9;          // runs faster than this (m/s) are not
   std::vector<double> rerun_speeds, rerun_windows;
 
@@ -398,6 +410,90 @@ TEST(Campaign, SpendingKeepsFalseCertificationsAcrossRoundsWithinTheStatedConfid
   // 2.5 % plus three binomial standard errors of 300 campaigns.
   EXPECT_LE(spend, 0.025 + 3.0 * std::sqrt(0.025 * 0.975 / kCampaigns)) << "spend " << spend << ", plain " << plain;
   EXPECT_GT(plain, 0.025 + 3.0 * std::sqrt(0.025 * 0.975 / kCampaigns)) << "spend " << spend << ", plain " << plain;
+}
+
+TEST(Campaign, ConditionalPowerIsTheChanceTheCapCertifiesTheCurrentDeltas) {
+  ResponseStats s;
+  s.measured = 10.0;
+  s.sd = 1.0;  // 10 % per pellet
+  s.n = 30;
+  s.delta_signed_percent = 2.0;
+  s.tolerance_percent = 5.0;
+  s.verdict = Verdict::kUndecided;
+  // 120 pellets: half width h = t(0.975, 119) 10 / sqrt(120), certifiable |delta| <= 5 - h; the
+  // cap's mean lies around +2 % with SD 10 sqrt(90) / 120.
+  const double band = 5.0 - fit::StudentTQuantile(0.975, 119.0) * 10.0 / std::sqrt(120.0);
+  const double spread = 10.0 * std::sqrt(90.0) / 120.0;
+  auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  EXPECT_NEAR(ConditionalPower(s, 120, 0.95), phi((band - 2.0) / spread) - phi((-band - 2.0) / spread), 1e-12);
+  EXPECT_GT(ConditionalPower(s, 120, 0.95), 0.9);
+  s.delta_signed_percent = -4.8;  // beyond what 120 pellets can certify: unlikely, not impossible
+  EXPECT_LT(ConditionalPower(s, 120, 0.95), 0.05);
+  EXPECT_GT(ConditionalPower(s, 120, 0.95), 0.0);
+  EXPECT_EQ(ConditionalPower(s, 30, 0.95), 0.0);  // no pellets left
+  s.verdict = Verdict::kInside;
+  EXPECT_EQ(ConditionalPower(s, 120, 0.95), 1.0);
+  s.verdict = Verdict::kOutside;
+  EXPECT_EQ(ConditionalPower(s, 120, 0.95), 0.0);
+}
+
+// Hardness +4 % off at every point: 120 pellets of 8 % scatter certify only |delta| <~ 3.5 %, so
+// the cap passes such a point only when its pellets come out low. The interval rule cannot tell
+// until its nearest bound has passed 3.5 % and draws pellets on; the conditional power sees it at
+// the first look, and the round moves on.
+TEST(Campaign, LowConditionalPowerEndsAHopelessVerificationEarly) {
+  const Responses truth = Quadratic(2.2e9, 0.75e6, 1.12);  // work is matched where hardness is least off
+  const Model off = [&](double k, double sigma, double lambda) {
+    const double u = (sigma - 0.75e6) / 0.15e6;
+    Responses r = Quadratic(k, sigma, lambda);
+    r.hardness_n = truth.hardness_n * (1.04 + 0.01 * u * u);
+    return r;
+  };
+  auto verification_pellets = [&](double power, double* futile_power) {
+    CampaignPlan plan = Plan();
+    plan.tolerance_percent = 5.0;
+    plan.max_rounds = 1;
+    plan.replicates = 30;
+    plan.max_replicates = 120;
+    plan.futility_power = power;
+    FakeExecutor executor(off);
+    executor.verification_scatter = 0.08;  // exact surfaces, scattered pellets
+    const MoistureResult m = RunCampaign(plan, {Target(10, truth)}, {}, executor).results[0];
+    EXPECT_TRUE(power == 0.0 || !m.verified());
+    *futile_power = m.Chosen().futile_power;
+    return m.Chosen().verification_runs.size();
+  };
+  double without = 0.0, with = 0.0;
+  const std::size_t plain = verification_pellets(0.0, &without);
+  const std::size_t curtailed = verification_pellets(0.2, &with);
+  EXPECT_TRUE(std::isnan(without));
+  EXPECT_LT(curtailed, plain);
+  EXPECT_EQ(curtailed, 30u);
+  EXPECT_LT(with, 0.2);
+}
+
+// A pellet whose run does not complete (the soft grains of a wet pellet crushed past the Hertz
+// law's range) neither stops the campaign nor enters a mean; the round it belongs to cannot be
+// verified, and the next round goes on from the pellets that did complete.
+TEST(Campaign, APelletThatDoesNotCompleteBlocksItsRoundButNotTheCampaign) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 2;
+  plan.refine = RefineMethod::kSecant;
+  plan.quasi_static_reruns = 1;
+  FakeExecutor executor(Quadratic);
+  executor.failing_keys = {"m10-r1-verify-2"};
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  ASSERT_EQ(m.rounds.size(), 2u);
+  const RoundResult& first = m.rounds[0];
+  EXPECT_FALSE(first.verified());
+  EXPECT_TRUE(first.decision.pellets_failed);
+  EXPECT_TRUE(first.decision.inside);  // the other pellets' intervals were inside
+  EXPECT_EQ(first.failed_runs, 1);
+  EXPECT_NE(first.failed_message.find("m10-r1-verify-2"), std::string::npos);
+  EXPECT_EQ(first.verification[0].n, static_cast<int>(first.verification_runs.size()) - 1);
+  EXPECT_TRUE(std::isfinite(first.verification[0].mean));
+  EXPECT_TRUE(m.verified());  // round 2's pellets all completed
+  EXPECT_EQ(m.Chosen().round, 2);
 }
 
 TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {

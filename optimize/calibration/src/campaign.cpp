@@ -110,6 +110,21 @@ void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
       throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
 }
 
+// Pellets (level, verification, confirmation) whose run did not complete are kept, counted and
+// left out of the statistics (RoundResult::failed_runs).
+void CountFailedPellets(const std::vector<RunRecord>& runs, RoundResult& rr) {
+  for (const auto& run : runs) {
+    if (run.ok) continue;
+    if (rr.failed_runs++ == 0) rr.failed_message = run.key + ": " + run.message;
+  }
+}
+
+int FailedPellets(const std::vector<RunRecord>& runs) {
+  int failed = 0;
+  for (const auto& run : runs) failed += run.ok ? 0 : 1;
+  return failed;
+}
+
 // Adds `shift` to the fitted surface's intercept (the surface the search and the predictions
 // use, and its coefficient row); the ANOVA, fitted values and residuals stay those of the fit.
 void ShiftIntercept(fit::FitReport& report, double shift) {
@@ -206,7 +221,7 @@ std::vector<fit::FitReport> FitRoundModels(RoundResult& rr, const CampaignPlan& 
       report = FitOnCommonPackings(rr, resp, coded_names, &blocks);
       std::vector<double> pellets;
       for (const RunRecord& run : centre_runs)
-        if (const double v = MetricValue(run, resp); std::isfinite(v)) pellets.push_back(v);
+        if (const double v = MetricValue(run, resp); run.ok && std::isfinite(v)) pellets.push_back(v);
       if (report.ok() && !pellets.empty()) {
         double sum = 0.0;
         for (double v : pellets) sum += v;
@@ -266,7 +281,7 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     if (batch.empty()) return;
     if (kind != 1 || !runs->empty()) executor.ExpectRuns(static_cast<int>(batch.size()));
     std::vector<RunRecord> done = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
-    RequireOk(done, moisture);
+    CountFailedPellets(done, rr);
     runs->insert(runs->end(), done.begin(), done.end());
     const double confidence = plan.LookConfidence(kind == 2);
     *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, confidence,
@@ -280,6 +295,25 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
           (kind == 2 ? rr.confirmation_futile : rr.verification_futile) = plan.responses[k].column;
           return;
         }
+      // Stochastic curtailment: stop when the cap is unlikely to certify the point even if the
+      // current deltas are the truth. Stopping can only withhold a pass, never grant one, so it
+      // costs no error; the round's pellets still give the next secant step its deltas.
+      if (plan.futility_power > 0.0) {
+        double power = 1.0, lowest = 1.0;
+        std::string weakest;
+        for (std::size_t k = 0; k < plan.responses.size(); ++k) {
+          if (!plan.responses[k].matched()) continue;
+          const double p = ConditionalPower((*stats)[k], cap, confidence);
+          if (!std::isfinite(p)) continue;
+          power *= p;
+          if (p < lowest) lowest = p, weakest = plan.responses[k].column;
+        }
+        if (power < plan.futility_power && !weakest.empty()) {
+          (kind == 2 ? rr.confirmation_futile : rr.verification_futile) = weakest;
+          rr.futile_power = power;
+          return;
+        }
+      }
     }
   }
 }
@@ -296,7 +330,7 @@ PointDeltas DeltasAt(const RoundResult& r, const CampaignPlan& plan, const Measu
     std::vector<double> values;
     for (const auto* runs : {&r.verification_runs, &r.confirmation_runs})
       for (const RunRecord& run : *runs)
-        if (const double v = MetricValue(run, resp); std::isfinite(v)) values.push_back(v);
+        if (const double v = MetricValue(run, resp); run.ok && std::isfinite(v)) values.push_back(v);
     const double measured = target.mean.at(resp.column);
     const fit::MeanInterval m = fit::ComputeMeanInterval(values, 0.95);
     e.push_back((m.mean - measured) / measured);
@@ -462,7 +496,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
                                         RunSeed(plan.seed, moisture, round, kLevelPelletSeedKind, i)));
         if (round > 1) executor.ExpectRuns(plan.level_pellets);
         rr.level_runs = RunQuasiStatic(plan, executor, std::move(level_batch), &rr.quasi_static_reruns);
-        RequireOk(rr.level_runs, moisture);
+        CountFailedPellets(rr.level_runs, rr);
         centre_runs = rr.level_runs;
         for (const RunRecord& run : rr.level_runs) earlier.push_back({centre, run});
       }
@@ -503,6 +537,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     }
     state.matched = Matched(rr.responses, plan);
     state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.verification_runs) : 0;
+    state.failed_pellets = FailedPellets(rr.verification_runs);
     rr.decision = NextRound(state);
     // 7. A pass is confirmed on fresh pellets, which decide alone: the verification pellets
     // helped choose this round among several tries, so their interval is optimistic.
@@ -514,6 +549,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       rr.responses = rr.confirmation;
       state.matched = Matched(rr.responses, plan);
       state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.confirmation_runs) : 0;
+      state.failed_pellets = FailedPellets(rr.confirmation_runs);
       rr.decision = NextRound(state);
     }
     if (rr.decision.largest_band_fraction < best_score) {
@@ -542,7 +578,8 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     // A round whose pellets put every interval inside but failed the quasi-static check is not
     // called unreachable because its search read the targets outside: the pellets reached them.
     mr.status = chosen.verified() ? MoistureStatus::kVerified
-                : chosen.decision.inside && chosen.decision.quasi_static_failed ? MoistureStatus::kNotVerified
+                : chosen.decision.inside && (chosen.decision.quasi_static_failed || chosen.decision.pellets_failed)
+                    ? MoistureStatus::kNotVerified
                 : chosen.search.status == optimize::SearchStatus::kUnreachable ? MoistureStatus::kUnreachable
                 : chosen.decision.undecided                                     ? MoistureStatus::kUndecided
                                                                                : MoistureStatus::kNotVerified;
@@ -595,7 +632,7 @@ std::vector<RunRecord> RoundResult::PelletsAtPoint() const {
 
 int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
   int failures = 0;
-  for (const RunRecord& run : runs) failures += !PassedQuasiStatic(run);
+  for (const RunRecord& run : runs) failures += run.ok && !PassedQuasiStatic(run);  // failed runs: FailedPellets
   return failures;
 }
 
@@ -730,6 +767,21 @@ bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence) {
   return stats.delta_low_percent > band || stats.delta_high_percent < -band;
 }
 
+double ConditionalPower(const ResponseStats& stats, int cap, double confidence) {
+  if (stats.verdict == Verdict::kInside) return 1.0;
+  if (stats.verdict == Verdict::kOutside) return 0.0;
+  const double sd_percent = 100.0 * stats.sd / std::abs(stats.measured);
+  if (!std::isfinite(sd_percent) || !std::isfinite(stats.delta_signed_percent) || stats.n < 2) return fit::kNaN;
+  if (cap <= stats.n) return 0.0;  // undecided with no pellets left
+  const double half = fit::StudentTQuantile(0.5 * (1.0 + confidence), cap - 1.0) * sd_percent / std::sqrt(cap);
+  const double band = stats.tolerance_percent - half;
+  if (band <= 0.0) return 0.0;
+  const double spread = sd_percent * std::sqrt(static_cast<double>(cap - stats.n)) / cap;
+  if (spread <= 0.0) return std::abs(stats.delta_signed_percent) <= band ? 1.0 : 0.0;
+  auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  return phi((band - stats.delta_signed_percent) / spread) - phi((-band - stats.delta_signed_percent) / spread);
+}
+
 double CorrectedCentreLevel(double fitted_centre, int packings, const std::vector<double>& pellets) {
   double sum = packings * fitted_centre;
   int n = packings;
@@ -745,7 +797,7 @@ PooledRuns PoolEarlierRuns(const std::vector<EarlierRun>& earlier, const doe::De
   for (const auto& e : earlier) {
     // A run with an undefined matched response would make the search's fits fail; it
     // stays out of the pool. (Undefined reported-only responses are skipped per fit.)
-    bool finite = true;
+    bool finite = e.run.ok;  // a run that did not complete has no response
     for (const auto& resp : responses)
       if (resp.matched()) finite = finite && std::isfinite(MetricValue(e.run, resp));
     if (!finite) continue;
@@ -782,7 +834,8 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
     if (measured.sd.count(resp.column)) s.measured_sd = measured.sd.at(resp.column);
     s.predicted = k < models.size() && models[k].ok() ? models[k].model.Predict(chosen_coded) : fit::kNaN;
     std::vector<double> values;
-    for (const auto& run : runs) values.push_back(MetricValue(run, resp));
+    for (const auto& run : runs)
+      if (run.ok) values.push_back(MetricValue(run, resp));  // a failed run has no response (failed_runs)
     const fit::MeanInterval interval = fit::ComputeMeanInterval(values, confidence);
     s.n = interval.n;
     s.mean = interval.mean;

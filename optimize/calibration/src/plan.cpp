@@ -161,6 +161,7 @@ bool CampaignPlan::IsValid(std::string* error) const {
   if (replicates < 1) return fail("replicates", replicates, "must be >= 1");
   if (max_replicates < 0) return fail("max_replicates", max_replicates, "must be >= 0");
   if (!(confidence > 0.0 && confidence < 1.0)) return fail("confidence", confidence, "must be in (0, 1)");
+  if (!(futility_power >= 0.0 && futility_power < 1.0)) return fail("futility_power", futility_power, "must be in [0, 1)");
   if (!(tolerance_percent > 0.0) || !std::isfinite(tolerance_percent)) return fail("tolerance_percent", tolerance_percent, "must be > 0");
   if (max_rounds < 1) return fail("max_rounds", max_rounds, "must be >= 1");
   if (quasi_static_reruns < 0 || quasi_static_reruns > 4)

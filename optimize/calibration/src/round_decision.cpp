@@ -61,7 +61,8 @@ RoundDecision NextRound(const RoundState& state) {
   d.undecided = !within && !outside;
   d.inside = within && !state.matched.empty();
   d.quasi_static_failed = state.quasi_static_failures > 0;
-  within = within && !d.quasi_static_failed;
+  d.pellets_failed = state.failed_pellets > 0;
+  within = within && !d.quasi_static_failed && !d.pellets_failed;
   const bool unreachable = state.search_status == optimize::SearchStatus::kUnreachable;
   // The pellets decide, not the surfaces: a point whose every matched interval lies inside its
   // band passes even when the search read the targets outside what the design reached (the

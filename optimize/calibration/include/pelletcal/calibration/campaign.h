@@ -106,6 +106,13 @@ Verdict JudgeInterval(double low_percent, double high_percent, double tolerance_
 // band is empty). Decided or undefined statistics are never futile.
 bool CannotBeCertified(const ResponseStats& stats, int cap, double confidence);
 
+// Conditional power of an undecided interval: the chance that `cap` pellets would bring it
+// inside its band if the true delta were the current one and the SD stays. The cap's mean is
+// then normal around the current mean with SD sd sqrt(cap - n) / cap (the pellets still to come),
+// and it passes where |delta| <= tolerance - h with h the cap's half width at `confidence`.
+// 1 for an interval already inside, 0 for one outside or an empty band; NaN when undefined.
+double ConditionalPower(const ResponseStats& stats, int cap, double confidence);
+
 // ---- The round decision -------------------------------------------------------------------
 
 enum class RoundOutcome {
@@ -133,6 +140,9 @@ struct RoundState {
   std::vector<ResponseStats> matched;
   // Pellets of that verdict that failed (or lack) the quasi-static check, when required.
   int quasi_static_failures = 0;
+  // Pellets of that verdict whose run did not complete (unstable, a step limit, no TPA): the
+  // model could not be simulated there, so the point cannot be verified, whatever the others say.
+  int failed_pellets = 0;
 };
 
 struct RoundDecision {
@@ -149,6 +159,8 @@ struct RoundDecision {
   bool inside = false;
   // The intervals may pass, but a pellet they rest on was not quasi-static.
   bool quasi_static_failed = false;
+  // A pellet of the verdict did not complete (RoundState::failed_pellets).
+  bool pellets_failed = false;
   // Levels of the next round (kRefine, kRecentre): centred on `chosen`, every step kept below
   // 0.9 of the room to the factor's range edges over alpha (at least half the wanted step; the
   // centre moves inwards where that is not enough) so the next design stays inside the ranges.
@@ -249,6 +261,16 @@ struct RoundResult {
   // because even the cap's pellets could not certify it (CampaignPlan::futility_stop); "" when
   // the batch ran until it decided or reached the cap.
   std::string verification_futile, confirmation_futile;
+  // When that stop was the conditional-power one (plan.futility_power): the power at the stop
+  // (the product over the matched responses); NaN when it was the interval rule or none.
+  double futile_power = fit::kNaN;
+  // Level, verification and confirmation pellets whose run did not complete (an overlap past
+  // the contact law's range, a step limit, a curve without a TPA), and the first one's message.
+  // They are left out of every mean and interval, and a round with one among the pellets of its
+  // verdict is not verified. (A design run that fails still stops the campaign: the surfaces
+  // need every design point.)
+  int failed_runs = 0;
+  std::string failed_message;
   // A round of CampaignPlan::refine = kSecant: no design runs; `models` are the first round's
   // (for the report), `search.best.x` is the secant step's point in the first round's coding.
   bool secant = false;

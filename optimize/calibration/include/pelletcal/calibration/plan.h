@@ -112,6 +112,11 @@ struct CampaignPlan {
   // it inside the band: its bound nearest zero lies beyond tolerance - the half width the
   // cap's pellets would give (at the current SD). The round then refines at once.
   bool futility_stop = true;
+  // With futility_stop, also stop when the conditional power falls below this: the chance,
+  // were the current deltas the truth, that the cap's pellets would put every matched interval
+  // inside its band (the product over the matched responses, ConditionalPower). In [0, 1);
+  // 0: off (the interval rule above only).
+  double futility_power = 0.0;
   // A round is verified only when every pellet its verdict rests on passed the quasi-static
   // criteria (core::CheckQuasiStatic, run metric "qs_pass"); failures are counted per round
   // either way.
