@@ -175,6 +175,9 @@ nlohmann::json ResultJson(const SimulateOptions& o, const SimulateInputs& in, co
   j["steps"] = r.steps;
   j["time_step_s"] = r.time_step_s;
   j["time_step_limit"] = r.time_step_limit;
+  // The largest contact overlap of the run over the mean radius: a run stops as unstable past a
+  // quarter of the smallest radius, where the Hertz law has lost its meaning.
+  j["max_overlap_ratio"] = r.max_overlap_ratio;
   j["wall_s"] = r.wall_s;
   j["particle_steps_per_s"] = r.particle_steps_per_s;
   j["curve_samples"] = r.curve.size();

@@ -125,6 +125,7 @@ void WriteSummary(hid_t group, const core::SimulationResult& r) {
   WriteAttribute(g.get(), "steps", static_cast<std::int64_t>(r.steps));
   WriteAttribute(g.get(), "time_step_s", r.time_step_s);
   WriteAttribute(g.get(), "time_step_limit", r.time_step_limit);
+  WriteAttribute(g.get(), "max_overlap_ratio", r.max_overlap_ratio);
   WriteAttribute(g.get(), "wall_s", r.wall_s);
   WriteAttribute(g.get(), "particle_steps_per_s", r.particle_steps_per_s);
 }

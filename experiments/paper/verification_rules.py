@@ -14,10 +14,12 @@ stop, and either
            1 - 0.05 / 4) and decide; a failed confirmation goes on to the next round;
   spend    the round's own pellets decide, every look at 1 - 0.05 / (4 rounds x 4 looks).
 
-The edge case fixes the first response's true delta at +5 % (the band's edge) in every round:
-every verified campaign is then a false certification.
+With `futility_power` > 0 a batch also ends when the conditional power falls below it
+(ConditionalPower in campaign.cpp). The edge case fixes the first response's true delta at +5 %
+(the band's edge) in every round: every verified campaign is then a false certification.
 
     /usr/bin/python3 experiments/paper/verification_rules.py --campaigns 1000 --seed 1
+    /usr/bin/python3 experiments/paper/verification_rules.py --replicates 60 --max-rounds 3 --rules confirm:0,spend:0
 
 Needs numpy and scipy.
 """

@@ -308,6 +308,18 @@ TEST(Campaign, EachResponseIsJudgedAgainstItsOwnTolerance) {
             Verdict::kOutside);
 }
 
+// One moisture content of Plan() with batches of 3 pellets up to 12 (4 looks), `rounds` rounds and
+// pellets that scatter by 0.1 %.
+MoistureResult SmallSequentialCampaign(VerificationRule rule, int rounds) {
+  CampaignPlan plan = Plan();
+  plan.verification = rule;
+  plan.max_rounds = rounds;
+  plan.replicates = 3;
+  plan.max_replicates = 12;
+  FakeExecutor executor(Quadratic, 0.001);
+  return RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+}
+
 TEST(Campaign, ConfirmationLooksAreBonferroniCorrected) {
   CampaignPlan plan = Plan();
   plan.replicates = 30;
@@ -325,12 +337,7 @@ TEST(Campaign, ConfirmationLooksAreBonferroniCorrected) {
   EXPECT_DOUBLE_EQ(plan.LookConfidence(true), 0.95);
 
   // A campaign whose confirmation may look 4 times reports its interval at 98.75 %.
-  CampaignPlan c = Plan();
-  c.max_rounds = 1;
-  c.replicates = 3;
-  c.max_replicates = 12;
-  FakeExecutor executor(Quadratic, 0.001);
-  const MoistureResult m = RunCampaign(c, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  const MoistureResult m = SmallSequentialCampaign(VerificationRule::kConfirm, 1);
   ASSERT_TRUE(m.verified());
   const RoundResult& r = m.Chosen();
   ASSERT_FALSE(r.confirmation_runs.empty());
@@ -357,13 +364,7 @@ TEST(Campaign, SpendingJudgesEachRoundsOwnPelletsAtItsShareAndConfirmsNothing) {
   plan.confirm_on_fresh_seeds = false;
   EXPECT_DOUBLE_EQ(plan.VerdictConfidence(), 0.95);
 
-  CampaignPlan c = Plan();
-  c.verification = VerificationRule::kSpend;
-  c.max_rounds = 2;
-  c.replicates = 3;
-  c.max_replicates = 12;
-  FakeExecutor executor(Quadratic, 0.001);
-  const MoistureResult m = RunCampaign(c, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  const MoistureResult m = SmallSequentialCampaign(VerificationRule::kSpend, 2);
   ASSERT_TRUE(m.verified());
   const RoundResult& r = m.Chosen();
   EXPECT_TRUE(r.confirmation_runs.empty());  // the verification pellets decide

@@ -650,21 +650,29 @@ TEST(TpaSimulation, FasterClearTravelKeepsTheFirstBiteAndSavesSteps) {
 // the profile clock, so crossing the gap between the strokes 8 times faster leaves springiness
 // where it is, while the delayed recovery itself adds about 30 % to it. Soft, softening grains (the
 // wet pellets' model, experiments/paper/probe14.toml) make the runs short.
-TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
+// The wet pellets' model on packing 8001: soft, high-friction grains and softening bonds with a
+// residual strength (experiments/paper/campaign_fast.toml), at the campaign's loading rate.
+SimulationConfig SoftGrainPellet(double youngs_modulus_pa, double stiffness_n_m3, double stress_pa, double radius_scale,
+                                 double hardening_ratio, double residual_ratio) {
   SimulationConfig config;
   config.pellet = SamplePelletPreset();
   config.pellet.seed = 8001;
-  config.particle.youngs_modulus_pa = 0.3e9;
+  config.particle.youngs_modulus_pa = youngs_modulus_pa;
   config.particle.friction_sliding = 0.8;
-  config.bond = ToBondParameters({7.5e9, 0.50e6, 0.882}, config.bond);
+  config.bond = ToBondParameters({stiffness_n_m3, stress_pa, radius_scale}, config.bond);
   config.bond.yield_ratio = 0.3;
-  config.bond.hardening_ratio = -0.276;
-  config.bond.residual_ratio = 0.07;
+  config.bond.hardening_ratio = hardening_ratio;
+  config.bond.residual_ratio = residual_ratio;
   config.tpa.plate_speed_m_s = 6.25e-3;
   config.numerics.mass_scaling = 100.0;
   config.numerics.gravity_m_s2 = 9.81;
   config.analysis.averaging_window_s = 6.4e-3;
   config.tpa.clear_speed_factor = 8.0;
+  return config;
+}
+
+TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
+  SimulationConfig config = SoftGrainPellet(0.3e9, 7.5e9, 0.50e6, 0.882, -0.276, 0.07);
   const SimulationResult plain = RunTpaSimulation(config);
   config.bond.creep_ratio = 10.0;
   config.bond.creep_time_s = 1.0;  // instrument seconds, its stroke's length: the recovery is
@@ -690,20 +698,7 @@ TEST(TpaSimulation, CreepingBondsRecoverOnTheProtocolClock) {
 // set by a grain's rotation against its bonds, beta = 4 keeps the quasi-static first bite (its
 // hardness to 0.5 %, its work to 2 %) in about 0.55 x the steps (docs/dem.md).
 TEST(TpaSimulation, ScaledRotationalInertiaKeepsTheQuasiStaticFirstBiteInFewerSteps) {
-  SimulationConfig config;
-  config.pellet = SamplePelletPreset();
-  config.pellet.seed = 8001;
-  config.particle.youngs_modulus_pa = 0.85e9;
-  config.particle.friction_sliding = 0.8;
-  config.bond = ToBondParameters({2.1e10, 1.18e6, 0.883}, config.bond);
-  config.bond.yield_ratio = 0.3;
-  config.bond.hardening_ratio = -0.344;
-  config.bond.residual_ratio = 0.034;
-  config.tpa.plate_speed_m_s = 6.25e-3;
-  config.numerics.mass_scaling = 100.0;
-  config.numerics.gravity_m_s2 = 9.81;
-  config.analysis.averaging_window_s = 6.4e-3;
-  config.tpa.clear_speed_factor = 8.0;
+  SimulationConfig config = SoftGrainPellet(0.85e9, 2.1e10, 1.18e6, 0.883, -0.344, 0.034);
   const SimulationResult plain = RunTpaSimulation(config);
   config.numerics.rotational_inertia_scaling = 4.0;
   const SimulationResult heavy = RunTpaSimulation(config);
