@@ -355,6 +355,8 @@ std::string OutcomeText(const RoundResult& round, const calibration::CampaignPla
     case RoundOutcome::kUnreachable:
       return WhyNotVerified(round) + delta + "; the target lies outside what the design reached and no rounds are left";
     case RoundOutcome::kStop:
+      if (round.round < plan.max_rounds)  // the secant had no delta to step on
+        return WhyNotVerified(round) + delta + "; no matched response is defined on its pellets, so there is no step to take";
       return WhyNotVerified(round) + delta + " and no rounds are left";
   }
   return "";
@@ -381,7 +383,8 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
                         {"requested_packing", PackingSummaryJson(level.requested)},
                         {"achieved_packing", PackingSummaryJson(level.achieved)},
                         {"quasi_static_reruns", level.quasi_static_reruns},
-                        {"quasi_static_failures", level.quasi_static_failures}};
+                        {"quasi_static_failures", level.quasi_static_failures},
+                        {"failed_runs", level.failed_runs}};
     nlohmann::json responses = nlohmann::json::object();
     for (std::size_t k = 0; k < plan.responses.size() && k < level.responses.size(); ++k) {
       const calibration::ResponseStats& s = level.responses[k];

@@ -107,7 +107,7 @@ class FakeExecutor : public RunExecutor {
       rec.metrics_si["qs_pass"] = quasi_static && run.config.tpa.plate_speed_m_s <= quasi_static_speed ? 1.0 : 0.0;
       if (failing_keys.count(run.key.substr(0, run.key.find("-slow")))) {
         // A run that did not complete (as the engine reports an overlap past the contact law's
-        // range): no metrics, and its slower repeats fail the same way.
+        // range): no metrics. (Failed runs are not repeated slower; a "-slow" key fails the same.)
         rec.ok = false;
         rec.message = "unstable: overlap 0.25 R_min";
         for (auto& [name, value] : rec.metrics_si) value = std::numeric_limits<double>::quiet_NaN();
@@ -409,7 +409,7 @@ TEST(Campaign, SpendingKeepsFalseCertificationsAcrossRoundsWithinTheStatedConfid
   const double spend = false_rate(VerificationRule::kSpend, false, kCampaigns);
   const double plain = false_rate(VerificationRule::kConfirm, false, kCampaigns);
   // 2.5 % plus three binomial standard errors of 300 campaigns.
-  EXPECT_LE(spend, 0.025 + 3.0 * std::sqrt(0.025 * 0.975 / kCampaigns)) << "spend " << spend << ", plain " << plain;
+  EXPECT_LE(spend, 0.025) << "spend " << spend << ", plain " << plain;  // measured 0.33 %
   EXPECT_GT(plain, 0.025 + 3.0 * std::sqrt(0.025 * 0.975 / kCampaigns)) << "spend " << spend << ", plain " << plain;
 }
 
@@ -495,6 +495,16 @@ TEST(Campaign, APelletThatDoesNotCompleteBlocksItsRoundButNotTheCampaign) {
   EXPECT_TRUE(std::isfinite(first.verification[0].mean));
   EXPECT_TRUE(m.verified());  // round 2's pellets all completed
   EXPECT_EQ(m.Chosen().round, 2);
+
+  // No pellet of round 1 completes: there is no delta for a secant step, so the content ends
+  // there, not verified (and no NaN point is ever simulated).
+  FakeExecutor none(Quadratic);
+  none.failing_keys = {"m10-r1-verify-1", "m10-r1-verify-2", "m10-r1-verify-3"};
+  const MoistureResult n = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, none).results[0];
+  ASSERT_EQ(n.rounds.size(), 1u);
+  EXPECT_FALSE(n.verified());
+  EXPECT_EQ(n.rounds[0].decision.outcome, RoundOutcome::kStop);
+  EXPECT_EQ(n.rounds[0].failed_runs, 3);
 }
 
 TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {

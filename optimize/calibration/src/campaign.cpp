@@ -286,9 +286,14 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     const double confidence = plan.LookConfidence(kind == 2);
     *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, confidence,
                                    plan.tolerance_percent);
-    bool decided = true;
-    for (const ResponseStats& r : Matched(*stats, plan)) decided = decided && r.verdict != Verdict::kUndecided;
-    if (decided || static_cast<int>(runs->size()) >= cap) return;
+    bool decided = true, outside = false;
+    for (const ResponseStats& r : Matched(*stats, plan)) {
+      decided = decided && r.verdict != Verdict::kUndecided;
+      outside = outside || r.verdict == Verdict::kOutside;
+    }
+    // One interval wholly outside its band, or one pellet that did not complete, and the point
+    // cannot pass whatever more pellets show: the round moves on with what it has.
+    if (decided || outside || FailedPellets(*runs) > 0 || static_cast<int>(runs->size()) >= cap) return;
     if (plan.futility_stop) {
       for (std::size_t k = 0; k < plan.responses.size(); ++k)
         if (plan.responses[k].matched() && CannotBeCertified((*stats)[k], cap, confidence)) {
@@ -562,13 +567,19 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     // first round's surfaces, corrected from the second round on by the change the means show.
     if (plan.refine == RefineMethod::kSecant) {
       const PointDeltas here = DeltasAt(rr, plan, target);
-      if (round == 1) {
-        jacobian = SurfaceJacobian(rr.models, plan, target, rr.search.best.x);
+      if (!here.e.allFinite()) {
+        // No pellet of the round completed (or a matched response is undefined on all of them):
+        // there is no delta to step on, so the moisture content ends here, not verified.
+        if (rr.decision.continues()) rr.decision.outcome = RoundOutcome::kStop;
       } else {
-        const Eigen::VectorXd se = (here.se.array().square() + last_deltas.se.array().square()).sqrt();
-        jacobian = BroydenUpdate(jacobian, rr.search.best.x - mr.rounds.back().search.best.x, here.e - last_deltas.e, se);
+        if (round == 1) {
+          jacobian = SurfaceJacobian(rr.models, plan, target, rr.search.best.x);
+        } else {
+          const Eigen::VectorXd se = (here.se.array().square() + last_deltas.se.array().square()).sqrt();
+          jacobian = BroydenUpdate(jacobian, rr.search.best.x - mr.rounds.back().search.best.x, here.e - last_deltas.e, se);
+        }
+        last_deltas = here;
       }
-      last_deltas = here;
     }
     mr.runs += static_cast<int>(rr.design_runs.size() + rr.level_runs.size() + rr.verification_runs.size() +
                                 rr.confirmation_runs.size());

@@ -26,9 +26,11 @@ double Mean(const std::vector<RunRecord>& runs, const char* metric) {
   return n > 0 ? sum / n : fit::kNaN;
 }
 
+// A run that did not complete has no response (ResolutionLevel::failed_runs).
 std::vector<double> Values(const std::vector<RunRecord>& runs, const ResponseMapping& response) {
   std::vector<double> v;
-  for (const RunRecord& run : runs) v.push_back(MetricValue(run, response));
+  for (const RunRecord& run : runs)
+    if (run.ok) v.push_back(MetricValue(run, response));
   return v;
 }
 
@@ -112,7 +114,7 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     out.runs = RunQuasiStatic(plan, executor, std::move(batch), &out.quasi_static_reruns);
     out.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(out.runs) : 0;
     for (const RunRecord& run : out.runs)
-      if (!run.ok) throw std::runtime_error("resolution check: run " + run.key + " failed: " + run.message);
+      if (!run.ok && out.failed_runs++ == 0) out.failed_message = run.key + ": " + run.message;
     out.achieved = SummarizePackings(out.runs);
     out.responses = SummarizeVerification(out.runs, plan.responses, measured, {}, Eigen::VectorXd(), plan.confidence,
                                           plan.tolerance_percent);

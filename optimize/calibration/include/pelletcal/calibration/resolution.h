@@ -7,6 +7,7 @@
 // check states by how much they move, with an interval, for every response.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "pelletcal/calibration/campaign.h"
@@ -31,7 +32,11 @@ struct ResolutionLevel {
   PackingSummary achieved;               // what they reached
   std::vector<RunRecord> runs;           // after the plan's quasi-static repeats
   int quasi_static_reruns = 0;           // runs repeated at a lower plate speed
-  int quasi_static_failures = 0;         // runs that still fail (or lack) the check
+  int quasi_static_failures = 0;         // completed runs that still fail (or lack) the check
+  // Runs that did not complete (finer grains crushed past the Hertz law's range, a step limit):
+  // counted, and left out of the statistics and shifts; the first one's message.
+  int failed_runs = 0;
+  std::string failed_message;
   // Per response (plan order): the statistics against the measured value, and the shift of the
   // mean against the calibration resolution's, (mean - base) / base * 100, with its Welch
   // interval at the plan's confidence.
