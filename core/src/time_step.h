@@ -40,9 +40,11 @@ struct TimeStepLimits {
   std::string_view SmallestName() const;
 };
 
+// rotational_inertia_scale: the beta the particles' moments of inertia were built with
+// (numerics.rotational_inertia_scaling); no default, so that no caller can leave it out.
 TimeStepLimits EstimateTimeStepLimits(const ParticleArrays& p, const Material& particle,
                                       const HertzMindlinParams& pair,
                                       const HertzMindlinParams& plate, const BondArrays& bonds,
-                                      const BondLaw& law, double rotational_inertia_scale = 1.0);
+                                      const BondLaw& law, double rotational_inertia_scale);
 
 }  // namespace pelletcal::core::dem

@@ -72,7 +72,8 @@ Block MakeBlock(int count, std::uint64_t seed) {
       for (int ix = 0; ix < side; ++ix) {
         const double a = 2.02 * r;
         const dem::Vec3 x{a * ix + jitter(rng), a * iy + jitter(rng), r + a * iz + std::abs(jitter(rng))};
-        p.SetSphere(k++, x, r, config.particle.density_kg_m3, config.numerics.mass_scaling);
+        p.SetSphere(k++, x, r, config.particle.density_kg_m3, config.numerics.mass_scaling,
+                    config.numerics.rotational_inertia_scaling);
       }
     }
   }
@@ -82,7 +83,7 @@ Block MakeBlock(int count, std::uint64_t seed) {
   b.world->CreateBonds(1.05);
   const dem::TimeStepLimits limits =
       dem::EstimateTimeStepLimits(b.world->particles(), config.particle, params.pair, params.plate,
-                                  b.world->bonds(), params.bond);
+                                  b.world->bonds(), params.bond, config.numerics.rotational_inertia_scaling);
   params.time_step_s = config.numerics.safety_factor * limits.Smallest();
   // Rebuild the world with its time step (the parameters are fixed at construction).
   dem::BondArrays bonds = b.world->bonds();

@@ -819,7 +819,7 @@ TEST(Bond, CantileverMatchesBeamTheory) {
   world.CreateBonds(1.05);
   ASSERT_EQ(world.bonds().size(), n - 1);
   const dem::TimeStepLimits limits = dem::EstimateTimeStepLimits(
-      world.particles(), Feed(), params.pair, params.plate, world.bonds(), law);
+      world.particles(), Feed(), params.pair, params.plate, world.bonds(), law, 1.0);
   params.time_step_s = 0.2 * limits.bond_s;  // no contacts: only the bond springs matter
   dem::DemWorld chain(world.particles(), params);
   chain.CreateBonds(1.05);
