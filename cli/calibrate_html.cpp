@@ -268,15 +268,7 @@ std::string ParameterTable(const CampaignResult& result, const calibration::Camp
 
 // One row per moisture content and response, matched or reported only, with the signed delta.
 std::string ResponseTable(const CampaignResult& result, const CampaignPlan& plan) {
-  const double verdict_confidence = plan.VerdictConfidence();
-  const std::string ci =
-      plan.verification == calibration::VerificationRule::kSpend
-          ? FormatNumber(100 * verdict_confidence, 4) + " % interval (" + FormatNumber(100 * plan.confidence) +
-                " % over all rounds and looks)"
-          : FormatNumber(100 * plan.confidence) + " % interval" +
-                (verdict_confidence != plan.confidence
-                     ? " (confirmation: " + FormatNumber(100 * verdict_confidence, 4) + " %)"
-                     : std::string());
+  const std::string ci = VerdictIntervalText(plan);
   const std::vector<std::string> header{"moisture (%)", "response", "what it is", "matched", "measured",
                                         "surface prediction", "simulated mean \u00b1 SD", "pellets",
                                         "\u03b4 (%) [" + ci + "]", "verdict"};

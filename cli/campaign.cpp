@@ -319,7 +319,7 @@ std::string WhyNotVerified(const RoundResult& round) {
   const bool confirmed = !round.confirmation_runs.empty();
   if (round.decision.pellets_failed)
     return std::string(confirmed ? "verification passed, " : "") +
-           "pellets of the verdict did not complete (" + round.failed_message + ")";
+           "pellets of the verdict did not complete (" + round.FailedPellets().first + ")";
   if (round.decision.quasi_static_failed)
     return confirmed ? "verification passed, pellets of the confirmation failed the quasi-static check"
                      : "pellets of the verdict failed the quasi-static check";
@@ -384,7 +384,7 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
                         {"achieved_packing", PackingSummaryJson(level.achieved)},
                         {"quasi_static_reruns", level.quasi_static_reruns},
                         {"quasi_static_failures", level.quasi_static_failures},
-                        {"failed_runs", level.failed_runs}};
+                        {"failed_runs", level.Failed().count}};
     nlohmann::json responses = nlohmann::json::object();
     for (std::size_t k = 0; k < plan.responses.size() && k < level.responses.size(); ++k) {
       const calibration::ResponseStats& s = level.responses[k];
@@ -498,10 +498,10 @@ std::string DecisionText(const RoundResult& round, const calibration::CampaignPl
   };
   futile(round.verification_futile, "verification", round.verification_runs.size());
   futile(round.confirmation_futile, "confirmation", round.confirmation_runs.size());
-  if (round.failed_runs > 0)
-    text += "; " + std::to_string(round.failed_runs) + " pellet" + (round.failed_runs == 1 ? "" : "s") +
-            " did not complete and " + (round.failed_runs == 1 ? "is" : "are") + " left out of the means (first: " +
-            round.failed_message + ")";
+  if (const calibration::FailedRuns failed = round.FailedPellets(); failed.count > 0)
+    text += "; " + std::to_string(failed.count) + " pellet" + (failed.count == 1 ? "" : "s") +
+            " did not complete and " + (failed.count == 1 ? "is" : "are") + " left out of the means (first: " +
+            failed.first + ")";
   if (round.quasi_static_reruns > 0)
     text += "; " + std::to_string(round.quasi_static_reruns) +
             " runs failed the quasi-static check and were repeated on the same packing at a lower plate speed";
@@ -529,7 +529,7 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
     }
     case calibration::MoistureStatus::kNotVerified:
       if (m.Chosen().decision.pellets_failed)
-        return "pellets of the best round did not complete (" + m.Chosen().failed_message +
+        return "pellets of the best round did not complete (" + m.Chosen().FailedPellets().first +
                "): the model leaves its range there; reported, not confirmed";
       if (m.Chosen().decision.quasi_static_failed)
         return "the best round's pellets failed the quasi-static check (docs/dem.md): slow the plate or lower "
@@ -546,6 +546,15 @@ std::string ToleranceText(const calibration::CampaignPlan& plan) {
     if (r.matched() && r.Tolerance(plan.tolerance_percent) != plan.tolerance_percent)
       own += (own.empty() ? "" : ", ") + r.column + " " + FormatNumber(r.Tolerance(plan.tolerance_percent)) + " %";
   return FormatNumber(plan.tolerance_percent) + " %" + (own.empty() ? "" : " (" + own + ")");
+}
+
+std::string VerdictIntervalText(const calibration::CampaignPlan& plan) {
+  const double verdict = plan.VerdictConfidence();
+  if (plan.verification == calibration::VerificationRule::kSpend)
+    return FormatNumber(100 * verdict, 4) + " % interval; " + FormatNumber(100 * plan.confidence) +
+           " % over all rounds and looks";
+  return FormatNumber(100 * plan.confidence) + " % interval" +
+         (verdict != plan.confidence ? "; confirmed at " + FormatNumber(100 * verdict, 4) + " %" : std::string());
 }
 
 namespace {
@@ -631,7 +640,7 @@ nlohmann::json MoistureResultToJson(const MoistureResult& m, const calibration::
                                                     {"verification", calibration::CountQuasiStaticFailures(r.verification_runs)},
                                                     {"confirmation", calibration::CountQuasiStaticFailures(r.confirmation_runs)}}},
                          {"quasi_static_reruns", r.quasi_static_reruns},
-                         {"failed_pellets", r.failed_runs},
+                         {"failed_pellets", r.FailedPellets().count},
                          {"common_packings", r.common_packings},
                          {"packing_blocks", PackingBlocksJson(r, plan)},
                          {"packing", PackingJson(r)},

@@ -51,6 +51,10 @@ std::string MoistureMessage(const calibration::MoistureResult& m, const calibrat
 // The verification band in words: "5 %", or "5 % (elasticity_mm 30 %, tackiness_N 30 %)" when
 // matched responses carry their own tolerance_percent.
 std::string ToleranceText(const calibration::CampaignPlan& plan);
+// The confidence of the delta intervals in words, for a table header: "95 % interval";
+// "95 % interval; confirmed at 98.75 %" when confirmations are Bonferroni-corrected; with the
+// spending rule "99.69 % interval; 95 % over all rounds and looks".
+std::string VerdictIntervalText(const calibration::CampaignPlan& plan);
 
 // JSON document of one moisture content's decisions (stored in the archive and printed).
 nlohmann::json MoistureResultToJson(const calibration::MoistureResult& m, const calibration::CampaignPlan& plan,

@@ -131,17 +131,9 @@ std::string TerminalTable(const CampaignResult& result, const CampaignPlan& plan
   out << AlignedColumns(header, rows) << "\n";
   // Confirmed rows rest on fresh pellets whose looks are Bonferroni-corrected; with the spending
   // rule every row's interval is at its round's and look's share.
-  const double verdict_confidence = plan.VerdictConfidence();
-  const bool spend = plan.verification == calibration::VerificationRule::kSpend;
   const std::vector<std::string> response_header{
       "moisture %", "response", "matched", "measured", "simulated (mean +- SD, pellets)",
-      "delta % [" +
-          (spend ? FormatNumber(100 * verdict_confidence, 4) + " % CI; " + FormatNumber(100 * plan.confidence) +
-                       " % over all rounds and looks"
-                 : FormatNumber(100 * plan.confidence) + " % CI" +
-                       (verdict_confidence != plan.confidence ? "; confirmed " + FormatNumber(100 * verdict_confidence, 4) + " %"
-                                                              : std::string())) +
-          "]",
+      "delta % [" + VerdictIntervalText(plan) + "]",
       "verdict"};
   std::vector<std::vector<std::string>> response_rows;
   for (const auto& m : result.results) {

@@ -489,8 +489,8 @@ TEST(Campaign, APelletThatDoesNotCompleteBlocksItsRoundButNotTheCampaign) {
   EXPECT_FALSE(first.verified());
   EXPECT_TRUE(first.decision.pellets_failed);
   EXPECT_TRUE(first.decision.inside);  // the other pellets' intervals were inside
-  EXPECT_EQ(first.failed_runs, 1);
-  EXPECT_NE(first.failed_message.find("m10-r1-verify-2"), std::string::npos);
+  EXPECT_EQ(first.FailedPellets().count, 1);
+  EXPECT_NE(first.FailedPellets().first.find("m10-r1-verify-2"), std::string::npos);
   EXPECT_EQ(first.verification[0].n, static_cast<int>(first.verification_runs.size()) - 1);
   EXPECT_TRUE(std::isfinite(first.verification[0].mean));
   EXPECT_TRUE(m.verified());  // round 2's pellets all completed
@@ -504,7 +504,7 @@ TEST(Campaign, APelletThatDoesNotCompleteBlocksItsRoundButNotTheCampaign) {
   ASSERT_EQ(n.rounds.size(), 1u);
   EXPECT_FALSE(n.verified());
   EXPECT_EQ(n.rounds[0].decision.outcome, RoundOutcome::kStop);
-  EXPECT_EQ(n.rounds[0].failed_runs, 3);
+  EXPECT_EQ(n.rounds[0].FailedPellets().count, 3);
 }
 
 TEST(Campaign, PelletsThatAreNotQuasiStaticCannotVerify) {

@@ -110,20 +110,6 @@ void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
       throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
 }
 
-// Pellets (level, verification, confirmation) whose run did not complete are kept, counted and
-// left out of the statistics (RoundResult::failed_runs).
-void CountFailedPellets(const std::vector<RunRecord>& runs, RoundResult& rr) {
-  for (const auto& run : runs) {
-    if (run.ok) continue;
-    if (rr.failed_runs++ == 0) rr.failed_message = run.key + ": " + run.message;
-  }
-}
-
-int FailedPellets(const std::vector<RunRecord>& runs) {
-  int failed = 0;
-  for (const auto& run : runs) failed += run.ok ? 0 : 1;
-  return failed;
-}
 
 // Adds `shift` to the fitted surface's intercept (the surface the search and the predictions
 // use, and its coefficient row); the ANOVA, fitted values and residuals stay those of the fit.
@@ -281,7 +267,6 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     if (batch.empty()) return;
     if (kind != 1 || !runs->empty()) executor.ExpectRuns(static_cast<int>(batch.size()));
     std::vector<RunRecord> done = RunQuasiStatic(plan, executor, std::move(batch), &rr.quasi_static_reruns);
-    CountFailedPellets(done, rr);
     runs->insert(runs->end(), done.begin(), done.end());
     const double confidence = plan.LookConfidence(kind == 2);
     *stats = SummarizeVerification(*runs, plan.responses, target, rr.models, rr.search.best.x, confidence,
@@ -293,7 +278,7 @@ void VerifySequentially(const CampaignPlan& plan, const MeasuredRow& target, Rou
     }
     // One interval wholly outside its band, or one pellet that did not complete, and the point
     // cannot pass whatever more pellets show: the round moves on with what it has.
-    if (decided || outside || FailedPellets(*runs) > 0 || static_cast<int>(runs->size()) >= cap) return;
+    if (decided || outside || SummarizeFailedRuns(*runs).count > 0 || static_cast<int>(runs->size()) >= cap) return;
     if (plan.futility_stop) {
       for (std::size_t k = 0; k < plan.responses.size(); ++k)
         if (plan.responses[k].matched() && CannotBeCertified((*stats)[k], cap, confidence)) {
@@ -501,7 +486,6 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
                                         RunSeed(plan.seed, moisture, round, kLevelPelletSeedKind, i)));
         if (round > 1) executor.ExpectRuns(plan.level_pellets);
         rr.level_runs = RunQuasiStatic(plan, executor, std::move(level_batch), &rr.quasi_static_reruns);
-        CountFailedPellets(rr.level_runs, rr);
         centre_runs = rr.level_runs;
         for (const RunRecord& run : rr.level_runs) earlier.push_back({centre, run});
       }
@@ -542,7 +526,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
     }
     state.matched = Matched(rr.responses, plan);
     state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.verification_runs) : 0;
-    state.failed_pellets = FailedPellets(rr.verification_runs);
+    state.failed_pellets = SummarizeFailedRuns(rr.verification_runs).count;
     rr.decision = NextRound(state);
     // 7. A pass is confirmed on fresh pellets, which decide alone: the verification pellets
     // helped choose this round among several tries, so their interval is optimistic.
@@ -554,7 +538,7 @@ MoistureResult CalibrateMoisture(const CampaignPlan& plan, const MeasuredRow& ta
       rr.responses = rr.confirmation;
       state.matched = Matched(rr.responses, plan);
       state.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(rr.confirmation_runs) : 0;
-      state.failed_pellets = FailedPellets(rr.confirmation_runs);
+      state.failed_pellets = SummarizeFailedRuns(rr.confirmation_runs).count;
       rr.decision = NextRound(state);
     }
     if (rr.decision.largest_band_fraction < best_score) {
@@ -641,9 +625,32 @@ std::vector<RunRecord> RoundResult::PelletsAtPoint() const {
   return pellets;
 }
 
+namespace {
+void AddFailedRuns(const std::vector<RunRecord>& runs, FailedRuns& failed) {
+  for (const RunRecord& run : runs) {
+    if (run.ok) continue;
+    if (failed.count++ == 0) failed.first = run.key + ": " + run.message;
+  }
+}
+}  // namespace
+
+FailedRuns SummarizeFailedRuns(const std::vector<RunRecord>& runs) {
+  FailedRuns failed;
+  AddFailedRuns(runs, failed);
+  return failed;
+}
+
+FailedRuns RoundResult::FailedPellets() const {
+  FailedRuns failed;  // in the order they ran: level pellets first
+  AddFailedRuns(level_runs, failed);
+  AddFailedRuns(verification_runs, failed);
+  AddFailedRuns(confirmation_runs, failed);
+  return failed;
+}
+
 int CountQuasiStaticFailures(const std::vector<RunRecord>& runs) {
   int failures = 0;
-  for (const RunRecord& run : runs) failures += run.ok && !PassedQuasiStatic(run);  // failed runs: FailedPellets
+  for (const RunRecord& run : runs) failures += run.ok && !PassedQuasiStatic(run);  // failed runs: FailedRuns
   return failures;
 }
 
@@ -846,7 +853,7 @@ std::vector<ResponseStats> SummarizeVerification(const std::vector<RunRecord>& r
     s.predicted = k < models.size() && models[k].ok() ? models[k].model.Predict(chosen_coded) : fit::kNaN;
     std::vector<double> values;
     for (const auto& run : runs)
-      if (run.ok) values.push_back(MetricValue(run, resp));  // a failed run has no response (failed_runs)
+      if (run.ok) values.push_back(MetricValue(run, resp));  // a failed run has no response (FailedRuns)
     const fit::MeanInterval interval = fit::ComputeMeanInterval(values, confidence);
     s.n = interval.n;
     s.mean = interval.mean;

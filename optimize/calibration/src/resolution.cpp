@@ -26,7 +26,7 @@ double Mean(const std::vector<RunRecord>& runs, const char* metric) {
   return n > 0 ? sum / n : fit::kNaN;
 }
 
-// A run that did not complete has no response (ResolutionLevel::failed_runs).
+// A run that did not complete has no response (ResolutionLevel::Failed).
 std::vector<double> Values(const std::vector<RunRecord>& runs, const ResponseMapping& response) {
   std::vector<double> v;
   for (const RunRecord& run : runs)
@@ -113,8 +113,6 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     // The same quasi-static rules as the campaign's runs: a finer pellet is not exempt.
     out.runs = RunQuasiStatic(plan, executor, std::move(batch), &out.quasi_static_reruns);
     out.quasi_static_failures = plan.require_quasi_static ? CountQuasiStaticFailures(out.runs) : 0;
-    for (const RunRecord& run : out.runs)
-      if (!run.ok && out.failed_runs++ == 0) out.failed_message = run.key + ": " + run.message;
     out.achieved = SummarizePackings(out.runs);
     out.responses = SummarizeVerification(out.runs, plan.responses, measured, {}, Eigen::VectorXd(), plan.confidence,
                                           plan.tolerance_percent);

@@ -43,6 +43,14 @@ struct RunRecord {
   bool resumed = false;                      // read back instead of simulated
 };
 
+// Runs that did not complete (an overlap past the contact law's range, a step limit, a curve
+// without a TPA): how many, and the first one's "key: message" ("" when none).
+struct FailedRuns {
+  int count = 0;
+  std::string first;
+};
+FailedRuns SummarizeFailedRuns(const std::vector<RunRecord>& runs);
+
 // A simulation the campaign asks for.
 struct PlannedRun {
   std::string key;                 // unique in the campaign and stable across reruns
@@ -264,13 +272,6 @@ struct RoundResult {
   // When that stop was the conditional-power one (plan.futility_power): the power at the stop
   // (the product over the matched responses); NaN when it was the interval rule or none.
   double futile_power = fit::kNaN;
-  // Level, verification and confirmation pellets whose run did not complete (an overlap past
-  // the contact law's range, a step limit, a curve without a TPA), and the first one's message.
-  // They are left out of every mean and interval, and a round with one among the pellets of its
-  // verdict is not verified. (A design run that fails still stops the campaign: the surfaces
-  // need every design point.)
-  int failed_runs = 0;
-  std::string failed_message;
   // A round of CampaignPlan::refine = kSecant: no design runs; `models` are the first round's
   // (for the report), `search.best.x` is the secant step's point in the first round's coding.
   bool secant = false;
@@ -283,6 +284,11 @@ struct RoundResult {
   bool verified() const { return decision.outcome == RoundOutcome::kVerified; }
   // Every pellet simulated at the chosen point: the verification pellets, then the confirmation's.
   std::vector<RunRecord> PelletsAtPoint() const;
+  // Level, verification and confirmation pellets whose run did not complete. They are left out
+  // of every mean and interval, and a round with one among the pellets of its verdict is not
+  // verified. (A design run that fails still stops the campaign: the surfaces need every
+  // design point.)
+  FailedRuns FailedPellets() const;
 };
 
 enum class MoistureStatus { kVerified, kNotVerified, kUndecided, kUnreachable };

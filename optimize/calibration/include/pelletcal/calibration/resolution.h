@@ -33,10 +33,9 @@ struct ResolutionLevel {
   std::vector<RunRecord> runs;           // after the plan's quasi-static repeats
   int quasi_static_reruns = 0;           // runs repeated at a lower plate speed
   int quasi_static_failures = 0;         // completed runs that still fail (or lack) the check
-  // Runs that did not complete (finer grains crushed past the Hertz law's range, a step limit):
-  // counted, and left out of the statistics and shifts; the first one's message.
-  int failed_runs = 0;
-  std::string failed_message;
+  // Runs that did not complete (finer grains crushed past the Hertz law's range, a step limit)
+  // are left out of the statistics and shifts.
+  FailedRuns Failed() const { return SummarizeFailedRuns(runs); }
   // Per response (plan order): the statistics against the measured value, and the shift of the
   // mean against the calibration resolution's, (mean - base) / base * 100, with its Welch
   // interval at the plan's confidence.
