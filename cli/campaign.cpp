@@ -375,10 +375,12 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
   nlohmann::json j = {{"moisture_pct", check.moisture_pct},
                       {"base_particle_radius_m", check.base_particle_radius_m},
                       {"base_packing", PackingSummaryJson(check.base)},
+                      {"stiffness_transfer", calibration::StiffnessTransferName(check.stiffness_transfer)},
                       {"confidence", plan.confidence}};
   j["levels"] = nlohmann::json::array();
   for (const calibration::ResolutionLevel& level : check.levels) {
     nlohmann::json l = {{"particle_radius_m", level.particle_radius_m},
+                        {"bond_stiffness_scale", level.stiffness_scale},
                         {"pellets", level.runs.size()},
                         {"requested_packing", PackingSummaryJson(level.requested)},
                         {"achieved_packing", PackingSummaryJson(level.achieved)},
@@ -406,10 +408,16 @@ std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const
   std::string text = "resolution check, moisture " + std::to_string(check.moisture_pct) + " % (calibrated with " +
                      FormatNumber(check.base_particle_radius_m * 1e3, 3) + " mm spheres, solid fraction " +
                      FormatNumber(check.base.solid_fraction, 3) + ", " + FormatNumber(check.base.bonds_per_particle, 3) +
-                     " bonds per sphere):\n";
+                     " bonds per sphere; bond stiffness " +
+                     (check.stiffness_transfer == calibration::StiffnessTransfer::kModulus
+                          ? "times R0/R, the bond modulus held"
+                          : "as calibrated") +
+                     "):\n";
   for (const calibration::ResolutionLevel& level : check.levels) {
     text += "  " + FormatNumber(level.particle_radius_m * 1e3, 3) + " mm (" + std::to_string(level.runs.size()) +
-            " pellets, solid fraction " + FormatNumber(level.achieved.solid_fraction, 3) + ", " +
+            " pellets, " +
+            (level.stiffness_scale != 1.0 ? "k_n x " + FormatNumber(level.stiffness_scale, 4) + ", " : std::string()) +
+            "solid fraction " + FormatNumber(level.achieved.solid_fraction, 3) + ", " +
             FormatNumber(level.achieved.bonds_per_particle, 3) + " bonds per sphere, " +
             std::to_string(level.quasi_static_reruns) + " repeated slower, " +
             std::to_string(level.quasi_static_failures) + " not quasi-static):";

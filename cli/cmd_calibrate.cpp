@@ -32,6 +32,7 @@ struct CalibrateOptions {
   std::vector<double> resolution_mm;  // --resolution-check radii (mm)
   std::vector<std::string> measured_curves;  // --measured-curve M=FILE
   int resolution_pellets = 0;         // --resolution-pellets (0: the campaign's replicates)
+  std::string resolution_transfer;    // --resolution-transfer ("": fixed)
   int jobs = 1;
   Format format = Format::kTable;
   std::string command_line;
@@ -319,6 +320,16 @@ int RunCalibrate(const CalibrateOptions& o) {
     throw UserError("--resolution-pellets " + std::to_string(o.resolution_pellets) +
                     " must be in 0..1000 (0: the campaign's replicates)");
   options.resolution.pellets = o.resolution_pellets;
+  if (!o.resolution_transfer.empty()) {
+    if (o.resolution_mm.empty())
+      throw UserError("--resolution-transfer " + o.resolution_transfer +
+                      " needs --resolution-check (the finer radii to carry the stiffness to)");
+    try {
+      options.resolution.stiffness = calibration::ParseStiffnessTransfer(o.resolution_transfer);
+    } catch (const calibration::PlanError& e) {
+      throw UserError(std::string("--resolution-transfer: ") + e.what());
+    }
+  }
 
   const CampaignRun run = RunCampaignFromCli(config, measured, options);
   const CampaignResult& result = run.result;
@@ -471,6 +482,9 @@ void AddCalibrateCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--resolution-pellets", o->resolution_pellets,
                   "Pellets per finer radius of --resolution-check (default: the campaign's replicates)");
+  cmd->add_option("--resolution-transfer", o->resolution_transfer,
+                  "How --resolution-check carries the bond stiffness to finer spheres: fixed (k_n, k_t as calibrated; "
+                  "default) or modulus (times R0/R, holding the bond modulus k_n (R_i + R_j))");
   cmd->add_option("--measured-curve", o->measured_curves,
                   "MOISTURE=FILE[,test=N][,invert]: a measured TPA curve (any file `tpa` reads; test N of a multi-test "
                   "file, displacement inverted) to compare with the mean first downstroke of that moisture content's "

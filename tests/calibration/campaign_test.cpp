@@ -52,7 +52,11 @@ class FakeExecutor : public RunExecutor {
     std::vector<RunRecord> records;
     for (const PlannedRun& run : runs) {
       const auto& bond = run.config.bond;
-      EXPECT_EQ(bond.normal_stiffness_n_m3, run.factors[0]);
+      stiffness_of[run.key] = {bond.normal_stiffness_n_m3, bond.shear_stiffness_n_m3};
+      // A resolution check may carry the stiffness to its finer spheres (StiffnessTransfer).
+      if (run.key.find("-resolution-") == std::string::npos) {
+        EXPECT_EQ(bond.normal_stiffness_n_m3, run.factors[0]);
+      }
       EXPECT_EQ(bond.critical_normal_stress_pa, run.factors[1]);
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
       EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
@@ -123,6 +127,7 @@ class FakeExecutor : public RunExecutor {
   std::set<std::uint64_t> seeds;
   std::map<std::string, std::uint64_t> seed_of;  // packing seed of every run, by key
   std::map<std::string, FactorValues> factors_of;  // actual factor values of every run, by key
+  std::map<std::string, std::array<double, 2>> stiffness_of;  // k_n, k_t simulated, N/m^3, by key
   // Responses of a sub-model setting (a fourth factor), applied after the bond model.
   std::function<void(const core::SimulationConfig&, Responses&)> sub_model;
   std::map<std::string, FactorValues> sub_model_values;  // factors X4.. of every run, by key
@@ -608,6 +613,43 @@ TEST(ResolutionCheck, FinerSpheresOnMatchedPackingsReportTheShiftWithItsInterval
   EXPECT_EQ(VerdictName(Verdict::kNotMeasured), "not measured");
   options.particle_radii_m = {-1e-3};
   EXPECT_THROW(RunResolutionCheck(plan, m, options, executor), PlanError);
+}
+
+TEST(ResolutionCheck, TheModulusTransferScalesBothBondStiffnessesByTheRadiusRatio) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  FakeExecutor executor(Quadratic);
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  const double calibrated = m.Chosen().chosen_actual[0];
+  ResolutionOptions options;
+  options.particle_radii_m = {0.3e-3, 0.2e-3};
+  options.pellets = 2;
+  EXPECT_EQ(options.stiffness, StiffnessTransfer::kFixed) << "the default keeps the calibrated stiffness";
+  const ResolutionCheck fixed = RunResolutionCheck(plan, m, options, executor);
+  EXPECT_EQ(fixed.stiffness_transfer, StiffnessTransfer::kFixed);
+  EXPECT_EQ(fixed.levels.at(1).stiffness_scale, 1.0);
+  EXPECT_EQ(executor.stiffness_of.at("m10-resolution-0.2mm-1")[0], calibrated);
+
+  FakeExecutor fresh(Quadratic);  // the same check's keys and seeds again
+  options.stiffness = StiffnessTransfer::kModulus;
+  const ResolutionCheck modulus = RunResolutionCheck(plan, m, options, fresh);
+  EXPECT_EQ(modulus.stiffness_transfer, StiffnessTransfer::kModulus);
+  // R0 = 0.4 mm: x 4/3 at 0.3 mm, x 2 at 0.2 mm, normal and shear alike, the factor values as calibrated.
+  const double scale[] = {0.4 / 0.3, 2.0};
+  for (int l = 0; l < 2; ++l) {
+    const ResolutionLevel& level = modulus.levels.at(l);
+    EXPECT_NEAR(level.stiffness_scale, scale[l], 1e-12);
+    for (const RunRecord& run : level.runs) {
+      EXPECT_NEAR(fresh.stiffness_of.at(run.key)[0], calibrated * scale[l], 1e-6 * calibrated) << run.key;
+      EXPECT_NEAR(fresh.stiffness_of.at(run.key)[1], calibrated * scale[l], 1e-6 * calibrated) << run.key;
+      EXPECT_EQ(fresh.factors_of.at(run.key)[0], calibrated);
+    }
+  }
+  // The fake's hardness rises with k_n (0.5 N per 10^9 N/m^3): the stiffer finer pellets show it.
+  EXPECT_GT(modulus.levels[1].responses[0].mean, fixed.levels[1].responses[0].mean + 0.4 * calibrated / 1e9);
+  EXPECT_EQ(StiffnessTransferName(ParseStiffnessTransfer("modulus")), "modulus");
+  EXPECT_EQ(StiffnessTransferName(ParseStiffnessTransfer("fixed")), "fixed");
+  EXPECT_THROW(ParseStiffnessTransfer("Modulus"), PlanError);
 }
 
 TEST(ResolutionCheck, FinerPelletsFollowTheQuasiStaticRules) {

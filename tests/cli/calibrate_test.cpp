@@ -330,7 +330,9 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   ASSERT_EQ(j["resolution_check"].size(), 1u);
   const json& check = j["resolution_check"][0];
   EXPECT_EQ(check["base_particle_radius_m"], 0.7e-3);
+  EXPECT_EQ(check["stiffness_transfer"], "fixed");
   ASSERT_EQ(check["levels"].size(), 2u);
+  EXPECT_EQ(check["levels"][1]["bond_stiffness_scale"], 1.0);
   EXPECT_NEAR(check["levels"][0]["particle_radius_m"].get<double>(), 0.6e-3, 1e-15);
   EXPECT_NEAR(check["levels"][1]["particle_radius_m"].get<double>(), 0.5e-3, 1e-15);
   for (const json& level : check["levels"]) {

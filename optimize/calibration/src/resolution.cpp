@@ -56,6 +56,16 @@ void Shift(const fit::MeanInterval& a, const fit::MeanInterval& b, double confid
 
 }  // namespace
 
+std::string_view StiffnessTransferName(StiffnessTransfer transfer) {
+  return transfer == StiffnessTransfer::kModulus ? "modulus" : "fixed";
+}
+
+StiffnessTransfer ParseStiffnessTransfer(std::string_view name) {
+  if (name == "fixed") return StiffnessTransfer::kFixed;
+  if (name == "modulus") return StiffnessTransfer::kModulus;
+  throw PlanError("resolution stiffness transfer '" + std::string(name) + "' is not one of fixed, modulus");
+}
+
 PackingSummary SummarizePackings(const std::vector<RunRecord>& runs) {
   return {Mean(runs, "solid_fraction"), Mean(runs, "bonds_per_particle")};
 }
@@ -75,6 +85,7 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
   ResolutionCheck check;
   check.moisture_pct = result.moisture_pct;
   check.base_particle_radius_m = plan.SimulationFor(result.moisture_pct).pellet.particle_radius_m;
+  check.stiffness_transfer = options.stiffness;
   check.base = SummarizePackings(base_runs);
   // The measured values, as the round's statistics carry them.
   MeasuredRow measured;
@@ -94,6 +105,11 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(result.moisture_pct), chosen.chosen_actual);
     config.pellet.particle_radius_m = out.particle_radius_m;
     config.pellet.particle_count = 0;  // from the solid fraction
+    if (options.stiffness == StiffnessTransfer::kModulus) {
+      out.stiffness_scale = check.base_particle_radius_m / out.particle_radius_m;
+      config.bond.normal_stiffness_n_m3 *= out.stiffness_scale;
+      config.bond.shear_stiffness_n_m3 *= out.stiffness_scale;
+    }
     if (std::isfinite(check.base.solid_fraction)) config.pellet.solid_fraction = check.base.solid_fraction;
     if (std::isfinite(check.base.bonds_per_particle)) {
       config.bond.coordination = check.base.bonds_per_particle;

@@ -8,15 +8,29 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pelletcal/calibration/campaign.h"
 
 namespace pelletcal::calibration {
 
+// How the bond stiffness is carried from the calibration's sphere radius R0 to a finer R.
+// A parallel bond's k_n and k_t are stiffnesses per unit area (N/m^3); a chain of bonds across
+// a pellet of height H has about H / 2R of them in series, so at fixed k_n the pellet's elastic
+// modulus falls in proportion to R (docs/model.md §2.3).
+enum class StiffnessTransfer {
+  kFixed,    // k_n and k_t as calibrated
+  kModulus,  // k_n and k_t times R0 / R: the bond modulus k_n (R_i + R_j) is held
+};
+// "fixed", "modulus"; ParseStiffnessTransfer throws PlanError naming the value otherwise.
+std::string_view StiffnessTransferName(StiffnessTransfer transfer);
+StiffnessTransfer ParseStiffnessTransfer(std::string_view name);
+
 struct ResolutionOptions {
   std::vector<double> particle_radii_m;  // finer sphere radii to try (m), each > 0
   int pellets = 0;                       // per radius; 0: the plan's replicates
+  StiffnessTransfer stiffness = StiffnessTransfer::kFixed;
 };
 
 // The packings a set of runs rests on (mean over the runs that report them; NaN if none).
@@ -28,6 +42,7 @@ PackingSummary SummarizePackings(const std::vector<RunRecord>& runs);
 
 struct ResolutionLevel {
   double particle_radius_m = 0.0;
+  double stiffness_scale = 1.0;          // what k_n and k_t were multiplied by (StiffnessTransfer)
   PackingSummary requested;              // what the packings were asked for (the base's)
   PackingSummary achieved;               // what they reached
   std::vector<RunRecord> runs;           // after the plan's quasi-static repeats
@@ -46,6 +61,7 @@ struct ResolutionLevel {
 struct ResolutionCheck {
   int moisture_pct = 0;
   double base_particle_radius_m = 0.0;   // the calibration's
+  StiffnessTransfer stiffness_transfer = StiffnessTransfer::kFixed;
   PackingSummary base;                   // of the pellets the calibration's verdict rests on
   std::vector<ResolutionLevel> levels;
 };
