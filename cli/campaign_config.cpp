@@ -187,6 +187,19 @@ void RefuseFactorKeys(const toml::table& simulation, const std::string& where, c
   }
 }
 
+// A campaign's [simulation] table is complete only once the design sets its factors (a residual
+// strength needs a softening bond whose ratio may be a factor), so it is checked at the design
+// centre; RunCampaign checks every design point again before any run.
+void RequireValidAtCentre(const core::SimulationConfig& simulation, const calibration::FactorSet& set,
+                          const calibration::DesignLevels& levels, const std::string& source) {
+  calibration::FactorValues centre;
+  for (const calibration::FactorLevels& level : levels) centre.push_back(level.centre);
+  std::string error;
+  if (!calibration::WithFactors(set, simulation, centre).IsValid(&error))
+    throw UserError(source + ": invalid configuration" + (set.size() > 3 ? " at the design centre" : std::string()) +
+                    ": " + error);
+}
+
 }  // namespace
 
 void SetLoadings(CampaignConfig& config, const std::vector<core::Loading>& loadings) {
@@ -369,7 +382,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   const toml::table simulation_unresolved = simulation;  // the base of [moisture.N.simulation]
   RefuseBondFactorKeys(simulation_unresolved, "simulation", "[factors.*]", path);
   const bool judge_second_given = static_cast<bool>(simulation["quasi_static"]["judge_second_compression"]);
-  c.simulation = ResolveSimulateTable(simulation, path);
+  c.simulation = ResolveSimulateTable(simulation, path, /*validate=*/false);  // at the design centre, below
   plan.simulation = c.simulation.simulation;
   const core::Loading loading = loadings.front();  // also of [moisture.N.simulation]; SetLoadings below sets the rest
 
@@ -381,6 +394,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
   plan.default_levels.assign(plan.factors.size(), {});
   ReadFactorLevels(factor_table, "factors.", path, plan.factors, plan.default_levels, true);
   RefuseFactorKeys(simulation_unresolved, "simulation", plan.factors, path);
+  RequireValidAtCentre(plan.simulation, plan.factors, plan.default_levels, path);
   std::map<int, bool> moisture_judge_second_given;
   if (const auto* moisture = root["moisture"].as_table()) {
     for (const auto& [key, node] : *moisture) {
@@ -408,7 +422,7 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
           RefuseFactorKeys(over, "moisture." + m + ".simulation", plan.factors, path);
           toml::table merged = simulation_unresolved;
           MergeSimulateTable(merged, over);
-          SimulateInputs inputs = ResolveSimulateTable(merged, path + " [moisture." + m + ".simulation]");
+          SimulateInputs inputs = ResolveSimulateTable(merged, path + " [moisture." + m + ".simulation]", /*validate=*/false);
           inputs.simulation.pellet.loading = loading;
           moisture_judge_second_given[value] = static_cast<bool>(merged["quasi_static"]["judge_second_compression"]);
           plan.simulation_by_moisture[value] = inputs.simulation;
@@ -418,6 +432,8 @@ CampaignConfig LoadCampaignConfig(const std::string& path) {
         }
       }
       plan.levels_by_moisture[value] = levels;
+      if (const auto it = plan.simulation_by_moisture.find(value); it != plan.simulation_by_moisture.end())
+        RequireValidAtCentre(it->second, plan.factors, levels, path + " [moisture." + m + ".simulation]");
     }
   }
 

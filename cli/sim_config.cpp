@@ -465,7 +465,7 @@ void ApplyOverrides(toml::table& root, const std::vector<std::string>& overrides
   }
 }
 
-SimulateInputs Resolve(toml::table& root, const std::string& source) {
+SimulateInputs Resolve(toml::table& root, const std::string& source, bool validate = true) {
   struct Entry {
     const KeyDef* def;
     double to_si;
@@ -537,7 +537,7 @@ SimulateInputs Resolve(toml::table& root, const std::string& source) {
   }
 
   std::string error;
-  if (!in.simulation.IsValid(&error)) throw UserError(source + ": invalid configuration: " + error);
+  if (validate && !in.simulation.IsValid(&error)) throw UserError(source + ": invalid configuration: " + error);
   return in;
 }
 
@@ -581,8 +581,8 @@ SimulateInputs ParseSimulateConfig(const std::string& toml_text, const std::stri
   return Resolve(root, source_name);
 }
 
-SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& source_name) {
-  return Resolve(table, source_name);
+SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& source_name, bool validate) {
+  return Resolve(table, source_name, validate);
 }
 
 SimulateInputs LoadSimulateConfig(const std::string& path, const std::vector<std::string>& overrides) {

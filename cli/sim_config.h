@@ -39,7 +39,9 @@ SimulateInputs ParseSimulateConfig(const std::string& toml_text, const std::stri
 // Same from an already parsed table (e.g. the [simulation] table of a campaign file, moved out
 // of its parent: toml++ copies drop source positions), so messages cite `source_name`:LINE of
 // the original file. The table may be modified.
-SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& source_name);
+// validate = false leaves SimulationConfig::IsValid to the caller: a campaign's table is only
+// complete once its design factors are applied.
+SimulateInputs ResolveSimulateTable(toml::table& table, const std::string& source_name, bool validate = true);
 
 // Puts `over`'s keys into the unresolved table `root`, section by section, each replacing the
 // same quantity in whatever unit `root` gave it (as --set does): a campaign's

@@ -601,6 +601,38 @@ TEST(CalibrateCommand, ASubModelFactorReachesEveryRunAndEveryReport) {
       "factor grain_friction = -0.1 at design point");
 }
 
+// A moisture content's fixed residual strength beside a softening ratio the design varies: the
+// [moisture.N.simulation] table is complete only with the factor applied, so it is checked at
+// the design centre (and every design point before any run), not on its own.
+TEST(CalibrateCommand, AFixedResidualBesideASofteningFactorIsCheckedAtTheDesignCentre) {
+  const std::string softening =
+      "[factors.bond_hardening_ratio]\ncentre = -0.25\nstep = 0.03\n\n[responses]";
+  const std::string yielding = "\n[simulation.bond]\nyield_ratio = 0.3\n";
+  TempDir dir;
+  const std::string good = VariantConfig(dir, "good.toml",
+                                         {{"max_rounds = 3", "max_rounds = 1"},
+                                          {"\\[responses\\]", softening},
+                                          {"$", yielding + "\n[moisture.10.simulation.bond]\nresidual_ratio = 0.07\n"}});
+  const ProgramOutput run = RunPelletcal(CalibrateArgs(dir, good));
+  ASSERT_TRUE(run.exit_code == 0 || run.exit_code == 4) << run.err;
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs"))) {
+    if (e.path().filename().string().find("-verify-") == std::string::npos) continue;
+    ++files;
+    EXPECT_DOUBLE_EQ(RunFileSetting(e.path().string(), "bond.residual_ratio"), 0.07);
+    EXPECT_LT(RunFileSetting(e.path().string(), "bond.hardening_ratio"), 0.0);
+  }
+  EXPECT_GT(files, 0);
+  // A hardening centre cannot carry a residual strength: refused with the rule, before any run.
+  TempDir clean;
+  ExpectCleanFailure(
+      RunPelletcal(CalibrateArgs(
+          clean, VariantConfig(clean, "bad.toml",
+                               {{"\\[responses\\]", "[factors.bond_hardening_ratio]\ncentre = 0.2\nstep = 0.03\n\n[responses]"},
+                                {"$", yielding + "\n[moisture.10.simulation.bond]\nresidual_ratio = 0.07\n"}}))),
+      clean, "[moisture.10.simulation]: invalid configuration at the design centre: bond.residual_ratio = 0.07 needs bond.hardening_ratio < 0");
+}
+
 // --measured-curve M=FILE: the reference curve (tests/data/tpa, piecewise linear, its first
 // downstroke from the 0.2 N trigger at 0 mm to 15 N at 2 mm) against the reported point's
 // pellets: in every report, the same on a resumed run, and refused when it cannot be used.

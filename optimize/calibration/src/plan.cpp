@@ -87,10 +87,6 @@ bool CampaignPlan::IsValid(std::string* error) const {
     return false;
   };
   std::string message;
-  if (!simulation.IsValid(&message)) {
-    if (error) *error = "simulation." + message;
-    return false;
-  }
   if (factors.size() < 3 || factors.size() > 6)
     return fail("factors", static_cast<double>(factors.size()), "must be 3..6 (the three bond factors and up to three more)");
   {
@@ -124,6 +120,18 @@ bool CampaignPlan::IsValid(std::string* error) const {
           return fail("moisture." + std::to_string(moisture) + ".simulation.bond.yield_stress_pa", sim.bond.yield_stress_pa,
                       "must be 0 with the factor bond_yield_ratio (a yield stress overrides the ratio)");
     }
+  // The base run is complete once the design sets its factors (a residual strength needs a
+  // softening bond whose ratio may be a factor): checked at the design centre when it is known.
+  core::SimulationConfig centre_run = simulation;
+  if (default_levels.size() == factors.size()) {
+    FactorValues centre;
+    for (const FactorLevels& level : default_levels) centre.push_back(level.centre);
+    centre_run = WithFactors(factors, simulation, centre);
+  }
+  if (!centre_run.IsValid(&message)) {
+    if (error) *error = "simulation." + message;
+    return false;
+  }
   if (!design.IsValid(&message)) {
     if (error) *error = message;
     return false;

@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""Which bond parameters carry a calibration from one sphere size to another.
+
+A calibrated parameter set describes a discretisation: simulated with smaller spheres at the
+same bond parameters, the pellet changes (experiments/paper/README.md, "Resolution"). This
+script re-simulates one calibrated point at several sphere radii, on packings matched in solid
+fraction and bonds per sphere, under several *transfer rules*, and prints each radius's mean
+hardness, first-cycle work, springiness and gumminess with its shift against the first radius
+(Welch 95 %). A transfer rule says how a parameter is carried from the first radius R0 to R:
+
+    fixed      every parameter as calibrated (what `calibrate --resolution-check` does)
+    modulus    bond stiffness k_n x R0/R: the bond's modulus k_n (R_i + R_j) is held, so the
+               pellet's elastic stiffness does not fall with the sphere size
+    length     softening ratio h x R/R0: the plastic displacement at which a bond has softened
+               away, R_B/|h|, is held as a length
+    both       modulus and length
+
+    python3 experiments/paper/resolution_scaling.py --result out/fast3/result.json \
+        --campaign experiments/paper/campaign_fast.toml --moisture 12 \
+        --radii 0.4 0.3175 0.252 --rules fixed modulus both --pellets 12 --jobs 2
+
+PELLETCAL_PROGRAM selects the binary (default build/bin/pelletcal). `--json FILE` writes every run.
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import pathlib
+import statistics
+import sys
+import tomllib
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from rate_study import PROGRAM, RESPONSES, simulate, simulation_config, t95  # noqa: E402
+
+RULES = ("fixed", "modulus", "length", "both")
+
+
+def welch(a, b):
+    """Shift of mean(b) against mean(a) in percent of mean(a), with its Welch 95 % interval."""
+    ma, mb = statistics.mean(a), statistics.mean(b)
+    va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1)) if va + vb > 0 else 1e9
+    half = t95(max(1, round(df))) * math.sqrt(va + vb)
+    return 100 * (mb - ma) / ma, 100 * half / abs(ma)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--result", required=True, help="a calibrate --format json result")
+    parser.add_argument("--campaign", required=True, help="the campaign file the result came from")
+    parser.add_argument("--moisture", type=int, required=True)
+    parser.add_argument("--radii", type=float, nargs="+", required=True, help="sphere radii, mm; the first is R0")
+    parser.add_argument("--rules", nargs="+", default=["fixed", "both"], choices=RULES)
+    parser.add_argument("--pellets", type=int, default=12)
+    parser.add_argument("--first-seed", type=int, default=3_000_000_001)
+    parser.add_argument("--solid-fraction", type=float, default=0.5983)
+    parser.add_argument("--coordination", type=float, default=5.38, help="bonds per sphere")
+    parser.add_argument("--set", dest="fixed", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--json", help="write every run's metrics here")
+    args = parser.parse_args()
+    if args.pellets < 2:
+        sys.exit("--pellets: need at least 2 for an interval")
+
+    result = json.load(open(args.result))
+    row = next((m for m in result["results"] if m["moisture_pct"] == args.moisture), None)
+    if row is None:
+        sys.exit(f"--moisture {args.moisture}: not in {args.result}")
+    p = row["parameters"]
+    stiffness, stress, scale = p["bond_stiffness_N_m3"], p["critical_stress_Pa"], p["bond_radius_scale"]
+    with open(args.campaign, "rb") as f:
+        campaign = tomllib.load(f)
+    merged_bond = dict(campaign.get("simulation", {}).get("bond", {}))
+    merged_bond.update(campaign.get("moisture", {}).get(str(args.moisture), {}).get("simulation", {}).get("bond", {}))
+    h0 = float(merged_bond.get("hardening_ratio", 0.0))
+    config = simulation_config(args.campaign, stiffness, stress, scale, moisture=args.moisture)
+    r0 = args.radii[0]
+    seeds = [args.first_seed + i for i in range(args.pellets)]
+
+    jobs = []
+    for rule in args.rules:
+        for radius in args.radii:
+            k = stiffness * (r0 / radius if rule in ("modulus", "both") else 1.0)
+            h = h0 * (radius / r0 if rule in ("length", "both") else 1.0)
+            sets = [f"pellet.particle_radius_mm={radius!r}", "pellet.particle_count=0",
+                    f"pellet.solid_fraction={args.solid_fraction!r}", f"bond.coordination={args.coordination!r}",
+                    "bond.creation_scale=1.5", f"calibration.bond_stiffness_n_m3={k!r}",
+                    f"bond.hardening_ratio={h!r}"] + args.fixed
+            for seed in seeds:
+                jobs.append((rule, radius, seed, sets))
+    print(f"{args.moisture} % point of {args.result}: k_n {stiffness:.4g} N/m^3, sigma_c {stress / 1e6:.4g} MPa, "
+          f"lambda_B {scale:.4g}, h {h0:g}; {len(jobs)} runs on {args.jobs} jobs", file=sys.stderr)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        outs = list(pool.map(lambda j: simulate(config, j[2], j[3]), jobs))
+
+    runs = {}
+    for (rule, radius, seed, _), out in zip(jobs, outs):
+        runs.setdefault((rule, radius), []).append(out)
+    labels = [label for label, _ in RESPONSES]
+    print(f"rule     R mm   " + "  ".join(f"{label:>28}" for label in labels) + "  quasi-static")
+    for rule in args.rules:
+        base = runs[(rule, r0)]
+        for radius in args.radii:
+            cells = []
+            for label in labels:
+                values = [o[label] for o in runs[(rule, radius)]]
+                mean = statistics.mean(values)
+                if radius == r0:
+                    cells.append(f"{mean:10.4g} {'':>17}")
+                else:
+                    shift, half = welch([o[label] for o in base], values)
+                    cells.append(f"{mean:10.4g} {shift:+7.1f} ± {half:4.1f} %")
+            qs = sum(1 for o in runs[(rule, radius)] if o["quasi_static"].get("pass", False))
+            print(f"{rule:8} {radius:5.3f}  " + "  ".join(f"{c:>28}" for c in cells) + f"  {qs}/{args.pellets}")
+    if args.json:
+        record = {"program": str(PROGRAM), "result": args.result, "campaign": args.campaign, "moisture_pct": args.moisture,
+                  "seeds": seeds, "radii_mm": args.radii, "overrides": args.fixed,
+                  "runs": [{"rule": j[0], "particle_radius_mm": j[1], "seed": j[2], **o} for j, o in zip(jobs, outs)]}
+        pathlib.Path(args.json).write_text(json.dumps(record, indent=1))
+
+
+if __name__ == "__main__":
+    main()
