@@ -8,8 +8,8 @@ fraction and bonds per sphere, under several *transfer rules*, and prints each r
 hardness, first-cycle work, springiness and gumminess with its shift against the first radius
 (Welch 95 %). A transfer rule says how a parameter is carried from the first radius R0 to R:
 
-    fixed      every parameter as calibrated (what `calibrate --resolution-check` does)
-    modulus    bond stiffness k_n x R0/R: the bond's modulus k_n (R_i + R_j) is held, so the
+    fixed      every parameter as calibrated (`calibrate --resolution-check`, its default)
+    modulus    bond stiffness k_n x R0/R (`--resolution-transfer modulus`): the bond modulus k_n (R_i + R_j) is held, so the
                pellet's elastic stiffness does not fall with the sphere size
     length     softening ratio h x R/R0: the plastic displacement at which a bond has softened
                away, R_B/|h|, is held as a length
@@ -31,6 +31,7 @@ import sys
 import tomllib
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from fresh_seed_check import FURTHER_FACTOR_KEYS  # noqa: E402
 from rate_study import PROGRAM, RESPONSES, simulate, simulation_config, t95  # noqa: E402
 
 RULES = ("fixed", "modulus", "length", "both")
@@ -69,11 +70,19 @@ def main():
         sys.exit(f"--moisture {args.moisture}: not in {args.result}")
     p = row["parameters"]
     stiffness, stress, scale = p["bond_stiffness_N_m3"], p["critical_stress_Pa"], p["bond_radius_scale"]
+    # The calibrated further factors (a softening ratio the design varied, ...) over the
+    # campaign's fixed settings; h from whichever gives it.
+    further = {}
+    for name, value in p.items():
+        if name in FURTHER_FACTOR_KEYS:
+            further[FURTHER_FACTOR_KEYS[name]] = value
+        elif name not in ("bond_stiffness_N_m3", "critical_stress_Pa", "bond_radius_scale"):
+            sys.exit(f"--result: parameter {name!r} is not known to this script")
     with open(args.campaign, "rb") as f:
         campaign = tomllib.load(f)
     merged_bond = dict(campaign.get("simulation", {}).get("bond", {}))
     merged_bond.update(campaign.get("moisture", {}).get(str(args.moisture), {}).get("simulation", {}).get("bond", {}))
-    h0 = float(merged_bond.get("hardening_ratio", 0.0))
+    h0 = float(further.pop("bond.hardening_ratio", merged_bond.get("hardening_ratio", 0.0)))
     config = simulation_config(args.campaign, stiffness, stress, scale, moisture=args.moisture)
     r0 = args.radii[0]
     seeds = [args.first_seed + i for i in range(args.pellets)]
@@ -86,11 +95,12 @@ def main():
             sets = [f"pellet.particle_radius_mm={radius!r}", "pellet.particle_count=0",
                     f"pellet.solid_fraction={args.solid_fraction!r}", f"bond.coordination={args.coordination!r}",
                     "bond.creation_scale=1.5", f"calibration.bond_stiffness_n_m3={k!r}",
-                    f"bond.hardening_ratio={h!r}"] + args.fixed
+                    f"bond.hardening_ratio={h!r}"] + [f"{k}={v!r}" for k, v in further.items()] + args.fixed
             for seed in seeds:
                 jobs.append((rule, radius, seed, sets))
     print(f"{args.moisture} % point of {args.result}: k_n {stiffness:.4g} N/m^3, sigma_c {stress / 1e6:.4g} MPa, "
-          f"lambda_B {scale:.4g}, h {h0:g}; {len(jobs)} runs on {args.jobs} jobs", file=sys.stderr)
+          f"lambda_B {scale:.4g}, h {h0:g}{''.join(f', {k} {v:g}' for k, v in further.items())}; "
+          f"{len(jobs)} runs on {args.jobs} jobs", file=sys.stderr)
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         outs = list(pool.map(lambda j: simulate(config, j[2], j[3]), jobs))
 
