@@ -4,7 +4,8 @@
 A calibrated parameter set describes a discretisation: simulated with smaller spheres at the
 same bond parameters, the pellet changes (experiments/paper/README.md, "Resolution"). This
 script re-simulates one calibrated point at several sphere radii, on packings matched in solid
-fraction and bonds per sphere, under several *transfer rules*, and prints each radius's mean
+fraction and bonds per sphere (by default those of the pellets the calibration's verdict rests
+on), under several *transfer rules*, and prints each radius's mean
 hardness, first-cycle work, springiness and gumminess with its shift against the first radius
 (Welch 95 %). A transfer rule says how a parameter is carried from the first radius R0 to R:
 
@@ -55,8 +56,9 @@ def main():
     parser.add_argument("--rules", nargs="+", default=["fixed", "both"], choices=RULES)
     parser.add_argument("--pellets", type=int, default=12)
     parser.add_argument("--first-seed", type=int, default=3_000_000_001)
-    parser.add_argument("--solid-fraction", type=float, default=0.5983)
-    parser.add_argument("--coordination", type=float, default=5.38, help="bonds per sphere")
+    parser.add_argument("--solid-fraction", type=float,
+                        help="default: the mean of the result's pellets (its reported round's)")
+    parser.add_argument("--coordination", type=float, help="bonds per sphere; default: as --solid-fraction")
     parser.add_argument("--set", dest="fixed", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--json", help="write every run's metrics here")
@@ -69,6 +71,13 @@ def main():
     if row is None:
         sys.exit(f"--moisture {args.moisture}: not in {args.result}")
     p = row["parameters"]
+    # Every radius is packed like the pellets the calibration's verdict rests on.
+    packing = next((d["packing"] for d in row.get("round_decisions", []) if d["round"] == row["round"]), {})
+    for name, given in (("solid_fraction", args.solid_fraction), ("bonds_per_particle", args.coordination)):
+        if given is None and not (packing.get(name) or {}).get("mean"):
+            sys.exit(f"--result: no {name} of the reported round's pellets; give it (--solid-fraction, --coordination)")
+    solid_fraction = args.solid_fraction if args.solid_fraction is not None else packing["solid_fraction"]["mean"]
+    coordination = args.coordination if args.coordination is not None else packing["bonds_per_particle"]["mean"]
     stiffness, stress, scale = p["bond_stiffness_N_m3"], p["critical_stress_Pa"], p["bond_radius_scale"]
     # The calibrated further factors (a softening ratio the design varied, ...) over the
     # campaign's fixed settings; h from whichever gives it.
@@ -93,14 +102,14 @@ def main():
             k = stiffness * (r0 / radius if rule in ("modulus", "both") else 1.0)
             h = h0 * (radius / r0 if rule in ("length", "both") else 1.0)
             sets = [f"pellet.particle_radius_mm={radius!r}", "pellet.particle_count=0",
-                    f"pellet.solid_fraction={args.solid_fraction!r}", f"bond.coordination={args.coordination!r}",
+                    f"pellet.solid_fraction={solid_fraction!r}", f"bond.coordination={coordination!r}",
                     "bond.creation_scale=1.5", f"calibration.bond_stiffness_n_m3={k!r}",
                     f"bond.hardening_ratio={h!r}"] + [f"{k}={v!r}" for k, v in further.items()] + args.fixed
             for seed in seeds:
                 jobs.append((rule, radius, seed, sets))
     print(f"{args.moisture} % point of {args.result}: k_n {stiffness:.4g} N/m^3, sigma_c {stress / 1e6:.4g} MPa, "
           f"lambda_B {scale:.4g}, h {h0:g}{''.join(f', {k} {v:g}' for k, v in further.items())}; "
-          f"{len(jobs)} runs on {args.jobs} jobs", file=sys.stderr)
+          f"solid fraction {solid_fraction:.4f}, {coordination:.3f} bonds per sphere; {len(jobs)} runs on {args.jobs} jobs", file=sys.stderr)
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         outs = list(pool.map(lambda j: simulate(config, j[2], j[3]), jobs))
 
@@ -125,6 +134,7 @@ def main():
             print(f"{rule:8} {radius:5.3f}  " + "  ".join(f"{c:>28}" for c in cells) + f"  {qs}/{args.pellets}")
     if args.json:
         record = {"program": str(PROGRAM), "result": args.result, "campaign": args.campaign, "moisture_pct": args.moisture,
+                  "solid_fraction": solid_fraction, "bonds_per_particle": coordination,
                   "seeds": seeds, "radii_mm": args.radii, "overrides": args.fixed,
                   "runs": [{"rule": j[0], "particle_radius_mm": j[1], "seed": j[2], **o} for j, o in zip(jobs, outs)]}
         pathlib.Path(args.json).write_text(json.dumps(record, indent=1))
