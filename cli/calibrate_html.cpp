@@ -291,8 +291,9 @@ std::string ResponseTable(const CampaignResult& result, const CampaignPlan& plan
 }
 
 std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& checks, const CampaignPlan& plan) {
-  const std::vector<std::string> header{"moisture (%)", "sphere radius (mm)", "pellets", "solid fraction",
-                                        "bonds per sphere", "response", "mean", "shift vs calibration (%) [" +
+  const std::vector<std::string> header{"moisture (%)", "sphere radius (mm)", "bond stiffness ×", "pellets",
+                                        "solid fraction", "bonds per sphere", "response", "mean",
+                                        "shift vs calibration (%) [" +
                                         FormatNumber(100 * plan.confidence) + " % Welch]", "\u03b4 vs measured (%)"};
   std::vector<std::vector<std::string>> rows;
   for (const auto& check : checks)
@@ -300,7 +301,7 @@ std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& che
       for (std::size_t k = 0; k < plan.responses.size(); ++k) {
         const ResponseStats& st = level.responses[k];
         rows.push_back({std::to_string(check.moisture_pct), FormatOrDash(level.particle_radius_m * 1e3, 3),
-                        std::to_string(level.runs.size()), FormatOrDash(level.achieved.solid_fraction, 3),
+                        FormatOrDash(level.stiffness_scale, 4), std::to_string(level.runs.size()), FormatOrDash(level.achieved.solid_fraction, 3),
                         FormatOrDash(level.achieved.bonds_per_particle, 3), XmlEscape(plan.responses[k].column), FormatOrDash(st.mean),
                         FormatWithInterval(level.shift_percent[k], level.shift_low_percent[k], level.shift_high_percent[k]),
                         FormatOrDash(st.delta_signed_percent, 3)});
@@ -364,8 +365,11 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
   b << "</div>";
   if (!resolution.empty())
     b << "<h2 id='resolution'>Resolution check</h2><p>The reported parameters re-simulated with finer spheres on "
-         "packings matched in solid fraction and bonds per sphere; the shift is against the calibration pellets' "
-         "mean.</p>"
+         "packings matched in solid fraction and bonds per sphere, the bond stiffness "
+      << (resolution.front().stiffness_transfer == calibration::StiffnessTransfer::kModulus
+              ? "times R0/R (the bond modulus held, <code>--resolution-transfer modulus</code>)"
+              : "as calibrated (<code>--resolution-transfer fixed</code>)")
+      << "; the shift is against the calibration pellets' mean.</p>"
       << ResolutionTable(resolution, plan);
   for (const MoistureResult& m : result.results) {
     const RoundResult& chosen = m.Chosen();

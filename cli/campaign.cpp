@@ -314,12 +314,19 @@ CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<c
 }
 
 namespace {
+// The first pellet of a round's verdict (its confirmation when it has one) that did not complete.
+std::string VerdictFailure(const RoundResult& round) {
+  return calibration::SummarizeFailedRuns(round.confirmation_runs.empty() ? round.verification_runs
+                                                                          : round.confirmation_runs)
+      .first;
+}
+
 // Why a round did not verify, in the order the rule checks it.
 std::string WhyNotVerified(const RoundResult& round) {
   const bool confirmed = !round.confirmation_runs.empty();
   if (round.decision.pellets_failed)
-    return std::string(confirmed ? "verification passed, " : "") +
-           "pellets of the verdict did not complete (" + round.FailedPellets().first + ")";
+    return std::string(confirmed ? "verification passed, " : "") + "pellets of the verdict did not complete (" +
+           VerdictFailure(round) + ")";
   if (round.decision.quasi_static_failed)
     return confirmed ? "verification passed, pellets of the confirmation failed the quasi-static check"
                      : "pellets of the verdict failed the quasi-static check";
@@ -537,7 +544,7 @@ std::string MoistureMessage(const MoistureResult& m, const calibration::Campaign
     }
     case calibration::MoistureStatus::kNotVerified:
       if (m.Chosen().decision.pellets_failed)
-        return "pellets of the best round did not complete (" + m.Chosen().FailedPellets().first +
+        return "pellets of the best round did not complete (" + VerdictFailure(m.Chosen()) +
                "): the model leaves its range there; reported, not confirmed";
       if (m.Chosen().decision.quasi_static_failed)
         return "the best round's pellets failed the quasi-static check (docs/dem.md): slow the plate or lower "

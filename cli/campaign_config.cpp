@@ -193,7 +193,11 @@ void RefuseFactorKeys(const toml::table& simulation, const std::string& where, c
 void RequireValidAtCentre(const core::SimulationConfig& simulation, const calibration::FactorSet& set,
                           const calibration::DesignLevels& levels, const std::string& source) {
   calibration::FactorValues centre;
-  for (const calibration::FactorLevels& level : levels) centre.push_back(level.centre);
+  for (std::size_t f = 0; f < levels.size() && f < set.size(); ++f) {
+    // A centre outside its factor's range is reported by the factor checks, which name it.
+    if (!set[f]->Physical(levels[f].centre)) return;
+    centre.push_back(levels[f].centre);
+  }
   std::string error;
   if (!calibration::WithFactors(set, simulation, centre).IsValid(&error))
     throw UserError(source + ": invalid configuration" + (set.size() > 3 ? " at the design centre" : std::string()) +

@@ -28,6 +28,7 @@ import json
 import math
 import pathlib
 import statistics
+import subprocess
 import sys
 import tomllib
 
@@ -39,12 +40,25 @@ RULES = ("fixed", "modulus", "length", "both")
 
 
 def welch(a, b):
-    """Shift of mean(b) against mean(a) in percent of mean(a), with its Welch 95 % interval."""
+    """Shift of mean(b) against mean(a) in percent of mean(a), with the half width of its 95 %
+    interval: the delta-method interval of the ratio mean(b)/mean(a) with Welch-Satterthwaite
+    degrees of freedom (rounded down), as `calibrate --resolution-check` computes it."""
     ma, mb = statistics.mean(a), statistics.mean(b)
-    va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
+    ratio = mb / ma
+    va = ratio ** 2 * statistics.variance(a) / len(a)  # in units of mean(a)^2
+    vb = statistics.variance(b) / len(b)
     df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1)) if va + vb > 0 else 1e9
-    half = t95(max(1, round(df))) * math.sqrt(va + vb)
-    return 100 * (mb - ma) / ma, 100 * half / abs(ma)
+    half = t95(max(1, math.floor(df))) * math.sqrt(va + vb)
+    return 100 * (ratio - 1), 100 * half / abs(ma)
+
+
+def simulate_or_fail(config, seed, sets):
+    """One run's metrics, or {"failed": why} when it did not complete (left out of the statistics)."""
+    try:
+        return simulate(config, seed, sets)
+    except subprocess.CalledProcessError as e:
+        lines = (e.stderr or "").strip().splitlines()
+        return {"failed": lines[-1] if lines else f"exit {e.returncode}"}
 
 
 def main():
@@ -107,31 +121,43 @@ def main():
                     f"bond.hardening_ratio={h!r}"] + [f"{k}={v!r}" for k, v in further.items()] + args.fixed
             for seed in seeds:
                 jobs.append((rule, radius, seed, sets))
+    # A run the rules share (every rule at R0 is the calibration itself) is simulated once.
+    unique = list(dict.fromkeys((j[2], tuple(j[3])) for j in jobs))
     print(f"{args.moisture} % point of {args.result}: k_n {stiffness:.4g} N/m^3, sigma_c {stress / 1e6:.4g} MPa, "
           f"lambda_B {scale:.4g}, h {h0:g}{''.join(f', {k} {v:g}' for k, v in further.items())}; "
-          f"solid fraction {solid_fraction:.4f}, {coordination:.3f} bonds per sphere; {len(jobs)} runs on {args.jobs} jobs", file=sys.stderr)
+          f"solid fraction {solid_fraction:.4f}, {coordination:.3f} bonds per sphere; {len(unique)} runs on {args.jobs} jobs", file=sys.stderr)
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        outs = list(pool.map(lambda j: simulate(config, j[2], j[3]), jobs))
+        done = dict(zip(unique, pool.map(lambda u: simulate_or_fail(config, u[0], list(u[1])), unique)))
+    outs = [done[(j[2], tuple(j[3]))] for j in jobs]
 
-    runs = {}
+    runs, failed = {}, {}
     for (rule, radius, seed, _), out in zip(jobs, outs):
-        runs.setdefault((rule, radius), []).append(out)
+        if "failed" in out or not all(math.isfinite(out.get(label) or math.nan) for label, _ in RESPONSES):
+            failed.setdefault((rule, radius), []).append(f"seed {seed}: {out.get('failed', 'a metric is undefined')}")
+        else:
+            runs.setdefault((rule, radius), []).append(out)
     labels = [label for label, _ in RESPONSES]
     print(f"rule     R mm   " + "  ".join(f"{label:>28}" for label in labels) + "  quasi-static")
     for rule in args.rules:
-        base = runs[(rule, r0)]
+        base = runs.get((rule, r0), [])
         for radius in args.radii:
+            here = runs.get((rule, radius), [])
+            if len(here) < 2 or len(base) < 2:
+                print(f"{rule:8} {radius:5.3f}  fewer than 2 completed runs here or at R0")
+                continue
             cells = []
             for label in labels:
-                values = [o[label] for o in runs[(rule, radius)]]
+                values = [o[label] for o in here]
                 mean = statistics.mean(values)
                 if radius == r0:
                     cells.append(f"{mean:10.4g} {'':>17}")
                 else:
                     shift, half = welch([o[label] for o in base], values)
                     cells.append(f"{mean:10.4g} {shift:+7.1f} ± {half:4.1f} %")
-            qs = sum(1 for o in runs[(rule, radius)] if o["quasi_static"].get("pass", False))
-            print(f"{rule:8} {radius:5.3f}  " + "  ".join(f"{c:>28}" for c in cells) + f"  {qs}/{args.pellets}")
+            qs = sum(1 for o in here if o["quasi_static"].get("pass", False))
+            print(f"{rule:8} {radius:5.3f}  " + "  ".join(f"{c:>28}" for c in cells) + f"  {qs}/{len(here)}")
+    for (rule, radius), why in failed.items():
+        print(f"{rule} {radius} mm: {len(why)} run(s) did not complete, left out ({why[0]})")
     if args.json:
         record = {"program": str(PROGRAM), "result": args.result, "campaign": args.campaign, "moisture_pct": args.moisture,
                   "solid_fraction": solid_fraction, "bonds_per_particle": coordination,

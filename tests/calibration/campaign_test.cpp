@@ -53,10 +53,7 @@ class FakeExecutor : public RunExecutor {
     for (const PlannedRun& run : runs) {
       const auto& bond = run.config.bond;
       stiffness_of[run.key] = {bond.normal_stiffness_n_m3, bond.shear_stiffness_n_m3};
-      // A resolution check may carry the stiffness to its finer spheres (StiffnessTransfer).
-      if (run.key.find("-resolution-") == std::string::npos) {
-        EXPECT_EQ(bond.normal_stiffness_n_m3, run.factors[0]);
-      }
+      EXPECT_EQ(bond.normal_stiffness_n_m3, run.factors[0]);
       EXPECT_EQ(bond.critical_normal_stress_pa, run.factors[1]);
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
       EXPECT_TRUE(keys.insert(run.key).second) << "key used twice: " << run.key;
@@ -634,7 +631,7 @@ TEST(ResolutionCheck, TheModulusTransferScalesBothBondStiffnessesByTheRadiusRati
   options.stiffness = StiffnessTransfer::kModulus;
   const ResolutionCheck modulus = RunResolutionCheck(plan, m, options, fresh);
   EXPECT_EQ(modulus.stiffness_transfer, StiffnessTransfer::kModulus);
-  // R0 = 0.4 mm: x 4/3 at 0.3 mm, x 2 at 0.2 mm, normal and shear alike, the factor values as calibrated.
+  // R0 = 0.4 mm: x 4/3 at 0.3 mm, x 2 at 0.2 mm, normal and shear alike.
   const double scale[] = {0.4 / 0.3, 2.0};
   for (int l = 0; l < 2; ++l) {
     const ResolutionLevel& level = modulus.levels.at(l);
@@ -642,7 +639,11 @@ TEST(ResolutionCheck, TheModulusTransferScalesBothBondStiffnessesByTheRadiusRati
     for (const RunRecord& run : level.runs) {
       EXPECT_NEAR(fresh.stiffness_of.at(run.key)[0], calibrated * scale[l], 1e-6 * calibrated) << run.key;
       EXPECT_NEAR(fresh.stiffness_of.at(run.key)[1], calibrated * scale[l], 1e-6 * calibrated) << run.key;
-      EXPECT_EQ(fresh.factors_of.at(run.key)[0], calibrated);
+      // The run's recorded factor is what it simulated (journal keys, MPI workers and run files
+      // are built from it), the other factors as calibrated.
+      EXPECT_EQ(fresh.factors_of.at(run.key)[0], fresh.stiffness_of.at(run.key)[0]);
+      for (std::size_t f = 1; f < m.Chosen().chosen_actual.size(); ++f)
+        EXPECT_EQ(fresh.factors_of.at(run.key)[f], m.Chosen().chosen_actual[f]);
     }
   }
   // The fake's hardness rises with k_n (0.5 N per 10^9 N/m^3): the stiffer finer pellets show it.

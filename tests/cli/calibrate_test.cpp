@@ -319,6 +319,20 @@ TEST(CalibrateCommand, LevelPelletsSetRoundOnesLevelAndResume) {
   EXPECT_NE(refused.err.find("level_pellets = 4 needs common_packings >= 1"), std::string::npos) << refused.err;
 }
 
+// The value of one resolved setting ("particle.youngs_modulus_pa") recorded in a run file.
+double RunFileSetting(const std::string& path, const std::string& key) {
+  double v = std::nan("");
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) return v;
+  const hid_t a = H5Aopen_by_name(file, "/", key.c_str(), H5P_DEFAULT, H5P_DEFAULT);
+  if (a >= 0) {
+    H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+    H5Aclose(a);
+  }
+  H5Fclose(file);
+  return v;
+}
+
 TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   TempDir dir;
   const std::string config = VariantConfig(dir, "c.toml", {{"max_rounds = 3", "max_rounds = 1"}});
@@ -343,6 +357,26 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))
     files += e.path().filename().string().find("-resolution-") != std::string::npos;
   EXPECT_EQ(files, 4);  // 2 per radius (the test campaign repeats no run more slowly)
+
+  // The same check with the bond modulus held: new runs (not the fixed rule's, resumed), each
+  // stored with the stiffness it simulated, k_n x R0/R.
+  args.insert(args.end(), {"--resolution-transfer", "modulus"});
+  const ProgramOutput m = RunPelletcal(args);
+  ASSERT_TRUE(m.exit_code == 0 || m.exit_code == 4) << m.err;
+  const json moved = json::parse(m.out);
+  const json& modulus = moved["resolution_check"][0];
+  EXPECT_EQ(modulus["stiffness_transfer"], "modulus");
+  EXPECT_NEAR(modulus["levels"][0]["bond_stiffness_scale"].get<double>(), 0.7 / 0.6, 1e-12);
+  EXPECT_NEAR(modulus["levels"][1]["bond_stiffness_scale"].get<double>(), 0.7 / 0.5, 1e-12);
+  const double calibrated = moved["results"][0]["parameters"]["bond_stiffness_N_m3"].get<double>();
+  std::multiset<long long> stored;  // the stiffness of every resolution run file, in units of calibrated / 1e6
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))
+    if (e.path().filename().string().find("-resolution-") != std::string::npos)
+      stored.insert(std::llround(1e6 * RunFileSetting(e.path().string(), "calibration.bond_stiffness_n_m3") / calibrated));
+  EXPECT_EQ(stored.size(), 8u) << "the fixed rule's runs are not resumed for the modulus rule";
+  EXPECT_EQ(stored.count(1000000), 4u);
+  EXPECT_EQ(stored.count(std::llround(1e6 * 0.7 / 0.6)), 2u);
+  EXPECT_EQ(stored.count(std::llround(1e6 * 0.7 / 0.5)), 2u);
 }
 
 TEST(CalibrateCommand, SecantRoundsStepWithoutDesignsAndResume) {
@@ -431,19 +465,6 @@ std::string RunFileText(const std::string& path, const std::string& key) {
   return text;
 }
 
-// The value of one resolved setting ("particle.youngs_modulus_pa") recorded in a run file.
-double RunFileSetting(const std::string& path, const std::string& key) {
-  double v = std::nan("");
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (file < 0) return v;
-  const hid_t a = H5Aopen_by_name(file, "/", key.c_str(), H5P_DEFAULT, H5P_DEFAULT);
-  if (a >= 0) {
-    H5Aread(a, H5T_NATIVE_DOUBLE, &v);
-    H5Aclose(a);
-  }
-  H5Fclose(file);
-  return v;
-}
 
 // [moisture.N.simulation] replaces [simulation]'s keys for that moisture content only: its
 // runs are simulated (and recorded) with the moisture content's own material, the others with

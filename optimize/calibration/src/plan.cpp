@@ -122,13 +122,18 @@ bool CampaignPlan::IsValid(std::string* error) const {
     }
   // The base run is complete once the design sets its factors (a residual strength needs a
   // softening bond whose ratio may be a factor): checked at the design centre when it is known.
+  // (A centre outside its factor's range is left to the level checks below, which name it.)
   core::SimulationConfig centre_run = simulation;
+  bool centre_physical = true;
   if (default_levels.size() == factors.size()) {
     FactorValues centre;
-    for (const FactorLevels& level : default_levels) centre.push_back(level.centre);
-    centre_run = WithFactors(factors, simulation, centre);
+    for (std::size_t f = 0; f < factors.size(); ++f) {
+      centre_physical = centre_physical && factors[f]->Physical(default_levels[f].centre);
+      centre.push_back(default_levels[f].centre);
+    }
+    if (centre_physical) centre_run = WithFactors(factors, simulation, centre);
   }
-  if (!centre_run.IsValid(&message)) {
+  if (centre_physical && !centre_run.IsValid(&message)) {
     if (error) *error = "simulation." + message;
     return false;
   }

@@ -102,14 +102,18 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     ResolutionLevel out;
     out.particle_radius_m = options.particle_radii_m[level];
     out.requested = check.base;
-    core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(result.moisture_pct), chosen.chosen_actual);
-    config.pellet.particle_radius_m = out.particle_radius_m;
-    config.pellet.particle_count = 0;  // from the solid fraction
+    // The factor values the finer pellets are built from: the calibrated ones, with the bond
+    // stiffness carried by the transfer rule. They are the run's recorded inputs, so a run of
+    // either rule is journaled, distributed and stored as what it simulated.
+    FactorValues actual = chosen.chosen_actual;
     if (options.stiffness == StiffnessTransfer::kModulus) {
       out.stiffness_scale = check.base_particle_radius_m / out.particle_radius_m;
-      config.bond.normal_stiffness_n_m3 *= out.stiffness_scale;
-      config.bond.shear_stiffness_n_m3 *= out.stiffness_scale;
+      for (std::size_t f = 0; f < plan.factors.size() && f < actual.size(); ++f)
+        if (plan.factors[f]->key == "bond_stiffness") actual[f] *= out.stiffness_scale;  // k_n = k_t
     }
+    core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(result.moisture_pct), actual);
+    config.pellet.particle_radius_m = out.particle_radius_m;
+    config.pellet.particle_count = 0;  // from the solid fraction
     if (std::isfinite(check.base.solid_fraction)) config.pellet.solid_fraction = check.base.solid_fraction;
     if (std::isfinite(check.base.bonds_per_particle)) {
       config.bond.coordination = check.base.bonds_per_particle;
@@ -121,7 +125,7 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
       char key[80];
       std::snprintf(key, sizeof key, "m%02d-resolution-%.4gmm-%d", result.moisture_pct, out.particle_radius_m * 1e3,
                     i + 1);
-      PlannedRun run{key, chosen.chosen_actual, config};
+      PlannedRun run{key, actual, config};
       run.config.pellet.seed = RunSeed(plan.seed, result.moisture_pct, static_cast<int>(level) + 1, kResolutionKind, i);
       batch.push_back(std::move(run));
     }

@@ -21,7 +21,7 @@ namespace pelletcal::calibration {
 // modulus falls in proportion to R (docs/model.md §2.3).
 enum class StiffnessTransfer {
   kFixed,    // k_n and k_t as calibrated
-  kModulus,  // k_n and k_t times R0 / R: the bond modulus k_n (R_i + R_j) is held
+  kModulus,  // the bond_stiffness factor (k_n = k_t) times R0 / R: the bond modulus k_n (R_i + R_j) is held
 };
 // "fixed", "modulus"; ParseStiffnessTransfer throws PlanError naming the value otherwise.
 std::string_view StiffnessTransferName(StiffnessTransfer transfer);
