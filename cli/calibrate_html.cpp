@@ -294,7 +294,8 @@ std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& che
   const std::vector<std::string> header{"moisture (%)", "sphere radius (mm)", "bond stiffness ×", "pellets",
                                         "solid fraction", "bonds per sphere", "response", "mean",
                                         "shift vs calibration (%) [" +
-                                        FormatNumber(100 * plan.confidence) + " % Welch]", "\u03b4 vs measured (%)"};
+                                        FormatNumber(100 * plan.confidence) + " % Welch]", "shift within the tolerance",
+                                        "\u03b4 vs measured (%)"};
   std::vector<std::vector<std::string>> rows;
   for (const auto& check : checks)
     for (const auto& level : check.levels)
@@ -304,6 +305,8 @@ std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& che
                         FormatOrDash(level.stiffness_scale, 4), std::to_string(level.runs.size()), FormatOrDash(level.achieved.solid_fraction, 3),
                         FormatOrDash(level.achieved.bonds_per_particle, 3), XmlEscape(plan.responses[k].column), FormatOrDash(st.mean),
                         FormatWithInterval(level.shift_percent[k], level.shift_low_percent[k], level.shift_high_percent[k]),
+                        std::string(calibration::VerdictName(level.shift_verdict[k])) + " (\u00b1" +
+                            FormatNumber(plan.responses[k].Tolerance(plan.tolerance_percent)) + " %)",
                         FormatOrDash(st.delta_signed_percent, 3)});
       }
   return HtmlTable(header, rows, /*escape_cells=*/false);

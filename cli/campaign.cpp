@@ -403,7 +403,9 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
           {"measured", FiniteOrNullJson(s.measured)},
           {"delta_percent", FiniteOrNullJson(s.delta_signed_percent)},
           {"shift_vs_calibration_percent", FiniteOrNullJson(level.shift_percent[k])},
-          {"shift_interval_percent", {FiniteOrNullJson(level.shift_low_percent[k]), FiniteOrNullJson(level.shift_high_percent[k])}}};
+          {"shift_interval_percent", {FiniteOrNullJson(level.shift_low_percent[k]), FiniteOrNullJson(level.shift_high_percent[k])}},
+          {"shift_tolerance_percent", plan.responses[k].Tolerance(plan.tolerance_percent)},
+          {"shift_verdict", calibration::VerdictName(level.shift_verdict[k])}};
     }
     l["responses"] = responses;
     j["levels"].push_back(l);
@@ -431,7 +433,8 @@ std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const
     for (std::size_t k = 0; k < plan.responses.size(); ++k)
       text += (k ? "," : "") + std::string(" ") + plan.responses[k].column + " " +
               FormatNumber(level.shift_percent[k], 3) + " % [" + FormatNumber(level.shift_low_percent[k], 3) + ", " +
-              FormatNumber(level.shift_high_percent[k], 3) + "]";
+              FormatNumber(level.shift_high_percent[k], 3) + "] " + std::string(calibration::VerdictName(level.shift_verdict[k])) +
+              " +-" + FormatNumber(plan.responses[k].Tolerance(plan.tolerance_percent)) + " %";
     text += "\n";
   }
   return text;

@@ -612,6 +612,42 @@ TEST(ResolutionCheck, FinerSpheresOnMatchedPackingsReportTheShiftWithItsInterval
   EXPECT_THROW(RunResolutionCheck(plan, m, options, executor), PlanError);
 }
 
+// The rule of the resolution study: finer spheres must move each response by less than its
+// tolerance, judged on the shift's interval. The fake's work rises 10 % per 0.1 mm of radius
+// removed and its hardness does not move.
+TEST(ResolutionCheck, AShiftIsJudgedAgainstTheToleranceOnItsInterval) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.tolerance_percent = 5.0;
+  FakeExecutor exact(Quadratic);  // no scatter: every interval is its point
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, exact).results[0];
+  ResolutionOptions options;
+  options.particle_radii_m = {0.38e-3, 0.3e-3};  // work +2 %, +10 % against the 5 % tolerance
+  options.pellets = 3;
+  const ResolutionCheck check = RunResolutionCheck(plan, m, options, exact);
+  ASSERT_EQ(check.levels.size(), 2u);
+  EXPECT_EQ(check.levels[0].shift_verdict[0], Verdict::kInside);   // hardness, 0 %
+  EXPECT_EQ(check.levels[0].shift_verdict[1], Verdict::kInside);   // work, +2 %
+  EXPECT_EQ(check.levels[1].shift_verdict[0], Verdict::kInside);
+  EXPECT_EQ(check.levels[1].shift_verdict[1], Verdict::kOutside);  // work, +10 %
+  EXPECT_NEAR(check.levels[1].shift_percent[1], 10.0, 1e-6 * 100);
+
+  // A response's own tolerance is its band: work given 1.5 %, +2 % is outside it.
+  plan.responses[1].tolerance_percent = 1.5;
+  FakeExecutor again(Quadratic);  // the same check's keys and seeds once more
+  EXPECT_EQ(RunResolutionCheck(plan, m, options, again).levels[0].shift_verdict[1], Verdict::kOutside);
+  plan.responses[1].tolerance_percent = 0.0;
+
+  // With scatter, +2 % on a handful of pellets cannot be told from +-5 %: undecided.
+  FakeExecutor noisy(Quadratic, 0.05);
+  const MoistureResult mn = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, noisy).results[0];
+  options.particle_radii_m = {0.38e-3};
+  const ResolutionCheck wide = RunResolutionCheck(plan, mn, options, noisy);
+  const ResolutionLevel& level = wide.levels.at(0);
+  EXPECT_LT(level.shift_low_percent[1], -5.0);
+  EXPECT_EQ(level.shift_verdict[1], Verdict::kUndecided);
+}
+
 TEST(ResolutionCheck, TheModulusTransferScalesBothBondStiffnessesByTheRadiusRatio) {
   CampaignPlan plan = Plan();
   plan.max_rounds = 1;

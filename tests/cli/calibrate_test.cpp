@@ -352,6 +352,9 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   for (const json& level : check["levels"]) {
     EXPECT_EQ(level["pellets"], 2);
     EXPECT_TRUE(level["responses"]["hardness_N"]["mean"].is_number());
+    const std::string verdict = level["responses"]["hardness_N"]["shift_verdict"].get<std::string>();
+    EXPECT_TRUE(verdict == "inside" || verdict == "outside" || verdict == "undecided") << verdict;
+    EXPECT_EQ(level["responses"]["hardness_N"]["shift_tolerance_percent"], 5.0);
   }
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))

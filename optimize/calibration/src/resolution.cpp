@@ -143,6 +143,7 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
       out.shift_percent.push_back(shift);
       out.shift_low_percent.push_back(low);
       out.shift_high_percent.push_back(high);
+      out.shift_verdict.push_back(JudgeInterval(low, high, plan.responses[k].Tolerance(plan.tolerance_percent)));
     }
     check.levels.push_back(std::move(out));
   }

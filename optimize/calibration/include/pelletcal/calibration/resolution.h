@@ -56,6 +56,10 @@ struct ResolutionLevel {
   // interval at the plan's confidence.
   std::vector<ResponseStats> responses;
   std::vector<double> shift_percent, shift_low_percent, shift_high_percent;
+  // Per response: whether the finer spheres move it by less than its tolerance, judged on the
+  // shift's interval as a verdict is on delta's (JudgeInterval): inside when the whole interval
+  // lies within +-tolerance, outside when it lies wholly beyond, undecided otherwise.
+  std::vector<Verdict> shift_verdict;
 };
 
 struct ResolutionCheck {
