@@ -12,8 +12,8 @@ hardness, first-cycle work, springiness and gumminess with its shift against the
     fixed      every parameter as calibrated (`calibrate --resolution-check`, its default)
     modulus    bond stiffness k_n x R0/R (`--resolution-transfer modulus`): the bond modulus k_n (R_i + R_j) is held, so the
                pellet's elastic stiffness does not fall with the sphere size
-    length     softening ratio h x R/R0: the plastic displacement at which a bond has softened
-               away, R_B/|h|, is held as a length
+    length     softening ratio h x (R/R0)^g (g = 1, `--softening-exponent`): with g = 1 the plastic
+               displacement at which a bond has softened away, R_B/|h|, is held as a length
     both       modulus and length
 
     python3 experiments/paper/resolution_scaling.py --result out/fast3/result.json \
@@ -68,6 +68,8 @@ def main():
     parser.add_argument("--moisture", type=int, required=True)
     parser.add_argument("--radii", type=float, nargs="+", required=True, help="sphere radii, mm; the first is R0")
     parser.add_argument("--rules", nargs="+", default=["fixed", "both"], choices=RULES)
+    parser.add_argument("--softening-exponent", type=float, default=1.0,
+                        help="g of the length and both rules: h x (R/R0)^g")
     parser.add_argument("--pellets", type=int, default=12)
     parser.add_argument("--first-seed", type=int, default=3_000_000_001)
     parser.add_argument("--solid-fraction", type=float,
@@ -114,7 +116,7 @@ def main():
     for rule in args.rules:
         for radius in args.radii:
             k = stiffness * (r0 / radius if rule in ("modulus", "both") else 1.0)
-            h = h0 * (radius / r0 if rule in ("length", "both") else 1.0)
+            h = h0 * ((radius / r0) ** args.softening_exponent if rule in ("length", "both") else 1.0)
             sets = [f"pellet.particle_radius_mm={radius!r}", "pellet.particle_count=0",
                     f"pellet.solid_fraction={solid_fraction!r}", f"bond.coordination={coordination!r}",
                     "bond.creation_scale=1.5", f"calibration.bond_stiffness_n_m3={k!r}",
@@ -161,6 +163,7 @@ def main():
     if args.json:
         record = {"program": str(PROGRAM), "result": args.result, "campaign": args.campaign, "moisture_pct": args.moisture,
                   "solid_fraction": solid_fraction, "bonds_per_particle": coordination,
+                  "softening_exponent": args.softening_exponent,
                   "seeds": seeds, "radii_mm": args.radii, "overrides": args.fixed,
                   "runs": [{"rule": j[0], "particle_radius_mm": j[1], "seed": j[2], **o} for j, o in zip(jobs, outs)]}
         pathlib.Path(args.json).write_text(json.dumps(record, indent=1))
