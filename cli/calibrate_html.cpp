@@ -291,7 +291,8 @@ std::string ResponseTable(const CampaignResult& result, const CampaignPlan& plan
 }
 
 std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& checks, const CampaignPlan& plan) {
-  const std::vector<std::string> header{"moisture (%)", "sphere radius (mm)", "bond stiffness ×", "pellets",
+  const std::vector<std::string> header{"moisture (%)", "sphere radius (mm)", "bond stiffness \u00d7",
+                                        "softening ratio \u00d7", "pellets",
                                         "solid fraction", "bonds per sphere", "response", "mean",
                                         "shift vs calibration (%) [" +
                                         FormatNumber(100 * plan.confidence) + " % Welch]", "shift within the tolerance",
@@ -302,7 +303,8 @@ std::string ResolutionTable(const std::vector<calibration::ResolutionCheck>& che
       for (std::size_t k = 0; k < plan.responses.size(); ++k) {
         const ResponseStats& st = level.responses[k];
         rows.push_back({std::to_string(check.moisture_pct), FormatOrDash(level.particle_radius_m * 1e3, 3),
-                        FormatOrDash(level.stiffness_scale, 4), std::to_string(level.runs.size()), FormatOrDash(level.achieved.solid_fraction, 3),
+                        FormatOrDash(level.stiffness_scale, 4), FormatOrDash(level.softening_scale, 4),
+                        std::to_string(level.runs.size()), FormatOrDash(level.achieved.solid_fraction, 3),
                         FormatOrDash(level.achieved.bonds_per_particle, 3), XmlEscape(plan.responses[k].column), FormatOrDash(st.mean),
                         FormatWithInterval(level.shift_percent[k], level.shift_low_percent[k], level.shift_high_percent[k]),
                         std::string(calibration::VerdictName(level.shift_verdict[k])) + " (\u00b1" +
@@ -372,6 +374,10 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
       << (resolution.front().stiffness_transfer == calibration::StiffnessTransfer::kModulus
               ? "times R0/R (the bond modulus held, <code>--resolution-transfer modulus</code>)"
               : "as calibrated (<code>--resolution-transfer fixed</code>)")
+      << (resolution.front().softening_exponent != 0.0
+              ? ", the softening ratio times (R/R0)^" + FormatNumber(resolution.front().softening_exponent) +
+                    " (<code>--resolution-softening-exponent</code>)"
+              : std::string())
       << "; the shift is against the calibration pellets' mean.</p>"
       << ResolutionTable(resolution, plan);
   for (const MoistureResult& m : result.results) {

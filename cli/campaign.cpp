@@ -383,11 +383,13 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
                       {"base_particle_radius_m", check.base_particle_radius_m},
                       {"base_packing", PackingSummaryJson(check.base)},
                       {"stiffness_transfer", calibration::StiffnessTransferName(check.stiffness_transfer)},
+                      {"softening_exponent", check.softening_exponent},
                       {"confidence", plan.confidence}};
   j["levels"] = nlohmann::json::array();
   for (const calibration::ResolutionLevel& level : check.levels) {
     nlohmann::json l = {{"particle_radius_m", level.particle_radius_m},
                         {"bond_stiffness_scale", level.stiffness_scale},
+                        {"softening_ratio_scale", level.softening_scale},
                         {"pellets", level.runs.size()},
                         {"requested_packing", PackingSummaryJson(level.requested)},
                         {"achieved_packing", PackingSummaryJson(level.achieved)},
@@ -421,11 +423,15 @@ std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const
                      (check.stiffness_transfer == calibration::StiffnessTransfer::kModulus
                           ? "times R0/R, the bond modulus held"
                           : "as calibrated") +
+                     (check.softening_exponent != 0.0
+                          ? ", softening ratio times (R/R0)^" + FormatNumber(check.softening_exponent)
+                          : std::string()) +
                      "):\n";
   for (const calibration::ResolutionLevel& level : check.levels) {
     text += "  " + FormatNumber(level.particle_radius_m * 1e3, 3) + " mm (" + std::to_string(level.runs.size()) +
             " pellets, " +
             (level.stiffness_scale != 1.0 ? "k_n x " + FormatNumber(level.stiffness_scale, 4) + ", " : std::string()) +
+            (level.softening_scale != 1.0 ? "h x " + FormatNumber(level.softening_scale, 4) + ", " : std::string()) +
             "solid fraction " + FormatNumber(level.achieved.solid_fraction, 3) + ", " +
             FormatNumber(level.achieved.bonds_per_particle, 3) + " bonds per sphere, " +
             std::to_string(level.quasi_static_reruns) + " repeated slower, " +

@@ -33,6 +33,8 @@ struct CalibrateOptions {
   std::vector<std::string> measured_curves;  // --measured-curve M=FILE
   int resolution_pellets = 0;         // --resolution-pellets (0: the campaign's replicates)
   std::string resolution_transfer;    // --resolution-transfer ("": fixed)
+  double resolution_softening_exponent = 0.0;  // --resolution-softening-exponent
+  bool resolution_softening_given = false;
   int jobs = 1;
   Format format = Format::kTable;
   std::string command_line;
@@ -320,6 +322,15 @@ int RunCalibrate(const CalibrateOptions& o) {
     throw UserError("--resolution-pellets " + std::to_string(o.resolution_pellets) +
                     " must be in 0..1000 (0: the campaign's replicates)");
   options.resolution.pellets = o.resolution_pellets;
+  if (o.resolution_softening_given) {
+    if (o.resolution_mm.empty())
+      throw UserError("--resolution-softening-exponent " + FormatNumber(o.resolution_softening_exponent) +
+                      " needs --resolution-check (the finer radii to carry the softening ratio to)");
+    if (!(o.resolution_softening_exponent >= 0.0 && o.resolution_softening_exponent <= 2.0))
+      throw UserError("--resolution-softening-exponent " + FormatNumber(o.resolution_softening_exponent) +
+                      " must be in [0, 2] (0: the softening ratio as calibrated)");
+    options.resolution.softening_exponent = o.resolution_softening_exponent;
+  }
   if (!o.resolution_transfer.empty()) {
     if (o.resolution_mm.empty())
       throw UserError("--resolution-transfer " + o.resolution_transfer +
@@ -482,6 +493,10 @@ void AddCalibrateCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--resolution-pellets", o->resolution_pellets,
                   "Pellets per finer radius of --resolution-check (default: the campaign's replicates)");
+  cmd->add_option("--resolution-softening-exponent", o->resolution_softening_exponent,
+                  "With --resolution-check: carry the hardening or softening ratio h to finer spheres as h x (R/R0)^G "
+                  "(default 0: as calibrated)")
+      ->each([o](const std::string&) { o->resolution_softening_given = true; });
   cmd->add_option("--resolution-transfer", o->resolution_transfer,
                   "How --resolution-check carries the bond stiffness to finer spheres: fixed (k_n, k_t as calibrated; "
                   "default) or modulus (times R0/R, holding the bond modulus k_n (R_i + R_j))");

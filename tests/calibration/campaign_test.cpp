@@ -53,6 +53,7 @@ class FakeExecutor : public RunExecutor {
     for (const PlannedRun& run : runs) {
       const auto& bond = run.config.bond;
       stiffness_of[run.key] = {bond.normal_stiffness_n_m3, bond.shear_stiffness_n_m3};
+      hardening_of[run.key] = bond.hardening_ratio;
       EXPECT_EQ(bond.normal_stiffness_n_m3, run.factors[0]);
       EXPECT_EQ(bond.critical_normal_stress_pa, run.factors[1]);
       EXPECT_EQ(bond.disc_scale, run.factors[2]);
@@ -125,6 +126,7 @@ class FakeExecutor : public RunExecutor {
   std::map<std::string, std::uint64_t> seed_of;  // packing seed of every run, by key
   std::map<std::string, FactorValues> factors_of;  // actual factor values of every run, by key
   std::map<std::string, std::array<double, 2>> stiffness_of;  // k_n, k_t simulated, N/m^3, by key
+  std::map<std::string, double> hardening_of;                 // h simulated, by key
   // Responses of a sub-model setting (a fourth factor), applied after the bond model.
   std::function<void(const core::SimulationConfig&, Responses&)> sub_model;
   std::map<std::string, FactorValues> sub_model_values;  // factors X4.. of every run, by key
@@ -687,6 +689,47 @@ TEST(ResolutionCheck, TheModulusTransferScalesBothBondStiffnessesByTheRadiusRati
   EXPECT_EQ(StiffnessTransferName(ParseStiffnessTransfer("modulus")), "modulus");
   EXPECT_EQ(StiffnessTransferName(ParseStiffnessTransfer("fixed")), "fixed");
   EXPECT_THROW(ParseStiffnessTransfer("Modulus"), PlanError);
+}
+
+// A softening ratio carried as h x (R/R0)^g, whether the design varied it or the simulation
+// fixed it; g = 0 keeps it; the recorded factor is what was simulated.
+TEST(ResolutionCheck, TheSofteningExponentCarriesTheSofteningRatio) {
+  CampaignPlan plan = Plan();
+  plan.max_rounds = 1;
+  plan.simulation.bond.yield_ratio = 0.3;
+  plan.simulation.bond.hardening_ratio = -0.3;  // fixed
+  FakeExecutor executor(Quadratic);
+  const MoistureResult m = RunCampaign(plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, executor).results[0];
+  ResolutionOptions options;
+  options.particle_radii_m = {0.2e-3};
+  options.pellets = 2;
+  options.softening_exponent = 0.5;
+  const ResolutionCheck check = RunResolutionCheck(plan, m, options, executor);
+  EXPECT_EQ(check.softening_exponent, 0.5);
+  EXPECT_NEAR(check.levels.at(0).softening_scale, std::sqrt(0.5), 1e-15);
+  for (const RunRecord& run : check.levels[0].runs)
+    EXPECT_NEAR(executor.hardening_of.at(run.key), -0.3 * std::sqrt(0.5), 1e-15) << run.key;
+  EXPECT_EQ(executor.hardening_of.at(m.Chosen().verification_runs.front().key), -0.3) << "the campaign's own runs";
+  options.softening_exponent = 2.5;
+  EXPECT_THROW(RunResolutionCheck(plan, m, options, executor), PlanError);
+
+  // The ratio as a design factor: its recorded value is the carried one.
+  CampaignPlan factor_plan = Plan();
+  factor_plan.max_rounds = 1;
+  factor_plan.simulation.bond.yield_ratio = 0.3;
+  factor_plan.factors = MakeFactorSet({"bond_hardening_ratio"});
+  factor_plan.design.num_factors = 4;
+  factor_plan.default_levels.push_back({-0.3, 0.02});
+  FakeExecutor with_factor(Quadratic);
+  const MoistureResult mf =
+      RunCampaign(factor_plan, {Target(10, Quadratic(2.2e9, 0.8e6, 1.12))}, {}, with_factor).results[0];
+  options.softening_exponent = 1.0;
+  const ResolutionCheck carried = RunResolutionCheck(factor_plan, mf, options, with_factor);
+  const double calibrated = mf.Chosen().chosen_actual[3];
+  for (const RunRecord& run : carried.levels.at(0).runs) {
+    EXPECT_NEAR(with_factor.hardening_of.at(run.key), calibrated * 0.5, 1e-12) << run.key;
+    EXPECT_EQ(with_factor.factors_of.at(run.key)[3], with_factor.hardening_of.at(run.key));
+  }
 }
 
 TEST(ResolutionCheck, FinerPelletsFollowTheQuasiStaticRules) {

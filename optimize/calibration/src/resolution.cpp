@@ -86,6 +86,10 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
   check.moisture_pct = result.moisture_pct;
   check.base_particle_radius_m = plan.SimulationFor(result.moisture_pct).pellet.particle_radius_m;
   check.stiffness_transfer = options.stiffness;
+  check.softening_exponent = options.softening_exponent;
+  if (!(options.softening_exponent >= 0.0 && options.softening_exponent <= 2.0))
+    throw PlanError("--resolution-softening-exponent " + base::SignificantNumber(options.softening_exponent) +
+                    " must be in [0, 2]");
   check.base = SummarizePackings(base_runs);
   // The measured values, as the round's statistics carry them.
   MeasuredRow measured;
@@ -106,12 +110,19 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     // stiffness carried by the transfer rule. They are the run's recorded inputs, so a run of
     // either rule is journaled, distributed and stored as what it simulated.
     FactorValues actual = chosen.chosen_actual;
-    if (options.stiffness == StiffnessTransfer::kModulus) {
+    if (options.stiffness == StiffnessTransfer::kModulus)
       out.stiffness_scale = check.base_particle_radius_m / out.particle_radius_m;
-      for (std::size_t f = 0; f < plan.factors.size() && f < actual.size(); ++f)
-        if (plan.factors[f]->key == "bond_stiffness") actual[f] *= out.stiffness_scale;  // k_n = k_t
+    out.softening_scale = std::pow(out.particle_radius_m / check.base_particle_radius_m, options.softening_exponent);
+    bool softening_is_factor = false;
+    for (std::size_t f = 0; f < plan.factors.size() && f < actual.size(); ++f) {
+      if (plan.factors[f]->key == "bond_stiffness") actual[f] *= out.stiffness_scale;  // k_n = k_t
+      if (plan.factors[f]->key == "bond_hardening_ratio") {
+        actual[f] *= out.softening_scale;
+        softening_is_factor = true;
+      }
     }
     core::SimulationConfig config = WithFactors(plan.factors, plan.SimulationFor(result.moisture_pct), actual);
+    if (!softening_is_factor) config.bond.hardening_ratio *= out.softening_scale;  // a fixed setting
     config.pellet.particle_radius_m = out.particle_radius_m;
     config.pellet.particle_count = 0;  // from the solid fraction
     if (std::isfinite(check.base.solid_fraction)) config.pellet.solid_fraction = check.base.solid_fraction;

@@ -31,6 +31,11 @@ struct ResolutionOptions {
   std::vector<double> particle_radii_m;  // finer sphere radii to try (m), each > 0
   int pellets = 0;                       // per radius; 0: the plan's replicates
   StiffnessTransfer stiffness = StiffnessTransfer::kFixed;
+  // g: the hardening or softening ratio h (a factor or a fixed setting) is carried as
+  // h x (R/R0)^g, so the plastic displacement over which a softening bond gives way, R_B/|h|,
+  // scales as R^(1-g): g = 0 keeps h as calibrated (a length proportional to the sphere size),
+  // g = 1 holds it as a length. In [0, 2].
+  double softening_exponent = 0.0;
 };
 
 // The packings a set of runs rests on (mean over the runs that report them; NaN if none).
@@ -43,6 +48,7 @@ PackingSummary SummarizePackings(const std::vector<RunRecord>& runs);
 struct ResolutionLevel {
   double particle_radius_m = 0.0;
   double stiffness_scale = 1.0;          // what k_n and k_t were multiplied by (StiffnessTransfer)
+  double softening_scale = 1.0;          // what h was multiplied by, (R/R0)^g
   PackingSummary requested;              // what the packings were asked for (the base's)
   PackingSummary achieved;               // what they reached
   std::vector<RunRecord> runs;           // after the plan's quasi-static repeats
@@ -66,6 +72,7 @@ struct ResolutionCheck {
   int moisture_pct = 0;
   double base_particle_radius_m = 0.0;   // the calibration's
   StiffnessTransfer stiffness_transfer = StiffnessTransfer::kFixed;
+  double softening_exponent = 0.0;
   PackingSummary base;                   // of the pellets the calibration's verdict rests on
   std::vector<ResolutionLevel> levels;
 };
