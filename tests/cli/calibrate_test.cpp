@@ -380,6 +380,20 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   EXPECT_EQ(stored.count(1000000), 4u);
   EXPECT_EQ(stored.count(std::llround(1e6 * 0.7 / 0.6)), 2u);
   EXPECT_EQ(stored.count(std::llround(1e6 * 0.7 / 0.5)), 2u);
+
+  // A softening exponent is recorded with its scale per radius; this campaign's bonds neither
+  // harden nor soften (h = 0), so the runs are the modulus rule's, resumed.
+  args.insert(args.end(), {"--resolution-softening-exponent", "0.5"});
+  const ProgramOutput g = RunPelletcal(args);
+  ASSERT_TRUE(g.exit_code == 0 || g.exit_code == 4) << g.err;
+  const json softened_out = json::parse(g.out);
+  const json& softened = softened_out["resolution_check"][0];
+  EXPECT_EQ(softened["softening_exponent"], 0.5);
+  EXPECT_NEAR(softened["levels"][0]["softening_ratio_scale"].get<double>(), std::sqrt(0.6 / 0.7), 1e-12);
+  int after = 0;
+  for (const auto& e : fs::directory_iterator(dir.File("campaign.h5.runs")))
+    after += e.path().filename().string().find("-resolution-") != std::string::npos;
+  EXPECT_EQ(after, 8);
 }
 
 TEST(CalibrateCommand, SecantRoundsStepWithoutDesignsAndResume) {
