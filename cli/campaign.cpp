@@ -384,6 +384,7 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
                       {"base_packing", PackingSummaryJson(check.base)},
                       {"stiffness_transfer", calibration::StiffnessTransferName(check.stiffness_transfer)},
                       {"softening_exponent", check.softening_exponent},
+                      {"wall_s", check.wall_s},
                       {"confidence", plan.confidence}};
   j["levels"] = nlohmann::json::array();
   for (const calibration::ResolutionLevel& level : check.levels) {

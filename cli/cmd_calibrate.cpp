@@ -25,6 +25,13 @@ using calibration::CampaignResult;
 using calibration::ResponseStats;
 using calibration::RoundResult;
 
+// Wall time of the resolution checks that followed the campaign (0 without one).
+double ResolutionWall(const CampaignRun& run) {
+  double wall = 0.0;
+  for (const calibration::ResolutionCheck& check : run.resolution) wall += check.wall_s;
+  return wall;
+}
+
 struct CalibrateOptions {
   std::string config, measurements, archive, html, output, loading;
   std::vector<int> moistures;
@@ -393,7 +400,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       }
       j["results"].push_back(mj);
     }
-    j["wall_s"] = result.wall_s;
+    j["wall_s"] = result.wall_s + ResolutionWall(run);  // the campaign's and its resolution check's
     j["common_packings"] = plan.common_packings;
     j["level_pellets"] = plan.level_pellets;
     if (!run.resolution.empty()) {
@@ -459,7 +466,10 @@ int RunCalibrate(const CalibrateOptions& o) {
           << ", "
           << FormatNumber(m.wall_s, 3) << " s)\n";
     out << "runs simulated " << run.runs_simulated << ", resumed " << run.runs_resumed << ", wall "
-        << FormatNumber(result.wall_s, 4) << " s; archive " << options.archive_path << "\n";
+        << FormatNumber(result.wall_s + ResolutionWall(run), 4) << " s"
+        << (run.resolution.empty() ? std::string()
+                                   : " (resolution check " + FormatNumber(ResolutionWall(run), 4) + " s)")
+        << "; archive " << options.archive_path << "\n";
     text = out.str();
   }
   if (!o.html.empty()) WriteOutput(o.html, CalibrationHtmlReport(result, plan, trends, run.resolution, o.command_line, curves));

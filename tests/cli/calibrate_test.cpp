@@ -345,6 +345,9 @@ TEST(CalibrateCommand, ResolutionCheckRunsTheAskedPelletsPerRadius) {
   const json& check = j["resolution_check"][0];
   EXPECT_EQ(check["base_particle_radius_m"], 0.7e-3);
   EXPECT_EQ(check["stiffness_transfer"], "fixed");
+  // The check's own wall time, and the command's includes it.
+  EXPECT_GT(check["wall_s"].get<double>(), 0.0);
+  EXPECT_GE(j["wall_s"].get<double>(), check["wall_s"].get<double>());
   ASSERT_EQ(check["levels"].size(), 2u);
   EXPECT_EQ(check["levels"][1]["bond_stiffness_scale"], 1.0);
   EXPECT_NEAR(check["levels"][0]["particle_radius_m"].get<double>(), 0.6e-3, 1e-15);

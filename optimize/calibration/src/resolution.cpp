@@ -1,6 +1,7 @@
 #include "pelletcal/calibration/resolution.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -72,6 +73,7 @@ PackingSummary SummarizePackings(const std::vector<RunRecord>& runs) {
 
 ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResult& result,
                                    const ResolutionOptions& options, RunExecutor& executor_given) {
+  const auto start = std::chrono::steady_clock::now();
   PlanExecutor plan_executor(plan, executor_given);  // several loading directions: as the campaign ran
   RunExecutor& executor = plan_executor.get();
   if (result.rounds.empty() || result.chosen_round < 0) throw PlanError("resolution check: the moisture content has no round");
@@ -158,6 +160,7 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
     }
     check.levels.push_back(std::move(out));
   }
+  check.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return check;
 }
 

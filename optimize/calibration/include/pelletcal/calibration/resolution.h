@@ -75,6 +75,7 @@ struct ResolutionCheck {
   double softening_exponent = 0.0;
   PackingSummary base;                   // of the pellets the calibration's verdict rests on
   std::vector<ResolutionLevel> levels;
+  double wall_s = 0.0;                   // wall time of the check (resumed runs cost ~0)
 };
 
 // Runs the check for one moisture content's reported point (its chosen round's parameters,
