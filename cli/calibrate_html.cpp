@@ -370,15 +370,10 @@ std::string CalibrationHtmlReport(const CampaignResult& result, const CampaignPl
   b << "</div>";
   if (!resolution.empty())
     b << "<h2 id='resolution'>Resolution check</h2><p>The reported parameters re-simulated with finer spheres on "
-         "packings matched in solid fraction and bonds per sphere, the bond stiffness "
-      << (resolution.front().stiffness_transfer == calibration::StiffnessTransfer::kModulus
-              ? "times R0/R (the bond modulus held, <code>--resolution-transfer modulus</code>)"
-              : "as calibrated (<code>--resolution-transfer fixed</code>)")
-      << (resolution.front().softening_exponent != 0.0
-              ? ", the softening ratio times (R/R0)^" + FormatNumber(resolution.front().softening_exponent) +
-                    " (<code>--resolution-softening-exponent</code>)"
-              : std::string())
-      << "; the shift is against the calibration pellets' mean.</p>"
+         "packings matched in solid fraction and bonds per sphere, "
+      << XmlEscape(ResolutionRuleText(resolution.front()))
+      << " (<code>--resolution-transfer</code>, <code>--resolution-softening-exponent</code>); the shift is "
+         "against the calibration pellets' mean.</p>"
       << ResolutionTable(resolution, plan);
   for (const MoistureResult& m : result.results) {
     const RoundResult& chosen = m.Chosen();

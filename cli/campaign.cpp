@@ -416,18 +416,19 @@ nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, 
   return j;
 }
 
+std::string ResolutionRuleText(const calibration::ResolutionCheck& check) {
+  return std::string(check.stiffness_transfer == calibration::StiffnessTransfer::kModulus
+                         ? "bond stiffness times R0/R, the bond modulus held"
+                         : "bond stiffness as calibrated") +
+         (check.softening_exponent != 0.0 ? ", softening ratio times (R/R0)^" + FormatNumber(check.softening_exponent)
+                                          : std::string());
+}
+
 std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan) {
   std::string text = "resolution check, moisture " + std::to_string(check.moisture_pct) + " % (calibrated with " +
                      FormatNumber(check.base_particle_radius_m * 1e3, 3) + " mm spheres, solid fraction " +
                      FormatNumber(check.base.solid_fraction, 3) + ", " + FormatNumber(check.base.bonds_per_particle, 3) +
-                     " bonds per sphere; bond stiffness " +
-                     (check.stiffness_transfer == calibration::StiffnessTransfer::kModulus
-                          ? "times R0/R, the bond modulus held"
-                          : "as calibrated") +
-                     (check.softening_exponent != 0.0
-                          ? ", softening ratio times (R/R0)^" + FormatNumber(check.softening_exponent)
-                          : std::string()) +
-                     "):\n";
+                     " bonds per sphere; " + ResolutionRuleText(check) + "):\n";
   for (const calibration::ResolutionLevel& level : check.levels) {
     text += "  " + FormatNumber(level.particle_radius_m * 1e3, 3) + " mm (" + std::to_string(level.runs.size()) +
             " pellets, " +

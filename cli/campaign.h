@@ -41,6 +41,9 @@ CampaignRun RunCampaignFromCli(const CampaignConfig& config, const std::vector<c
 // JSON of a resolution check (docs/calibrate.md "Resolution check") and its terminal lines.
 nlohmann::json ResolutionCheckToJson(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan);
 std::string ResolutionCheckText(const calibration::ResolutionCheck& check, const calibration::CampaignPlan& plan);
+// How the check carried the parameters, in words: "bond stiffness as calibrated", or "bond
+// stiffness times R0/R, the bond modulus held", then ", softening ratio times (R/R0)^G" when G > 0.
+std::string ResolutionRuleText(const calibration::ResolutionCheck& check);
 
 // The sentence reports give for a round's decision and for a moisture content's outcome.
 std::string DecisionText(const calibration::RoundResult& round, const calibration::CampaignPlan& plan);

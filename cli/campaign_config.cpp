@@ -187,19 +187,14 @@ void RefuseFactorKeys(const toml::table& simulation, const std::string& where, c
   }
 }
 
-// A campaign's [simulation] table is complete only once the design sets its factors (a residual
-// strength needs a softening bond whose ratio may be a factor), so it is checked at the design
-// centre; RunCampaign checks every design point again before any run.
+// A campaign's [simulation] table is checked at the design centre (calibration::DesignCentre);
+// RunCampaign checks every design point again before any run.
 void RequireValidAtCentre(const core::SimulationConfig& simulation, const calibration::FactorSet& set,
                           const calibration::DesignLevels& levels, const std::string& source) {
-  calibration::FactorValues centre;
-  for (std::size_t f = 0; f < levels.size() && f < set.size(); ++f) {
-    // A centre outside its factor's range is reported by the factor checks, which name it.
-    if (!set[f]->Physical(levels[f].centre)) return;
-    centre.push_back(levels[f].centre);
-  }
+  const std::optional<calibration::FactorValues> centre = calibration::DesignCentre(set, levels);
+  if (!centre) return;  // the factor checks name the centre outside its range
   std::string error;
-  if (!calibration::WithFactors(set, simulation, centre).IsValid(&error))
+  if (!calibration::WithFactors(set, simulation, *centre).IsValid(&error))
     throw UserError(source + ": invalid configuration" + (set.size() > 3 ? " at the design centre" : std::string()) +
                     ": " + error);
 }

@@ -333,9 +333,8 @@ int RunCalibrate(const CalibrateOptions& o) {
     if (o.resolution_mm.empty())
       throw UserError("--resolution-softening-exponent " + FormatNumber(o.resolution_softening_exponent) +
                       " needs --resolution-check (the finer radii to carry the softening ratio to)");
-    if (!(o.resolution_softening_exponent >= 0.0 && o.resolution_softening_exponent <= 2.0))
-      throw UserError("--resolution-softening-exponent " + FormatNumber(o.resolution_softening_exponent) +
-                      " must be in [0, 2] (0: the softening ratio as calibrated)");
+    if (const std::string error = calibration::SofteningExponentError(o.resolution_softening_exponent); !error.empty())
+      throw UserError(error);
     options.resolution.softening_exponent = o.resolution_softening_exponent;
   }
   if (!o.resolution_transfer.empty()) {
@@ -350,6 +349,7 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
 
   const CampaignRun run = RunCampaignFromCli(config, measured, options);
+  const double resolution_wall_s = ResolutionWall(run);
   const CampaignResult& result = run.result;
   const CampaignPlan& plan = config.plan;
   const std::vector<calibration::ParameterTrend> trends = calibration::FitParameterTrends(result, plan);
@@ -400,7 +400,7 @@ int RunCalibrate(const CalibrateOptions& o) {
       }
       j["results"].push_back(mj);
     }
-    j["wall_s"] = result.wall_s + ResolutionWall(run);  // the campaign's and its resolution check's
+    j["wall_s"] = result.wall_s + resolution_wall_s;  // the campaign's and its resolution check's
     j["common_packings"] = plan.common_packings;
     j["level_pellets"] = plan.level_pellets;
     if (!run.resolution.empty()) {
@@ -466,9 +466,9 @@ int RunCalibrate(const CalibrateOptions& o) {
           << ", "
           << FormatNumber(m.wall_s, 3) << " s)\n";
     out << "runs simulated " << run.runs_simulated << ", resumed " << run.runs_resumed << ", wall "
-        << FormatNumber(result.wall_s + ResolutionWall(run), 4) << " s"
+        << FormatNumber(result.wall_s + resolution_wall_s, 4) << " s"
         << (run.resolution.empty() ? std::string()
-                                   : " (resolution check " + FormatNumber(ResolutionWall(run), 4) + " s)")
+                                   : " (resolution check " + FormatNumber(resolution_wall_s, 4) + " s)")
         << "; archive " << options.archive_path << "\n";
     text = out.str();
   }

@@ -110,7 +110,6 @@ void RequireOk(const std::vector<RunRecord>& runs, int moisture) {
       throw std::runtime_error("moisture " + std::to_string(moisture) + " %: run " + run.key + " failed: " + run.message);
 }
 
-
 // Adds `shift` to the fitted surface's intercept (the surface the search and the predictions
 // use, and its coefficient row); the ANOVA, fitted values and residuals stay those of the fit.
 void ShiftIntercept(fit::FitReport& report, double shift) {

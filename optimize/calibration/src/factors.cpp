@@ -109,4 +109,13 @@ core::SimulationConfig WithFactors(const FactorSet& set, core::SimulationConfig 
   return base;
 }
 
+std::optional<FactorValues> DesignCentre(const FactorSet& set, const DesignLevels& levels) {
+  FactorValues centre;
+  for (std::size_t f = 0; f < set.size() && f < levels.size(); ++f) {
+    if (!set[f]->Physical(levels[f].centre)) return std::nullopt;
+    centre.push_back(levels[f].centre);
+  }
+  return centre;
+}
+
 }  // namespace pelletcal::calibration

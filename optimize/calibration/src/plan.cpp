@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -120,18 +121,13 @@ bool CampaignPlan::IsValid(std::string* error) const {
           return fail("moisture." + std::to_string(moisture) + ".simulation.bond.yield_stress_pa", sim.bond.yield_stress_pa,
                       "must be 0 with the factor bond_yield_ratio (a yield stress overrides the ratio)");
     }
-  // The base run is complete once the design sets its factors (a residual strength needs a
-  // softening bond whose ratio may be a factor): checked at the design centre when it is known.
-  // (A centre outside its factor's range is left to the level checks below, which name it.)
+  // The base run at the design centre when the levels give one (DesignCentre).
   core::SimulationConfig centre_run = simulation;
   bool centre_physical = true;
   if (default_levels.size() == factors.size()) {
-    FactorValues centre;
-    for (std::size_t f = 0; f < factors.size(); ++f) {
-      centre_physical = centre_physical && factors[f]->Physical(default_levels[f].centre);
-      centre.push_back(default_levels[f].centre);
-    }
-    if (centre_physical) centre_run = WithFactors(factors, simulation, centre);
+    const std::optional<FactorValues> centre = DesignCentre(factors, default_levels);
+    centre_physical = centre.has_value();
+    if (centre) centre_run = WithFactors(factors, simulation, *centre);
   }
   if (centre_physical && !centre_run.IsValid(&message)) {
     if (error) *error = "simulation." + message;

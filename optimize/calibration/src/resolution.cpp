@@ -67,6 +67,12 @@ StiffnessTransfer ParseStiffnessTransfer(std::string_view name) {
   throw PlanError("resolution stiffness transfer '" + std::string(name) + "' is not one of fixed, modulus");
 }
 
+std::string SofteningExponentError(double exponent) {
+  if (exponent >= 0.0 && exponent <= 2.0) return "";
+  return "--resolution-softening-exponent " + base::SignificantNumber(exponent) +
+         " must be in [0, 2] (0: the softening ratio as calibrated)";
+}
+
 PackingSummary SummarizePackings(const std::vector<RunRecord>& runs) {
   return {Mean(runs, "solid_fraction"), Mean(runs, "bonds_per_particle")};
 }
@@ -89,9 +95,8 @@ ResolutionCheck RunResolutionCheck(const CampaignPlan& plan, const MoistureResul
   check.base_particle_radius_m = plan.SimulationFor(result.moisture_pct).pellet.particle_radius_m;
   check.stiffness_transfer = options.stiffness;
   check.softening_exponent = options.softening_exponent;
-  if (!(options.softening_exponent >= 0.0 && options.softening_exponent <= 2.0))
-    throw PlanError("--resolution-softening-exponent " + base::SignificantNumber(options.softening_exponent) +
-                    " must be in [0, 2]");
+  if (const std::string error = SofteningExponentError(options.softening_exponent); !error.empty())
+    throw PlanError(error);
   check.base = SummarizePackings(base_runs);
   // The measured values, as the round's statistics carry them.
   MeasuredRow measured;

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -87,5 +88,10 @@ core::CalibrationFactors ToCalibrationFactors(const FactorSet& set, const Factor
 // `base` with the factors applied: the bond factors to its bond parameters (the other bond
 // fields are kept), every sub-model factor to its setting.
 core::SimulationConfig WithFactors(const FactorSet& set, core::SimulationConfig base, const FactorValues& actual);
+// The design centre's factor values (one level per factor); nullopt when a centre lies outside
+// its factor's range, which the level checks report by name. A campaign's base run is complete
+// only with the factors applied (a residual strength needs a softening bond whose ratio may be
+// a factor), so it is checked at this point.
+std::optional<FactorValues> DesignCentre(const FactorSet& set, const DesignLevels& levels);
 
 }  // namespace pelletcal::calibration

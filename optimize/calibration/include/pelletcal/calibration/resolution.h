@@ -37,6 +37,8 @@ struct ResolutionOptions {
   // g = 1 holds it as a length. In [0, 2].
   double softening_exponent = 0.0;
 };
+// "" when the exponent is allowed, else the one-line rule naming its value.
+std::string SofteningExponentError(double exponent);
 
 // The packings a set of runs rests on (mean over the runs that report them; NaN if none).
 struct PackingSummary {
