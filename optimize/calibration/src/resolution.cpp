@@ -69,8 +69,10 @@ StiffnessTransfer ParseStiffnessTransfer(std::string_view name) {
 
 std::string SofteningExponentError(double exponent) {
   if (exponent >= 0.0 && exponent <= 2.0) return "";
-  return "--resolution-softening-exponent " + base::SignificantNumber(exponent) +
-         " must be in [0, 2] (0: the softening ratio as calibrated)";
+  const std::string value = std::isnan(exponent)   ? std::string("NaN")
+                            : std::isinf(exponent) ? std::string(exponent > 0 ? "Inf" : "-Inf")
+                                                   : base::SignificantNumber(exponent);
+  return "--resolution-softening-exponent " + value + " must be in [0, 2] (0: the softening ratio as calibrated)";
 }
 
 PackingSummary SummarizePackings(const std::vector<RunRecord>& runs) {
