@@ -149,6 +149,8 @@ const std::vector<KeyDef>& KeyTable() {
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.residual_ratio; }));
     d.push_back(RealKey("bond", "plateau_ratio", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.plateau_ratio; }));
+    d.push_back(RealKey("bond", "damage_ratio", Dim::kNone,
+                        [](SimulateInputs& s) -> double& { return s.simulation.bond.damage_ratio; }));
     d.push_back(RealKey("bond", "creep_ratio", Dim::kNone,
                         [](SimulateInputs& s) -> double& { return s.simulation.bond.creep_ratio; }));
     d.push_back(RealKey("bond", "creep_time", Dim::kTime,

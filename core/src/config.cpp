@@ -167,6 +167,11 @@ bool SimulationConfig::IsValid(std::string* error) const {
   r.Range("bond.plateau_ratio", bond.plateau_ratio, 0.0, 1e3, "is outside the range [0, 1000]");
   r.Check(!(bond.plateau_ratio > 0.0 && bond.hardening_ratio == 0.0), "bond.plateau_ratio", bond.plateau_ratio,
           "needs bond.hardening_ratio != 0: a perfectly plastic bond has no plateau to end");
+  r.Range("bond.damage_ratio", bond.damage_ratio, 0.0, 1.0, "is outside the range [0, 1] (0: no damage)");
+  r.Check(!(bond.damage_ratio > 0.0 && !(bond.hardening_ratio < 0.0)), "bond.damage_ratio", bond.damage_ratio,
+          "needs bond.hardening_ratio < 0: only a softening bond loses stiffness with its strength");
+  r.Check(!(bond.damage_ratio > 0.0 && bond.creep_ratio > 0.0), "bond.damage_ratio", bond.damage_ratio,
+          "cannot be combined with bond.creep_ratio > 0 (the Kelvin element assumes the intact stiffness)");
   r.Range("bond.creep_ratio", bond.creep_ratio, 0.0, 1e3, "is outside the range [0, 1000] (0: no creep)");
   r.Range("bond.creep_time_s", bond.creep_time_s, 0.0, 1e6, "is outside the range [0, 1e6] s");
   r.Check(!(bond.creep_ratio > 0.0 && !(bond.creep_time_s > 0.0)), "bond.creep_time_s", bond.creep_time_s,

@@ -277,11 +277,18 @@ struct BondLaw {
   // (the instrument's tau scaled by the plate's speed-up, MakeWorldParams).
   double creep_ratio = 0.0;
   double creep_time_s = 0.0;
+  // Damage ratio beta of a softening bond (docs/model.md §2.18): its springs lose the fraction
+  // beta of the strength it has lost, k -> k phi with phi = 1 - beta (1 - sigma_y(kappa) / sigma_y),
+  // so that it unloads more softly and from a smaller permanent set; 0: plastic unloading with
+  // the intact stiffness (the law of §2.15 to the bit), 1: the stiffness falls with the strength
+  // and every flow is permanent while the elastic displacement stays sigma_y / k.
+  double damage = 0.0;
   bool Creeping() const { return creep_ratio > 0.0; }
   bool Plastic() const { return sigma_y < std::numeric_limits<double>::infinity(); }
   // Whether kappa is tracked: hardening or softening.
   bool Hardening() const { return Plastic() && hardening != 0.0; }
   bool Softening() const { return Plastic() && hardening < 0.0; }
+  bool Damaging() const { return Softening() && damage > 0.0; }
   // Hardening modulus d sigma_y / d kappa of a bond of radius R_B, Pa/m (UpdateBond spells the
   // same expressions out for its lanes).
   double HardeningModulus(double bond_radius) const { return (sigma_y * hardening) / bond_radius; }
@@ -291,6 +298,8 @@ struct BondLaw {
     const double past_plateau = std::max(kappa - plateau * bond_radius, 0.0);
     return std::max(Softening() ? residual * sigma_y : 0.0, sigma_y + HardeningModulus(bond_radius) * past_plateau);
   }
+  // The fraction phi of its intact stiffness a bond keeps at the yield stress sigma (§2.18).
+  double StiffnessFraction(double yield_stress) const { return (1.0 - damage) + damage * (yield_stress / sigma_y); }
 };
 
 // Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (docs/model.md §2.3).
@@ -374,6 +383,23 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
   return Select(longer, cap / Sqrt(length2), one) * v;
 }
 
+// The yield stress at the start of a step of bonds with accumulated plastic displacement kappa,
+// lane by lane (BondLaw::YieldStress): sigma_y + H (kappa - s R_B)+, a softening bond's floored at
+// its residual r sigma_y.
+template <class T>
+PELLETCAL_KERNEL T CurrentYieldStress(const BondLaw& law, T kappa, T edge) {
+  const T zero{};
+  const T modulus = (law.sigma_y * law.hardening) / edge;  // BondLaw::HardeningModulus
+  const T onset = law.plateau * edge;
+  const T past = law.plateau > 0.0 ? Select(kappa > onset, kappa - onset, zero) : kappa;
+  T stress = law.sigma_y + modulus * past;
+  if (law.Softening()) {
+    const T residual = zero + law.residual * law.sigma_y;
+    stress = Select(stress < residual, residual, stress);
+  }
+  return stress;
+}
+
 // One bond step (docs/model.md §2.5, §2.8), after the stored vectors are carried into the current
 // frame:
 //   F_n = -k_n A (d - L_r)           total form from the rest length L_r (= L_0 unless the
@@ -400,6 +426,15 @@ PELLETCAL_KERNEL Vec3T<T> CapMagnitude(Vec3T<T> v, T cap) {
 // dkappa: the exact return of a bilinear spring (tangent k H / (k + H)) when one spring yields.
 // In the step where a second spring starts to yield with e_i < H dkappa / k_i it ends below
 // the grown cap and kappa is that step's flow undercounted; later steps are exact again.
+// Damage (docs/model.md §2.18), when law.damage = beta > 0 (softening bonds only): every spring's
+// stiffness is phi k with phi = 1 - beta (1 - sigma_y(kappa) / sigma_y), phi0 at the step's start
+// and phi1 after its flow. The increments and the trial excesses e_i use phi0 k; kappa grows by
+// the positive root of a dk^2 + B dk - sum e_i = 0, a = beta H / (sigma_y phi0),
+// B = 1 + H (1 - beta) sum 1 / (k_i phi0^2) - a sum e_i: every yielding spring then ends on the
+// cap sigma_y(kappa) with the stiffness phi(kappa) k, as on the exact branch (the stiffness falls
+// with the cap); the loads are then scaled by phi1 / phi0 (a spring keeps its
+// elastic displacement and loses force with its stiffness) before the caps, and the normal
+// spring's set is sigma_y / (k_n phi1).
 // The stored state is updated even when the bond fails; the caller drops the bond and
 // applies no bond force in that step.
 template <class T>
@@ -410,16 +445,28 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   const Vec3T<T> wt = k.w_rel - wn * k.n;
   const Vec3T<T> vt = k.v_rel - Dot(k.v_rel, k.n) * k.n;
 
+  // A damaged bond's springs start the step at phi0 of their intact stiffness (§2.18).
+  const bool damaging = law.Damaging();  // a uniform branch: beta = 0 is the law without it, to the bit
+  T phi0 = T{} + 1.0;
+  T shear_step = law.kt * dt * s.area, bending_step = law.kn * dt * s.inertia, twisting_step = law.kt * dt * s.polar;
+  T normal_stiffness = law.kn * s.area;
+  if (damaging) {
+    phi0 = (1.0 - law.damage) + law.damage * (CurrentYieldStress(law, state->kappa, s.radius) / law.sigma_y);
+    shear_step = phi0 * shear_step;
+    bending_step = phi0 * bending_step;
+    twisting_step = phi0 * twisting_step;
+    normal_stiffness = phi0 * normal_stiffness;
+  }
   BondStateT<T> next;
-  next.ft = RotateIntoPlane(state->ft, k.n, k.spin_angle) - (law.kt * dt * s.area) * vt;
-  next.mt = RotateIntoPlane(state->mt, k.n, k.spin_angle) - (law.kn * dt * s.inertia) * wt;
-  next.mn = state->mn - (law.kt * dt * s.polar) * wn;
+  next.ft = RotateIntoPlane(state->ft, k.n, k.spin_angle) - shear_step * vt;
+  next.mt = RotateIntoPlane(state->mt, k.n, k.spin_angle) - bending_step * wt;
+  next.mn = state->mn - twisting_step * wn;
 
   BondLoadT<T> load;
   // A creeping bond's normal spring rests at L_r - u, shortened by its Kelvin element (§2.17).
   const bool creeping = law.Creeping();  // a uniform branch: q = 0 is the bit-exact law without it
   const T spring_rest = creeping ? *rest_length - state->creep : *rest_length;
-  load.fn = -law.kn * s.area * (k.distance - spring_rest);
+  load.fn = -normal_stiffness * (k.distance - spring_rest);
   next.kappa = state->kappa;
   next.creep = state->creep;
   const auto no_lane = load.fn < load.fn;  // an all-false mask of T's lanes (false for NaN too)
@@ -438,10 +485,7 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       // A plateau (§2.16) shifts the change to kappa - s R_B and holds sigma_y before it.
       const bool plateau = law.plateau > 0.0;  // a uniform branch: s = 0 is the bit-exact law of §2.14-2.15
       const T onset = law.plateau * edge;
-      const T start_past = plateau ? Select(state->kappa > onset, state->kappa - onset, zero) : state->kappa;
-      T start_stress = law.sigma_y + modulus * start_past;
-      if (law.Softening()) start_stress = Select(start_stress < residual, residual, start_stress);
-      const T force_cap = start_stress * s.area;
+      const T force_cap = CurrentYieldStress(law, state->kappa, edge) * s.area;
       // Excess loads first, divided only where positive: a spring that does not yield adds
       // exactly 0 (no 0/0 for a zero stiffness, which configuration validation rejects anyway).
       const T x_normal = Abs(load.fn) - force_cap;
@@ -451,17 +495,35 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       // With no spring of any lane past its cap kappa grows by 0 / 1 = 0: the divisions are
       // skipped, which is most blocks of most steps.
       if (Any((x_normal > zero) | (x_shear > zero) | (x_bend > zero) | (x_twist > zero))) {
-        const T e_normal = Select(x_normal > zero, x_normal / (law.kn * s.area), zero);
-        const T e_shear = Select(x_shear > zero, x_shear / (law.kt * s.area), zero);
-        const T e_bend = Select(x_bend > zero, x_bend * edge / (law.kn * s.inertia), zero);
-        const T e_twist = Select(x_twist > zero, x_twist * edge / (law.kt * s.polar), zero);
-        const T normal_compliance = zero + 1.0 / law.kn, shear_compliance = zero + 1.0 / law.kt;
+        T kn = zero + law.kn, kt = zero + law.kt;  // phi0 k for a damaged bond
+        T normal_compliance = zero + 1.0 / law.kn, shear_compliance = zero + 1.0 / law.kt;
+        if (damaging) {
+          kn = phi0 * kn;
+          kt = phi0 * kt;
+          const T weight = (1.0 - law.damage) / (phi0 * phi0);  // the return of §2.18
+          normal_compliance = weight * normal_compliance;
+          shear_compliance = weight * shear_compliance;
+        }
+        const T e_normal = Select(x_normal > zero, x_normal / (kn * s.area), zero);
+        const T e_shear = Select(x_shear > zero, x_shear / (kt * s.area), zero);
+        const T e_bend = Select(x_bend > zero, x_bend * edge / (kn * s.inertia), zero);
+        const T e_twist = Select(x_twist > zero, x_twist * edge / (kt * s.polar), zero);
         const T compliance = Select(x_normal > zero, normal_compliance, zero) +
                              Select(x_shear > zero, shear_compliance, zero) +
                              Select(x_bend > zero, normal_compliance, zero) +
                              Select(x_twist > zero, shear_compliance, zero);
-        const T denominator = one + modulus * compliance;
         const T flow = e_normal + e_shear + e_bend + e_twist;  // kappa's growth at a constant cap
+        T denominator = one + modulus * compliance;
+        if (damaging) {
+          // The stiffness falls with kappa at d phi / d kappa = beta H / sigma_y, so the return is
+          // the root of a dkappa^2 + B dkappa - flow = 0 (§2.18), written as flow / denominator.
+          // A negative discriminant has no state on the branch: a snap-back (denominator < 0).
+          const T a = (law.damage / law.sigma_y) * modulus / phi0;
+          const T b = denominator - a * flow;
+          const T discriminant = b * b + 4.0 * a * flow;
+          const auto real = discriminant >= zero;
+          denominator = Select(real, 0.5 * (b + Sqrt(Select(real, discriminant, zero))), zero - 1.0);
+        }
         // Lanes whose step reaches past the plateau, where the modulus acts (all without one).
         auto changing = denominator == denominator;  // all true (denominator >= 1 - |H| sum 1/k, never NaN)
         if (!plateau) {
@@ -496,11 +558,22 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
         exhausted = law.residual > 0.0 ? no_lane : floored;
       }
     }
+    T phi1 = phi0;
+    if (damaging) {
+      // The step's flow took stiffness with it: each spring keeps its elastic displacement and
+      // carries phi1 / phi0 of its load (exactly 1 where kappa did not move).
+      phi1 = (1.0 - law.damage) + law.damage * (sigma_y / law.sigma_y);
+      const T kept = phi1 / phi0;
+      load.fn = kept * load.fn;
+      next.ft = kept * next.ft;
+      next.mt = kept * next.mt;
+      next.mn = kept * next.mn;
+    }
     const T yield_force = sigma_y * s.area;
     const auto crushed = load.fn > yield_force;
     const auto drawn = load.fn < -yield_force;
     if (Any(crushed | drawn)) {
-      const T set = sigma_y / law.kn;
+      const T set = damaging ? sigma_y / (law.kn * phi1) : sigma_y / law.kn;
       // The plastic set moves the rest length L_r; the spring then rests at L_r - u = d -+ set.
       const T flowed_rest = creeping ? k.distance + state->creep : k.distance;
       *rest_length = Select(crushed, flowed_rest + set, Select(drawn, flowed_rest - set, *rest_length));

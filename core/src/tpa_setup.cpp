@@ -86,6 +86,7 @@ WorldParams MakeWorldParams(const SimulationConfig& config, double mean_radius_m
   params.bond.hardening = config.bond.hardening_ratio;
   params.bond.residual = config.bond.residual_ratio;
   params.bond.plateau = config.bond.plateau_ratio;
+  params.bond.damage = config.bond.damage_ratio;
   params.bond.creep_ratio = config.bond.creep_ratio;
   // The simulation replays the instrument's test faster by plate speed / instrument speed, so a
   // retardation time given on the instrument's clock is that much shorter on the simulation's:

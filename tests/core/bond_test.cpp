@@ -442,6 +442,88 @@ TEST(Bond, SofteningToAResidualStrengthFlowsOnWithoutBreaking) {
   }
 }
 
+// A damaged softening bond (§2.18) loses the fraction beta of its lost strength in stiffness,
+// phi = 1 - beta (1 - sigma / sigma_y). Pulled at a constant rate its normal spring softens along
+//   u = kappa + sigma / (k_n phi(sigma)),   kappa = (sigma - sigma_y) / H,
+// unloads and reloads with k_n phi A about the set u - sigma / (k_n phi), and on its residual floor
+// r sigma_y keeps the stiffness fraction 1 - beta (1 - r). beta = 1: the elastic displacement stays
+// sigma_y / k_n, so the spring softens with slope H A and recovers sigma_y / k_n however far it flowed.
+class DamagedBond : public ::testing::TestWithParam<double> {};
+
+TEST_P(DamagedBond, SofteningSpringUnloadsWithTheStiffnessItLost) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  law.hardening = -40.0;
+  law.residual = 0.3;
+  law.damage = GetParam();
+  const double v = 0.01, dt = 1e-7;
+  BondedPair pair = MakePair(law, dt);
+  const double A = pair.area, k = law.kn, sy = law.sigma_y, r_stress = law.residual * sy;
+  const double modulus = law.HardeningModulus(pair.bond_radius);
+  auto phi = [&](double sigma) { return 1.0 - law.damage * (1.0 - sigma / sy); };
+  auto branch_u = [&](double sigma) { return (sigma - sy) / modulus + sigma / (k * phi(sigma)); };
+  // u(sigma) falls monotonically on the branch (its return's denominator is positive): bisect.
+  auto branch_stress = [&](double u) {
+    double lo = r_stress, hi = sy;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (branch_u(mid) > u ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  const double u_y = sy / k, u_r = branch_u(r_stress);
+  ASSERT_GT(u_r, u_y);
+  auto u_now = [&] { return pair.world.particles().x[1] - kLength; };
+  auto force_now = [&] { return -pair.world.particles().fx[1]; };
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  pair.world.Initialize(NoPlates());
+  // The step's return is the exact root for a straight or curved branch (0 < beta < 1 curves it):
+  // the force stays on it to rounding.
+  const double branch_tolerance = 1e-9 * sy * A;
+  const double u1 = u_y + 0.5 * (u_r - u_y);
+  while (u_now() < u1) {
+    pair.world.Step(NoPlates());
+    const double u = u_now();
+    if (std::abs(u - u_y) < 2.0 * v * dt) continue;  // the step that crosses the yield point
+    const double expected = u <= u_y ? k * A * u : A * branch_stress(u);
+    ASSERT_NEAR(force_now(), expected, branch_tolerance) << "loading, u = " << u;
+  }
+  const double f1 = force_now(), at1 = u_now(), phi1 = phi(f1 / A);
+  ASSERT_LT(phi1, 1.0 - 0.2 * law.damage) << "the bond has lost stiffness";
+  // Unload into compression (the cap is symmetric: |F| <= f1 stays elastic) and reload to u1.
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  const double set = at1 - f1 / (k * phi1 * A);
+  int steps = 0;
+  while (u_now() > set - 0.5 * (at1 - set)) {
+    pair.world.Step(NoPlates());
+    ++steps;
+    ASSERT_NEAR(force_now(), f1 - k * phi1 * A * (at1 - u_now()), 1e-6 * sy * A) << "unloading, u = " << u_now();
+  }
+  ASSERT_GT(steps, 100);
+  pair.world.particles().SetVelocity(1, {v, 0, 0});
+  while (u_now() < at1 - 2.0 * v * dt) {
+    pair.world.Step(NoPlates());
+    ASSERT_NEAR(force_now(), f1 - k * phi1 * A * (at1 - u_now()), 1e-6 * sy * A) << "reloading, u = " << u_now();
+  }
+  // On past the reload: the branch again, and then the residual floor with its stiffness fraction.
+  while (u_now() < 2.0 * u_r) {
+    pair.world.Step(NoPlates());
+    const double u = u_now();
+    if (u < at1 + 2.0 * v * dt || std::abs(u - u_r) < 2.0 * v * dt) continue;
+    const double expected = u < u_r ? A * branch_stress(u) : r_stress * A;
+    ASSERT_NEAR(force_now(), expected, branch_tolerance) << "past the reload, u = " << u;
+  }
+  EXPECT_TRUE(pair.world.breaks().empty());
+  const double f2 = force_now(), at2 = u_now(), phi_floor = 1.0 - law.damage * (1.0 - law.residual);
+  pair.world.particles().SetVelocity(1, {-v, 0, 0});
+  for (int s = 0; s < 200; ++s) {
+    pair.world.Step(NoPlates());
+    ASSERT_NEAR(force_now(), f2 - k * phi_floor * A * (at2 - u_now()), 1e-6 * sy * A) << "unloading the floor";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Bond, DamagedBond, ::testing::Values(0.5, 1.0));
+
 // A plateau (§2.16): the bond flows at sigma_y until its plastic displacement reaches s R_B,
 // then softens along sigma = (sigma_y + H (u - s R_B)) / (1 + H / k) to its residual; an
 // unload on the plateau is elastic and the reload flows on where it left off.

@@ -104,6 +104,23 @@ INSTANTIATE_TEST_SUITE_P(
           c.bond.hardening_ratio = -1.0;
           c.bond.plateau_ratio = -0.5;
         }},
+        Rule{"bond.damage_ratio = 0.5", [](SimulationConfig& c) {  // a hardening bond loses no stiffness
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = 1.0;
+          c.bond.damage_ratio = 0.5;
+        }},
+        Rule{"bond.damage_ratio = 1.5", [](SimulationConfig& c) {
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = -1.0;
+          c.bond.damage_ratio = 1.5;
+        }},
+        Rule{"bond.damage_ratio = 0.4", [](SimulationConfig& c) {  // not with a Kelvin element
+          c.bond.yield_ratio = 0.2;
+          c.bond.hardening_ratio = -1.0;
+          c.bond.damage_ratio = 0.4;
+          c.bond.creep_ratio = 2.0;
+          c.bond.creep_time_s = 0.5;
+        }},
         Rule{"bond.creep_time_s = 0", [](SimulationConfig& c) { c.bond.creep_ratio = 2.0; }},  // no retardation time
         Rule{"bond.creep_ratio = -1", [](SimulationConfig& c) {
           c.bond.creep_ratio = -1.0;

@@ -286,6 +286,7 @@ void ExpectLanesMatchScalarBitForBit() {
   int floored_lanes = 0;    // softening lanes on their residual strength
   int softening_lanes = 0;  // softening lanes that flowed on the gradual branch
   int creeping_lanes = 0;   // lanes whose Kelvin element moved (docs/model.md §2.17)
+  int damaged_lanes = 0;    // damaged lanes (§2.18) whose load was scaled by a stiffness lost in the step
   int before_plateau_end = 0, past_plateau_end = 0;  // lanes of plateau trials
   for (int trial = 0; trial < 200; ++trial) {
     dem::ContactGeometryT<P> g;
@@ -379,11 +380,14 @@ void ExpectLanesMatchScalarBitForBit() {
     // harden or soften from its end.
     if (trial % 16 == 11 || trial % 32 == 7) lane_law.plateau = 2.4e-3;   // s R_B ~ 1e-6 m, kappa in [0, 2e-6]
     if (trial % 32 == 31) lane_law.plateau = 2.4e-2;   // s R_B ~ 1e-5 m, kappa in [0, 2e-5]
+    // Some softening trials lose stiffness with their strength (§2.18), fully or in part.
+    if (trial % 32 == 15) lane_law.damage = 1.0;
+    if (trial % 64 == 39) lane_law.damage = 0.6;
     // Creeping trials: elastic bonds (trial % 8 == 4), yielding ones (trial % 8 == 5) and
     // softening ones with a residual (trial % 16 == 15), so that lanes relax both coupled and
     // on their caps. The retardation time is a hundred steps: the element moves by ~1 % of its
     // gap per step.
-    if (trial % 8 == 4 || trial % 8 == 5 || trial % 16 == 15) {
+    if ((trial % 8 == 4 || trial % 8 == 5 || trial % 16 == 15) && lane_law.damage == 0.0) {
       lane_law.creep_ratio = trial % 16 == 15 ? 0.5 : 3.0;
       lane_law.creep_time_s = 1e-5;
     }
@@ -400,6 +404,11 @@ void ExpectLanesMatchScalarBitForBit() {
     const auto load = dem::UpdateBond(k, section, lane_law, &length0, 1e-7, &st, creep);
     for (int l = 0; l < kWidth; ++l) creeping_lanes += st.creep[l] != creep_before[l];
     for (int l = 0; l < kWidth; ++l) hardened_lanes += st.kappa[l] > kappa_before[l];
+    if (lane_law.Damaging())
+      for (int l = 0; l < kWidth; ++l)
+        damaged_lanes += st.kappa[l] > kappa_before[l] &&
+                         lane_law.YieldStress(st.kappa[l], lane_law.disc_scale * radius[l]) <
+                             lane_law.YieldStress(kappa_before[l], lane_law.disc_scale * radius[l]);
     if (lane_law.Softening() && lane_law.residual == 0.0)
       for (int l = 0; l < kWidth; ++l) exhausted_lanes += load.tension_excess[l] >= 0.0;
     if (lane_law.Softening() && lane_law.residual > 0.0) {
@@ -430,6 +439,7 @@ void ExpectLanesMatchScalarBitForBit() {
   EXPECT_GT(past_plateau_end, kWidth) << "plateau lanes past its end";
   EXPECT_GT(softening_lanes, 0) << "lanes on the gradual softening branch";
   EXPECT_GT(creeping_lanes, 4 * kWidth) << "lanes whose Kelvin element moved";
+  EXPECT_GT(damaged_lanes, 0) << "damaged lanes that lost stiffness in the step";
 }
 
 TEST(Kernels, PackLanesMatchScalarBitForBit) { ExpectLanesMatchScalarBitForBit<dem::Pack>(); }

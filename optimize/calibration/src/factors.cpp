@@ -36,6 +36,8 @@ const std::vector<CalibrationFactor>& FactorCatalogue() {
        [](SimulationConfig& c) -> double& { return c.bond.residual_ratio; }, 0.0, true, 1.0 - 1e-12},
       {"bond_plateau_ratio", Dimension::kNone, "bond_plateau_ratio", "s", nullptr, "bond.plateau_ratio",
        [](SimulationConfig& c) -> double& { return c.bond.plateau_ratio; }, 0.0, true, 1e3},
+      {"bond_damage_ratio", Dimension::kNone, "bond_damage_ratio", "beta", nullptr, "bond.damage_ratio",
+       [](SimulationConfig& c) -> double& { return c.bond.damage_ratio; }, 0.0, true, 1.0},
       {"bond_creep_ratio", Dimension::kNone, "bond_creep_ratio", "q", nullptr, "bond.creep_ratio",
        [](SimulationConfig& c) -> double& { return c.bond.creep_ratio; }, 0.0, true, 1e3},
       {"bond_creep_time", Dimension::kTime, "bond_creep_time_s", "tau s", nullptr, "bond.creep_time",

@@ -67,6 +67,10 @@ struct BondParameters {
   // > 0 with creep_ratio > 0: the retardation time on the instrument's clock, s (the simulation
   // runs it faster by tpa.plate_speed_m_s / tpa.instrument_speed_m_s).
   double creep_time_s = 0.0;
+  // In [0, 1], with hardening_ratio < 0: the fraction of its lost strength a softening bond's
+  // springs lose in stiffness (docs/model.md §2.18), so that a crushed bond unloads softly and
+  // gives back more of its deformation; 0: it unloads with its intact stiffness.
+  double damage_ratio = 0.0;
   // The yield stress in Pa; 0 when the bond is elastic.
   double YieldStress() const {
     return yield_stress_pa > 0.0 ? yield_stress_pa : yield_ratio * critical_normal_stress_pa;
