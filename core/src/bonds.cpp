@@ -163,7 +163,10 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   BondLoad load;
   load.fn = -L.law->kn * s.area * (distance - (b.length0[k] - b.creep[k]));
   if (L.law->Plastic()) {
-    const double yield_force = L.law->YieldStress(b.kappa[k], s.radius) * s.area;
+    const double yield_stress = L.law->YieldStress(b.kappa[k], s.radius);
+    // A damaged bond's normal spring has lost stiffness with its strength (docs/model.md §2.18).
+    if (L.law->Damaging()) load.fn *= L.law->StiffnessFraction(yield_stress);
+    const double yield_force = yield_stress * s.area;
     load.fn = std::clamp(load.fn, -yield_force, yield_force);
   }
   load.tension_excess = 0.0;  // a break was signalled: classify by the stress ratios

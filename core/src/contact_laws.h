@@ -518,14 +518,18 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
           // The stiffness falls with kappa at d phi / d kappa = beta H / sigma_y, so the return is
           // the root of a dkappa^2 + B dkappa - flow = 0 (§2.18), written as flow / denominator.
           // A negative discriminant has no state on the branch: a snap-back (denominator < 0).
+          // A lane that starts on a plateau (phi0 = 1 there) changes only with the flow past its end.
+          const T past_onset = flow - (onset - state->kappa);
+          const T changing_flow =
+              plateau ? Select(onset > state->kappa, Select(past_onset > zero, past_onset, zero), flow) : flow;
           const T a = (law.damage / law.sigma_y) * modulus / phi0;
-          const T b = denominator - a * flow;
-          const T discriminant = b * b + 4.0 * a * flow;
+          const T b = denominator - a * changing_flow;
+          const T discriminant = b * b + 4.0 * a * changing_flow;
           const auto real = discriminant >= zero;
           denominator = Select(real, 0.5 * (b + Sqrt(Select(real, discriminant, zero))), zero - 1.0);
         }
         // Lanes whose step reaches past the plateau, where the modulus acts (all without one).
-        auto changing = denominator == denominator;  // all true (denominator >= 1 - |H| sum 1/k, never NaN)
+        auto changing = denominator == denominator;  // all true (a finite denominator, never NaN)
         if (!plateau) {
           next.kappa = state->kappa + flow / denominator;
         } else {
@@ -547,7 +551,10 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
       const T past = plateau ? Select(next.kappa > onset, next.kappa - onset, zero) : next.kappa;
       sigma_y = law.sigma_y + modulus * past;  // BondLaw::YieldStress
       if (law.Softening()) {
-        const auto floored = exhausted | (sigma_y <= residual);
+        auto floored = exhausted | (sigma_y <= residual);
+        // A damaged bond's return can end exactly on the floor (with beta = 1 and no residual, the
+        // root where its strength reaches zero): within rounding of it counts as on it (§2.18).
+        if (damaging) floored = floored | (sigma_y <= residual + 1e-12 * law.sigma_y);
         // On the floor kappa is at least where the branch meets it, (s + (1 - r) / |h|) R_B: a
         // snap-back's return (denominator <= 0) would move it backwards and regrow the strength.
         // (With no plateau onset is +0 and adds nothing: the quotient is positive.)

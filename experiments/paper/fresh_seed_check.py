@@ -96,7 +96,8 @@ FURTHER_FACTOR_KEYS = {"grain_friction": "particle.friction_sliding",
                        "grain_youngs_modulus_Pa": "particle.youngs_modulus_pa",
                        "bond_yield_ratio": "bond.yield_ratio", "bond_hardening_ratio": "bond.hardening_ratio",
                        "bond_residual_ratio": "bond.residual_ratio", "bond_plateau_ratio": "bond.plateau_ratio",
-                       "bond_creep_ratio": "bond.creep_ratio", "bond_creep_time_s": "bond.creep_time_s",
+                       "bond_damage_ratio": "bond.damage_ratio", "bond_creep_ratio": "bond.creep_ratio",
+                       "bond_creep_time_s": "bond.creep_time_s",
                        "plate_liquid_bridge_tension_N_m": "plate.liquid_bridge_tension_n_m"}
 
 

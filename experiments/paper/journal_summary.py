@@ -46,7 +46,7 @@ def fail(message):
 FURTHER_FACTORS = [("particle.friction_sliding", "mu"), ("particle.friction_rolling", "mu_r"),
                    ("particle.youngs_modulus_pa", "E Pa"), ("bond.yield_ratio", "yield ratio"),
                    ("bond.hardening_ratio", "h"), ("bond.residual_ratio", "r"), ("bond.plateau_ratio", "s"),
-                   ("bond.creep_ratio", "q"), ("bond.creep_time_s", "tau s"),
+                   ("bond.damage_ratio", "beta"), ("bond.creep_ratio", "q"), ("bond.creep_time_s", "tau s"),
                    ("plate.liquid_bridge_tension_n_m", "gamma N/m")]
 
 

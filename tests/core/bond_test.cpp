@@ -522,6 +522,51 @@ TEST_P(DamagedBond, SofteningSpringUnloadsWithTheStiffnessItLost) {
   }
 }
 
+// The bending spring (an incremental one, unlike the total-form normal spring) follows the same
+// branch at the disc's edge, u = theta R_B with M = sigma I / R_B on its cap, and unloads with
+// k_n phi I: its increments and its stored moment carry the lost stiffness.
+TEST_P(DamagedBond, BendingSpringSoftensAndUnloadsWithTheStiffnessItLost) {
+  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+  law.sigma_y = 5e3;
+  law.hardening = -40.0;
+  law.residual = 0.3;
+  law.damage = GetParam();
+  const double omega = 2.0, dt = 1e-7;  // 2e-7 rad per step
+  BondedPair pair = MakePair(law, dt);
+  const double k = law.kn, sy = law.sigma_y, R = pair.bond_radius, I = pair.inertia;
+  const double modulus = law.HardeningModulus(R), r_stress = law.residual * sy;
+  auto phi = [&](double sigma) { return 1.0 - law.damage * (1.0 - sigma / sy); };
+  auto branch_u = [&](double sigma) { return (sigma - sy) / modulus + sigma / (k * phi(sigma)); };
+  auto branch_stress = [&](double u) {
+    double lo = r_stress, hi = sy;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (branch_u(mid) > u ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  const double theta_y = sy / (k * R), theta_1 = 0.5 * (theta_y + branch_u(r_stress) / R);
+  auto moment = [&] { return -pair.world.bonds().mtz[0]; };
+  CounterRotate(pair, {0, 0, 1}, omega);
+  pair.world.Initialize(NoPlates());
+  int step = 0;
+  while (step * omega * dt < theta_1) {
+    pair.world.Step(NoPlates());
+    const double theta = ++step * omega * dt;
+    if (std::abs(theta - theta_y) < 2.0 * omega * dt) continue;  // the step that crosses the yield point
+    const double expected = theta <= theta_y ? k * I * theta : branch_stress(theta * R) * I / R;
+    ASSERT_NEAR(moment(), expected, 1e-9 * sy * I / R) << "loading, theta = " << theta;
+  }
+  const double m1 = moment(), phi1 = phi(m1 * R / I);
+  ASSERT_LT(phi1, 1.0 - 0.2 * law.damage);
+  CounterRotate(pair, {0, 0, 1}, -omega);
+  for (int s = 1; s <= 200; ++s) {
+    pair.world.Step(NoPlates());
+    ASSERT_NEAR(moment(), m1 - k * phi1 * I * s * omega * dt, 1e-9 * sy * I / R) << "unloading, step " << s;
+  }
+  EXPECT_TRUE(pair.world.breaks().empty());
+}
+
 INSTANTIATE_TEST_SUITE_P(Bond, DamagedBond, ::testing::Values(0.5, 1.0));
 
 // A plateau (§2.16): the bond flows at sigma_y until its plastic displacement reaches s R_B,
