@@ -832,6 +832,8 @@ double DemWorld::SpecimenKineticEnergy() const {
   for (int k = 0; k < contacts_.size(); ++k) {
     const auto i = static_cast<std::size_t>(contacts_.i[static_cast<std::size_t>(k)]);
     const auto j = static_cast<std::size_t>(contacts_.j[static_cast<std::size_t>(k)]);
+    // A pair whose particles are both in already cannot add one: most of a bonded pellet's.
+    if (in_specimen[i] && in_specimen[j]) continue;
     const double gap = Norm(p_.Position(static_cast<int>(j)) - p_.Position(static_cast<int>(i))) - p_.radius[i] - p_.radius[j];
     if (gap < 0.0) in_specimen[i] = in_specimen[j] = 1;
   }
