@@ -88,6 +88,7 @@ void DemWorld::Initialize(const PlateState& plates) {
   plates_ = plates;
   creep_step_ = {};  // no step: the Kelvin elements keep their values
   neighbors_.Rebuild(p_, &contacts_);
+  plate_list_build_ = -1;
   const int n = p_.size();
   const double g = params_.gravity_m_s2;
   packed_.Update(p_);
@@ -168,6 +169,7 @@ void DemWorld::SyncRows() {
   packed_.Update(p_);
   rows_stale_ = false;
   kick_pending_ = false;  // the columns' velocities and forces are the finished step's
+  plate_list_build_ = -1;  // positions may have been moved: list the plates' particles afresh
 }
 
 template <bool kFinish, bool kDamped>
@@ -708,6 +710,40 @@ inline void ClearHistory(std::size_t j, double* hx, double* hy, double* hz) {
 
 }  // namespace
 
+void DemWorld::UpdatePlateCandidates() {
+  const double travel = 0.5 * params_.skin_m;  // plate travel allowed before the list is rebuilt
+  if (plate_list_build_ == neighbors_.builds() && plate_list_bottom_ == plates_.bottom_enabled &&
+      plate_list_top_ == plates_.top_enabled && std::abs(plates_.bottom_z_m - plate_list_bottom_z_) <= travel &&
+      std::abs(plates_.top_z_m - plate_list_top_z_) <= travel) {
+    return;
+  }
+  // Until the next neighbour build every particle stays within half a skin of its reference
+  // position, and until the next list each plate within `travel` of where it is now: a particle
+  // farther than both from a plate now cannot touch it before then. One that leaves the list is
+  // clear of both plates, so its histories are cleared now, as the full loop would in this step.
+  const double reach = 0.5 * params_.skin_m + travel;
+  const std::vector<double>& z = neighbors_.z_ref();
+  const auto n = static_cast<std::size_t>(p_.size());
+  plate_listed_.resize(n, 0);
+  plate_candidates_.clear();
+  for (std::size_t j = 0; j < n; ++j) {
+    const double r = p_.radius[j];
+    const bool near = (plates_.bottom_enabled && z[j] - r - plates_.bottom_z_m <= reach) ||
+                      (plates_.top_enabled && plates_.top_z_m - z[j] - r <= reach);
+    if (!near && plate_listed_[j]) {
+      ClearHistory(j, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
+      ClearHistory(j, top_hx_.data(), top_hy_.data(), top_hz_.data());
+    }
+    plate_listed_[j] = near ? 1 : 0;
+    if (near) plate_candidates_.push_back(static_cast<int>(j));
+  }
+  plate_list_build_ = neighbors_.builds();
+  plate_list_bottom_z_ = plates_.bottom_z_m;
+  plate_list_top_z_ = plates_.top_z_m;
+  plate_list_bottom_ = plates_.bottom_enabled;
+  plate_list_top_ = plates_.top_enabled;
+}
+
 template <bool kRolling>
 void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, double* top_total,
                            double* max_overlap_io, double* bottom_each, double* top_each) {
@@ -773,8 +809,7 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
   };
 
   double bottom_fz = *bottom_total, top_fz = *top_total;
-  for (int k = begin; k < end; ++k) {
-    const auto j = static_cast<std::size_t>(k);
+  auto visit = [&](std::size_t j) {
     const double r = p_.radius[j];
     if (plates_.bottom_enabled) {
       const double overlap = r - (packed_.position[j].z - plates_.bottom_z_m);
@@ -804,6 +839,16 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
       top_fz -= fz;
       if (top_each != nullptr) top_each[j] = fz;
     }
+  };
+  // The serial step visits only the particles that can touch a plate (UpdatePlateCandidates):
+  // every other one adds exactly 0 to the totals and has no history to clear. The threaded step
+  // (each particle's share stored) and liquid bridges (a reach beyond the touch) visit them all.
+  const bool serial = bottom_each == nullptr && top_each == nullptr && begin == 0 && end == p_.size();
+  if (serial && !bridges && neighbors_.z_ref().size() == static_cast<std::size_t>(p_.size())) {
+    UpdatePlateCandidates();
+    for (const int k : plate_candidates_) visit(static_cast<std::size_t>(k));
+  } else {
+    for (int k = begin; k < end; ++k) visit(static_cast<std::size_t>(k));
   }
   *bottom_total = bottom_fz;
   *top_total = top_fz;

@@ -161,6 +161,9 @@ class DemWorld {
   void PlateForcesAll(double dt, int begin, int end, double* bottom_fz, double* top_fz,
                       double* max_overlap, double* bottom_each, double* top_each);
   void BuildParts();
+  // The serial step's plate contacts visit only the particles that can reach a plate before the
+  // list is rebuilt: at each neighbour build, and after half a skin of plate travel.
+  void UpdatePlateCandidates();
   // The step's plate state, and from its protocol clock the Kelvin elements' step (creep_step_).
   void TakePlates(const PlateState& plates);
 
@@ -203,6 +206,13 @@ class DemWorld {
   std::vector<double> top_hx_, top_hy_, top_hz_;
   // 1 while a liquid bridge joins particle k to the bottom / top plate (params_.plate_bridge).
   std::vector<char> bottom_bridged_, top_bridged_;
+  // UpdatePlateCandidates: the particles listed (sorted), a flag per particle, and what the list
+  // was made for (-1: nothing; a mutable access to the particles invalidates it).
+  std::vector<int> plate_candidates_;
+  std::vector<char> plate_listed_;
+  int plate_list_build_ = -1;
+  double plate_list_bottom_z_ = 0.0, plate_list_top_z_ = 0.0;
+  bool plate_list_bottom_ = false, plate_list_top_ = false;
   double time_s_ = 0.0;
   std::int64_t steps_ = 0;
   double bottom_force_z_ = 0.0;
