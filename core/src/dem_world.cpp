@@ -303,6 +303,7 @@ void DemWorld::StepParts(const PlateState& plates) {
 #pragma omp single
     {
       TakePlates(plates);
+      plate_list_build_ = -1;  // the full plate loop runs: the serial list is rebuilt after it
       time_s_ += dt;
       ++steps_;
       double max_disp2 = 0.0;
@@ -719,23 +720,24 @@ void DemWorld::UpdatePlateCandidates() {
   }
   // Until the next neighbour build every particle stays within half a skin of its reference
   // position, and until the next list each plate within `travel` of where it is now: a particle
-  // farther than both from a plate now cannot touch it before then. One that leaves the list is
-  // clear of both plates, so its histories are cleared now, as the full loop would in this step.
-  const double reach = 0.5 * params_.skin_m + travel;
+  // farther than both from a plate now cannot touch it before then (the reach is padded by a
+  // part in 10^9 against the rounding of the three tests). One off the list is clear of the
+  // plates now, so its histories with the enabled plates are cleared now, as the full loop does
+  // in every step; a threaded step (the full loop) invalidates the list.
+  const double reach = (0.5 * params_.skin_m + travel) * (1.0 + 1e-9);
   const std::vector<double>& z = neighbors_.z_ref();
   const auto n = static_cast<std::size_t>(p_.size());
-  plate_listed_.resize(n, 0);
   plate_candidates_.clear();
   for (std::size_t j = 0; j < n; ++j) {
     const double r = p_.radius[j];
     const bool near = (plates_.bottom_enabled && z[j] - r - plates_.bottom_z_m <= reach) ||
                       (plates_.top_enabled && plates_.top_z_m - z[j] - r <= reach);
-    if (!near && plate_listed_[j]) {
-      ClearHistory(j, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
-      ClearHistory(j, top_hx_.data(), top_hy_.data(), top_hz_.data());
+    if (near) {
+      plate_candidates_.push_back(static_cast<int>(j));
+      continue;
     }
-    plate_listed_[j] = near ? 1 : 0;
-    if (near) plate_candidates_.push_back(static_cast<int>(j));
+    if (plates_.bottom_enabled) ClearHistory(j, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
+    if (plates_.top_enabled) ClearHistory(j, top_hx_.data(), top_hy_.data(), top_hz_.data());
   }
   plate_list_build_ = neighbors_.builds();
   plate_list_bottom_z_ = plates_.bottom_z_m;

@@ -206,10 +206,9 @@ class DemWorld {
   std::vector<double> top_hx_, top_hy_, top_hz_;
   // 1 while a liquid bridge joins particle k to the bottom / top plate (params_.plate_bridge).
   std::vector<char> bottom_bridged_, top_bridged_;
-  // UpdatePlateCandidates: the particles listed (sorted), a flag per particle, and what the list
-  // was made for (-1: nothing; a mutable access to the particles invalidates it).
+  // UpdatePlateCandidates: the particles listed (sorted) and what the list was made for (-1:
+  // nothing; a mutable access to the particles and a threaded step invalidate it).
   std::vector<int> plate_candidates_;
-  std::vector<char> plate_listed_;
   int plate_list_build_ = -1;
   double plate_list_bottom_z_ = 0.0, plate_list_top_z_ = 0.0;
   bool plate_list_bottom_ = false, plate_list_top_ = false;
