@@ -448,29 +448,46 @@ TEST(Bond, SofteningToAResidualStrengthFlowsOnWithoutBreaking) {
 // unloads and reloads with k_n phi A about the set u - sigma / (k_n phi), and on its residual floor
 // r sigma_y keeps the stiffness fraction 1 - beta (1 - r). beta = 1: the elastic displacement stays
 // sigma_y / k_n, so the spring softens with slope H A and recovers sigma_y / k_n however far it flowed.
-class DamagedBond : public ::testing::TestWithParam<double> {};
+class DamagedBond : public ::testing::TestWithParam<double> {
+ protected:
+  // The softening bond of both tests (sigma_y 5 kPa, h -40, r 0.3) with damage ratio GetParam().
+  static dem::BondLaw Law() {
+    dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
+    law.sigma_y = 5e3;
+    law.hardening = -40.0;
+    law.residual = 0.3;
+    law.damage = GetParam();
+    return law;
+  }
+};
+
+// The closed-form branch of one spring at the disc's edge (displacement u, stress sigma).
+struct DamagedBranch {
+  dem::BondLaw law;
+  double modulus;  // H, Pa/m
+  double Phi(double sigma) const { return 1.0 - law.damage * (1.0 - sigma / law.sigma_y); }
+  double U(double sigma) const { return (sigma - law.sigma_y) / modulus + sigma / (law.kn * Phi(sigma)); }
+  double ResidualStress() const { return law.residual * law.sigma_y; }
+  // u(sigma) falls monotonically on the branch (its return's denominator is positive): bisect.
+  double Stress(double u) const {
+    double lo = ResidualStress(), hi = law.sigma_y;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (U(mid) > u ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+};
 
 TEST_P(DamagedBond, SofteningSpringUnloadsWithTheStiffnessItLost) {
-  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
-  law.sigma_y = 5e3;
-  law.hardening = -40.0;
-  law.residual = 0.3;
-  law.damage = GetParam();
+  const dem::BondLaw law = Law();
   const double v = 0.01, dt = 1e-7;
   BondedPair pair = MakePair(law, dt);
   const double A = pair.area, k = law.kn, sy = law.sigma_y, r_stress = law.residual * sy;
-  const double modulus = law.HardeningModulus(pair.bond_radius);
-  auto phi = [&](double sigma) { return 1.0 - law.damage * (1.0 - sigma / sy); };
-  auto branch_u = [&](double sigma) { return (sigma - sy) / modulus + sigma / (k * phi(sigma)); };
-  // u(sigma) falls monotonically on the branch (its return's denominator is positive): bisect.
-  auto branch_stress = [&](double u) {
-    double lo = r_stress, hi = sy;
-    for (int it = 0; it < 200; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (branch_u(mid) > u ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
-  };
+  const DamagedBranch branch{law, law.HardeningModulus(pair.bond_radius)};
+  auto phi = [&](double sigma) { return branch.Phi(sigma); };
+  auto branch_u = [&](double sigma) { return branch.U(sigma); };
+  auto branch_stress = [&](double u) { return branch.Stress(u); };
   const double u_y = sy / k, u_r = branch_u(r_stress);
   ASSERT_GT(u_r, u_y);
   auto u_now = [&] { return pair.world.particles().x[1] - kLength; };
@@ -526,25 +543,15 @@ TEST_P(DamagedBond, SofteningSpringUnloadsWithTheStiffnessItLost) {
 // branch at the disc's edge, u = theta R_B with M = sigma I / R_B on its cap, and unloads with
 // k_n phi I: its increments and its stored moment carry the lost stiffness.
 TEST_P(DamagedBond, BendingSpringSoftensAndUnloadsWithTheStiffnessItLost) {
-  dem::BondLaw law = Bond(1e9, 1e9, 40e3, 40e3, 1.1);
-  law.sigma_y = 5e3;
-  law.hardening = -40.0;
-  law.residual = 0.3;
-  law.damage = GetParam();
+  const dem::BondLaw law = Law();
   const double omega = 2.0, dt = 1e-7;  // 2e-7 rad per step
   BondedPair pair = MakePair(law, dt);
   const double k = law.kn, sy = law.sigma_y, R = pair.bond_radius, I = pair.inertia;
-  const double modulus = law.HardeningModulus(R), r_stress = law.residual * sy;
-  auto phi = [&](double sigma) { return 1.0 - law.damage * (1.0 - sigma / sy); };
-  auto branch_u = [&](double sigma) { return (sigma - sy) / modulus + sigma / (k * phi(sigma)); };
-  auto branch_stress = [&](double u) {
-    double lo = r_stress, hi = sy;
-    for (int it = 0; it < 200; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (branch_u(mid) > u ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
-  };
+  const DamagedBranch branch{law, law.HardeningModulus(R)};
+  auto phi = [&](double sigma) { return branch.Phi(sigma); };
+  auto branch_u = [&](double sigma) { return branch.U(sigma); };
+  auto branch_stress = [&](double u) { return branch.Stress(u); };
+  const double r_stress = branch.ResidualStress();
   const double theta_y = sy / (k * R), theta_1 = 0.5 * (theta_y + branch_u(r_stress) / R);
   auto moment = [&] { return -pair.world.bonds().mtz[0]; };
   CounterRotate(pair, {0, 0, 1}, omega);
