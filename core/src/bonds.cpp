@@ -165,7 +165,7 @@ void RecordBreak(BondLoop& L, std::size_t k) {
   if (L.law->Plastic()) {
     const double yield_stress = L.law->YieldStress(b.kappa[k], s.radius);
     // A damaged bond's normal spring has lost stiffness with its strength (docs/model.md §2.18).
-    if (L.law->Damaging()) load.fn *= L.law->StiffnessFraction(yield_stress);
+    if (L.law->Damaging()) load.fn *= StiffnessFraction(*L.law, yield_stress);
     const double yield_force = yield_stress * s.area;
     load.fn = std::clamp(load.fn, -yield_force, yield_force);
   }

@@ -298,8 +298,6 @@ struct BondLaw {
     const double past_plateau = std::max(kappa - plateau * bond_radius, 0.0);
     return std::max(Softening() ? residual * sigma_y : 0.0, sigma_y + HardeningModulus(bond_radius) * past_plateau);
   }
-  // The fraction phi of its intact stiffness a bond keeps at the yield stress sigma (§2.18).
-  double StiffnessFraction(double yield_stress) const { return (1.0 - damage) + damage * (yield_stress / sigma_y); }
 };
 
 // Cross-section of the bonded disc, R_B = lambda_B min(R_i, R_j) (docs/model.md §2.3).
@@ -400,6 +398,13 @@ PELLETCAL_KERNEL T CurrentYieldStress(const BondLaw& law, T kappa, T edge) {
   return stress;
 }
 
+// The fraction phi of its intact stiffness a damaged bond keeps at the yield stress sigma, lane by
+// lane (§2.18): 1 - beta (1 - sigma / sigma_y).
+template <class T>
+PELLETCAL_KERNEL T StiffnessFraction(const BondLaw& law, T yield_stress) {
+  return (1.0 - law.damage) + law.damage * (yield_stress / law.sigma_y);
+}
+
 // One bond step (docs/model.md §2.5, §2.8), after the stored vectors are carried into the current
 // frame:
 //   F_n = -k_n A (d - L_r)           total form from the rest length L_r (= L_0 unless the
@@ -451,7 +456,7 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
   T shear_step = law.kt * dt * s.area, bending_step = law.kn * dt * s.inertia, twisting_step = law.kt * dt * s.polar;
   T normal_stiffness = law.kn * s.area;
   if (damaging) {
-    phi0 = (1.0 - law.damage) + law.damage * (CurrentYieldStress(law, state->kappa, s.radius) / law.sigma_y);
+    phi0 = StiffnessFraction(law, CurrentYieldStress(law, state->kappa, s.radius));
     shear_step = phi0 * shear_step;
     bending_step = phi0 * bending_step;
     twisting_step = phi0 * twisting_step;
@@ -569,7 +574,7 @@ PELLETCAL_KERNEL BondLoadT<T> UpdateBond(const BondKinematicsT<T>& k, const Bond
     if (damaging) {
       // The step's flow took stiffness with it: each spring keeps its elastic displacement and
       // carries phi1 / phi0 of its load (exactly 1 where kappa did not move).
-      phi1 = (1.0 - law.damage) + law.damage * (sigma_y / law.sigma_y);
+      phi1 = StiffnessFraction(law, sigma_y);
       const T kept = phi1 / phi0;
       load.fn = kept * load.fn;
       next.ft = kept * next.ft;
