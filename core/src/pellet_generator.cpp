@@ -168,8 +168,8 @@ class PeriodicBoundary {
  public:
   PeriodicBoundary(double lx, double ly, double lz) : l_{lx, ly, lz} {}
   void Separation(double* dx, double* dy, double* dz) const {
-    *dx -= l_[0] * std::round(*dx / l_[0]);
-    *dy -= l_[1] * std::round(*dy / l_[1]);
+    *dx = MinimumImage(*dx, l_[0]);
+    *dy = MinimumImage(*dy, l_[1]);
     (void)dz;
   }
   // Adds the harmonic forces of the end walls; returns their largest overlap.
@@ -244,6 +244,13 @@ class PeriodicBoundary {
     return (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(cells[1]) + static_cast<std::size_t>(c[1])) *
                static_cast<std::size_t>(cells[0]) +
            static_cast<std::size_t>(c[0]);
+  }
+  // d - l round(d / l). Within 0.49 l of zero the rounding gives 0 and the result is d + 0 (which
+  // is d, with a -0 made +0 as the subtraction makes it): the same bits without the division and
+  // the libm call, for nearly every pair of a box many diameters wide.
+  static double MinimumImage(double d, double l) {
+    if (std::abs(d) < 0.49 * l) return d + 0.0;
+    return d - l * std::round(d / l);
   }
   double l_[3];
   bool periodic_[3] = {true, true, false};
