@@ -11,6 +11,9 @@
 #include <vector>
 
 #include <omp.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "force_rows.h"
 
@@ -591,6 +594,53 @@ PELLETCAL_CLONES void UnrolledPairLaw(PairLoop& L, int m) {
   for (; t < m; ++t) PairBlock<double, false>(L, t);
 }
 
+// Pass 1 of PairForces on listed pairs [begin, end), eight at a time with AVX-512: which touch
+// (the same comparison as the scalar loop, lane by lane), compressed into the touching lists in
+// pair order; open pairs with a history left have it multiplied by 0 one by one, as there.
+// Returns the count m of touching pairs and sets *done to the first pair not examined (the
+// remainder, fewer than eight, is the scalar loop's).
+#if defined(__x86_64__)
+PELLETCAL_WIDE_TARGET int TouchingPairsWide(const PositionRow* row, const std::int32_t* ci, const std::int32_t* cj,
+                                            double* hx, double* hy, double* hz, int begin, int end, int hi,
+                                            std::int32_t* touching, std::int32_t* touching_i,
+                                            std::int32_t* touching_j, int* done) {
+  using IO = Lanes<WidePack>;
+  constexpr int P = kPositionStride;
+  const double* base = &row->x;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i limit = _mm256_set1_epi32(hi);
+  int m = 0;
+  int k = begin;
+  for (; k + kWideLanes <= end; k += kWideLanes) {
+    WidePack xi, yi, zi, ri, xj, yj, zj, rj;
+    IO::GatherRow4<P>(base, ci + k, &xi, &yi, &zi, &ri);
+    IO::GatherRow4<P>(base, cj + k, &xj, &yj, &zj, &rj);
+    const WidePack dx = xj - xi, dy = yj - yi, dz = zj - zi;
+    const WidePack sum_r = ri + rj;
+    const WidePackMask in_contact = dx * dx + dy * dy + dz * dz < sum_r * sum_r;
+    const __m256i j_index = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(cj + k));
+    const __mmask8 own = _mm256_cmpgt_epi32_mask(limit, j_index);
+    const __mmask8 touch = _mm512_movepi64_mask(reinterpret_cast<__m512i>(in_contact)) & own;
+    const __m256i i_index = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(ci + k));
+    _mm256_mask_compressstoreu_epi32(touching + m, touch, _mm256_add_epi32(lane, _mm256_set1_epi32(k)));
+    _mm256_mask_compressstoreu_epi32(touching_i + m, touch, i_index);
+    _mm256_mask_compressstoreu_epi32(touching_j + m, touch, j_index);
+    m += std::popcount(static_cast<unsigned>(touch));
+    const WidePack zero{};
+    const WidePackMask kept = (IO::Load(hx + k) != zero) | (IO::Load(hy + k) != zero) | (IO::Load(hz + k) != zero);
+    unsigned open = _mm512_movepi64_mask(reinterpret_cast<__m512i>(kept)) & own & static_cast<__mmask8>(~touch);
+    for (; open != 0; open &= open - 1) {
+      const auto u = static_cast<std::size_t>(k + std::countr_zero(open));
+      hx[u] *= 0.0;
+      hy[u] *= 0.0;
+      hz[u] *= 0.0;
+    }
+  }
+  *done = k;
+  return m;
+}
+#endif
+
 }  // namespace
 
 // Grows only: shrinking and growing again every step would zero-fill the arrays each time
@@ -618,7 +668,11 @@ double DemWorld::PairForces(double dt, int begin, int end, int hi, PairScratch& 
   std::int32_t* __restrict touching_i = s.ti.data();
   std::int32_t* __restrict touching_j = s.tj.data();
   int m = 0;
-  for (int k = begin; k < end; ++k) {
+  int first = begin;
+#if defined(__x86_64__)
+  if (UseWideLanes()) m = TouchingPairsWide(row, ci, cj, hx, hy, hz, begin, end, hi, touching, touching_i, touching_j, &first);
+#endif
+  for (int k = first; k < end; ++k) {
     const PositionRow& a = row[ci[k]];
     const PositionRow& b = row[cj[k]];
     const double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;

@@ -184,8 +184,8 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithPlateLiquidBridges) {
   ExpectTheSameBitsAtEveryThreadCount(0.6, {3}, 0.0, 10.0);
 }
 
-// The bond law runs eight lanes on a processor with AVX-512 and four elsewhere (simd.h); both
-// must give the one-lane bits, so a run is the same on every machine. Yielding, hardening
+// The bond law and the pairs' touch test run eight lanes on a processor with AVX-512 and four or
+// one elsewhere (simd.h); both must give the one-lane bits, so a run is the same on every machine. Yielding, hardening
 // bonds that break (the kernel skips the flow rule in blocks where no lane yields) and three
 // threads (the interior bond blocks mask the lanes that cross to another part).
 TEST(TpaSimulation, LaneWidthDoesNotChangeABit) {
