@@ -763,7 +763,131 @@ inline void ClearHistory(std::size_t j, double* hx, double* hy, double* hz) {
   }
 }
 
+// The touching contacts of one plate (listed in the serial step's candidate order) for the plate
+// law in lanes.
+struct PlateLoop {
+  const PackedState* packed;
+  ForceRow* force;
+  const double *radius, *mass;               // ParticleArrays columns
+  const HertzMindlinParams* law;
+  double dt;
+  double normal_z;                           // the plate's normal into the particles, +-1
+  double plate_vz;                           // the plate's velocity
+  const std::int32_t* touching;              // particle of each touching contact
+  const double* overlap;
+  double* fz;                                // out: each contact's z force on its particle
+  double *hx, *hy, *hz;                      // the plate's tangential histories, per particle
+};
+
+// The plate law for touching contacts t .. t + width - 1: what the scalar contact in
+// DemWorld::PlateForces computes, with the same operations lane by lane (the plate is body i:
+// zero spin and arm, R* = R_j, m* = m_j), then the particles' rows and histories lane by lane.
+template <class T>
+PELLETCAL_KERNEL void PlateBlock(const PlateLoop& L, int t) {
+  using IO = Lanes<T>;
+  const auto tu = static_cast<std::size_t>(t);
+  const std::int32_t* jj = L.touching + tu;
+  const T zero{};
+  const T overlap = IO::Load(L.overlap + tu);
+  const T rj = IO::Gather(L.radius, jj);
+  const T arm_j = rj - 0.5 * overlap;
+  Vec3T<T> vj, wj;
+  T unused;
+  constexpr int M = kMotionStride;
+  IO::template GatherRow4<M>(L.packed->vx(), jj, &vj.x, &vj.y, &vj.z, &wj.x);
+  IO::template GatherRow4<M>(L.packed->wy(), jj, &wj.y, &wj.z, &unused, &unused);
+  const Vec3T<T> normal{zero, zero, zero + L.normal_z};
+  ContactGeometryT<T> g;
+  g.overlap = overlap;
+  g.n = normal;
+  g.v_rel = RelativeContactVelocity(Vec3T<T>{zero, zero, zero + L.plate_vz}, vj, Vec3T<T>{}, wj, zero, arm_j, normal);
+  g.spin_angle = (0.5 * L.dt) * Dot(wj, normal);
+  g.r_eff = rj;
+  g.m_eff = IO::Gather(L.mass, jj);
+  Vec3T<T> h{IO::Gather(L.hx, jj), IO::Gather(L.hy, jj), IO::Gather(L.hz, jj)};
+  const ContactForceT<T> cf = HertzMindlin(g, MakeHertzRoots(g.overlap, g.r_eff, g.m_eff), *L.law, L.dt, &h);
+  const Vec3T<T> torque = -arm_j * Cross(normal, cf.force);
+  IO::Store(L.fz + tu, cf.force.z);
+  for (int l = 0; l < IO::kWidth; ++l) {
+    const auto j = static_cast<std::size_t>(jj[l]);
+    L.hx[j] = IO::Lane(h.x, l);
+    L.hy[j] = IO::Lane(h.y, l);
+    L.hz[j] = IO::Lane(h.z, l);
+    ForceRow& f = L.force[j];
+    f.fx += IO::Lane(cf.force.x, l);
+    f.fy += IO::Lane(cf.force.y, l);
+    f.fz += IO::Lane(cf.force.z, l);
+    f.tx += IO::Lane(torque.x, l);
+    f.ty += IO::Lane(torque.y, l);
+    f.tz += IO::Lane(torque.z, l);
+  }
+}
+
+// Four contacts at a time, the remainder one by one (AVX-512, AVX2 or the baseline ISA).
+PELLETCAL_CLONES void PlateLaw(const PlateLoop& L, int m) {
+  int t = 0;
+  for (; t + kLanes <= m; t += kLanes) PlateBlock<Pack>(L, t);
+  for (; t < m; ++t) PlateBlock<double>(L, t);
+}
+
 }  // namespace
+
+void DemWorld::PlateContactsInLanes(double dt, double* bottom_total, double* top_total, double* max_overlap_io) {
+  // Pass 1 in candidate order: each plate's touching particles and their overlaps; an open
+  // contact's history is cleared as PlateForces clears it.
+  const PositionRow* position = packed_.position.data();
+  double max_overlap = *max_overlap_io;
+  plate_touch_bottom_.clear();
+  plate_touch_top_.clear();
+  plate_overlap_bottom_.clear();
+  plate_overlap_top_.clear();
+  for (const int k : plate_candidates_) {
+    const auto j = static_cast<std::size_t>(k);
+    const double r = p_.radius[j];
+    if (plates_.bottom_enabled) {
+      const double overlap = r - (position[j].z - plates_.bottom_z_m);
+      if (overlap > 0.0) {
+        max_overlap = std::max(max_overlap, overlap);
+        plate_touch_bottom_.push_back(k);
+        plate_overlap_bottom_.push_back(overlap);
+      } else {
+        ClearHistory(j, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
+      }
+    }
+    if (plates_.top_enabled) {
+      const double overlap = r - (plates_.top_z_m - position[j].z);
+      if (overlap > 0.0) {
+        max_overlap = std::max(max_overlap, overlap);
+        plate_touch_top_.push_back(k);
+        plate_overlap_top_.push_back(overlap);
+      } else {
+        ClearHistory(j, top_hx_.data(), top_hy_.data(), top_hz_.data());
+      }
+    }
+  }
+  *max_overlap_io = max_overlap;
+  // Pass 2: the law per plate. A particle's row gets its bottom contact before its top one, and
+  // each plate's total sums its contacts in candidate order, as the one-pass loop does.
+  auto plate = [&](const std::vector<std::int32_t>& touching, const std::vector<double>& overlap, double normal_z,
+                   double plate_vz, double* hx, double* hy, double* hz, double* total) {
+    const int m = static_cast<int>(touching.size());
+    plate_fz_.resize(touching.size());
+    const PlateLoop loop{&packed_, packed_.force.data(), p_.radius.data(), p_.mass.data(), &params_.plate, dt,
+                         normal_z, plate_vz, touching.data(), overlap.data(), plate_fz_.data(), hx, hy, hz};
+    PlateLaw(loop, m);
+    double sum = *total;
+    for (int t = 0; t < m; ++t) sum -= plate_fz_[static_cast<std::size_t>(t)];
+    *total = sum;
+  };
+  if (plates_.bottom_enabled) {
+    plate(plate_touch_bottom_, plate_overlap_bottom_, 1.0, 0.0, bottom_hx_.data(), bottom_hy_.data(),
+          bottom_hz_.data(), bottom_total);
+  }
+  if (plates_.top_enabled) {
+    plate(plate_touch_top_, plate_overlap_top_, -1.0, plates_.top_vz_m_s, top_hx_.data(), top_hy_.data(),
+          top_hz_.data(), top_total);
+  }
+}
 
 void DemWorld::UpdatePlateCandidates() {
   const double travel = 0.5 * params_.skin_m;  // plate travel allowed before the list is rebuilt
@@ -902,6 +1026,10 @@ void DemWorld::PlateForces(double dt, int begin, int end, double* bottom_total, 
   const bool serial = bottom_each == nullptr && top_each == nullptr && begin == 0 && end == p_.size();
   if (serial && !bridges && neighbors_.z_ref().size() == static_cast<std::size_t>(p_.size())) {
     UpdatePlateCandidates();
+    if constexpr (!kRolling) {
+      PlateContactsInLanes(dt, bottom_total, top_total, max_overlap_io);  // the same bits, four contacts at a time
+      return;
+    }
     for (const int k : plate_candidates_) visit(static_cast<std::size_t>(k));
   } else {
     for (int k = begin; k < end; ++k) visit(static_cast<std::size_t>(k));

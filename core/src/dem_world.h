@@ -164,6 +164,9 @@ class DemWorld {
   // The serial step's plate contacts visit only the particles that can reach a plate before the
   // list is rebuilt: at each neighbour build, and after half a skin of plate travel.
   void UpdatePlateCandidates();
+  // PlateForces of the serial step without rolling resistance or bridges: the listed candidates'
+  // touching contacts first, then the plate law four contacts at a time (the same bits).
+  void PlateContactsInLanes(double dt, double* bottom_total, double* top_total, double* max_overlap);
   // The step's plate state, and from its protocol clock the Kelvin elements' step (creep_step_).
   void TakePlates(const PlateState& plates);
 
@@ -212,6 +215,10 @@ class DemWorld {
   int plate_list_build_ = -1;
   double plate_list_bottom_z_ = 0.0, plate_list_top_z_ = 0.0;
   bool plate_list_bottom_ = false, plate_list_top_ = false;
+  // PlateContactsInLanes' work arrays: each plate's touching particles, their overlaps, and the
+  // z force of each contact (reused between steps).
+  std::vector<std::int32_t> plate_touch_bottom_, plate_touch_top_;
+  std::vector<double> plate_overlap_bottom_, plate_overlap_top_, plate_fz_;
   double time_s_ = 0.0;
   std::int64_t steps_ = 0;
   double bottom_force_z_ = 0.0;
