@@ -841,28 +841,26 @@ void DemWorld::PlateContactsInLanes(double dt, double* bottom_total, double* top
   plate_touch_top_.clear();
   plate_overlap_bottom_.clear();
   plate_overlap_top_.clear();
+  auto list = [&](int k, double overlap, std::vector<std::int32_t>& touch, std::vector<double>& overlaps,
+                  double* hx, double* hy, double* hz) {
+    if (overlap > 0.0) {
+      max_overlap = std::max(max_overlap, overlap);
+      touch.push_back(k);
+      overlaps.push_back(overlap);
+    } else {
+      ClearHistory(static_cast<std::size_t>(k), hx, hy, hz);
+    }
+  };
   for (const int k : plate_candidates_) {
     const auto j = static_cast<std::size_t>(k);
     const double r = p_.radius[j];
     if (plates_.bottom_enabled) {
-      const double overlap = r - (position[j].z - plates_.bottom_z_m);
-      if (overlap > 0.0) {
-        max_overlap = std::max(max_overlap, overlap);
-        plate_touch_bottom_.push_back(k);
-        plate_overlap_bottom_.push_back(overlap);
-      } else {
-        ClearHistory(j, bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
-      }
+      list(k, r - (position[j].z - plates_.bottom_z_m), plate_touch_bottom_, plate_overlap_bottom_,
+           bottom_hx_.data(), bottom_hy_.data(), bottom_hz_.data());
     }
     if (plates_.top_enabled) {
-      const double overlap = r - (plates_.top_z_m - position[j].z);
-      if (overlap > 0.0) {
-        max_overlap = std::max(max_overlap, overlap);
-        plate_touch_top_.push_back(k);
-        plate_overlap_top_.push_back(overlap);
-      } else {
-        ClearHistory(j, top_hx_.data(), top_hy_.data(), top_hz_.data());
-      }
+      list(k, r - (plates_.top_z_m - position[j].z), plate_touch_top_, plate_overlap_top_, top_hx_.data(),
+           top_hy_.data(), top_hz_.data());
     }
   }
   *max_overlap_io = max_overlap;
