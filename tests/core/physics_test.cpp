@@ -185,9 +185,10 @@ TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithPlateLiquidBridges) {
 }
 
 // The bond law and the pairs' touch test run eight lanes on a processor with AVX-512 and four or
-// one elsewhere (simd.h); both must give the one-lane bits, so a run is the same on every machine. Yielding, hardening
-// bonds that break (the kernel skips the flow rule in blocks where no lane yields) and three
-// threads (the interior bond blocks mask the lanes that cross to another part).
+// one elsewhere (simd.h); both must give the one-lane bits, so a run is the same on every
+// machine. Yielding, hardening bonds that break (the kernel skips the flow rule in blocks where no
+// lane yields) and three threads (the interior bond blocks mask the lanes that cross to another
+// part).
 TEST(TpaSimulation, LaneWidthDoesNotChangeABit) {
   if (!dem::UseWideLanes()) GTEST_SKIP() << "this processor has no AVX-512: the kernels run four lanes only";
   SimulationConfig config = QuickTpa();
