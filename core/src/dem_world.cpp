@@ -626,9 +626,14 @@ PELLETCAL_WIDE_TARGET int TouchingPairsWide(const PositionRow* row, const std::i
     _mm256_mask_compressstoreu_epi32(touching_i + m, touch, i_index);
     _mm256_mask_compressstoreu_epi32(touching_j + m, touch, j_index);
     m += std::popcount(static_cast<unsigned>(touch));
-    const WidePack zero{};
-    const WidePackMask kept = (IO::Load(hx + k) != zero) | (IO::Load(hy + k) != zero) | (IO::Load(hz + k) != zero);
-    unsigned open = _mm512_movepi64_mask(reinterpret_cast<__m512i>(kept)) & own & static_cast<__mmask8>(~touch);
+    // The histories are loaded here, not through Lanes::Load: a 64-byte vector returned by a
+    // function compiled for the baseline ISA would change the calling convention (clang rejects
+    // it; an unoptimised GCC build miscompiles it). Not-equal-or-unordered is the scalar `!=`.
+    const __m512d zero = _mm512_setzero_pd();
+    const __mmask8 kept = _mm512_cmp_pd_mask(_mm512_loadu_pd(hx + k), zero, _CMP_NEQ_UQ) |
+                          _mm512_cmp_pd_mask(_mm512_loadu_pd(hy + k), zero, _CMP_NEQ_UQ) |
+                          _mm512_cmp_pd_mask(_mm512_loadu_pd(hz + k), zero, _CMP_NEQ_UQ);
+    unsigned open = kept & own & static_cast<__mmask8>(~touch);
     for (; open != 0; open &= open - 1) {
       const auto u = static_cast<std::size_t>(k + std::countr_zero(open));
       hx[u] *= 0.0;
@@ -796,11 +801,12 @@ PELLETCAL_KERNEL void PlateBlock(const PlateLoop& L, int t) {
   constexpr int M = kMotionStride;
   IO::template GatherRow4<M>(L.packed->vx(), jj, &vj.x, &vj.y, &vj.z, &wj.x);
   IO::template GatherRow4<M>(L.packed->wy(), jj, &wj.y, &wj.z, &unused, &unused);
-  const Vec3T<T> normal{zero, zero, zero + L.normal_z};
+  // v - (+0) is v for every v, -0 included (where +0 + v would make a -0 velocity +0).
+  const Vec3T<T> normal{zero, zero, L.normal_z - zero};
   ContactGeometryT<T> g;
   g.overlap = overlap;
   g.n = normal;
-  g.v_rel = RelativeContactVelocity(Vec3T<T>{zero, zero, zero + L.plate_vz}, vj, Vec3T<T>{}, wj, zero, arm_j, normal);
+  g.v_rel = RelativeContactVelocity(Vec3T<T>{zero, zero, L.plate_vz - zero}, vj, Vec3T<T>{}, wj, zero, arm_j, normal);
   g.spin_angle = (0.5 * L.dt) * Dot(wj, normal);
   g.r_eff = rj;
   g.m_eff = IO::Gather(L.mass, jj);

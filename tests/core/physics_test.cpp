@@ -5,11 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <cstdint>
 #include <initializer_list>
 #include <string>
 #include <utility>
+#include <vector>
 
+#include "dem_test_support.h"
 #include "pelletcal/core/simulate.h"
 #include "simd.h"
 #include "tpa_setup.h"
@@ -116,7 +119,8 @@ TEST(TpaSimulation, SameSeedGivesABitIdenticalCurve) {
 // plateau, then soften to nothing and break.
 void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_list<int> thread_counts,
                                          double hardening_ratio = 0.0, double bridge_tension_n_m = 0.0,
-                                         double plateau_ratio = 0.0, double creep_ratio = 0.0) {
+                                         double plateau_ratio = 0.0, double creep_ratio = 0.0,
+                                         double plate_rolling = 0.05) {
   SimulationConfig config = QuickTpa();
   // Creeping bonds' Kelvin elements are per-bond state, advanced on the protocol clock, which a
   // faster travel between the strokes makes differ from the step count (docs/model.md §2.17).
@@ -130,7 +134,7 @@ void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_li
   config.tpa.strain = 0.25;
   config.tpa.plate_speed_m_s = 0.4;
   config.particle.friction_rolling = 0.05;
-  config.plate.friction_rolling = 0.05;
+  config.plate.friction_rolling = plate_rolling;
   config.bond.damping_ratio = 0.05;
   config.numerics.local_damping = 0.1;
   config.numerics.gravity_m_s2 = 9.81;
@@ -163,6 +167,67 @@ void ExpectTheSameBitsAtEveryThreadCount(double yield_ratio, std::initializer_li
 }
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABit) { ExpectTheSameBitsAtEveryThreadCount(0.0, {2, 3, 5}); }
+
+// Without rolling resistance at the plates the serial step runs the plate law in lanes
+// (DemWorld::PlateContactsInLanes) and the threaded step the one-pass loop: the same curves.
+TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithThePlateLawInLanes) {
+  ExpectTheSameBitsAtEveryThreadCount(0.0, {3}, 0.0, 0.0, 0.0, 0.0, /*plate_rolling=*/0.0);
+}
+
+// The plate law in lanes against the one-pass loop, step by step, where a run rarely goes: loose
+// spheres with random velocities and spins in a gap of 1.95 radii (some touch both plates), plate
+// friction, each plate switched off and on again, the top plate moving down and up. One thread
+// runs the lanes, three threads the one-pass loop; every particle's state, both plate forces
+// and the largest overlap must agree to the bit after every step.
+TEST(PlateContacts, LanesGiveTheOnePassLoopsBitsStepByStep) {
+  const double r = 1e-4;
+  const int n = 63;
+  std::mt19937_64 bits(20261225);
+  auto uniform = [&bits](double lo, double hi) { return lo + (hi - lo) * static_cast<double>(bits() >> 11) * 0x1.0p-53; };
+  std::vector<Vec3> centres;
+  for (int k = 0; k < n; ++k) {  // an 8 x 8 grid 2.2 radii apart (no pair touches at first)
+    centres.push_back({2.2 * r * (k % 8), 2.2 * r * (k / 8), uniform(0.97 * r, 1.02 * r)});
+  }
+  dem::ParticleArrays p = Spheres(centres, r);
+  for (int k = 0; k < n; ++k) {
+    p.SetVelocity(k, {uniform(-0.01, 0.01), uniform(-0.01, 0.01), uniform(-0.01, 0.01)});
+    p.SetSpin(k, {uniform(-50.0, 50.0), uniform(-50.0, 50.0), uniform(-50.0, 50.0)});
+  }
+  dem::WorldParams params = Params(Feed(0.5, 0.5), Steel(0.5, 0.4), 1e-8);
+  dem::DemWorld lanes(p, params), loop(p, params);
+  loop.SetThreads(3);
+  dem::PlateState plates;
+  plates.bottom_enabled = plates.top_enabled = true;
+  plates.top_z_m = 1.95 * r;
+  lanes.Initialize(plates);
+  loop.Initialize(plates);
+  int touching_both = 0;
+  for (int step = 0; step < 3000; ++step) {
+    plates.top_vz_m_s = (step / 500) % 2 == 0 ? -1e-3 : 1e-3;
+    plates.top_z_m += plates.top_vz_m_s * params.time_step_s;
+    plates.bottom_enabled = (step / 700) % 2 == 0;
+    plates.top_enabled = (step / 300) % 3 != 2;
+    lanes.Step(plates);
+    loop.Step(plates);
+    ASSERT_EQ(lanes.bottom_plate_force_z_n(), loop.bottom_plate_force_z_n()) << step;
+    ASSERT_EQ(lanes.top_plate_force_z_n(), loop.top_plate_force_z_n()) << step;
+    ASSERT_EQ(lanes.max_overlap_m(), loop.max_overlap_m()) << step;
+    const dem::ParticleArrays& a = lanes.particles();
+    const dem::ParticleArrays& b = loop.particles();
+    for (int k = 0; k < n; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      ASSERT_EQ(a.z[u], b.z[u]) << step << " " << k;
+      ASSERT_EQ(a.vx[u], b.vx[u]) << step << " " << k;
+      ASSERT_EQ(a.vz[u], b.vz[u]) << step << " " << k;
+      ASSERT_EQ(a.wy[u], b.wy[u]) << step << " " << k;
+      ASSERT_EQ(a.tx[u], b.tx[u]) << step << " " << k;
+      if (step == 0 && a.z[u] - a.radius[u] < 0.0 && a.z[u] + a.radius[u] > plates.top_z_m) ++touching_both;
+    }
+  }
+  EXPECT_GT(touching_both, 0) << "the comparison needs spheres that touch both plates";
+  EXPECT_TRUE(std::isfinite(lanes.particles().vz[0]));
+  EXPECT_EQ(loop.parts(), 3) << "the one-pass loop runs in the threaded step";
+}
 
 TEST(TpaSimulation, ThreadCountDoesNotChangeABitWithYieldingBonds) {
   ExpectTheSameBitsAtEveryThreadCount(0.6, {3});  // three parts, so bonds cross between them
