@@ -68,10 +68,10 @@ PELLETCAL_SIMD Pack Shuffle(Pack a, Pack b) {
 
 inline double Abs(double v) { return std::abs(v); }
 PELLETCAL_SIMD Pack Abs(Pack v) {
-  return std::bit_cast<Pack>(std::bit_cast<PackMask>(v) & (PackMask{} + 0x7fffffffffffffffLL));
+  return __builtin_bit_cast(Pack, __builtin_bit_cast(PackMask, v) & (PackMask{} + 0x7fffffffffffffffLL));
 }
 PELLETCAL_SIMD WidePack Abs(WidePack v) {
-  return std::bit_cast<WidePack>(std::bit_cast<WidePackMask>(v) & (WidePackMask{} + 0x7fffffffffffffffLL));
+  return __builtin_bit_cast(WidePack, __builtin_bit_cast(WidePackMask, v) & (WidePackMask{} + 0x7fffffffffffffffLL));
 }
 // Square roots for the hot loops. std::sqrt must set errno for negative arguments (GCC's
 // default -fmath-errno), which costs a compare and branch around every call; the SSE2
@@ -107,7 +107,9 @@ PELLETCAL_SIMD Pack HighHalf(WidePack v) { return __builtin_shufflevector(v, v, 
 PELLETCAL_SIMD WidePack Join(Pack lo, Pack hi) { return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7); }
 
 // Loads and stores for the instantiations of a kernel block: one item (double), kLanes
-// consecutive items (Pack) or kWideLanes (WidePack).
+// consecutive items (Pack) or kWideLanes (WidePack). The vector ones are always inlined, so that
+// a kernel compiled for AVX-512 or AVX2 never calls a baseline-ISA copy that passes its vectors
+// by another convention (an unoptimised build would not inline them otherwise).
 template <class T>
 struct Lanes;
 
@@ -146,25 +148,29 @@ struct Lanes<Pack> {
     return Pack{a[index[0]], a[index[1]], a[index[2]], a[index[3]]};
   }
   template <int kStride>
-  static Pack Gather(const double* a, const std::int32_t* index) {
+  PELLETCAL_SIMD static Pack Gather(const double* a, const std::int32_t* index) {
     auto at = [&](int l) { return a[static_cast<std::size_t>(index[l]) * kStride]; };
     return Pack{at(0), at(1), at(2), at(3)};
   }
-  static Pack Load(const double* a) {
+  PELLETCAL_SIMD static Pack Load(const double* a) {
     Pack p;
     std::memcpy(&p, a, sizeof p);
     return p;
   }
-  static void Store(double* a, Pack v) { std::memcpy(a, &v, sizeof v); }
-  static double Lane(Pack v, int l) { return v[l]; }
+  PELLETCAL_SIMD static void Store(double* a, Pack v) { std::memcpy(a, &v, sizeof v); }
+  PELLETCAL_SIMD static double Lane(Pack v, int l) { return v[l]; }
   // Four rows of four doubles (a + index[l] * kStride), loaded whole and transposed so that
   // c_m holds element m of every row: 4 vector loads and 8 shuffles instead of 16 scalar
   // loads and 12 inserts. The values are the same, so results are unchanged.
   template <int kStride>
-  static void GatherRow4(const double* a, const std::int32_t* index, Pack* c0, Pack* c1, Pack* c2,
-                         Pack* c3) {
-    auto row = [&](int l) { return Load(a + static_cast<std::size_t>(index[l]) * kStride); };
-    const Pack r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
+  PELLETCAL_SIMD static void GatherRow4(const double* a, const std::int32_t* index, Pack* c0, Pack* c1,
+                                        Pack* c2, Pack* c3) {
+    // Loads spelled out, not through a lambda (a lambda is a function of its own, not inlined
+    // into an AVX-512 caller in an unoptimised build).
+    const Pack r0 = Load(a + static_cast<std::size_t>(index[0]) * kStride);
+    const Pack r1 = Load(a + static_cast<std::size_t>(index[1]) * kStride);
+    const Pack r2 = Load(a + static_cast<std::size_t>(index[2]) * kStride);
+    const Pack r3 = Load(a + static_cast<std::size_t>(index[3]) * kStride);
     const Pack t0 = Shuffle<0, 4, 2, 6>(r0, r1);  // e0 of 0,1; e2 of 0,1
     const Pack t1 = Shuffle<1, 5, 3, 7>(r0, r1);  // e1 of 0,1; e3 of 0,1
     const Pack t2 = Shuffle<0, 4, 2, 6>(r2, r3);
@@ -174,7 +180,7 @@ struct Lanes<Pack> {
     *c2 = Shuffle<2, 3, 6, 7>(t0, t2);
     *c3 = Shuffle<2, 3, 6, 7>(t1, t3);
   }
-  static PackMask Below(const std::int32_t* index, std::int32_t limit) {
+  PELLETCAL_SIMD static PackMask Below(const std::int32_t* index, std::int32_t limit) {
     return PackMask{index[0] < limit ? -1 : 0, index[1] < limit ? -1 : 0, index[2] < limit ? -1 : 0,
                     index[3] < limit ? -1 : 0};
   }
@@ -206,21 +212,21 @@ struct Lanes<WidePack> {
                     a[index[4]], a[index[5]], a[index[6]], a[index[7]]};
   }
   template <int kStride>
-  static WidePack Gather(const double* a, const std::int32_t* index) {
+  PELLETCAL_SIMD static WidePack Gather(const double* a, const std::int32_t* index) {
     auto at = [&](int l) { return a[static_cast<std::size_t>(index[l]) * kStride]; };
     return WidePack{at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7)};
   }
-  static WidePack Load(const double* a) {
+  PELLETCAL_SIMD static WidePack Load(const double* a) {
     WidePack p;
     std::memcpy(&p, a, sizeof p);
     return p;
   }
-  static void Store(double* a, WidePack v) { std::memcpy(a, &v, sizeof v); }
-  static double Lane(WidePack v, int l) { return v[l]; }
+  PELLETCAL_SIMD static void Store(double* a, WidePack v) { std::memcpy(a, &v, sizeof v); }
+  PELLETCAL_SIMD static double Lane(WidePack v, int l) { return v[l]; }
   // Two four-row transpositions (Lanes<Pack>::GatherRow4), joined.
   template <int kStride>
-  static void GatherRow4(const double* a, const std::int32_t* index, WidePack* c0, WidePack* c1,
-                         WidePack* c2, WidePack* c3) {
+  PELLETCAL_SIMD static void GatherRow4(const double* a, const std::int32_t* index, WidePack* c0,
+                                        WidePack* c1, WidePack* c2, WidePack* c3) {
     Pack lo[4], hi[4];
     Lanes<Pack>::GatherRow4<kStride>(a, index, &lo[0], &lo[1], &lo[2], &lo[3]);
     Lanes<Pack>::GatherRow4<kStride>(a, index + 4, &hi[0], &hi[1], &hi[2], &hi[3]);
@@ -229,7 +235,7 @@ struct Lanes<WidePack> {
     *c2 = Join(lo[2], hi[2]);
     *c3 = Join(lo[3], hi[3]);
   }
-  static WidePackMask Below(const std::int32_t* index, std::int32_t limit) {
+  PELLETCAL_SIMD static WidePackMask Below(const std::int32_t* index, std::int32_t limit) {
     WidePackMask m;
     for (int l = 0; l < kWideLanes; ++l) m[l] = index[l] < limit ? -1 : 0;
     return m;
