@@ -626,9 +626,9 @@ PELLETCAL_WIDE_TARGET int TouchingPairsWide(const PositionRow* row, const std::i
     _mm256_mask_compressstoreu_epi32(touching_i + m, touch, i_index);
     _mm256_mask_compressstoreu_epi32(touching_j + m, touch, j_index);
     m += std::popcount(static_cast<unsigned>(touch));
-    // The histories are loaded here, not through Lanes::Load: a 64-byte vector returned by a
-    // function compiled for the baseline ISA would change the calling convention (clang rejects
-    // it; an unoptimised GCC build miscompiles it). Not-equal-or-unordered is the scalar `!=`.
+    // The histories are loaded with intrinsics, not through Lanes::Load: clang rejects a 64-byte
+    // vector returned by a function without the AVX-512 target even where it is always inlined
+    // (GatherRow4 above returns through pointers). Not-equal-or-unordered is the scalar `!=`.
     const __m512d zero = _mm512_setzero_pd();
     const __mmask8 kept = _mm512_cmp_pd_mask(_mm512_loadu_pd(hx + k), zero, _CMP_NEQ_UQ) |
                           _mm512_cmp_pd_mask(_mm512_loadu_pd(hy + k), zero, _CMP_NEQ_UQ) |
